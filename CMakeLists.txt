@@ -1,0 +1,104 @@
+cmake_minimum_required(VERSION 3.20)
+project(dsp VERSION 0.1.0 DESCRIPTION "D*+ risk-aware path planner" LANGUAGES CXX)
+
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(DSP_IS_TOP_LEVEL ON)
+else()
+  set(DSP_IS_TOP_LEVEL OFF)
+endif()
+
+option(DSP_BUILD_IO "Build dsp::io (map readers; needs liboctomap-dev)" ON)
+option(DSP_BUILD_APP "Build the dsp command-line program" ${DSP_IS_TOP_LEVEL})
+option(DSP_BUILD_TESTS "Build the tests" ${DSP_IS_TOP_LEVEL})
+option(DSP_BUILD_BENCH "Build the benchmarks" ${DSP_IS_TOP_LEVEL})
+option(DSP_INSTALL "Generate the install target" ${DSP_IS_TOP_LEVEL})
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(DSP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# ---- dsp::core: the planner, standard library only -------------------------------------------
+add_library(dsp_core
+  src/cost_model.cpp
+  src/geometry.cpp
+  src/grid.cpp
+  src/planner.cpp
+  src/status.cpp
+)
+add_library(dsp::core ALIAS dsp_core)
+target_compile_features(dsp_core PUBLIC cxx_std_20)
+target_include_directories(dsp_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_compile_options(dsp_core PRIVATE ${DSP_WARNINGS})
+set_target_properties(dsp_core PROPERTIES EXPORT_NAME core OUTPUT_NAME dsp_core
+  POSITION_INDEPENDENT_CODE ON)
+
+# ---- dsp::io: readers and writers ------------------------------------------------------------
+if(DSP_BUILD_IO)
+  find_package(octomap REQUIRED)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_library(dsp_io
+    src/io/map_reader.cpp
+    src/io/movingai.cpp
+    src/io/octomap_reader.cpp
+    src/io/path_writer.cpp
+    src/io/ros_map.cpp
+    src/io/scenario.cpp
+    src/io/text_util.cpp
+  )
+  add_library(dsp::io ALIAS dsp_io)
+  target_link_libraries(dsp_io PUBLIC dsp::core PRIVATE nlohmann_json::nlohmann_json)
+  # Debian's octomap-config.cmake exports plain variables, not targets.
+  target_include_directories(dsp_io SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(dsp_io PRIVATE ${OCTOMAP_LIBRARIES})
+  target_compile_options(dsp_io PRIVATE ${DSP_WARNINGS})
+  set_target_properties(dsp_io PROPERTIES EXPORT_NAME io OUTPUT_NAME dsp_io
+    POSITION_INDEPENDENT_CODE ON)
+endif()
+
+# ---- the command-line program ----------------------------------------------------------------
+if(DSP_BUILD_APP)
+  if(NOT DSP_BUILD_IO)
+    message(FATAL_ERROR "DSP_BUILD_APP needs DSP_BUILD_IO")
+  endif()
+  add_subdirectory(apps/dsp)
+endif()
+
+if(DSP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(DSP_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found: bench/ skipped (apt-get install libbenchmark-dev)")
+  endif()
+endif()
+
+if(DSP_INSTALL)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  set(_dsp_targets dsp_core)
+  if(DSP_BUILD_IO)
+    list(APPEND _dsp_targets dsp_io)
+  endif()
+  install(TARGETS ${_dsp_targets} EXPORT dspTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY include/dsp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT dspTargets NAMESPACE dsp:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dsp)
+  set(DSP_CONFIG_WITH_IO ${DSP_BUILD_IO})
+  configure_package_config_file(cmake/dspConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/dspConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dsp)
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/dspConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/dspConfig.cmake ${PROJECT_BINARY_DIR}/dspConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dsp)
+endif()

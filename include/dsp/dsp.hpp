@@ -1,0 +1,8 @@
+// Umbrella header of dsp::core.
+#pragma once
+
+#include "dsp/cost_model.hpp"
+#include "dsp/geometry.hpp"
+#include "dsp/grid.hpp"
+#include "dsp/planner.hpp"
+#include "dsp/status.hpp"

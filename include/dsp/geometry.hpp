@@ -1,0 +1,69 @@
+// Grid geometry: size, resolution and origin, and the one place where cell indices and world
+// coordinates are converted into each other.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+namespace dsp {
+
+/// A cell index (column x, row y, layer z). 2D grids have a single layer, z = 0.
+struct Cell {
+  std::int32_t x = 0;
+  std::int32_t y = 0;
+  std::int32_t z = 0;
+
+  friend bool operator==(const Cell&, const Cell&) = default;
+};
+
+/// A position in the world frame, in metres.
+struct Point {
+  double x = 0.0;
+  double y = 0.0;
+  double z = 0.0;
+
+  friend bool operator==(const Point&, const Point&) = default;
+};
+
+/// Size, resolution and origin of a regular grid.
+///
+/// Cell (i, j, k) covers the axis-aligned box [origin + (i, j, k) * resolution,
+/// origin + (i + 1, j + 1, k + 1) * resolution); its centre is its world position.
+/// A 2D grid is a grid with size_z == 1.
+struct GridGeometry {
+  std::int32_t size_x = 0;
+  std::int32_t size_y = 0;
+  std::int32_t size_z = 1;
+  double resolution_m = 1.0;  ///< edge length of a cell, metres, > 0
+  Point origin_m{};           ///< world position of the minimum corner of cell (0, 0, 0)
+
+  /// True when every size is positive, the cell count fits in 32 bits and the resolution is a
+  /// positive finite number.
+  [[nodiscard]] bool valid() const;
+  [[nodiscard]] bool is_2d() const { return size_z == 1; }
+  [[nodiscard]] std::size_t cell_count() const {
+    return static_cast<std::size_t>(size_x) * static_cast<std::size_t>(size_y) *
+           static_cast<std::size_t>(size_z);
+  }
+  [[nodiscard]] bool contains(const Cell& c) const {
+    return c.x >= 0 && c.y >= 0 && c.z >= 0 && c.x < size_x && c.y < size_y && c.z < size_z;
+  }
+  /// Linear index x + size_x * (y + size_y * z). Precondition: contains(c).
+  [[nodiscard]] std::size_t index(const Cell& c) const {
+    return static_cast<std::size_t>(c.x) +
+           static_cast<std::size_t>(size_x) *
+               (static_cast<std::size_t>(c.y) +
+                static_cast<std::size_t>(size_y) * static_cast<std::size_t>(c.z));
+  }
+  /// Inverse of index(). Precondition: i < cell_count().
+  [[nodiscard]] Cell cell(std::size_t i) const;
+  /// World position of the centre of cell c (c need not be inside the grid).
+  [[nodiscard]] Point to_world(const Cell& c) const;
+  /// The cell containing world point p, or nullopt when p lies outside the grid.
+  [[nodiscard]] std::optional<Cell> to_cell(const Point& p) const;
+
+  friend bool operator==(const GridGeometry&, const GridGeometry&) = default;
+};
+
+}  // namespace dsp

@@ -1,0 +1,36 @@
+// Map readers. Every reader returns the grid or a one-line error naming the file; none throws
+// on bad input and none prints.
+#pragma once
+
+#include <string>
+
+#include "dsp/grid.hpp"
+#include "dsp/io/result.hpp"
+
+namespace dsp::io {
+
+/// Chooses the reader by file extension (case-insensitive): .map, .3dmap, .yaml/.yml, .bt/.ot.
+/// Any other extension is an error that lists the supported ones.
+[[nodiscard]] Result<OccupancyGrid> read_map(const std::string& path);
+
+/// Moving AI 2D `.map`: `.`, `G`, `S`, `W` free; `@`, `O`, `T` occupied; LF or CRLF line ends.
+/// Cell (x, y) = (column, row from the top); resolution 1 m, origin (0, 0, 0).
+[[nodiscard]] Result<OccupancyGrid> read_movingai_map(const std::string& path);
+
+/// Moving AI / Warframe 3D `.3dmap`: header `voxel X Y Z`, then one `x y z` line per occupied
+/// voxel; all other voxels free. Resolution 1 m, origin (0, 0, 0).
+[[nodiscard]] Result<OccupancyGrid> read_movingai_3dmap(const std::string& path);
+
+/// ROS map_server `.yaml` + its `.pgm` image (P5 or P2), trinary interpretation:
+/// p = (255 - pixel) / 255 (pixel / 255 with negate: 1); p > occupied_thresh occupied,
+/// p < free_thresh free, otherwise unknown. Cell (x, y) as in nav_msgs/OccupancyGrid (y = 0 is the
+/// image's bottom row); origin from the yaml (its yaw must be 0).
+[[nodiscard]] Result<OccupancyGrid> read_ros_map(const std::string& yaml_path);
+
+/// OctoMap `.bt` (binary) or `.ot` (full) file through liboctomap: occupied leaves occupied, other
+/// known leaves free, everything absent unknown; pruned inner leaves cover all their voxels. The
+/// grid spans the tree's metric bounding box at the tree's resolution; cell (i, j, k) is the voxel
+/// whose OcTreeKey is key(bounding-box minimum) + (i, j, k).
+[[nodiscard]] Result<OccupancyGrid> read_octomap(const std::string& path);
+
+}  // namespace dsp::io

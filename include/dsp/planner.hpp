@@ -1,0 +1,105 @@
+// The D*+ planner: D* Lite (Koenig & Likhachev, optimized version) over the D*+ cost model.
+//
+// Incremental contract:
+//  - set_map() installs a grid and cost parameters: it builds the cost layer and resets the search.
+//  - set_goal() starts a fresh search (all g/rhs values are forgotten).
+//  - set_start() moves the robot; the search tree is kept (the key modifier k_m absorbs the move).
+//  - update_cells() changes cell states; costs and the risk layer are updated around the changed
+//    cells only, and the affected vertices are repaired, keeping the rest of the search.
+//  - plan() (re)computes the shortest path from the current start and returns it as a value.
+// The planner owns no global state, prints nothing and reads the clock only to report the time a
+// plan took. Stopping early is the caller's decision, through StopCondition.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "dsp/cost_model.hpp"
+#include "dsp/geometry.hpp"
+#include "dsp/grid.hpp"
+#include "dsp/status.hpp"
+
+namespace dsp {
+
+/// A change of one cell's state.
+struct CellUpdate {
+  Cell cell;
+  CellState state = CellState::free;
+};
+
+struct SearchStats {
+  std::uint64_t expansions = 0;     ///< vertices expanded by this plan() call
+  std::uint64_t queue_updates = 0;  ///< insertions, key updates and removals of the queue
+  double elapsed_s = 0.0;           ///< wall time of this plan() call, seconds
+};
+
+struct PlanResult {
+  Status status = Status::no_map;
+  std::vector<Cell> cells;    ///< start first, goal last; empty unless status == ok
+  std::vector<Point> points;  ///< world centres of `cells`, metres
+  double cost = 0.0;          ///< sum of the move costs along `cells`
+  double length_cells = 0.0;  ///< sum of |step| along `cells`, in cell units
+  double length_m = 0.0;      ///< length_cells * resolution
+  SearchStats stats;
+
+  [[nodiscard]] bool ok() const { return status == Status::ok; }
+};
+
+/// Called every few hundred expansions; returning true stops the search with
+/// Status::interrupted. The search state stays consistent: a later plan() resumes it.
+using StopCondition = std::function<bool()>;
+
+class Planner {
+ public:
+  Planner();
+  ~Planner();
+  Planner(Planner&&) noexcept;
+  Planner& operator=(Planner&&) noexcept;
+  Planner(const Planner&);
+  Planner& operator=(const Planner&);
+
+  /// Installs a map. Returns invalid_parameters (and keeps the previous map) when
+  /// params.validate() fails or the grid geometry is invalid. Clears start and goal.
+  Status set_map(OccupancyGrid grid, const CostParams& params = {});
+
+  /// Sets the goal and resets the search. Fails with no_map or goal_out_of_map; an occupied goal
+  /// is accepted here (a later update may free it) and reported by plan().
+  Status set_goal(const Cell& goal);
+  /// Moves the start, keeping the search. Fails with no_map or start_out_of_map.
+  Status set_start(const Cell& start);
+
+  /// Applies state changes. All updates are checked first: if any cell is outside the grid,
+  /// nothing is applied and cell_out_of_map is returned.
+  Status update_cells(std::span<const CellUpdate> updates);
+
+  /// Computes (or repairs) the shortest path from the start to the goal.
+  [[nodiscard]] PlanResult plan(const StopCondition& stop = {});
+
+  /// One-shot convenience: set_start + set_goal (a fresh search when the goal changed) + plan.
+  [[nodiscard]] PlanResult plan(const Cell& start, const Cell& goal,
+                                const StopCondition& stop = {});
+
+  [[nodiscard]] bool has_map() const;
+  /// The current grid, including every applied update. Precondition: has_map().
+  [[nodiscard]] const OccupancyGrid& grid() const;
+  [[nodiscard]] const CostParams& params() const;
+  [[nodiscard]] std::optional<Cell> start() const;
+  [[nodiscard]] std::optional<Cell> goal() const;
+
+  /// C(v) of a cell under the current map (+infinity when occupied). Precondition: has_map()
+  /// and grid().geometry().contains(c).
+  [[nodiscard]] double cell_cost(const Cell& c) const;
+  /// Bytes held by the planner's per-cell arrays and queue (not counting the grid copy).
+  [[nodiscard]] std::size_t memory_bytes() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dsp

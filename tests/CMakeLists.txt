@@ -1,0 +1,49 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# dsp_add_test(<name> <labels> <sources...>): one gtest executable per area; its tests are
+# registered with CTest one by one.
+function(dsp_add_test name labels)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main ${DSP_TEST_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    DSP_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    DSP_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+  target_compile_options(${name} PRIVATE ${DSP_WARNINGS})
+  gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# Unit tests of the core and property (oracle) tests: dsp::core only.
+set(DSP_TEST_LIBS dsp::core)
+dsp_add_test(dsp_core_tests "unit"
+  core/geometry_test.cpp
+  core/cost_model_test.cpp
+  core/planner_test.cpp
+)
+dsp_add_test(dsp_property_tests "property"
+  property/risk_bruteforce_test.cpp
+  property/dijkstra_oracle_test.cpp
+  property/incremental_test.cpp
+)
+
+# Readers, benchmark data and the command-line program.
+set(DSP_TEST_LIBS dsp::core dsp::io)
+dsp_add_test(dsp_io_tests "unit"
+  io/map_reader_test.cpp
+  io/movingai_test.cpp
+  io/octomap_reader_test.cpp
+  io/ros_map_test.cpp
+  io/scenario_test.cpp
+)
+dsp_add_test(dsp_benchmark_data_tests "integration"
+  integration/movingai_benchmark_test.cpp
+)
+
+if(DSP_BUILD_APP)
+  add_test(NAME cli_test
+    COMMAND ${CMAKE_COMMAND} -E env DSP=$<TARGET_FILE:dsp> DATA=${CMAKE_CURRENT_SOURCE_DIR}/data
+            EXAMPLES=${PROJECT_SOURCE_DIR}/examples
+            bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh)
+  set_tests_properties(cli_test PROPERTIES LABELS "integration")
+endif()
