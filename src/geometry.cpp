@@ -1,1 +1,48 @@
-// placeholder: being written
+#include "dsp/geometry.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace dsp {
+
+bool GridGeometry::valid() const {
+  if (size_x <= 0 || size_y <= 0 || size_z <= 0)
+    return false;
+  if (!(std::isfinite(resolution_m) && resolution_m > 0.0))
+    return false;
+  if (!std::isfinite(origin_m.x) || !std::isfinite(origin_m.y) || !std::isfinite(origin_m.z)) {
+    return false;
+  }
+  // The planner pads the grid by one cell on each side and indexes it with 32-bit integers.
+  const double padded = (static_cast<double>(size_x) + 2.0) * (static_cast<double>(size_y) + 2.0) *
+                        (static_cast<double>(size_z) + 2.0);
+  return padded < static_cast<double>(std::numeric_limits<std::uint32_t>::max() - 1);
+}
+
+Cell GridGeometry::cell(std::size_t i) const {
+  const auto sx = static_cast<std::size_t>(size_x);
+  const auto sy = static_cast<std::size_t>(size_y);
+  return Cell{static_cast<std::int32_t>(i % sx), static_cast<std::int32_t>((i / sx) % sy),
+              static_cast<std::int32_t>(i / (sx * sy))};
+}
+
+Point GridGeometry::to_world(const Cell& c) const {
+  return Point{origin_m.x + (static_cast<double>(c.x) + 0.5) * resolution_m,
+               origin_m.y + (static_cast<double>(c.y) + 0.5) * resolution_m,
+               origin_m.z + (static_cast<double>(c.z) + 0.5) * resolution_m};
+}
+
+std::optional<Cell> GridGeometry::to_cell(const Point& p) const {
+  const double fx = std::floor((p.x - origin_m.x) / resolution_m);
+  const double fy = std::floor((p.y - origin_m.y) / resolution_m);
+  // A 2D grid accepts any z: its single layer stands for the plane.
+  const double fz = is_2d() ? 0.0 : std::floor((p.z - origin_m.z) / resolution_m);
+  if (!(fx >= 0.0 && fy >= 0.0 && fz >= 0.0))
+    return std::nullopt;  // also rejects NaN
+  if (fx >= size_x || fy >= size_y || fz >= size_z)
+    return std::nullopt;
+  return Cell{static_cast<std::int32_t>(fx), static_cast<std::int32_t>(fy),
+              static_cast<std::int32_t>(fz)};
+}
+
+}  // namespace dsp

@@ -1,1 +1,525 @@
-// placeholder: being written
+// D* Lite (Koenig & Likhachev 2002, the optimized version of Fig. 4) on the D*+ cost model.
+//
+// Layout: the grid is stored padded by one occupied cell on each side (x and y; z too in 3D), so
+// that neighbours are found by adding a constant offset to a 32-bit vertex index, with no bounds
+// checks: the padding has cost +infinity, which makes every move into or across it illegal.
+// Per cell the planner keeps C(v), g and rhs (doubles) and a queue position (uint32): 28 bytes,
+// plus the 1-byte state of the grid copy. Nothing is allocated per cell or per edge.
+//
+// The graph is undirected (c(u, v) == c(v, u), bit for bit), so Pred(u) == Succ(u).
+#include "dsp/planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "detail/key_queue.hpp"
+#include "detail/obstacle_distance.hpp"
+
+namespace dsp {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// One of the 8 (2D) or 26 (3D) moves, in padded linear offsets.
+struct Move {
+  std::ptrdiff_t offset = 0;  ///< from u to v
+  double step = 1.0;          ///< |step| in cell units
+  int box_count = 0;          ///< cells of the spanned box other than u and v
+  std::ptrdiff_t box[6] = {};
+};
+
+}  // namespace
+
+struct Planner::Impl {
+  // ---- map and cost layer ----
+  bool has_map = false;
+  OccupancyGrid grid;
+  CostParams params;
+  std::int32_t px = 0, py = 0, pz = 0;  // padded sizes
+  std::int32_t pad_z = 0;               // 1 in 3D, 0 in 2D
+  std::vector<Move> moves;
+  std::vector<double> cost;  // C(v); +infinity for occupied and padding cells
+  std::vector<std::int32_t> scratch;
+
+  // ---- search state ----
+  std::vector<double> g, rhs;
+  detail::KeyQueue queue;
+  std::vector<std::uint32_t> touched;  // vertices with a finite g or rhs since the last reset
+  std::optional<Cell> start, goal;
+  std::uint32_t start_v = 0, goal_v = 0, last_v = 0;
+  std::int32_t start_px = 0, start_py = 0, start_pz = 0;  // padded coordinates of the start
+  double km = 0.0;
+  bool fresh = true;  // the search must be initialised by the next plan()
+  SearchStats stats;
+
+  // ---- indexing ----
+  [[nodiscard]] std::uint32_t vertex(const Cell& c) const {
+    return static_cast<std::uint32_t>(
+        (c.x + 1) + static_cast<std::int64_t>(px) *
+                        ((c.y + 1) + static_cast<std::int64_t>(py) * (c.z + pad_z)));
+  }
+  void decode(std::uint32_t v, std::int32_t& x, std::int32_t& y, std::int32_t& z) const {
+    const auto upx = static_cast<std::uint32_t>(px);
+    const auto upy = static_cast<std::uint32_t>(py);
+    x = static_cast<std::int32_t>(v % upx);
+    const std::uint32_t t = v / upx;
+    y = static_cast<std::int32_t>(t % upy);
+    z = static_cast<std::int32_t>(t / upy);
+  }
+  [[nodiscard]] Cell cell_of(std::uint32_t v) const {
+    std::int32_t x, y, z;
+    decode(v, x, y, z);
+    return Cell{x - 1, y - 1, z - pad_z};
+  }
+  [[nodiscard]] bool interior(std::uint32_t v) const {
+    std::int32_t x, y, z;
+    decode(v, x, y, z);
+    return x > 0 && y > 0 && x < px - 1 && y < py - 1 && (pad_z == 0 || (z > 0 && z < pz - 1));
+  }
+
+  // ---- cost model ----
+  [[nodiscard]] double edge(std::uint32_t u, const Move& m) const {
+    const double* c = cost.data();
+    const auto su = static_cast<std::ptrdiff_t>(u);
+    const double cv = c[su + m.offset];
+    if (cv == kInf)
+      return kInf;
+    for (int i = 0; i < m.box_count; ++i) {
+      if (c[su + m.box[i]] == kInf)
+        return kInf;
+    }
+    return m.step * (c[u] + cv) * 0.5;
+  }
+  [[nodiscard]] std::uint32_t neighbour(std::uint32_t u, const Move& m) const {
+    return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(u) + m.offset);
+  }
+
+  // ---- D* Lite ----
+  [[nodiscard]] double heuristic_from_start(std::uint32_t v) const {
+    std::int32_t x, y, z;
+    decode(v, x, y, z);
+    return params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz);
+  }
+  [[nodiscard]] double heuristic(std::uint32_t a, std::uint32_t b) const {
+    std::int32_t ax, ay, az, bx, by, bz;
+    decode(a, ax, ay, az);
+    decode(b, bx, by, bz);
+    return params.free_cost * octile_distance(ax - bx, ay - by, az - bz);
+  }
+  [[nodiscard]] detail::Key calculate_key(std::uint32_t v) const {
+    const double m = std::min(g[v], rhs[v]);
+    return detail::Key{m + heuristic_from_start(v) + km, m};
+  }
+  [[nodiscard]] double min_successor(std::uint32_t u) const {
+    double best = kInf;
+    for (const Move& m : moves) {
+      const double c = edge(u, m);
+      if (c == kInf)
+        continue;
+      best = std::min(best, c + g[neighbour(u, m)]);
+    }
+    return best;
+  }
+  void update_vertex(std::uint32_t u) {
+    const bool queued = queue.contains(u);
+    if (g[u] != rhs[u]) {
+      const detail::Key k = calculate_key(u);
+      if (queued) {
+        queue.update(u, k);
+      } else {
+        if (queue.position(u) == detail::kNeverQueued)
+          touched.push_back(u);
+        queue.insert(u, k);
+      }
+      ++stats.queue_updates;
+    } else if (queued) {
+      queue.remove(u);
+      ++stats.queue_updates;
+    }
+  }
+  void reset_search() {
+    queue.clear();
+    if (touched.size() * 4 > g.size()) {
+      std::fill(g.begin(), g.end(), kInf);
+      std::fill(rhs.begin(), rhs.end(), kInf);
+      queue.reset(g.size());
+    } else {
+      for (const std::uint32_t v : touched) {
+        g[v] = kInf;
+        rhs[v] = kInf;
+        queue.set_position_marker(v, detail::kNeverQueued);
+      }
+    }
+    touched.clear();
+  }
+  void initialise() {
+    reset_search();
+    km = 0.0;
+    last_v = start_v;
+    rhs[goal_v] = 0.0;
+    update_vertex(goal_v);
+    fresh = false;
+  }
+  /// k_m absorbs the start's moves since the last repair, keeping queued keys lower bounds.
+  void sync_start() {
+    if (last_v != start_v) {
+      km += heuristic(last_v, start_v);
+      last_v = start_v;
+    }
+  }
+  Status compute_shortest_path(const StopCondition& stop) {
+    std::uint64_t iterations = 0;
+    while (true) {
+      const detail::Key top = queue.top_key();
+      if (!(top < calculate_key(start_v)) && !(rhs[start_v] > g[start_v]))
+        break;
+      if (queue.empty())
+        break;
+      if (stop && (++iterations & 255u) == 0 && stop())
+        return Status::interrupted;
+      const std::uint32_t u = queue.top();
+      const detail::Key k_new = calculate_key(u);
+      if (top < k_new) {
+        queue.update(u, k_new);
+        ++stats.queue_updates;
+      } else if (g[u] > rhs[u]) {
+        g[u] = rhs[u];
+        queue.remove(u);
+        ++stats.queue_updates;
+        ++stats.expansions;
+        for (const Move& m : moves) {
+          const double c = edge(u, m);
+          if (c == kInf)
+            continue;
+          const std::uint32_t s = neighbour(u, m);
+          if (s != goal_v)
+            rhs[s] = std::min(rhs[s], c + g[u]);
+          update_vertex(s);
+        }
+      } else {
+        const double g_old = g[u];
+        g[u] = kInf;
+        ++stats.expansions;
+        for (const Move& m : moves) {
+          const double c = edge(u, m);
+          if (c == kInf)
+            continue;
+          const std::uint32_t s = neighbour(u, m);
+          if (s != goal_v && rhs[s] == c + g_old)
+            rhs[s] = min_successor(s);
+          update_vertex(s);
+        }
+        if (u != goal_v && rhs[u] == g_old)
+          rhs[u] = min_successor(u);
+        update_vertex(u);
+      }
+    }
+    return Status::ok;
+  }
+  void extract_path(PlanResult& out) const {
+    const GridGeometry& geo = grid.geometry();
+    std::uint32_t v = start_v;
+    out.cells.push_back(cell_of(v));
+    const std::size_t max_steps = grid.size();
+    while (v != goal_v) {
+      double best = kInf, best_cost = kInf, best_step = 0.0;
+      std::uint32_t next = v;
+      for (const Move& m : moves) {
+        const double c = edge(v, m);
+        if (c == kInf)
+          continue;
+        const std::uint32_t s = neighbour(v, m);
+        const double value = c + g[s];
+        if (value < best) {
+          best = value;
+          best_cost = c;
+          best_step = m.step;
+          next = s;
+        }
+      }
+      if (best == kInf || out.cells.size() > max_steps) {
+        // Unreachable when the search is consistent; reported rather than looping.
+        out.status = Status::no_path;
+        out.cells.clear();
+        out.cost = out.length_cells = 0.0;
+        return;
+      }
+      out.cost += best_cost;
+      out.length_cells += best_step;
+      v = next;
+      out.cells.push_back(cell_of(v));
+    }
+    out.length_m = out.length_cells * geo.resolution_m;
+    out.points.reserve(out.cells.size());
+    for (const Cell& c : out.cells)
+      out.points.push_back(geo.to_world(c));
+    out.status = Status::ok;
+  }
+
+  // ---- map ----
+  void build(OccupancyGrid new_grid, const CostParams& new_params) {
+    grid = std::move(new_grid);
+    params = new_params;
+    const GridGeometry& geo = grid.geometry();
+    pad_z = geo.is_2d() ? 0 : 1;
+    px = geo.size_x + 2;
+    py = geo.size_y + 2;
+    pz = geo.size_z + 2 * pad_z;
+    const std::size_t n =
+        static_cast<std::size_t>(px) * static_cast<std::size_t>(py) * static_cast<std::size_t>(pz);
+    moves.clear();
+    for (std::int32_t dz = -pad_z; dz <= pad_z; ++dz) {
+      for (std::int32_t dy = -1; dy <= 1; ++dy) {
+        for (std::int32_t dx = -1; dx <= 1; ++dx) {
+          if (dx == 0 && dy == 0 && dz == 0)
+            continue;
+          Move m;
+          auto off = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+            return static_cast<std::ptrdiff_t>(x) +
+                   static_cast<std::ptrdiff_t>(px) *
+                       (static_cast<std::ptrdiff_t>(y) + static_cast<std::ptrdiff_t>(py) * z);
+          };
+          m.offset = off(dx, dy, dz);
+          m.step = std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
+          for (std::int32_t az : {0, dz}) {
+            for (std::int32_t ay : {0, dy}) {
+              for (std::int32_t ax : {0, dx}) {
+                const std::ptrdiff_t o = off(ax, ay, az);
+                if (o == 0 || o == m.offset)
+                  continue;
+                const bool seen = std::find(m.box, m.box + m.box_count, o) != m.box + m.box_count;
+                if (!seen)
+                  m.box[m.box_count++] = o;
+              }
+            }
+          }
+          moves.push_back(m);
+        }
+      }
+    }
+    cost.assign(n, kInf);
+    const std::vector<double> inner = cell_costs(grid, params);
+    for (std::size_t i = 0; i < inner.size(); ++i)
+      cost[vertex(geo.cell(i))] = inner[i];
+    g.assign(n, kInf);
+    rhs.assign(n, kInf);
+    queue.reset(n);
+    touched.clear();
+    start.reset();
+    goal.reset();
+    km = 0.0;
+    fresh = true;
+    has_map = true;
+  }
+
+  /// Recomputes C(v) over `region`; appends the vertices whose cost changed.
+  void recompute_costs(const detail::CellBox& region, std::vector<std::uint32_t>& changed) {
+    detail::for_each_obstacle_distance_sq(grid, params.risk_radius_cells, region, scratch,
+                                          [&](const Cell& c, std::int32_t d2) {
+                                            const std::uint32_t v = vertex(c);
+                                            const double nc = dsp::cell_cost(grid.at(c), d2, params);
+                                            if (nc != cost[v]) {
+                                              cost[v] = nc;
+                                              changed.push_back(v);
+                                            }
+                                          });
+  }
+};
+
+Planner::Planner() : impl_(std::make_unique<Impl>()) {}
+Planner::~Planner() = default;
+Planner::Planner(Planner&&) noexcept = default;
+Planner& Planner::operator=(Planner&&) noexcept = default;
+Planner::Planner(const Planner& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+Planner& Planner::operator=(const Planner& other) {
+  if (this != &other)
+    impl_ = std::make_unique<Impl>(*other.impl_);
+  return *this;
+}
+
+Status Planner::set_map(OccupancyGrid grid, const CostParams& params) {
+  if (params.validate() != Status::ok || !grid.geometry().valid() ||
+      grid.size() != grid.geometry().cell_count()) {
+    return Status::invalid_parameters;
+  }
+  impl_->build(std::move(grid), params);
+  return Status::ok;
+}
+
+Status Planner::set_goal(const Cell& goal) {
+  Impl& s = *impl_;
+  if (!s.has_map)
+    return Status::no_map;
+  if (!s.grid.geometry().contains(goal))
+    return Status::goal_out_of_map;
+  s.goal = goal;
+  s.goal_v = s.vertex(goal);
+  s.fresh = true;
+  return Status::ok;
+}
+
+Status Planner::set_start(const Cell& start) {
+  Impl& s = *impl_;
+  if (!s.has_map)
+    return Status::no_map;
+  if (!s.grid.geometry().contains(start))
+    return Status::start_out_of_map;
+  s.start = start;
+  s.start_v = s.vertex(start);
+  s.decode(s.start_v, s.start_px, s.start_py, s.start_pz);
+  return Status::ok;
+}
+
+Status Planner::update_cells(std::span<const CellUpdate> updates) {
+  Impl& s = *impl_;
+  if (!s.has_map)
+    return Status::no_map;
+  const GridGeometry& geo = s.grid.geometry();
+  for (const CellUpdate& u : updates) {
+    if (!geo.contains(u.cell))
+      return Status::cell_out_of_map;
+  }
+  // Apply the states; a change of occupancy moves the risk of the cells around it, a change
+  // between free and unknown only the cell's own cost.
+  struct Region {
+    detail::CellBox box;
+    std::int32_t margin;
+  };
+  std::vector<Region> regions;
+  for (const CellUpdate& u : updates) {
+    const CellState old = s.grid.at(u.cell);
+    if (old == u.state)
+      continue;
+    s.grid.set(u.cell, u.state);
+    const bool occupancy_changed = (old == CellState::occupied) != (u.state == CellState::occupied);
+    regions.push_back(Region{detail::CellBox{u.cell, u.cell},
+                             occupancy_changed ? s.params.risk_radius_cells : 0});
+  }
+  if (regions.empty())
+    return Status::ok;
+
+  detail::CellBox bounds = detail::grow_and_clip(regions.front().box, regions.front().margin, geo);
+  std::size_t separate_volume = 0;
+  for (const Region& r : regions) {
+    const detail::CellBox b = detail::grow_and_clip(r.box, r.margin, geo);
+    separate_volume += detail::volume(b);
+    bounds.lo = Cell{std::min(bounds.lo.x, b.lo.x), std::min(bounds.lo.y, b.lo.y),
+                     std::min(bounds.lo.z, b.lo.z)};
+    bounds.hi = Cell{std::max(bounds.hi.x, b.hi.x), std::max(bounds.hi.y, b.hi.y),
+                     std::max(bounds.hi.z, b.hi.z)};
+  }
+  std::vector<std::uint32_t> changed;
+  if (detail::volume(bounds) <= 4 * separate_volume) {
+    s.recompute_costs(bounds, changed);
+  } else {
+    for (const Region& r : regions) {
+      s.recompute_costs(detail::grow_and_clip(r.box, r.margin, geo), changed);
+    }
+  }
+  if (s.fresh || changed.empty())
+    return Status::ok;
+
+  // Every move whose cost or legality changed has both ends within one cell of a changed cell.
+  s.sync_start();
+  std::vector<std::uint32_t> affected;
+  affected.reserve(changed.size() * (s.moves.size() + 1));
+  for (const std::uint32_t v : changed) {
+    affected.push_back(v);
+    for (const Move& m : s.moves)
+      affected.push_back(s.neighbour(v, m));
+  }
+  std::sort(affected.begin(), affected.end());
+  affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+  for (const std::uint32_t v : affected) {
+    if (!s.interior(v))
+      continue;
+    if (v != s.goal_v)
+      s.rhs[v] = s.min_successor(v);
+    s.update_vertex(v);
+  }
+  return Status::ok;
+}
+
+PlanResult Planner::plan(const StopCondition& stop) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Impl& s = *impl_;
+  PlanResult out;
+  s.stats = SearchStats{};
+  auto finish = [&](Status st) {
+    out.status = st;
+    out.stats = s.stats;
+    out.stats.elapsed_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+  };
+  if (!s.has_map)
+    return finish(Status::no_map);
+  if (!s.goal)
+    return finish(Status::no_goal);
+  if (!s.start)
+    return finish(Status::no_start);
+  if (s.cost[s.start_v] == kInf)
+    return finish(Status::start_occupied);
+  if (s.cost[s.goal_v] == kInf)
+    return finish(Status::goal_occupied);
+  if (s.fresh) {
+    s.initialise();
+  } else {
+    s.sync_start();
+  }
+  const Status st = s.compute_shortest_path(stop);
+  if (st != Status::ok)
+    return finish(st);
+  if (s.rhs[s.start_v] == kInf && s.start_v != s.goal_v)
+    return finish(Status::no_path);
+  s.extract_path(out);
+  return finish(out.status);
+}
+
+PlanResult Planner::plan(const Cell& start, const Cell& goal, const StopCondition& stop) {
+  PlanResult out;
+  if (!impl_->has_map) {
+    out.status = Status::no_map;
+    return out;
+  }
+  Status st = set_start(start);
+  if (st == Status::ok && (!impl_->goal || !(*impl_->goal == goal)))
+    st = set_goal(goal);
+  if (st != Status::ok) {
+    out.status = st;
+    return out;
+  }
+  return plan(stop);
+}
+
+bool Planner::has_map() const {
+  return impl_->has_map;
+}
+const OccupancyGrid& Planner::grid() const {
+  return impl_->grid;
+}
+const CostParams& Planner::params() const {
+  return impl_->params;
+}
+std::optional<Cell> Planner::start() const {
+  return impl_->start;
+}
+std::optional<Cell> Planner::goal() const {
+  return impl_->goal;
+}
+
+double Planner::cell_cost(const Cell& c) const {
+  return impl_->cost[impl_->vertex(c)];
+}
+
+std::size_t Planner::memory_bytes() const {
+  const Impl& s = *impl_;
+  return (s.cost.capacity() + s.g.capacity() + s.rhs.capacity()) * sizeof(double) +
+         s.queue.memory_bytes() + s.touched.capacity() * sizeof(std::uint32_t) +
+         s.scratch.capacity() * sizeof(std::int32_t);
+}
+
+}  // namespace dsp

@@ -30,8 +30,8 @@ enum class RiskFormula { released, paper };
 [[nodiscard]] std::string_view to_string(RiskFormula f);
 
 struct CostParams {
-  double free_cost = 1.0;          ///< C_f, > 0
-  double unknown_cost = 10000.0;   ///< C_u, >= C_f
+  double free_cost = 1.0;              ///< C_f, > 0
+  double unknown_cost = 10000.0;       ///< C_u, >= C_f
   std::int32_t risk_radius_cells = 2;  ///< r, in [0, kMaxRiskRadius]
   RiskFormula risk_formula = RiskFormula::released;
 

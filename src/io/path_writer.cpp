@@ -1,1 +1,48 @@
-// placeholder: being written
+#include "dsp/io/path_writer.hpp"
+
+#include <nlohmann/json.hpp>
+
+namespace dsp::io {
+namespace {
+
+nlohmann::ordered_json cell_json(const Cell& c, bool three_d) {
+  return three_d ? nlohmann::ordered_json::array({c.x, c.y, c.z}) : nlohmann::ordered_json::array({c.x, c.y});
+}
+
+nlohmann::ordered_json point_json(const Point& p, bool three_d) {
+  return three_d ? nlohmann::ordered_json::array({p.x, p.y, p.z}) : nlohmann::ordered_json::array({p.x, p.y});
+}
+
+}  // namespace
+
+std::string to_json_line(const PlanResult& result, const QueryInfo& query) {
+  nlohmann::ordered_json j;
+  j["query"] = query.index;
+  j["start"] = cell_json(query.start, query.three_d);
+  j["goal"] = cell_json(query.goal, query.three_d);
+  j["status"] = std::string(to_string(result.status));
+  if (result.ok()) {
+    j["cost"] = result.cost;
+    j["length"] = result.length_cells;
+    j["length_m"] = result.length_m;
+  } else {
+    j["cost"] = nullptr;
+    j["length"] = nullptr;
+    j["length_m"] = nullptr;
+  }
+  nlohmann::ordered_json cells = nlohmann::ordered_json::array();
+  for (const Cell& c : result.cells)
+    cells.push_back(cell_json(c, query.three_d));
+  nlohmann::ordered_json points = nlohmann::ordered_json::array();
+  for (const Point& p : result.points)
+    points.push_back(point_json(p, query.three_d));
+  j["cells"] = std::move(cells);
+  j["points"] = std::move(points);
+  j["expansions"] = result.stats.expansions;
+  j["time_s"] = result.stats.elapsed_s;
+  if (query.optimal_length)
+    j["optimal"] = *query.optimal_length;
+  return j.dump();
+}
+
+}  // namespace dsp::io

@@ -23,11 +23,13 @@ class Result {
   explicit operator bool() const { return ok(); }
   /// Throws std::logic_error when !ok() (a programmer error).
   [[nodiscard]] T& value() {
-    if (!value_) throw std::logic_error("dsp::io::Result::value() on an error: " + error_);
+    if (!value_)
+      throw std::logic_error("dsp::io::Result::value() on an error: " + error_);
     return *value_;
   }
   [[nodiscard]] const T& value() const {
-    if (!value_) throw std::logic_error("dsp::io::Result::value() on an error: " + error_);
+    if (!value_)
+      throw std::logic_error("dsp::io::Result::value() on an error: " + error_);
     return *value_;
   }
   /// Empty when ok().

@@ -1,0 +1,29 @@
+// Writers of planning results.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+
+#include "dsp/geometry.hpp"
+#include "dsp/planner.hpp"
+
+namespace dsp::io {
+
+/// What a result line says about the query it answers.
+struct QueryInfo {
+  std::size_t index = 0;  ///< 0-based position in the input
+  Cell start;
+  Cell goal;
+  bool three_d = false;                  ///< write cells and points with z
+  std::optional<double> optimal_length;  ///< published optimum, when the input had one
+};
+
+/// One JSON object on one line (no trailing newline):
+/// {"query", "start", "goal", "status", "cost", "length", "length_m", "cells", "points",
+///  "expansions", "time_s"[, "optimal"]}. `cost`, `length` and `length_m` are null unless the
+/// status is "ok"; `cells` are [x,y] or [x,y,z], start first; `points` are world metres.
+/// Numbers are written with enough digits to round-trip a double.
+[[nodiscard]] std::string to_json_line(const PlanResult& result, const QueryInfo& query);
+
+}  // namespace dsp::io
