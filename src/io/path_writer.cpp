@@ -6,11 +6,13 @@ namespace dsp::io {
 namespace {
 
 nlohmann::ordered_json cell_json(const Cell& c, bool three_d) {
-  return three_d ? nlohmann::ordered_json::array({c.x, c.y, c.z}) : nlohmann::ordered_json::array({c.x, c.y});
+  return three_d ? nlohmann::ordered_json::array({c.x, c.y, c.z})
+                 : nlohmann::ordered_json::array({c.x, c.y});
 }
 
 nlohmann::ordered_json point_json(const Point& p, bool three_d) {
-  return three_d ? nlohmann::ordered_json::array({p.x, p.y, p.z}) : nlohmann::ordered_json::array({p.x, p.y});
+  return three_d ? nlohmann::ordered_json::array({p.x, p.y, p.z})
+                 : nlohmann::ordered_json::array({p.x, p.y});
 }
 
 }  // namespace

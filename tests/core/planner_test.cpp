@@ -1,1 +1,217 @@
-// placeholder: being written
+// Hand-made cases of the planner's behaviour: what D*+ is for (margins, unknown space, updates)
+// and its statuses. Random oracle and incremental property tests are in tests/property/.
+#include "dsp/planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace dsp {
+namespace {
+
+/// Builds a 2D grid from rows of text, row 0 first ('.' free, '#' occupied, '?' unknown).
+OccupancyGrid from_rows(const std::vector<std::string>& rows) {
+  GridGeometry g;
+  g.size_x = static_cast<std::int32_t>(rows.front().size());
+  g.size_y = static_cast<std::int32_t>(rows.size());
+  OccupancyGrid grid(g);
+  for (std::int32_t y = 0; y < g.size_y; ++y) {
+    for (std::int32_t x = 0; x < g.size_x; ++x) {
+      const char c = rows[static_cast<std::size_t>(y)][static_cast<std::size_t>(x)];
+      grid.set(Cell{x, y, 0}, c == '#'   ? CellState::occupied
+                              : c == '?' ? CellState::unknown
+                                         : CellState::free);
+    }
+  }
+  return grid;
+}
+
+CostParams no_risk() {
+  CostParams p;
+  p.risk_radius_cells = 0;
+  return p;
+}
+
+TEST(Planner, StraightAndDiagonalCosts) {
+  Planner planner;
+  ASSERT_EQ(planner.set_map(from_rows({"....", "....", "...."}), no_risk()), Status::ok);
+  PlanResult r = planner.plan(Cell{0, 0, 0}, Cell{3, 0, 0});
+  ASSERT_TRUE(r.ok());
+  EXPECT_DOUBLE_EQ(r.cost, 3.0);
+  EXPECT_EQ(r.cells.size(), 4u);
+  r = planner.plan(Cell{0, 0, 0}, Cell{2, 2, 0});
+  ASSERT_TRUE(r.ok());
+  EXPECT_DOUBLE_EQ(r.cost, 2.0 * std::sqrt(2.0));
+  EXPECT_DOUBLE_EQ(r.length_cells, 2.0 * std::sqrt(2.0));
+  EXPECT_EQ(r.points.size(), r.cells.size());
+  EXPECT_DOUBLE_EQ(r.points.back().x, 2.5);
+}
+
+TEST(Planner, NoCornerCutting) {
+  Planner planner;
+  // The diagonal (0,0) -> (1,1) spans the box with the two occupied cells: illegal.
+  ASSERT_EQ(planner.set_map(from_rows({".#", "#."}), no_risk()), Status::ok);
+  EXPECT_EQ(planner.plan(Cell{0, 0, 0}, Cell{1, 1, 0}).status, Status::no_path);
+  ASSERT_EQ(planner.set_map(from_rows({"..", "#."}), no_risk()), Status::ok);
+  const PlanResult r = planner.plan(Cell{0, 0, 0}, Cell{1, 1, 0});
+  ASSERT_TRUE(r.ok());
+  EXPECT_DOUBLE_EQ(r.cost, 2.0);  // around the corner, not diagonally past it
+}
+
+TEST(Planner, RiskKeepsTheMiddleOfACorridor) {
+  // A corridor 5 cells wide between two walls; with risk the path runs along its middle row.
+  const std::vector<std::string> rows = {"############", "............", "............",
+                                         "............", "............", "............",
+                                         "############"};
+  Planner planner;
+  ASSERT_EQ(planner.set_map(from_rows(rows)), Status::ok);
+  const PlanResult r = planner.plan(Cell{0, 2, 0}, Cell{11, 4, 0});
+  ASSERT_TRUE(r.ok());
+  int on_middle = 0;
+  for (const Cell& c : r.cells)
+    on_middle += c.y == 3;
+  EXPECT_GE(on_middle, 8) << "the path should run down the middle row, y = 3";
+}
+
+TEST(Planner, UnknownSpaceIsAvoidedWhenKnownSpaceAllowsIt) {
+  // A hole of unknown cells in a wall offers a shortcut; the known detour is cheaper.
+  const std::vector<std::string> rows = {
+      "..........", "..........", "####??####", "..........", "..........",
+  };
+  OccupancyGrid grid = from_rows(rows);
+  // Open the wall at its far end so that a known path exists.
+  grid.set(Cell{9, 2, 0}, CellState::free);
+  Planner planner;
+  ASSERT_EQ(planner.set_map(grid, no_risk()), Status::ok);
+  const PlanResult r = planner.plan(Cell{4, 0, 0}, Cell{4, 4, 0});
+  ASSERT_TRUE(r.ok());
+  for (const Cell& c : r.cells)
+    EXPECT_NE(grid.at(c), CellState::unknown);
+  // Without the opening, crossing unknown space is the only way: it is allowed at its cost.
+  grid.set(Cell{9, 2, 0}, CellState::occupied);
+  ASSERT_EQ(planner.set_map(grid, no_risk()), Status::ok);
+  const PlanResult through = planner.plan(Cell{4, 0, 0}, Cell{4, 4, 0});
+  ASSERT_TRUE(through.ok());
+  EXPECT_GT(through.cost, 10000.0);
+}
+
+TEST(Planner, Statuses) {
+  Planner planner;
+  EXPECT_EQ(planner.plan().status, Status::no_map);
+  EXPECT_EQ(planner.plan(Cell{0, 0, 0}, Cell{1, 0, 0}).status, Status::no_map);
+  ASSERT_EQ(planner.set_map(from_rows({"..#", "..#", "###"})), Status::ok);
+  EXPECT_EQ(planner.plan().status, Status::no_goal);
+  EXPECT_EQ(planner.plan(Cell{0, 0, 0}, Cell{2, 0, 0}).status, Status::goal_occupied);
+  EXPECT_EQ(planner.plan(Cell{2, 2, 0}, Cell{0, 0, 0}).status, Status::start_occupied);
+  EXPECT_EQ(planner.plan(Cell{-1, 0, 0}, Cell{0, 0, 0}).status, Status::start_out_of_map);
+  EXPECT_EQ(planner.plan(Cell{0, 0, 0}, Cell{0, 3, 0}).status, Status::goal_out_of_map);
+  EXPECT_EQ(planner.plan(Cell{0, 0, 0}, Cell{0, 0, 1}).status, Status::goal_out_of_map);
+  const PlanResult same = planner.plan(Cell{1, 1, 0}, Cell{1, 1, 0});
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(same.cells.size(), 1u);
+  EXPECT_EQ(same.cost, 0.0);
+  CostParams bad;
+  bad.unknown_cost = 0.1;
+  EXPECT_EQ(planner.set_map(from_rows({".."}), bad), Status::invalid_parameters);
+  EXPECT_EQ(planner.grid().geometry().size_y, 3);  // the previous map is kept
+}
+
+TEST(Planner, UpdatesRepairThePathAndRemoveStaleRisk) {
+  Planner planner;
+  ASSERT_EQ(planner.set_map(from_rows({".......", ".......", "......."})), Status::ok);
+  PlanResult r = planner.plan(Cell{0, 1, 0}, Cell{6, 1, 0});
+  ASSERT_TRUE(r.ok());
+  const double free_cost = r.cost;
+
+  const std::vector<CellUpdate> block = {{Cell{3, 0, 0}, CellState::occupied},
+                                         {Cell{3, 1, 0}, CellState::occupied}};
+  ASSERT_EQ(planner.update_cells(block), Status::ok);
+  EXPECT_DOUBLE_EQ(planner.cell_cost(Cell{2, 1, 0}), 1.0 + 10000.0 / 3.0);
+  r = planner.plan();
+  ASSERT_TRUE(r.ok());
+  EXPECT_GT(r.cost, free_cost);
+  for (const Cell& c : r.cells)
+    EXPECT_FALSE(c.x == 3 && c.y < 2);
+
+  const std::vector<CellUpdate> unblock = {{Cell{3, 0, 0}, CellState::free},
+                                           {Cell{3, 1, 0}, CellState::free}};
+  ASSERT_EQ(planner.update_cells(unblock), Status::ok);
+  EXPECT_DOUBLE_EQ(planner.cell_cost(Cell{2, 1, 0}), 1.0);  // no stale risk
+  r = planner.plan();
+  ASSERT_TRUE(r.ok());
+  EXPECT_DOUBLE_EQ(r.cost, free_cost);
+
+  const std::vector<CellUpdate> outside = {{Cell{9, 0, 0}, CellState::free}};
+  EXPECT_EQ(planner.update_cells(outside), Status::cell_out_of_map);
+}
+
+TEST(Planner, MovingTheStartKeepsTheGoal) {
+  Planner planner;
+  ASSERT_EQ(planner.set_map(from_rows({"........", "........"}), no_risk()), Status::ok);
+  ASSERT_EQ(planner.set_goal(Cell{7, 0, 0}), Status::ok);
+  ASSERT_EQ(planner.set_start(Cell{0, 0, 0}), Status::ok);
+  ASSERT_TRUE(planner.plan().ok());
+  ASSERT_EQ(planner.set_start(Cell{3, 1, 0}), Status::ok);
+  const PlanResult r = planner.plan();
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.cells.front(), (Cell{3, 1, 0}));
+  EXPECT_DOUBLE_EQ(r.cost, 3.0 + std::sqrt(2.0));
+  EXPECT_EQ(planner.set_start(Cell{8, 0, 0}), Status::start_out_of_map);
+}
+
+TEST(Planner, ThreeDimensionalBodyDiagonal) {
+  GridGeometry g;
+  g.size_x = g.size_y = g.size_z = 3;
+  OccupancyGrid grid(g);
+  Planner planner;
+  ASSERT_EQ(planner.set_map(grid, no_risk()), Status::ok);
+  PlanResult r = planner.plan(Cell{0, 0, 0}, Cell{2, 2, 2});
+  ASSERT_TRUE(r.ok());
+  EXPECT_DOUBLE_EQ(r.cost, 2.0 * std::sqrt(3.0));
+  // Blocking one cell of the first move's 2x2x2 box forbids that move.
+  grid.set(Cell{1, 0, 0}, CellState::occupied);
+  ASSERT_EQ(planner.set_map(grid, no_risk()), Status::ok);
+  r = planner.plan(Cell{0, 0, 0}, Cell{1, 1, 1});
+  ASSERT_TRUE(r.ok());
+  EXPECT_GT(r.cost, std::sqrt(3.0));
+}
+
+TEST(Planner, CopiesAreIndependent) {
+  Planner a;
+  ASSERT_EQ(a.set_map(from_rows({"....", "...."}), no_risk()), Status::ok);
+  ASSERT_TRUE(a.plan(Cell{0, 0, 0}, Cell{3, 0, 0}).ok());
+  Planner b = a;
+  const std::vector<CellUpdate> wall = {{Cell{1, 0, 0}, CellState::occupied},
+                                        {Cell{1, 1, 0}, CellState::occupied}};
+  ASSERT_EQ(b.update_cells(wall), Status::ok);
+  EXPECT_EQ(b.plan().status, Status::no_path);
+  EXPECT_TRUE(a.plan().ok());
+}
+
+TEST(Planner, InterruptedSearchResumes) {
+  GridGeometry g;
+  g.size_x = g.size_y = 200;
+  Planner planner;
+  ASSERT_EQ(planner.set_map(OccupancyGrid(g), no_risk()), Status::ok);
+  const PlanResult stopped = planner.plan(Cell{0, 0, 0}, Cell{199, 150, 0}, [] { return true; });
+  EXPECT_EQ(stopped.status, Status::interrupted);
+  const PlanResult r = planner.plan();
+  ASSERT_TRUE(r.ok());
+  EXPECT_NEAR(r.cost, 49.0 + 150.0 * std::sqrt(2.0), 1e-9);
+}
+
+TEST(Planner, MemoryIsAFewDozenBytesPerCell) {
+  GridGeometry g;
+  g.size_x = g.size_y = 100;
+  g.size_z = 10;
+  Planner planner;
+  ASSERT_EQ(planner.set_map(OccupancyGrid(g)), Status::ok);
+  ASSERT_TRUE(planner.plan(Cell{0, 0, 0}, Cell{99, 99, 9}).ok());
+  const double per_cell = static_cast<double>(planner.memory_bytes()) / 1e5;
+  EXPECT_LT(per_cell, 64.0) << "the released D*+ spends about 12 KB per voxel";
+}
+
+}  // namespace
+}  // namespace dsp
