@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 include(GoogleTest)
 
 # dsp_add_test(<name> <labels> <sources...>): one gtest executable per area; its tests are
@@ -41,9 +42,12 @@ dsp_add_test(dsp_benchmark_data_tests "integration"
 )
 
 if(DSP_BUILD_APP)
-  add_test(NAME cli_test
-    COMMAND ${CMAKE_COMMAND} -E env DSP=$<TARGET_FILE:dsp> DATA=${CMAKE_CURRENT_SOURCE_DIR}/data
-            EXAMPLES=${PROJECT_SOURCE_DIR}/examples
-            bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/cli_test.sh)
-  set_tests_properties(cli_test PROPERTIES LABELS "integration")
+  dsp_add_test(dsp_cli_tests "integration" integration/cli_test.cpp)
+  target_link_libraries(dsp_cli_tests PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(dsp_cli_tests PRIVATE DSP_BINARY="$<TARGET_FILE:dsp>")
+  add_dependencies(dsp_cli_tests dsp)
 endif()
+
+# The OctoMap reader's tests compare against liboctomap directly.
+target_include_directories(dsp_io_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(dsp_io_tests PRIVATE ${OCTOMAP_LIBRARIES})

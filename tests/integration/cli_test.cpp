@@ -1,0 +1,193 @@
+// The `dsp` program end to end: runs the built binary and reads what it prints.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+const std::string kData = DSP_TEST_DATA_DIR;
+const std::string kDsp = DSP_BINARY;
+
+struct Output {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+  [[nodiscard]] std::vector<std::string> out_lines() const {
+    std::vector<std::string> lines;
+    std::istringstream is(out);
+    for (std::string line; std::getline(is, line);)
+      lines.push_back(line);
+    return lines;
+  }
+};
+
+Output run(const std::string& args) {
+  const auto err_path = std::filesystem::temp_directory_path() /
+                        ("dsp_cli_test_" + std::to_string(::getpid()) + ".err");
+  const std::string cmd = kDsp + " " + args + " 2>" + err_path.string();
+  Output r;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr)
+    return r;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;)
+    r.out.append(buf, n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream err(err_path);
+  r.err.assign(std::istreambuf_iterator<char>(err), std::istreambuf_iterator<char>());
+  std::filesystem::remove(err_path);
+  return r;
+}
+
+int count_lines(const std::string& s) {
+  int n = 0;
+  for (const char c : s)
+    n += c == '\n';
+  return n;
+}
+
+TEST(Cli, SingleQueryJson) {
+  const Output r =
+      run("plan --map " + kData + "/movingai/2d/arena.map --start 1,11 --goal 4,12 --output json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = r.out_lines();
+  ASSERT_EQ(lines.size(), 1u);
+  const nlohmann::json j = nlohmann::json::parse(lines[0]);
+  EXPECT_EQ(j.at("status"), "ok");
+  const auto& cells = j.at("cells");
+  ASSERT_GE(cells.size(), 4u);
+  EXPECT_EQ(cells.front(), nlohmann::json::parse("[1,11]"));
+  EXPECT_EQ(cells.back(), nlohmann::json::parse("[4,12]"));
+  EXPECT_EQ(j.at("points").size(), cells.size());
+  EXPECT_DOUBLE_EQ(j.at("points")[0][0].get<double>(), 1.5);
+  EXPECT_GE(j.at("cost").get<double>(), j.at("length").get<double>());
+  EXPECT_GT(j.at("expansions").get<int>(), 0);
+}
+
+TEST(Cli, ScenarioBatchMatchesPublishedOptimaInInputOrder) {
+  const std::string map = kData + "/movingai/2d/arena.map";
+  const Output r = run("plan --map " + map + " --scen " + map +
+                    ".scen --every 10 --risk-radius 0 --output json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = r.out_lines();
+  ASSERT_EQ(lines.size(), 16u);  // 160 scenarios, every 10th, the first included
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const nlohmann::json j = nlohmann::json::parse(lines[i]);
+    EXPECT_EQ(j.at("query").get<std::size_t>(), i);
+    ASSERT_EQ(j.at("status"), "ok");
+    const double optimal = j.at("optimal").get<double>();
+    EXPECT_NEAR(j.at("length").get<double>(), optimal, 1e-3 * std::max(1.0, optimal));
+    EXPECT_NEAR(j.at("cost").get<double>(), j.at("length").get<double>(), 1e-9 * optimal);
+  }
+  // The first scenario of arena.map.scen is (1,11) -> (1,12).
+  EXPECT_EQ(nlohmann::json::parse(lines[0]).at("start"), nlohmann::json::parse("[1,11]"));
+}
+
+TEST(Cli, QueriesFileAnd3dMap) {
+  const auto path = std::filesystem::temp_directory_path() / "dsp_cli_test_queries.txt";
+  {
+    std::ofstream f(path);
+    f << "# sx sy sz gx gy gz\n56 76 52 48 85 45\n\n57 47 47 45 67 56\n";
+  }
+  const Output r = run("plan --map " + kData + "/movingai/3d/Simple.3dmap --queries " + path.string() +
+                    " --risk-radius 0 --output json");
+  std::filesystem::remove(path);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = r.out_lines();
+  ASSERT_EQ(lines.size(), 2u);
+  const nlohmann::json a = nlohmann::json::parse(lines[0]);
+  const nlohmann::json b = nlohmann::json::parse(lines[1]);
+  EXPECT_EQ(a.at("start"), nlohmann::json::parse("[56,76,52]"));
+  EXPECT_EQ(b.at("goal"), nlohmann::json::parse("[45,67,56]"));
+  EXPECT_EQ(a.at("cells")[0].size(), 3u);
+  // Published optima of the first two problems of Simple.3dmap.3dscen.
+  EXPECT_NEAR(a.at("length").get<double>(), 15.31710829, 1e-6);
+  EXPECT_NEAR(b.at("length").get<double>(), 28.12022691, 1e-6);
+}
+
+TEST(Cli, WorldCoordinatesOnARosMap) {
+  const Output r = run("plan --map " + kData +
+                    "/rosmap/turtlebot3_world.yaml --start-world -1.99,-0.49 "
+                    "--goal-world 2.01,0.51 --output json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out_lines().at(0));
+  // origin (-10, -10), resolution 0.05: x = -1.99 is in cell 160, y = -0.49 in cell 190.
+  EXPECT_EQ(j.at("start"), nlohmann::json::parse("[160,190]"));
+  EXPECT_EQ(j.at("goal"), nlohmann::json::parse("[240,210]"));
+  if (j.at("status") == "ok") {
+    EXPECT_NEAR(j.at("points")[0][0].get<double>(), -10.0 + 160.5 * 0.05, 1e-9);
+  }
+}
+
+TEST(Cli, HumanSummary) {
+  const std::string map = kData + "/movingai/2d/den201d.map";
+  const Output r = run("plan --map " + map + " --scen " + map + ".scen --every 50 --risk-radius 0");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 queries: 3 with a path"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 differ from the published optimum"), std::string::npos) << r.out;
+}
+
+TEST(Cli, QueryWithoutPathIsAResultNotAnError) {
+  // (0,0) is inside the border wall of arena.map.
+  const Output r =
+      run("plan --map " + kData + "/movingai/2d/arena.map --start 0,0 --goal 4,12 --output json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out_lines().at(0)).at("status"), "start_occupied");
+}
+
+TEST(Cli, BadArgumentsGiveOneLineOnStderr) {
+  const std::string arena = kData + "/movingai/2d/arena.map";
+  const std::vector<std::string> bad = {
+      "plan --map /nonexistent/map.map --start 1,1 --goal 2,2",
+      "plan --map " + kData + "/rosmap/depot.pgm --start 1,1 --goal 2,2",
+      "plan --map " + arena + " --start 1,11 --goal 4,12 --risk-formula magic",
+      "plan --map " + arena + " --start 1,11 --goal 4,12 --free-cost -1",
+      "plan --map " + arena + " --start 1,11 --goal 4,12 --unknown-cost 0.5",
+      "plan --map " + arena + " --start 1,11 --goal 4,12 --risk-radius -1",
+      "plan --map " + arena + " --start 1,11",
+      "plan --map " + arena + " --start 1,x --goal 4,12",
+      "plan --map " + arena + " --start 1.5,11 --goal 4,12",
+      "plan --map " + arena + " --scen " + arena + ".scen --every 0",
+      "plan --map " + arena + " --start 1,11 --goal 4,12 --output xml",
+      "plan --map " + arena + " --start-world 1000,1000 --goal 4,12",
+      "plan --map " + kData + "/movingai/3d/Simple.3dmap --start 1,2 --goal 3,4",
+      "plan --map " + arena + " --scen " + kData + "/movingai/3d/Simple.3dmap.3dscen",
+      "plan --map " + arena + " --queries /nonexistent/queries.txt",
+      "plan --start 1,1 --goal 2,2",
+      "frobnicate",
+  };
+  for (const std::string& args : bad) {
+    const Output r = run(args);
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_EQ(count_lines(r.err), 1) << args << "\nstderr: " << r.err;
+    EXPECT_EQ(r.err.rfind("dsp: ", 0), 0u) << args << "\nstderr: " << r.err;
+    EXPECT_TRUE(r.out.empty()) << args << "\nstdout: " << r.out;
+  }
+}
+
+TEST(Cli, HelpAndVersion) {
+  const Output help = run("plan --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--risk-formula"), std::string::npos);
+  EXPECT_NE(help.out.find("--scen"), std::string::npos);
+  const Output version = run("--version");
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_NE(version.out.find("dsp "), std::string::npos);
+}
+
+TEST(Cli, InfoDescribesTheMap) {
+  const Output r = run("info --map " + kData + "/movingai/2d/arena.map");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("2D grid 49 x 49 x 1 cells"), std::string::npos) << r.out;
+}
+
+}  // namespace
