@@ -170,13 +170,17 @@ struct Planner::Impl {
       last_v = start_v;
     }
   }
-  Status compute_shortest_path(const StopCondition& stop) {
+  /// D* Lite's main loop. It runs until the start is consistent and no queued key is below the
+  /// start's (the basic version's condition: the start's g is then final, not only its rhs). With
+  /// `expand_ties` it also expands every vertex whose k1 equals the start's up to rounding.
+  Status compute_shortest_path(const StopCondition& stop, bool expand_ties = false) {
     std::uint64_t iterations = 0;
-    while (true) {
+    while (!queue.empty()) {
       const detail::Key top = queue.top_key();
-      if (!(top < calculate_key(start_v)) && !(rhs[start_v] > g[start_v]))
-        break;
-      if (queue.empty())
+      const detail::Key ks = calculate_key(start_v);
+      const bool below =
+          expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1)) : top < ks;
+      if (!below && rhs[start_v] == g[start_v])
         break;
       if (stop && (++iterations & 255u) == 0 && stop())
         return Status::interrupted;
@@ -219,11 +223,16 @@ struct Planner::Impl {
     }
     return Status::ok;
   }
-  void extract_path(PlanResult& out) const {
-    const GridGeometry& geo = grid.geometry();
+  /// Follows the g values from the start to the goal: from each vertex, the move minimising
+  /// c(s, s') + g(s'). After compute_shortest_path() this is a shortest path (D* Lite's theorem);
+  /// the walk also checks it, so that rounding ties between a vertex on the path and a stale one
+  /// can never yield a wrong path or a cycle: every step must keep c + g(s') == g(s) (up to
+  /// rounding), so g strictly decreases. Returns false when the check fails.
+  [[nodiscard]] bool extract_path(PlanResult& out) const {
+    out.cells.clear();
+    out.cost = out.length_cells = 0.0;
     std::uint32_t v = start_v;
     out.cells.push_back(cell_of(v));
-    const std::size_t max_steps = grid.size();
     while (v != goal_v) {
       double best = kInf, best_cost = kInf, best_step = 0.0;
       std::uint32_t next = v;
@@ -240,23 +249,21 @@ struct Planner::Impl {
           next = s;
         }
       }
-      if (best == kInf || out.cells.size() > max_steps) {
-        // Unreachable when the search is consistent; reported rather than looping.
-        out.status = Status::no_path;
-        out.cells.clear();
-        out.cost = out.length_cells = 0.0;
-        return;
+      const double here = g[v];
+      if (best == kInf || !(g[next] < here) || std::abs(best - here) > 1e-9 * std::max(1.0, here)) {
+        return false;
       }
       out.cost += best_cost;
       out.length_cells += best_step;
       v = next;
       out.cells.push_back(cell_of(v));
     }
+    const GridGeometry& geo = grid.geometry();
     out.length_m = out.length_cells * geo.resolution_m;
     out.points.reserve(out.cells.size());
     for (const Cell& c : out.cells)
       out.points.push_back(geo.to_world(c));
-    out.status = Status::ok;
+    return true;
   }
 
   // ---- map ----
@@ -317,15 +324,15 @@ struct Planner::Impl {
 
   /// Recomputes C(v) over `region`; appends the vertices whose cost changed.
   void recompute_costs(const detail::CellBox& region, std::vector<std::uint32_t>& changed) {
-    detail::for_each_obstacle_distance_sq(grid, params.risk_radius_cells, region, scratch,
-                                          [&](const Cell& c, std::int32_t d2) {
-                                            const std::uint32_t v = vertex(c);
-                                            const double nc = dsp::cell_cost(grid.at(c), d2, params);
-                                            if (nc != cost[v]) {
-                                              cost[v] = nc;
-                                              changed.push_back(v);
-                                            }
-                                          });
+    detail::for_each_obstacle_distance_sq(
+        grid, params.risk_radius_cells, region, scratch, [&](const Cell& c, std::int32_t d2) {
+          const std::uint32_t v = vertex(c);
+          const double nc = dsp::cell_cost(grid.at(c), d2, params);
+          if (nc != cost[v]) {
+            cost[v] = nc;
+            changed.push_back(v);
+          }
+        });
   }
 };
 
@@ -470,13 +477,31 @@ PlanResult Planner::plan(const StopCondition& stop) {
   } else {
     s.sync_start();
   }
-  const Status st = s.compute_shortest_path(stop);
+  Status st = s.compute_shortest_path(stop);
   if (st != Status::ok)
     return finish(st);
-  if (s.rhs[s.start_v] == kInf && s.start_v != s.goal_v)
+  if (s.g[s.start_v] == kInf)
     return finish(Status::no_path);
-  s.extract_path(out);
-  return finish(out.status);
+  if (s.extract_path(out))
+    return finish(Status::ok);
+  // Rounding left a tie between the start's key and a stale vertex on the greedy walk: expand
+  // the ties, and as a last resort search afresh (a fresh search has no stale values).
+  ++s.stats.repairs;
+  st = s.compute_shortest_path(stop, /*expand_ties=*/true);
+  if (st != Status::ok)
+    return finish(st);
+  if (s.extract_path(out))
+    return finish(Status::ok);
+  ++s.stats.repairs;
+  s.initialise();
+  st = s.compute_shortest_path(stop);
+  if (st != Status::ok)
+    return finish(st);
+  if (s.g[s.start_v] != kInf && s.extract_path(out))
+    return finish(Status::ok);
+  out.cells.clear();
+  out.cost = out.length_cells = 0.0;
+  return finish(Status::no_path);
 }
 
 PlanResult Planner::plan(const Cell& start, const Cell& goal, const StopCondition& stop) {

@@ -35,6 +35,7 @@ struct CellUpdate {
 struct SearchStats {
   std::uint64_t expansions = 0;     ///< vertices expanded by this plan() call
   std::uint64_t queue_updates = 0;  ///< insertions, key updates and removals of the queue
+  std::uint32_t repairs = 0;        ///< extra passes after a failed path check (normally 0)
   double elapsed_s = 0.0;           ///< wall time of this plan() call, seconds
 };
 

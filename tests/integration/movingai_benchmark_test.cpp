@@ -162,8 +162,8 @@ TEST_P(MovingAi2d, EveryScenarioMatchesPublishedOptimum) {
 INSTANTIATE_TEST_SUITE_P(Maps, MovingAi2d,
                          ::testing::Values("arena", "den201d", "lak303d", "Berlin_0_256",
                                            "random512-10-0", "maze512-1-0"),
-                         [](const auto& info) {
-                           std::string name = info.param;
+                         [](const auto& param_info) {
+                           std::string name = param_info.param;
                            std::replace(name.begin(), name.end(), '-', '_');
                            return name;
                          });
