@@ -308,9 +308,24 @@ struct Planner::Impl {
       }
     }
     cost.assign(n, kInf);
-    const std::vector<double> inner = cell_costs(grid, params);
-    for (std::size_t i = 0; i < inner.size(); ++i)
-      cost[vertex(geo.cell(i))] = inner[i];
+    // The cost layer in slabs of layers (rows in 2D), so that the scratch space of the risk
+    // passes stays a small fraction of the grid.
+    std::vector<std::uint32_t> unused;
+    const std::int32_t slab = 16;
+    if (geo.is_2d()) {
+      for (std::int32_t y0 = 0; y0 < geo.size_y; y0 += slab) {
+        recompute_costs(
+            {Cell{0, y0, 0}, Cell{geo.size_x - 1, std::min(y0 + slab, geo.size_y) - 1, 0}}, unused,
+            /*record=*/false);
+      }
+    } else {
+      for (std::int32_t z0 = 0; z0 < geo.size_z; z0 += slab) {
+        recompute_costs({Cell{0, 0, z0},
+                         Cell{geo.size_x - 1, geo.size_y - 1, std::min(z0 + slab, geo.size_z) - 1}},
+                        unused, /*record=*/false);
+      }
+    }
+    scratch = std::vector<std::int32_t>();
     g.assign(n, kInf);
     rhs.assign(n, kInf);
     queue.reset(n);
@@ -323,14 +338,16 @@ struct Planner::Impl {
   }
 
   /// Recomputes C(v) over `region`; appends the vertices whose cost changed.
-  void recompute_costs(const detail::CellBox& region, std::vector<std::uint32_t>& changed) {
+  void recompute_costs(const detail::CellBox& region, std::vector<std::uint32_t>& changed,
+                       bool record = true) {
     detail::for_each_obstacle_distance_sq(
         grid, params.risk_radius_cells, region, scratch, [&](const Cell& c, std::int32_t d2) {
           const std::uint32_t v = vertex(c);
           const double nc = dsp::cell_cost(grid.at(c), d2, params);
           if (nc != cost[v]) {
             cost[v] = nc;
-            changed.push_back(v);
+            if (record)
+              changed.push_back(v);
           }
         });
   }
