@@ -90,8 +90,9 @@ TEST(RiskLayer, RadiusZeroMeansNoRisk) {
   p.risk_radius_cells = 0;
   const std::vector<double> c = cell_costs(g, p);
   for (std::size_t i = 0; i < c.size(); ++i) {
-    if (i != g.geometry().index(Cell{1, 1, 0}))
+    if (i != g.geometry().index(Cell{1, 1, 0})) {
       EXPECT_DOUBLE_EQ(c[i], 1.0);
+    }
   }
 }
 
