@@ -22,9 +22,13 @@ namespace dsp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The same values as std::sqrt(2.0) and std::sqrt(3.0) (correctly rounded).
+constexpr double kSqrt2 = 1.4142135623730951;
+constexpr double kSqrt3 = 1.7320508075688772;
 
 /// One of the 8 (2D) or 26 (3D) moves, in padded linear offsets.
 struct Move {
+  std::int32_t dx = 0, dy = 0, dz = 0;
   std::ptrdiff_t offset = 0;  ///< from u to v
   double step = 1.0;          ///< |step| in cell units
   int box_count = 0;          ///< cells of the spanned box other than u and v
@@ -98,10 +102,19 @@ struct Planner::Impl {
   }
 
   // ---- D* Lite ----
-  [[nodiscard]] double heuristic_from_start(std::uint32_t v) const {
-    std::int32_t x, y, z;
-    decode(v, x, y, z);
-    return params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz);
+  /// C_f x octile distance from the start to padded coordinates (x, y, z); the same
+  /// arithmetic as dsp::octile_distance, inlined for the inner loop.
+  [[nodiscard]] double heuristic_at(std::int32_t x, std::int32_t y, std::int32_t z) const {
+    double a = std::abs(static_cast<double>(x - start_px));
+    double b = std::abs(static_cast<double>(y - start_py));
+    double c = std::abs(static_cast<double>(z - start_pz));
+    if (a < b)
+      std::swap(a, b);
+    if (b < c)
+      std::swap(b, c);
+    if (a < b)
+      std::swap(a, b);
+    return params.free_cost * ((a - b) + kSqrt2 * (b - c) + kSqrt3 * c);
   }
   [[nodiscard]] double heuristic(std::uint32_t a, std::uint32_t b) const {
     std::int32_t ax, ay, az, bx, by, bz;
@@ -109,9 +122,15 @@ struct Planner::Impl {
     decode(b, bx, by, bz);
     return params.free_cost * octile_distance(ax - bx, ay - by, az - bz);
   }
-  [[nodiscard]] detail::Key calculate_key(std::uint32_t v) const {
+  [[nodiscard]] detail::Key calculate_key_at(std::uint32_t v, std::int32_t x, std::int32_t y,
+                                             std::int32_t z) const {
     const double m = std::min(g[v], rhs[v]);
-    return detail::Key{m + heuristic_from_start(v) + km, m};
+    return detail::Key{m + heuristic_at(x, y, z) + km, m};
+  }
+  [[nodiscard]] detail::Key calculate_key(std::uint32_t v) const {
+    std::int32_t x, y, z;
+    decode(v, x, y, z);
+    return calculate_key_at(v, x, y, z);
   }
   [[nodiscard]] double min_successor(std::uint32_t u) const {
     double best = kInf;
@@ -124,9 +143,15 @@ struct Planner::Impl {
     return best;
   }
   void update_vertex(std::uint32_t u) {
+    std::int32_t x, y, z;
+    decode(u, x, y, z);
+    update_vertex_at(u, x, y, z);
+  }
+  /// UpdateVertex(u), with u's padded coordinates known to the caller.
+  void update_vertex_at(std::uint32_t u, std::int32_t x, std::int32_t y, std::int32_t z) {
     const bool queued = queue.contains(u);
     if (g[u] != rhs[u]) {
-      const detail::Key k = calculate_key(u);
+      const detail::Key k = calculate_key_at(u, x, y, z);
       if (queued) {
         queue.update(u, k);
       } else {
@@ -185,7 +210,9 @@ struct Planner::Impl {
       if (stop && (++iterations & 255u) == 0 && stop())
         return Status::interrupted;
       const std::uint32_t u = queue.top();
-      const detail::Key k_new = calculate_key(u);
+      std::int32_t ux, uy, uz;
+      decode(u, ux, uy, uz);
+      const detail::Key k_new = calculate_key_at(u, ux, uy, uz);
       if (top < k_new) {
         queue.update(u, k_new);
         ++stats.queue_updates;
@@ -194,14 +221,18 @@ struct Planner::Impl {
         queue.remove(u);
         ++stats.queue_updates;
         ++stats.expansions;
+        // Only neighbours whose rhs drops change; start and k_m are fixed within this loop, so
+        // the others' queue entries stay valid.
         for (const Move& m : moves) {
           const double c = edge(u, m);
           if (c == kInf)
             continue;
           const std::uint32_t s = neighbour(u, m);
-          if (s != goal_v)
-            rhs[s] = std::min(rhs[s], c + g[u]);
-          update_vertex(s);
+          const double through_u = c + g[u];
+          if (s != goal_v && through_u < rhs[s]) {
+            rhs[s] = through_u;
+            update_vertex_at(s, ux + m.dx, uy + m.dy, uz + m.dz);
+          }
         }
       } else {
         const double g_old = g[u];
@@ -212,13 +243,17 @@ struct Planner::Impl {
           if (c == kInf)
             continue;
           const std::uint32_t s = neighbour(u, m);
-          if (s != goal_v && rhs[s] == c + g_old)
-            rhs[s] = min_successor(s);
-          update_vertex(s);
+          if (s != goal_v && rhs[s] == c + g_old) {
+            const double recomputed = min_successor(s);
+            if (recomputed != rhs[s]) {
+              rhs[s] = recomputed;
+              update_vertex_at(s, ux + m.dx, uy + m.dy, uz + m.dz);
+            }
+          }
         }
         if (u != goal_v && rhs[u] == g_old)
           rhs[u] = min_successor(u);
-        update_vertex(u);
+        update_vertex_at(u, ux, uy, uz);
       }
     }
     return Status::ok;
@@ -289,6 +324,9 @@ struct Planner::Impl {
                    static_cast<std::ptrdiff_t>(px) *
                        (static_cast<std::ptrdiff_t>(y) + static_cast<std::ptrdiff_t>(py) * z);
           };
+          m.dx = dx;
+          m.dy = dy;
+          m.dz = dz;
           m.offset = off(dx, dy, dz);
           m.step = std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
           for (std::int32_t az : {0, dz}) {

@@ -173,9 +173,9 @@ TEST(Warframe3d, SimpleEveryScenarioMatchesPublishedOptimum) {
   expect_all_optimal(base, base + ".3dscen", 1, 10000);
 }
 
-TEST(Warframe3d, ComplexEveryFifthScenarioMatchesPublishedOptimum) {
+TEST(Warframe3d, ComplexEveryScenarioMatchesPublishedOptimum) {
   const std::string base = kData + "/movingai/3d/Complex.3dmap";
-  expect_all_optimal(base, base + ".3dscen", 5, 2000);
+  expect_all_optimal(base, base + ".3dscen", 1, 10000);
 }
 
 }  // namespace
