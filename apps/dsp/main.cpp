@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <new>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -184,8 +185,15 @@ int run_plan(const PlanOptions& o) {
   }
 
   dsp::Planner planner;
-  if (planner.set_map(std::move(map.value()), params) != dsp::Status::ok) {
-    throw UsageError{o.map + ": the planner refused the map"};
+  try {
+    if (planner.set_map(std::move(map.value()), params) != dsp::Status::ok) {
+      throw UsageError{o.map + ": the planner refused the map"};
+    }
+  } catch (const std::bad_alloc&) {
+    std::ostringstream os;
+    os << o.map << ": not enough memory to plan on " << geo.cell_count()
+       << " cells (the planner keeps about 29 bytes per cell)";
+    throw UsageError{os.str()};
   }
 
   const bool json = o.output == "json";
@@ -303,6 +311,9 @@ int main(int argc, char** argv) {
   } catch (const UsageError& e) {
     std::cerr << "dsp: " << e.message << '\n';
     return 2;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "dsp: out of memory\n";
+    return 3;
   } catch (const std::exception& e) {
     std::cerr << "dsp: internal error: " << e.what() << '\n';
     return 3;
