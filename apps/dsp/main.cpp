@@ -163,13 +163,10 @@ int run_plan(const PlanOptions& o) {
     std::vector<dsp::io::Query>& all = read.value();
     for (std::size_t i = 0; i < all.size(); i += o.every)
       queries.push_back(all[i]);
-    if (!three_d) {
-      for (const auto& q : queries) {
-        if (q.start.z != 0 || q.goal.z != 0) {
-          throw UsageError{(o.scen.empty() ? o.queries : o.scen) + ": 3D queries on the 2D map " +
-                           o.map};
-        }
-      }
+    const std::string& file = o.scen.empty() ? o.queries : o.scen;
+    if (!all.empty() && all.front().three_d != three_d) {
+      throw UsageError{file + ": " + (three_d ? "2D" : "3D") + " queries on the " +
+                       (three_d ? "3D" : "2D") + " map " + o.map};
     }
   } else {
     if (o.start.empty() && o.start_world.empty())

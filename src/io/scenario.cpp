@@ -117,6 +117,7 @@ Result<Queries> parse_queries(const std::string& path, std::string_view text) {
       v[i] = *c;
     }
     Query q;
+    q.three_d = arity == 6;
     if (arity == 4) {
       q.start = Cell{v[0], v[1], 0};
       q.goal = Cell{v[2], v[3], 0};
@@ -177,7 +178,7 @@ Result<Queries> parse_scen(const std::string& path, std::string_view text) {
     if (!optimal) {
       return Result<Queries>::failure(error);
     }
-    queries.push_back(Query{Cell{c[0], c[1], 0}, Cell{c[2], c[3], 0}, *optimal});
+    queries.push_back(Query{Cell{c[0], c[1], 0}, Cell{c[2], c[3], 0}, *optimal, false});
   }
   if (queries.empty()) {
     return no_queries(path);
@@ -223,7 +224,7 @@ Result<Queries> parse_3dscen(const std::string& path, std::string_view text) {
     if (!ratio) {
       return Result<Queries>::failure(error);
     }
-    queries.push_back(Query{Cell{c[0], c[1], c[2]}, Cell{c[3], c[4], c[5]}, *optimal});
+    queries.push_back(Query{Cell{c[0], c[1], c[2]}, Cell{c[3], c[4], c[5]}, *optimal, true});
   }
   if (queries.empty()) {
     return no_queries(path);

@@ -76,7 +76,7 @@ TEST(Cli, SingleQueryJson) {
 TEST(Cli, ScenarioBatchMatchesPublishedOptimaInInputOrder) {
   const std::string map = kData + "/movingai/2d/arena.map";
   const Output r = run("plan --map " + map + " --scen " + map +
-                    ".scen --every 10 --risk-radius 0 --output json");
+                       ".scen --every 10 --risk-radius 0 --output json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.out_lines();
   ASSERT_EQ(lines.size(), 16u);  // 160 scenarios, every 10th, the first included
@@ -98,8 +98,8 @@ TEST(Cli, QueriesFileAnd3dMap) {
     std::ofstream f(path);
     f << "# sx sy sz gx gy gz\n56 76 52 48 85 45\n\n57 47 47 45 67 56\n";
   }
-  const Output r = run("plan --map " + kData + "/movingai/3d/Simple.3dmap --queries " + path.string() +
-                    " --risk-radius 0 --output json");
+  const Output r = run("plan --map " + kData + "/movingai/3d/Simple.3dmap --queries " +
+                       path.string() + " --risk-radius 0 --output json");
   std::filesystem::remove(path);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto lines = r.out_lines();
@@ -116,8 +116,8 @@ TEST(Cli, QueriesFileAnd3dMap) {
 
 TEST(Cli, WorldCoordinatesOnARosMap) {
   const Output r = run("plan --map " + kData +
-                    "/rosmap/turtlebot3_world.yaml --start-world -1.99,-0.49 "
-                    "--goal-world 2.01,0.51 --output json");
+                       "/rosmap/turtlebot3_world.yaml --start-world -1.99,-0.49 "
+                       "--goal-world 2.01,0.51 --output json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out_lines().at(0));
   // origin (-10, -10), resolution 0.05: x = -1.99 is in cell 160, y = -0.49 in cell 190.
@@ -161,6 +161,7 @@ TEST(Cli, BadArgumentsGiveOneLineOnStderr) {
       "plan --map " + arena + " --start-world 1000,1000 --goal 4,12",
       "plan --map " + kData + "/movingai/3d/Simple.3dmap --start 1,2 --goal 3,4",
       "plan --map " + arena + " --scen " + kData + "/movingai/3d/Simple.3dmap.3dscen",
+      "plan --map " + kData + "/movingai/3d/Simple.3dmap --scen " + arena + ".scen",
       "plan --map " + arena + " --queries /nonexistent/queries.txt",
       "plan --start 1,1 --goal 2,2",
       "frobnicate",

@@ -3,58 +3,18 @@
 
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
-#include <random>
 #include <string>
-#include <string_view>
+
+#include "io/io_test_util.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
 using dsp::CellState;
 using dsp::OccupancyGrid;
 using dsp::io::read_map;
-
-std::string data(const std::string& name) {
-  return std::string(DSP_TEST_DATA_DIR) + "/" + name;
-}
-
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("dsp_map_reader_" + std::string(info->name()) + "_" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  [[nodiscard]] std::string path(const std::string& name) const { return (path_ / name).string(); }
-  std::string write(const std::string& name, std::string_view content) const {
-    std::ofstream out(path_ / name, std::ios::binary);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    return path(name);
-  }
-
- private:
-  fs::path path_;
-};
-
-void expect_failure(const dsp::io::Result<OccupancyGrid>& r, const std::string& path,
-                    const std::string& fragment = "") {
-  ASSERT_FALSE(r.ok());
-  EXPECT_FALSE(r.error().empty());
-  EXPECT_NE(r.error().find(path), std::string::npos) << r.error();
-  EXPECT_NE(r.error().find(fragment), std::string::npos) << r.error();
-  EXPECT_EQ(r.error().find('\n'), std::string::npos) << "multi-line error: " << r.error();
-}
+using dsp::test::data;
+using dsp::test::expect_failure;
+using dsp::test::TempDir;
 
 TEST(ReadMap, SameGridAsTheFormatReaders) {
   const std::string map = data("movingai/2d/den201d.map");
@@ -75,7 +35,7 @@ TEST(ReadMap, SameGridAsTheFormatReaders) {
 }
 
 TEST(ReadMap, ExtensionIsCaseInsensitive) {
-  TempDir dir;
+  TempDir dir("dsp_map_reader_");
   const std::string map = "type octile\nheight 1\nwidth 2\nmap\n.@\n";
   const auto upper = read_map(dir.write("UPPER.MAP", map));
   ASSERT_TRUE(upper.ok()) << upper.error();
@@ -100,7 +60,7 @@ TEST(ReadMap, ExtensionIsCaseInsensitive) {
 TEST(ReadMap, OctomapExtensionsGoToTheOctomapReader) {
   // Only the dispatch is tested here (the reader has its own tests): a missing .bt or .ot file is
   // an error naming it, not an "unsupported format".
-  TempDir dir;
+  TempDir dir("dsp_map_reader_");
   for (const char* name : {"missing.bt", "missing.OT"}) {
     SCOPED_TRACE(name);
     const std::string path = dir.path(name);
@@ -111,7 +71,7 @@ TEST(ReadMap, OctomapExtensionsGoToTheOctomapReader) {
 }
 
 TEST(ReadMap, UnknownExtensionListsTheSupportedOnes) {
-  TempDir dir;
+  TempDir dir("dsp_map_reader_");
   for (const char* name : {"map.png", "map.txt", "no_extension", "map.map.bak"}) {
     SCOPED_TRACE(name);
     const std::string path = dir.write(name, "type octile\nheight 1\nwidth 1\nmap\n.\n");
@@ -124,7 +84,7 @@ TEST(ReadMap, UnknownExtensionListsTheSupportedOnes) {
 }
 
 TEST(ReadMap, MissingAndBrokenFilesAreErrors) {
-  TempDir dir;
+  TempDir dir("dsp_map_reader_");
   const std::string missing = dir.path("missing.map");
   expect_failure(read_map(missing), missing, "no such file");
   const std::string missing_yaml = dir.path("missing.yaml");

@@ -7,65 +7,22 @@
 //   3D counts:       `tail -n +2 X.3dmap | wc -l`, with `sort | uniq -d` empty (no duplicates).
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
-#include <random>
 #include <string>
-#include <string_view>
 
 #include "dsp/io/map_reader.hpp"
+#include "io/io_test_util.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
 using namespace std::string_literals;
 using dsp::Cell;
 using dsp::CellState;
 using dsp::OccupancyGrid;
 using dsp::io::read_movingai_3dmap;
 using dsp::io::read_movingai_map;
-
-std::string data(const std::string& name) {
-  return std::string(DSP_TEST_DATA_DIR) + "/" + name;
-}
-
-/// A fresh directory under the system temp dir, removed with everything in it at destruction.
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("dsp_movingai_" + std::string(info->name()) + "_" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  [[nodiscard]] std::string path(const std::string& name) const { return (path_ / name).string(); }
-  std::string write(const std::string& name, std::string_view content) const {
-    std::ofstream out(path_ / name, std::ios::binary);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    return path(name);
-  }
-
- private:
-  fs::path path_;
-};
-
-/// The reader must fail without throwing, with a message naming the file (and `fragment`).
-void expect_failure(const dsp::io::Result<OccupancyGrid>& r, const std::string& path,
-                    const std::string& fragment = "") {
-  ASSERT_FALSE(r.ok());
-  EXPECT_FALSE(r.error().empty());
-  EXPECT_NE(r.error().find(path), std::string::npos) << r.error();
-  EXPECT_NE(r.error().find(fragment), std::string::npos) << r.error();
-  EXPECT_EQ(r.error().find('\n'), std::string::npos) << "multi-line error: " << r.error();
-}
+using dsp::test::data;
+using dsp::test::expect_failure;
+using dsp::test::TempDir;
 
 void expect_unit_2d_geometry(const OccupancyGrid& g, int width, int height) {
   EXPECT_EQ(g.geometry().size_x, width);
@@ -146,7 +103,7 @@ TEST(MovingAiMap, LargerMapsHaveTheIndependentlyCountedObstacles) {
 // ------------------------------------------------------------------------------
 
 TEST(MovingAiMap, EveryCharacterOfTheFormat) {
-  TempDir dir;
+  TempDir dir("dsp_movingai_");
   const std::string path = dir.write("chars.map",
                                      "type octile\nheight 2\nwidth 4\nmap\n"
                                      ".GSW\n"
@@ -165,7 +122,7 @@ TEST(MovingAiMap, EveryCharacterOfTheFormat) {
 }
 
 TEST(MovingAiMap, CrlfAndLfReadAlike) {
-  TempDir dir;
+  TempDir dir("dsp_movingai_");
   const std::string lf = dir.write("lf.map", "type octile\nheight 2\nwidth 3\nmap\n.@.\n@..\n");
   const std::string crlf =
       dir.write("crlf.map", "type octile\r\nheight 2\r\nwidth 3\r\nmap\r\n.@.\r\n@..\r\n");
@@ -180,7 +137,7 @@ TEST(MovingAiMap, CrlfAndLfReadAlike) {
 }
 
 TEST(MovingAiMap, HeaderKeysInAnyOrderAndTrailingBlankLines) {
-  TempDir dir;
+  TempDir dir("dsp_movingai_");
   const auto r =
       read_movingai_map(dir.write("order.map", "width 2\ntype octile\nheight 1\nmap\n@.\n\n\n"));
   ASSERT_TRUE(r.ok()) << r.error();
@@ -188,7 +145,7 @@ TEST(MovingAiMap, HeaderKeysInAnyOrderAndTrailingBlankLines) {
 }
 
 TEST(MovingAiMap, BrokenFilesAreErrorsNamingFileAndLine) {
-  TempDir dir;
+  TempDir dir("dsp_movingai_");
   const std::string header = "type octile\nheight 2\nwidth 3\nmap\n";
   struct Case {
     const char* name;
@@ -226,7 +183,7 @@ TEST(MovingAiMap, BrokenFilesAreErrorsNamingFileAndLine) {
 }
 
 TEST(MovingAiMap, MissingFileAndDirectoryAreErrors) {
-  TempDir dir;
+  TempDir dir("dsp_movingai_");
   const std::string missing = dir.path("does_not_exist.map");
   expect_failure(read_movingai_map(missing), missing);
   const std::string a_directory = dir.path("");
@@ -270,7 +227,7 @@ TEST(MovingAi3dMap, ComplexSizeAndVoxels) {
 }
 
 TEST(MovingAi3dMap, SmallFileWithCrlfAndRepeatedVoxel) {
-  TempDir dir;
+  TempDir dir("dsp_movingai_");
   const auto r = read_movingai_3dmap(
       dir.write("small.3dmap", "voxel 3 4 5\r\n0 0 0\r\n2 3 4\r\n2 3 4\r\n1\t2  3\r\n"));
   ASSERT_TRUE(r.ok()) << r.error();
@@ -283,7 +240,7 @@ TEST(MovingAi3dMap, SmallFileWithCrlfAndRepeatedVoxel) {
 }
 
 TEST(MovingAi3dMap, BrokenFilesAreErrorsNamingFileAndLine) {
-  TempDir dir;
+  TempDir dir("dsp_movingai_");
   struct Case {
     const char* name;
     std::string content;

@@ -10,12 +10,10 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -27,21 +25,21 @@
 #include <vector>
 
 #include "dsp/io/map_reader.hpp"
+#include "io/io_test_util.hpp"
 
 namespace {
-
-namespace fs = std::filesystem;
 
 using dsp::Cell;
 using dsp::CellState;
 using dsp::GridGeometry;
 using dsp::OccupancyGrid;
 using dsp::Point;
+using dsp::test::TempDir;
 
 constexpr unsigned kTreeDepth = 16;
 
 std::string data_path(const std::string& name) {
-  return std::string(DSP_TEST_DATA_DIR) + "/octomap/" + name;
+  return dsp::test::data("octomap/" + name);
 }
 
 std::string read_bytes(const std::string& path) {
@@ -174,29 +172,6 @@ std::unique_ptr<octomap::OcTree> load_bt(const std::string& path) {
   EXPECT_TRUE(silently([&] { return tree->readBinary(path); })) << path;
   return tree;
 }
-
-/// A fresh, empty directory under the system's temporary directory, removed by the destructor.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = fs::temp_directory_path() /
-            ("dsp_octomap_test_" + std::to_string(getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  [[nodiscard]] std::string file(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
 
 struct KeyBox {
   octomap::OcTreeKey min;
@@ -409,8 +384,8 @@ TEST_P(ShippedBt, GridMatchesTheTree) {
 TEST_P(ShippedBt, OtCopyReadsToTheSameGrid) {
   const std::string path = data_path(GetParam());
   const OccupancyGrid from_bt = read_ok(path);
-  const TempDir dir;
-  const std::string ot = dir.file("copy.ot");
+  const TempDir dir("dsp_octomap_test_");
+  const std::string ot = dir.path("copy.ot");
   {
     const auto tree = load_bt(path);
     ASSERT_TRUE(silently([&] { return tree->write(ot); }));
@@ -434,8 +409,8 @@ TEST_P(ShippedBt, LegacyBinaryLayoutReadsToTheSameGrid) {
   std::memcpy(legacy.data() + 4, &res, 8);
   std::memcpy(legacy.data() + 12, &size, 4);
   legacy += bytes.substr(data_at + 6);
-  const TempDir dir;
-  const std::string file = dir.file("legacy.bt");
+  const TempDir dir("dsp_octomap_test_");
+  const std::string file = dir.path("legacy.bt");
   write_bytes(file, legacy);
   EXPECT_TRUE(read_ok(file) == read_ok(path));
 }
@@ -447,8 +422,8 @@ TEST(OctomapReader, ColorOcTreeOtOfFreiburgReadsToTheBtGrid) {
   // freiburg1_360.bt names ColorOcTree; its binary stream holds occupancy only, so it loads into
   // a ColorOcTree as well, which then writes a genuine ColorOcTree `.ot` (with colours).
   const std::string path = data_path("freiburg1_360.bt");
-  const TempDir dir;
-  const std::string ot = dir.file("freiburg.ot");
+  const TempDir dir("dsp_octomap_test_");
+  const std::string ot = dir.path("freiburg.ot");
   {
     octomap::ColorOcTree tree(0.1);
     ASSERT_TRUE(silently([&] { return tree.readBinary(path); }));
@@ -464,8 +439,8 @@ template <class Tree>
 void check_small_tree_ot() {
   const auto tree = make_small_tree<Tree>();
   ASSERT_LT(min_leaf_depth(*tree), 15u) << "pruning should have merged the blocks";
-  const TempDir dir;
-  const std::string ot = dir.file("small.ot");
+  const TempDir dir("dsp_octomap_test_");
+  const std::string ot = dir.path("small.ot");
   ASSERT_TRUE(silently([&] { return tree->write(ot); }));
   const OccupancyGrid grid = read_ok(ot);
   ASSERT_GT(grid.size(), 0u);
@@ -484,9 +459,9 @@ TEST(OctomapReader, SmallOcTreeStampedOt) {
 
 TEST(OctomapReader, BtAndOtOfTheSameTreeGiveTheSameGrid) {
   const auto tree = make_small_tree<octomap::OcTree>();
-  const TempDir dir;
-  const std::string ot = dir.file("small.ot");
-  const std::string bt = dir.file("small.bt");
+  const TempDir dir("dsp_octomap_test_");
+  const std::string ot = dir.path("small.ot");
+  const std::string bt = dir.path("small.bt");
   ASSERT_TRUE(silently([&] { return tree->write(ot); }));
   ASSERT_TRUE(silently([&] { return tree->writeBinaryConst(bt); }));
   const OccupancyGrid grid = read_ok(bt);
@@ -502,42 +477,42 @@ TEST(OctomapReader, DeprecatedTreeIdOneIsReadAsOcTreeWithoutPrinting) {
   std::ostringstream bt;
   ASSERT_TRUE(silently([&] { return tree->write(ot); }));
   ASSERT_TRUE(silently([&] { return tree->writeBinaryConst(bt); }));
-  const TempDir dir;
-  write_bytes(dir.file("small.ot"), ot.str());
-  write_bytes(dir.file("one.ot"), replace_once(ot.str(), "\nid OcTree\n", "\nid 1\n"));
-  write_bytes(dir.file("one.bt"), replace_once(bt.str(), "\nid OcTree\n", "\nid 1\n"));
-  const OccupancyGrid expected = read_ok(dir.file("small.ot"));
-  EXPECT_TRUE(read_ok(dir.file("one.ot")) == expected);
-  EXPECT_TRUE(read_ok(dir.file("one.bt")) == expected);
+  const TempDir dir("dsp_octomap_test_");
+  write_bytes(dir.path("small.ot"), ot.str());
+  write_bytes(dir.path("one.ot"), replace_once(ot.str(), "\nid OcTree\n", "\nid 1\n"));
+  write_bytes(dir.path("one.bt"), replace_once(bt.str(), "\nid OcTree\n", "\nid 1\n"));
+  const OccupancyGrid expected = read_ok(dir.path("small.ot"));
+  EXPECT_TRUE(read_ok(dir.path("one.ot")) == expected);
+  EXPECT_TRUE(read_ok(dir.path("one.bt")) == expected);
 }
 
 // ---- broken files -----------------------------------------------------------------------------
 
 TEST(OctomapReader, MissingFileAndDirectoryFail) {
-  const TempDir dir;
-  read_fails(dir.file("does_not_exist.bt"));
-  read_fails(dir.file(""));  // the directory itself
+  const TempDir dir("dsp_octomap_test_");
+  read_fails(dir.path("does_not_exist.bt"));
+  read_fails(dir.path(""));  // the directory itself
 }
 
 TEST(OctomapReader, NonOctomapFilesFail) {
-  const TempDir dir;
-  write_bytes(dir.file("empty.bt"), "");
-  read_fails(dir.file("empty.bt"));
-  write_bytes(dir.file("text.bt"), "hello\nthis is not an octree\n");
-  read_fails(dir.file("text.bt"));
-  write_bytes(dir.file("text.ot"), "# Octomap OcTree\nid OcTree\n");
-  read_fails(dir.file("text.ot"));
+  const TempDir dir("dsp_octomap_test_");
+  write_bytes(dir.path("empty.bt"), "");
+  read_fails(dir.path("empty.bt"));
+  write_bytes(dir.path("text.bt"), "hello\nthis is not an octree\n");
+  read_fails(dir.path("text.bt"));
+  write_bytes(dir.path("text.ot"), "# Octomap OcTree\nid OcTree\n");
+  read_fails(dir.path("text.ot"));
   std::mt19937 rng(7);
   std::string noise(4096, '\0');
   for (char& c : noise) {
     c = static_cast<char>(rng() & 0xff);
   }
-  write_bytes(dir.file("noise.bt"), noise);
-  read_fails(dir.file("noise.bt"));
+  write_bytes(dir.path("noise.bt"), noise);
+  read_fails(dir.path("noise.bt"));
 }
 
 TEST(OctomapReader, BadHeadersFail) {
-  const TempDir dir;
+  const TempDir dir("dsp_octomap_test_");
   const std::string first = "# Octomap OcTree binary file\n";
   const std::pair<const char*, std::string> cases[] = {
       {"no_data.bt", first + "id OcTree\nsize 1\nres 0.1\n"},
@@ -549,29 +524,29 @@ TEST(OctomapReader, BadHeadersFail) {
   };
   for (const auto& [name, bytes] : cases) {
     SCOPED_TRACE(name);
-    write_bytes(dir.file(name), bytes);
-    read_fails(dir.file(name));
+    write_bytes(dir.path(name), bytes);
+    read_fails(dir.path(name));
   }
 }
 
 TEST(OctomapReader, EmptyTreesWrittenByLiboctomapFail) {
-  const TempDir dir;
+  const TempDir dir("dsp_octomap_test_");
   octomap::OcTree tree(0.1);
-  ASSERT_TRUE(silently([&] { return tree.write(dir.file("empty.ot")); }));
-  ASSERT_TRUE(silently([&] { return tree.writeBinaryConst(dir.file("empty.bt")); }));
-  read_fails(dir.file("empty.ot"));
-  read_fails(dir.file("empty.bt"));
+  ASSERT_TRUE(silently([&] { return tree.write(dir.path("empty.ot")); }));
+  ASSERT_TRUE(silently([&] { return tree.writeBinaryConst(dir.path("empty.bt")); }));
+  read_fails(dir.path("empty.ot"));
+  read_fails(dir.path("empty.bt"));
 }
 
 TEST(OctomapReader, TruncatedFilesFail) {
   const std::string bytes = read_bytes(data_path("geb079.bt"));
   const std::size_t data_at = bytes.find("\ndata\n") + 6;
   ASSERT_GT(data_at, 6u);
-  const TempDir dir;
+  const TempDir dir("dsp_octomap_test_");
   for (const std::size_t cut :
        {std::size_t{20}, data_at - 2, data_at, data_at + 1, bytes.size() / 2, bytes.size() - 1}) {
     SCOPED_TRACE(cut);
-    const std::string file = dir.file("cut_" + std::to_string(cut) + ".bt");
+    const std::string file = dir.path("cut_" + std::to_string(cut) + ".bt");
     write_bytes(file, bytes.substr(0, cut));
     read_fails(file);
   }
@@ -579,43 +554,43 @@ TEST(OctomapReader, TruncatedFilesFail) {
   const auto tree = make_small_tree<octomap::ColorOcTree>();
   std::ostringstream ot;
   ASSERT_TRUE(silently([&] { return tree->write(ot); }));
-  const std::string file = dir.file("cut.ot");
+  const std::string file = dir.path("cut.ot");
   write_bytes(file, ot.str().substr(0, ot.str().size() - 3));
   read_fails(file);
 }
 
 TEST(OctomapReader, CorruptNodeStreamsFail) {
-  const TempDir dir;
+  const TempDir dir("dsp_octomap_test_");
   const std::string first = "# Octomap OcTree binary file\nid OcTree\nres 0.1\n";
   // Child 0 "has children" at every level: deeper than the tree's 16 levels.
   std::string deep = first + "size 100\ndata\n";
   for (int i = 0; i < 40; ++i) {
     deep += std::string("\x03\x00", 2);
   }
-  write_bytes(dir.file("deep.bt"), deep);
-  read_fails(dir.file("deep.bt"));
+  write_bytes(dir.path("deep.bt"), deep);
+  read_fails(dir.path("deep.bt"));
 
   // Node count different from the header's.
   const std::string geb = read_bytes(data_path("geb079.bt"));
   const auto tree = load_bt(data_path("geb079.bt"));
   const std::string size_line = "\nsize " + std::to_string(tree->size()) + "\n";
-  write_bytes(dir.file("size.bt"),
+  write_bytes(dir.path("size.bt"),
               replace_once(geb, size_line, "\nsize " + std::to_string(tree->size() + 1) + "\n"));
-  read_fails(dir.file("size.bt"));
+  read_fails(dir.path("size.bt"));
 
   // Same for a full `.ot` stream: one node with a child flag at depth 16.
   std::string deep_ot = "# Octomap OcTree file\nid OcTree\nsize 100\nres 0.1\ndata\n";
   for (int i = 0; i < 40; ++i) {
     deep_ot += std::string("\x00\x00\x00\x00\x01", 5);
   }
-  write_bytes(dir.file("deep.ot"), deep_ot);
-  read_fails(dir.file("deep.ot"));
+  write_bytes(dir.path("deep.ot"), deep_ot);
+  read_fails(dir.path("deep.ot"));
 }
 
 TEST(OctomapReader, HugeExtentIsRefusedWithoutAllocating) {
   // The root's 8 children are occupied leaves of 32768^3 voxels each: a 65536^3 grid.
-  const TempDir dir;
-  const std::string file = dir.file("huge.bt");
+  const TempDir dir("dsp_octomap_test_");
+  const std::string file = dir.path("huge.bt");
   write_bytes(file, "# Octomap OcTree binary file\nid OcTree\nsize 9\nres 0.1\ndata\n\xaa\xaa");
   read_fails(file);
 }
@@ -623,7 +598,7 @@ TEST(OctomapReader, HugeExtentIsRefusedWithoutAllocating) {
 TEST(OctomapReader, RandomlyDamagedFilesNeverCrashOrPrint) {
   const std::string bytes = read_bytes(data_path("geb079.bt"));
   const std::size_t data_at = bytes.find("\ndata\n") + 6;
-  const TempDir dir;
+  const TempDir dir("dsp_octomap_test_");
   std::mt19937 rng(99);
   for (int round = 0; round < 12; ++round) {
     std::string damaged = bytes;
@@ -632,7 +607,7 @@ TEST(OctomapReader, RandomlyDamagedFilesNeverCrashOrPrint) {
     for (int flips = 0; flips < 1 + round; ++flips) {
       damaged[where(rng)] = static_cast<char>(rng() & 0xff);
     }
-    const std::string file = dir.file("damaged_" + std::to_string(round) + ".bt");
+    const std::string file = dir.path("damaged_" + std::to_string(round) + ".bt");
     write_bytes(file, damaged);
     QuietRead r = read_quietly(file);
     EXPECT_EQ(r.printed, "") << file;

@@ -11,62 +11,20 @@
 // (free_thresh 0.196 < 0.19608).
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
-#include <random>
 #include <string>
-#include <string_view>
 
 #include "dsp/io/map_reader.hpp"
+#include "io/io_test_util.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
 using dsp::Cell;
 using dsp::CellState;
 using dsp::OccupancyGrid;
 using dsp::io::read_ros_map;
-
-std::string data(const std::string& name) {
-  return std::string(DSP_TEST_DATA_DIR) + "/" + name;
-}
-
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("dsp_rosmap_" + std::string(info->name()) + "_" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  [[nodiscard]] std::string path(const std::string& name) const { return (path_ / name).string(); }
-  std::string write(const std::string& name, std::string_view content) const {
-    fs::create_directories((path_ / name).parent_path());
-    std::ofstream out(path_ / name, std::ios::binary);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    return path(name);
-  }
-
- private:
-  fs::path path_;
-};
-
-void expect_failure(const dsp::io::Result<OccupancyGrid>& r, const std::string& path,
-                    const std::string& fragment = "") {
-  ASSERT_FALSE(r.ok());
-  EXPECT_FALSE(r.error().empty());
-  EXPECT_NE(r.error().find(path), std::string::npos) << r.error();
-  EXPECT_NE(r.error().find(fragment), std::string::npos) << r.error();
-  EXPECT_EQ(r.error().find('\n'), std::string::npos) << "multi-line error: " << r.error();
-}
+using dsp::test::data;
+using dsp::test::expect_failure;
+using dsp::test::TempDir;
 
 void expect_near(const dsp::Point& a, const dsp::Point& b) {
   EXPECT_NEAR(a.x, b.x, 1e-9);
@@ -173,7 +131,7 @@ TEST(RosMap, Turtlebot3World) {
 // ---------------------------------------------------------------------------------
 
 TEST(RosMap, P5BottomRowIsYZero) {
-  TempDir dir;
+  TempDir dir("dsp_rosmap_");
   dir.write("small.pgm", p5_image());
   const auto r = read_ros_map(dir.write("small.yaml", yaml("small.pgm")));
   ASSERT_TRUE(r.ok()) << r.error();
@@ -181,7 +139,7 @@ TEST(RosMap, P5BottomRowIsYZero) {
 }
 
 TEST(RosMap, P2ReadsLikeP5) {
-  TempDir dir;
+  TempDir dir("dsp_rosmap_");
   dir.write("small.pgm", kP2Image);
   const auto r = read_ros_map(dir.write("small.yaml", yaml("small.pgm", "mode: trinary\n")));
   ASSERT_TRUE(r.ok()) << r.error();
@@ -190,7 +148,7 @@ TEST(RosMap, P2ReadsLikeP5) {
 
 TEST(RosMap, Negate) {
   // p = v / 255: 0 -> 0 free, 254 -> 0.996 occupied, 205 -> 0.804 occupied, 128 -> 0.502 unknown.
-  TempDir dir;
+  TempDir dir("dsp_rosmap_");
   dir.write("small.pgm", p5_image());
   const auto r =
       read_ros_map(dir.write("small.yaml", yaml("small.pgm", "", "[1.0, -2.0, 0.0]", "1")));
@@ -207,7 +165,7 @@ TEST(RosMap, Negate) {
 TEST(RosMap, MaxvalOtherThan255IsScaled) {
   // maxval 15, p = (15 - v) / 15: 0 -> 1 occupied, 15 -> 0 free, 3 -> 0.8 occupied,
   // 10 -> 0.333 unknown.
-  TempDir dir;
+  TempDir dir("dsp_rosmap_");
   dir.write("m15.pgm", "P2\n4 1\n15\n0 15 3 10\n");
   const auto r = read_ros_map(dir.write("m15.yaml", yaml("m15.pgm")));
   ASSERT_TRUE(r.ok()) << r.error();
@@ -231,7 +189,7 @@ TEST(RosMap, MaxvalOtherThan255IsScaled) {
 }
 
 TEST(RosMap, ImagePathRelativeToYamlOrAbsolute) {
-  TempDir dir;
+  TempDir dir("dsp_rosmap_");
   const std::string image = dir.write("images/small.pgm", p5_image());
   const auto relative = read_ros_map(dir.write("maps/rel.yaml", yaml("../images/small.pgm")));
   ASSERT_TRUE(relative.ok()) << relative.error();
@@ -242,7 +200,7 @@ TEST(RosMap, ImagePathRelativeToYamlOrAbsolute) {
 }
 
 TEST(RosMap, YamlVariants) {
-  TempDir dir;
+  TempDir dir("dsp_rosmap_");
   dir.write("small.pgm", p5_image());
   const std::string text =
       "# saved by hand\r\n"
@@ -262,7 +220,7 @@ TEST(RosMap, YamlVariants) {
 }
 
 TEST(RosMap, BrokenYamlIsAnErrorNamingTheYaml) {
-  TempDir dir;
+  TempDir dir("dsp_rosmap_");
   dir.write("small.pgm", p5_image());
   const std::string full = yaml("small.pgm");
   auto without = [&](const std::string& key) {
@@ -315,7 +273,7 @@ TEST(RosMap, BrokenYamlIsAnErrorNamingTheYaml) {
 }
 
 TEST(RosMap, BrokenImageIsAnErrorNamingTheImage) {
-  TempDir dir;
+  TempDir dir("dsp_rosmap_");
   std::string truncated_p5 = p5_image();
   truncated_p5.pop_back();
   struct Case {
@@ -348,7 +306,7 @@ TEST(RosMap, BrokenImageIsAnErrorNamingTheImage) {
 }
 
 TEST(RosMap, MissingImageNamesImageAndYaml) {
-  TempDir dir;
+  TempDir dir("dsp_rosmap_");
   const std::string yaml_path = dir.write("lost.yaml", yaml("nowhere.pgm"));
   const auto r = read_ros_map(yaml_path);
   expect_failure(r, dir.path("nowhere.pgm"));

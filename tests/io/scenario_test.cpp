@@ -5,19 +5,15 @@
 // first and last queries copied from `sed -n 2p` / `tail -n 1` (2D) and `sed -n 3p` (3D).
 #include <gtest/gtest.h>
 
-#include <filesystem>
-#include <fstream>
-#include <random>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "dsp/io/map_reader.hpp"
 #include "dsp/io/scenario.hpp"
+#include "io/io_test_util.hpp"
 
 namespace {
 
-namespace fs = std::filesystem;
 using dsp::Cell;
 using dsp::CellState;
 using dsp::io::Query;
@@ -25,47 +21,10 @@ using dsp::io::read_movingai_3dscen;
 using dsp::io::read_movingai_scen;
 using dsp::io::read_queries;
 using dsp::io::read_scenario;
+using dsp::test::data;
+using dsp::test::expect_failure;
+using dsp::test::TempDir;
 using Queries = std::vector<Query>;
-
-std::string data(const std::string& name) {
-  return std::string(DSP_TEST_DATA_DIR) + "/" + name;
-}
-
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("dsp_scenario_" + std::string(info->name()) + "_" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  [[nodiscard]] std::string path(const std::string& name) const { return (path_ / name).string(); }
-  std::string write(const std::string& name, std::string_view content) const {
-    std::ofstream out(path_ / name, std::ios::binary);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    return path(name);
-  }
-
- private:
-  fs::path path_;
-};
-
-void expect_failure(const dsp::io::Result<Queries>& r, const std::string& path,
-                    const std::string& fragment = "") {
-  ASSERT_FALSE(r.ok());
-  EXPECT_FALSE(r.error().empty());
-  EXPECT_NE(r.error().find(path), std::string::npos) << r.error();
-  EXPECT_NE(r.error().find(fragment), std::string::npos) << r.error();
-  EXPECT_EQ(r.error().find('\n'), std::string::npos) << "multi-line error: " << r.error();
-}
 
 void expect_query(const Query& q, Cell start, Cell goal, double optimal) {
   EXPECT_EQ(q.start, start);
@@ -85,6 +44,7 @@ TEST(MovingAiScen, ArenaFirstAndLast) {
   expect_query(r.value().front(), Cell{1, 11, 0}, Cell{1, 12, 0}, 1.0);
   // "15	maps/dao/arena.map	49	49	1	7	47	46	62.1543"
   expect_query(r.value().back(), Cell{1, 7, 0}, Cell{47, 46, 0}, 62.1543);
+  EXPECT_FALSE(r.value().front().three_d);
 }
 
 TEST(MovingAiScen, BerlinFirstAndLast) {
@@ -125,6 +85,7 @@ TEST(MovingAi3dScen, SimpleAndComplex) {
   // "56 76 52 48 85 45 15.31710829 1.054" and, last, "47 65 59 57 55 52 17.04915910 1.042"
   expect_query(simple.value().front(), Cell{56, 76, 52}, Cell{48, 85, 45}, 15.31710829);
   expect_query(simple.value().back(), Cell{47, 65, 59}, Cell{57, 55, 52}, 17.04915910);
+  EXPECT_TRUE(simple.value().front().three_d);
 
   const auto complex = read_scenario(data("movingai/3d/Complex.3dmap.3dscen"));
   ASSERT_TRUE(complex.ok()) << complex.error();
@@ -147,7 +108,7 @@ TEST(MovingAi3dScen, SimpleAndComplex) {
 // ---------------------------------------------------------------------------------
 
 TEST(MovingAiScen, CrlfSpacesAndVersionOneDotZero) {
-  TempDir dir;
+  TempDir dir("dsp_scenario_");
   const std::string path = dir.write("small.scen",
                                      "version 1.0\r\n"
                                      "0 my map.map 10 8 1 2 9 7 10.5\r\n"
@@ -161,7 +122,7 @@ TEST(MovingAiScen, CrlfSpacesAndVersionOneDotZero) {
 }
 
 TEST(MovingAiScen, BrokenFilesAreErrors) {
-  TempDir dir;
+  TempDir dir("dsp_scenario_");
   const std::string ok_line = "0\tm.map\t10\t8\t1\t2\t9\t7\t10.5\n";
   struct Case {
     const char* name;
@@ -192,7 +153,7 @@ TEST(MovingAiScen, BrokenFilesAreErrors) {
 }
 
 TEST(MovingAi3dScen, BrokenFilesAreErrors) {
-  TempDir dir;
+  TempDir dir("dsp_scenario_");
   struct Case {
     const char* name;
     std::string content;
@@ -216,7 +177,7 @@ TEST(MovingAi3dScen, BrokenFilesAreErrors) {
 }
 
 TEST(Queries, TwoAndThreeDimensionalLists) {
-  TempDir dir;
+  TempDir dir("dsp_scenario_");
   const auto q2 =
       read_queries(dir.write("q2.txt", "# start goal\n\n1 2 3 4\r\n  5\t6 7 8  \n# end\n"));
   ASSERT_TRUE(q2.ok()) << q2.error();
@@ -226,16 +187,18 @@ TEST(Queries, TwoAndThreeDimensionalLists) {
   EXPECT_EQ(q2.value()[1].start, (Cell{5, 6, 0}));
   EXPECT_EQ(q2.value()[1].goal, (Cell{7, 8, 0}));
   EXPECT_FALSE(q2.value()[0].optimal_length.has_value());
+  EXPECT_FALSE(q2.value()[0].three_d);
 
   const auto q3 = read_queries(dir.write("q3.txt", "1 2 3 4 5 6\n"));
   ASSERT_TRUE(q3.ok()) << q3.error();
   ASSERT_EQ(q3.value().size(), 1u);
   EXPECT_EQ(q3.value()[0].start, (Cell{1, 2, 3}));
   EXPECT_EQ(q3.value()[0].goal, (Cell{4, 5, 6}));
+  EXPECT_TRUE(q3.value()[0].three_d);
 }
 
 TEST(Queries, BrokenFilesAreErrors) {
-  TempDir dir;
+  TempDir dir("dsp_scenario_");
   struct Case {
     const char* name;
     std::string content;
@@ -260,7 +223,7 @@ TEST(Queries, BrokenFilesAreErrors) {
 }
 
 TEST(ReadScenario, DispatchesByExtension) {
-  TempDir dir;
+  TempDir dir("dsp_scenario_");
   const auto upper = read_scenario(dir.write("A.SCEN", "version 1\n0 m 4 4 0 0 3 3 4.24\n"));
   ASSERT_TRUE(upper.ok()) << upper.error();
   EXPECT_EQ(upper.value().size(), 1u);

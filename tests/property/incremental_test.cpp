@@ -162,7 +162,8 @@ PlanResult plan_and_check(Planner& planner, const OccupancyGrid& model, const Co
     SCOPED_TRACE("fresh plan");
     check_plan(f, model, costs, start, goal, e);
   }
-  EXPECT_EQ(status_name(r.status), status_name(f.status)) << "incremental vs fresh status";
+  EXPECT_EQ(std::string(dsp::to_string(r.status)), std::string(dsp::to_string(f.status)))
+      << "incremental vs fresh status";
   if (r.ok() && f.ok()) {
     EXPECT_TRUE(rel_near(f.cost, r.cost, 1e-9)) << "incremental vs fresh cost";
   }
@@ -368,7 +369,7 @@ TEST(Incremental, GoalOccupiedThenFreeAgain) {
   const CellUpdate occupy{f.goal, CellState::occupied};
   ASSERT_EQ(planner.update_cells({&occupy, 1}), Status::ok);
   const PlanResult blocked_plan = planner.plan();
-  EXPECT_EQ(status_name(blocked_plan.status), "goal_occupied");
+  EXPECT_EQ(std::string(dsp::to_string(blocked_plan.status)), "goal_occupied");
   EXPECT_TRUE(blocked_plan.cells.empty());
 
   const CellUpdate release{f.goal, CellState::free};
@@ -386,7 +387,7 @@ TEST(Incremental, GoalOccupiedThenFreeAgain) {
   ASSERT_EQ(other.set_map(h.grid, h.params), Status::ok);
   EXPECT_EQ(other.set_goal(h.goal), Status::ok);
   EXPECT_EQ(other.set_start(h.start), Status::ok);
-  EXPECT_EQ(status_name(other.plan().status), "goal_occupied");
+  EXPECT_EQ(std::string(dsp::to_string(other.plan().status)), "goal_occupied");
   ASSERT_EQ(other.update_cells({&release, 1}), Status::ok);
   const PlanResult freed = other.plan();
   ASSERT_EQ(freed.status, Status::ok);
@@ -402,7 +403,7 @@ TEST(Incremental, StartBecomesOccupied) {
   const CellUpdate occupy{f.start, CellState::occupied};
   ASSERT_EQ(planner.update_cells({&occupy, 1}), Status::ok);
   const PlanResult r = planner.plan();
-  EXPECT_EQ(status_name(r.status), "start_occupied");
+  EXPECT_EQ(std::string(dsp::to_string(r.status)), "start_occupied");
   EXPECT_TRUE(r.cells.empty());
 
   // The robot is moved off the obstacle: the plan from there is optimal on the changed map.
@@ -449,7 +450,7 @@ TEST(Incremental, OutOfMapUpdateChangesNothing) {
       updates.insert(updates.begin() + static_cast<std::ptrdiff_t>(at),
                      CellUpdate{outside, CellState::occupied});
       SCOPED_TRACE("outside cell " + describe(outside) + " at position " + std::to_string(at));
-      EXPECT_EQ(status_name(planner.update_cells(updates)), "cell_out_of_map");
+      EXPECT_EQ(std::string(dsp::to_string(planner.update_cells(updates))), "cell_out_of_map");
       EXPECT_TRUE(planner.grid() == grid) << "the map changed";
       for (const Cell& c : all_cells(g)) {
         const double expected = costs_before[linear_index(g, c)];
@@ -460,7 +461,8 @@ TEST(Incremental, OutOfMapUpdateChangesNothing) {
         }
       }
       const PlanResult after = planner.plan();
-      ASSERT_EQ(status_name(after.status), status_name(before.status));
+      ASSERT_EQ(std::string(dsp::to_string(after.status)),
+                std::string(dsp::to_string(before.status)));
       if (after.ok()) {
         EXPECT_TRUE(rel_near(before.cost, after.cost, 1e-9));
       }
@@ -494,17 +496,17 @@ TEST(Incremental, InvalidParametersAreRejectedAndKeepThePreviousMap) {
   const Fixture f = wall_fixture();
   for (const auto& [name, params] : invalid) {
     SCOPED_TRACE(name);
-    EXPECT_EQ(status_name(params.validate()), "invalid_parameters");
+    EXPECT_EQ(std::string(dsp::to_string(params.validate())), "invalid_parameters");
     Planner empty;
-    EXPECT_EQ(status_name(empty.set_map(f.grid, params)), "invalid_parameters");
+    EXPECT_EQ(std::string(dsp::to_string(empty.set_map(f.grid, params))), "invalid_parameters");
     EXPECT_FALSE(empty.has_map());
-    EXPECT_EQ(status_name(empty.plan().status), "no_map");
+    EXPECT_EQ(std::string(dsp::to_string(empty.plan().status)), "no_map");
 
     Planner planner;
     ASSERT_EQ(planner.set_map(f.grid, f.params), Status::ok);
     OccupancyGrid other = f.grid;
     other.set(Cell{0, 0, 0}, CellState::occupied);
-    EXPECT_EQ(status_name(planner.set_map(other, params)), "invalid_parameters");
+    EXPECT_EQ(std::string(dsp::to_string(planner.set_map(other, params))), "invalid_parameters");
     ASSERT_TRUE(planner.has_map());
     EXPECT_TRUE(planner.grid() == f.grid) << "the previous map must be kept";
     EXPECT_EQ(planner.params().free_cost, f.params.free_cost);
@@ -524,34 +526,38 @@ TEST(Incremental, InvalidParametersAreRejectedAndKeepThePreviousMap) {
   EXPECT_EQ(CostParams{}.validate(), Status::ok);
   // A grid with an invalid geometry (the default-constructed one) is rejected too.
   Planner planner;
-  EXPECT_EQ(status_name(planner.set_map(OccupancyGrid{}, CostParams{})), "invalid_parameters");
+  EXPECT_EQ(std::string(dsp::to_string(planner.set_map(OccupancyGrid{}, CostParams{}))),
+            "invalid_parameters");
   EXPECT_FALSE(planner.has_map());
 }
 
 TEST(Incremental, CallsWithoutMapStartOrGoal) {
   Planner planner;
   EXPECT_FALSE(planner.has_map());
-  EXPECT_EQ(status_name(planner.plan().status), "no_map");
-  EXPECT_EQ(status_name(planner.plan(Cell{0, 0, 0}, Cell{1, 1, 0}).status), "no_map");
-  EXPECT_EQ(status_name(planner.set_start(Cell{0, 0, 0})), "no_map");
-  EXPECT_EQ(status_name(planner.set_goal(Cell{0, 0, 0})), "no_map");
+  EXPECT_EQ(std::string(dsp::to_string(planner.plan().status)), "no_map");
+  EXPECT_EQ(std::string(dsp::to_string(planner.plan(Cell{0, 0, 0}, Cell{1, 1, 0}).status)),
+            "no_map");
+  EXPECT_EQ(std::string(dsp::to_string(planner.set_start(Cell{0, 0, 0}))), "no_map");
+  EXPECT_EQ(std::string(dsp::to_string(planner.set_goal(Cell{0, 0, 0}))), "no_map");
 
   const Fixture f = wall_fixture();
   ASSERT_EQ(planner.set_map(f.grid, f.params), Status::ok);
   ASSERT_EQ(planner.set_goal(f.goal), Status::ok);
-  EXPECT_EQ(status_name(planner.plan().status), "no_start");
+  EXPECT_EQ(std::string(dsp::to_string(planner.plan().status)), "no_start");
   Planner other;
   ASSERT_EQ(other.set_map(f.grid, f.params), Status::ok);
   ASSERT_EQ(other.set_start(f.start), Status::ok);
-  EXPECT_EQ(status_name(other.plan().status), "no_goal");
+  EXPECT_EQ(std::string(dsp::to_string(other.plan().status)), "no_goal");
 
   // Out-of-map start and goal are refused and leave the previous ones in place.
   ASSERT_EQ(planner.set_start(f.start), Status::ok);
   ASSERT_EQ(planner.plan().status, Status::ok);
-  EXPECT_EQ(status_name(planner.set_start(Cell{-1, 0, 0})), "start_out_of_map");
-  EXPECT_EQ(status_name(planner.set_goal(Cell{0, 0, 1})), "goal_out_of_map");
-  EXPECT_EQ(status_name(planner.plan(Cell{20, 0, 0}, f.goal).status), "start_out_of_map");
-  EXPECT_EQ(status_name(planner.plan(f.start, Cell{0, 12, 0}).status), "goal_out_of_map");
+  EXPECT_EQ(std::string(dsp::to_string(planner.set_start(Cell{-1, 0, 0}))), "start_out_of_map");
+  EXPECT_EQ(std::string(dsp::to_string(planner.set_goal(Cell{0, 0, 1}))), "goal_out_of_map");
+  EXPECT_EQ(std::string(dsp::to_string(planner.plan(Cell{20, 0, 0}, f.goal).status)),
+            "start_out_of_map");
+  EXPECT_EQ(std::string(dsp::to_string(planner.plan(f.start, Cell{0, 12, 0}).status)),
+            "goal_out_of_map");
   EXPECT_EQ(planner.goal(), std::optional<Cell>(f.goal));
   const PlanResult r = planner.plan(f.start, f.goal);
   ASSERT_EQ(r.status, Status::ok);
@@ -562,7 +568,7 @@ TEST(Incremental, CallsWithoutMapStartOrGoal) {
   EXPECT_FALSE(planner.start().has_value());
   EXPECT_FALSE(planner.goal().has_value());
   const Status s = planner.plan().status;
-  EXPECT_TRUE(s == Status::no_start || s == Status::no_goal) << status_name(s);
+  EXPECT_TRUE(s == Status::no_start || s == Status::no_goal) << std::string(dsp::to_string(s));
 }
 
 /// A map large enough that a search needs many thousands of expansions.
@@ -598,7 +604,7 @@ TEST(Incremental, StopConditionInterruptsAndPlanResumes) {
       ++calls;
       return true;
     });
-    EXPECT_EQ(status_name(stopped.status), "interrupted");
+    EXPECT_EQ(std::string(dsp::to_string(stopped.status)), "interrupted");
     EXPECT_GE(calls, 1);
     EXPECT_TRUE(stopped.cells.empty());
     check_plan(planner.plan(), f.grid, costs, f.start, f.goal, e);
@@ -669,7 +675,7 @@ TEST(Incremental, CopiedPlannerContinuesLikeTheOriginal) {
     ASSERT_EQ(copy.update_cells(updates), Status::ok);
     const PlanResult a = plan_and_check(planner, model, f.params, f.start, f.goal);
     const PlanResult b = plan_and_check(copy, model, f.params, f.start, f.goal);
-    EXPECT_EQ(status_name(a.status), status_name(b.status));
+    EXPECT_EQ(std::string(dsp::to_string(a.status)), std::string(dsp::to_string(b.status)));
     if (a.ok()) {
       path = a.cells;
     }

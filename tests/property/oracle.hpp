@@ -344,36 +344,6 @@ inline std::string describe(const GridGeometry& g) {
   return os.str();
 }
 
-inline std::string status_name(Status s) {
-  switch (s) {
-    case Status::ok:
-      return "ok";
-    case Status::no_path:
-      return "no_path";
-    case Status::start_occupied:
-      return "start_occupied";
-    case Status::goal_occupied:
-      return "goal_occupied";
-    case Status::start_out_of_map:
-      return "start_out_of_map";
-    case Status::goal_out_of_map:
-      return "goal_out_of_map";
-    case Status::cell_out_of_map:
-      return "cell_out_of_map";
-    case Status::invalid_parameters:
-      return "invalid_parameters";
-    case Status::no_map:
-      return "no_map";
-    case Status::no_start:
-      return "no_start";
-    case Status::no_goal:
-      return "no_goal";
-    case Status::interrupted:
-      return "interrupted";
-  }
-  return "?";
-}
-
 /// The grid as text, one row per line, y growing downwards, layers separated by a blank line:
 /// '.' free, '?' unknown, '#' occupied.
 inline std::string render(const OccupancyGrid& grid) {
@@ -561,10 +531,11 @@ inline void check_plan(const PlanResult& r, const OccupancyGrid& grid,
   const bool allowed = std::find(e.allowed.begin(), e.allowed.end(), r.status) != e.allowed.end();
   std::string names;
   for (const Status s : e.allowed) {
-    names += status_name(s) + " ";
+    names += std::string(dsp::to_string(s)) + " ";
   }
-  ASSERT_TRUE(allowed) << "status " << status_name(r.status) << ", expected one of: " << names
-                       << "(Dijkstra cost " << e.cost << ", planner cost " << r.cost << ")";
+  ASSERT_TRUE(allowed) << "status " << std::string(dsp::to_string(r.status))
+                       << ", expected one of: " << names << "(Dijkstra cost " << e.cost
+                       << ", planner cost " << r.cost << ")";
   if (r.status == Status::ok) {
     check_path(r, grid, costs, start, goal, e.cost);
   } else {

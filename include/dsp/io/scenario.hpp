@@ -14,6 +14,7 @@ struct Query {
   Cell start;
   Cell goal;
   std::optional<double> optimal_length;  ///< published optimum (scenario files only)
+  bool three_d = false;                  ///< the input gave 3D cells (6 values, or a .3dscen)
 };
 
 /// Lines `sx sy gx gy` (2D) or `sx sy sz gx gy gz` (3D), cells; blank lines and lines starting
