@@ -74,8 +74,11 @@ class Planner {
   /// Moves the start, keeping the search. Fails with no_map or start_out_of_map.
   Status set_start(const Cell& start);
 
-  /// Applies state changes. All updates are checked first: if any cell is outside the grid,
-  /// nothing is applied and cell_out_of_map is returned.
+  /// Applies state changes, in order (a later update of the same cell wins). All updates are
+  /// checked first: if any cell is outside the grid, nothing is applied and cell_out_of_map is
+  /// returned. Costs and risk are recomputed around the changed cells only, and every vertex
+  /// with a changed move (within one cell of a changed cost) is repaired, so shortcuts through
+  /// freed cells are found as well as detours around new obstacles.
   Status update_cells(std::span<const CellUpdate> updates);
 
   /// Computes (or repairs) the shortest path from the start to the goal.
