@@ -31,8 +31,15 @@ struct Move {
   std::int32_t dx = 0, dy = 0, dz = 0;
   std::ptrdiff_t offset = 0;  ///< from u to v
   double step = 1.0;          ///< |step| in cell units
-  int box_count = 0;          ///< cells of the spanned box other than u and v
-  std::ptrdiff_t box[6] = {};
+  int hood = 0;               ///< index of v in u's neighbourhood (see Hood)
+  std::uint32_t mask = 0;     ///< neighbourhood bits of v and of the other cells of the box
+};
+
+/// The costs of the 3x3 (2D) or 3x3x3 (3D) cells around a vertex, loaded once per expansion:
+/// every move's legality is then one mask test, since a move's box lies in this neighbourhood.
+struct Hood {
+  double c[27];
+  std::uint32_t blocked;  ///< bit k set when cell k has cost +infinity
 };
 
 }  // namespace
@@ -45,6 +52,8 @@ struct Planner::Impl {
   std::int32_t px = 0, py = 0, pz = 0;  // padded sizes
   std::int32_t pad_z = 0;               // 1 in 3D, 0 in 2D
   std::vector<Move> moves;
+  std::vector<std::ptrdiff_t> hood_offsets;  // 9 or 27, cell k = (dx+1) + 3 (dy+1) + 9 (dz+1)
+  int hood_centre = 4;
   std::vector<double> cost;  // C(v); +infinity for occupied and padding cells
   std::vector<std::int32_t> scratch;
 
@@ -85,17 +94,20 @@ struct Planner::Impl {
   }
 
   // ---- cost model ----
-  [[nodiscard]] double edge(std::uint32_t u, const Move& m) const {
-    const double* c = cost.data();
-    const auto su = static_cast<std::ptrdiff_t>(u);
-    const double cv = c[su + m.offset];
-    if (cv == kInf)
-      return kInf;
-    for (int i = 0; i < m.box_count; ++i) {
-      if (c[su + m.box[i]] == kInf)
-        return kInf;
+  void gather(std::uint32_t u, Hood& h) const {
+    const double* c = cost.data() + u;
+    h.blocked = 0;
+    for (std::size_t k = 0; k < hood_offsets.size(); ++k) {
+      h.c[k] = c[hood_offsets[k]];
+      if (h.c[k] == kInf)
+        h.blocked |= 1u << k;
     }
-    return m.step * (c[u] + cv) * 0.5;
+  }
+  /// c(u, v) for the move m from the vertex whose neighbourhood is h.
+  [[nodiscard]] double edge(const Hood& h, const Move& m) const {
+    if (h.blocked & m.mask)
+      return kInf;
+    return m.step * (h.c[hood_centre] + h.c[m.hood]) * 0.5;
   }
   [[nodiscard]] std::uint32_t neighbour(std::uint32_t u, const Move& m) const {
     return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(u) + m.offset);
@@ -133,9 +145,11 @@ struct Planner::Impl {
     return calculate_key_at(v, x, y, z);
   }
   [[nodiscard]] double min_successor(std::uint32_t u) const {
+    Hood h;
+    gather(u, h);
     double best = kInf;
     for (const Move& m : moves) {
-      const double c = edge(u, m);
+      const double c = edge(h, m);
       if (c == kInf)
         continue;
       best = std::min(best, c + g[neighbour(u, m)]);
@@ -213,6 +227,7 @@ struct Planner::Impl {
       std::int32_t ux, uy, uz;
       decode(u, ux, uy, uz);
       const detail::Key k_new = calculate_key_at(u, ux, uy, uz);
+      Hood h;
       if (top < k_new) {
         queue.update(u, k_new);
         ++stats.queue_updates;
@@ -223,8 +238,9 @@ struct Planner::Impl {
         ++stats.expansions;
         // Only neighbours whose rhs drops change; start and k_m are fixed within this loop, so
         // the others' queue entries stay valid.
+        gather(u, h);
         for (const Move& m : moves) {
-          const double c = edge(u, m);
+          const double c = edge(h, m);
           if (c == kInf)
             continue;
           const std::uint32_t s = neighbour(u, m);
@@ -238,8 +254,9 @@ struct Planner::Impl {
         const double g_old = g[u];
         g[u] = kInf;
         ++stats.expansions;
+        gather(u, h);
         for (const Move& m : moves) {
-          const double c = edge(u, m);
+          const double c = edge(h, m);
           if (c == kInf)
             continue;
           const std::uint32_t s = neighbour(u, m);
@@ -271,8 +288,10 @@ struct Planner::Impl {
     while (v != goal_v) {
       double best = kInf, best_cost = kInf, best_step = 0.0;
       std::uint32_t next = v;
+      Hood h;
+      gather(v, h);
       for (const Move& m : moves) {
-        const double c = edge(v, m);
+        const double c = edge(h, m);
         if (c == kInf)
           continue;
         const std::uint32_t s = neighbour(v, m);
@@ -312,6 +331,22 @@ struct Planner::Impl {
     pz = geo.size_z + 2 * pad_z;
     const std::size_t n =
         static_cast<std::size_t>(px) * static_cast<std::size_t>(py) * static_cast<std::size_t>(pz);
+    auto off = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+      return static_cast<std::ptrdiff_t>(x) +
+             static_cast<std::ptrdiff_t>(px) *
+                 (static_cast<std::ptrdiff_t>(y) + static_cast<std::ptrdiff_t>(py) * z);
+    };
+    auto hood_index = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+      return (x + 1) + 3 * (y + 1) + 9 * (z + pad_z);
+    };
+    hood_offsets.clear();
+    for (std::int32_t dz = -pad_z; dz <= pad_z; ++dz) {
+      for (std::int32_t dy = -1; dy <= 1; ++dy) {
+        for (std::int32_t dx = -1; dx <= 1; ++dx)
+          hood_offsets.push_back(off(dx, dy, dz));
+      }
+    }
+    hood_centre = hood_index(0, 0, 0);
     moves.clear();
     for (std::int32_t dz = -pad_z; dz <= pad_z; ++dz) {
       for (std::int32_t dy = -1; dy <= 1; ++dy) {
@@ -319,28 +354,20 @@ struct Planner::Impl {
           if (dx == 0 && dy == 0 && dz == 0)
             continue;
           Move m;
-          auto off = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-            return static_cast<std::ptrdiff_t>(x) +
-                   static_cast<std::ptrdiff_t>(px) *
-                       (static_cast<std::ptrdiff_t>(y) + static_cast<std::ptrdiff_t>(py) * z);
-          };
           m.dx = dx;
           m.dy = dy;
           m.dz = dz;
           m.offset = off(dx, dy, dz);
           m.step = std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
+          m.hood = hood_index(dx, dy, dz);
+          // The box spanned by the move: every cell u + (ax, ay, az), a_i in {0, d_i}, but u.
           for (std::int32_t az : {0, dz}) {
             for (std::int32_t ay : {0, dy}) {
-              for (std::int32_t ax : {0, dx}) {
-                const std::ptrdiff_t o = off(ax, ay, az);
-                if (o == 0 || o == m.offset)
-                  continue;
-                const bool seen = std::find(m.box, m.box + m.box_count, o) != m.box + m.box_count;
-                if (!seen)
-                  m.box[m.box_count++] = o;
-              }
+              for (std::int32_t ax : {0, dx})
+                m.mask |= 1u << hood_index(ax, ay, az);
             }
           }
+          m.mask &= ~(1u << hood_centre);
           moves.push_back(m);
         }
       }
