@@ -178,6 +178,19 @@ int run_plan(const PlanOptions& o) {
                               : parse_cell(o.start, "--start", three_d);
     q.goal = o.goal.empty() ? parse_world(o.goal_world, "--goal-world", geo)
                             : parse_cell(o.goal, "--goal", three_d);
+    // One query given on the command line: a cell outside the map is a bad argument (in a
+    // batch it is a result, start_out_of_map / goal_out_of_map, like any other).
+    for (const auto& [cell, flag] : {std::pair{q.start, "--start"}, std::pair{q.goal, "--goal"}}) {
+      if (!geo.contains(cell)) {
+        std::ostringstream os;
+        os << flag << ": cell " << cell_text(cell, three_d || cell.z != 0)
+           << " is outside the map, which has " << geo.size_x << " x " << geo.size_y;
+        if (three_d)
+          os << " x " << geo.size_z;
+        os << " cells";
+        throw UsageError{os.str()};
+      }
+    }
     queries.push_back(q);
   }
 

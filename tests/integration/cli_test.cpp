@@ -159,6 +159,8 @@ TEST(Cli, BadArgumentsGiveOneLineOnStderr) {
       "plan --map " + arena + " --scen " + arena + ".scen --every 0",
       "plan --map " + arena + " --start 1,11 --goal 4,12 --output xml",
       "plan --map " + arena + " --start-world 1000,1000 --goal 4,12",
+      "plan --map " + arena + " --start 1,11 --goal 49,12",
+      "plan --map " + arena + " --start 1,11,1 --goal 4,12",
       "plan --map " + kData + "/movingai/3d/Simple.3dmap --start 1,2 --goal 3,4",
       "plan --map " + arena + " --scen " + kData + "/movingai/3d/Simple.3dmap.3dscen",
       "plan --map " + kData + "/movingai/3d/Simple.3dmap --scen " + arena + ".scen",
