@@ -37,6 +37,11 @@ struct Move {
 
 /// The costs of the 3x3 (2D) or 3x3x3 (3D) cells around a vertex, loaded once per expansion:
 /// every move's legality is then one mask test, since a move's box lies in this neighbourhood.
+struct GR {
+  double g = std::numeric_limits<double>::infinity();
+  double rhs = std::numeric_limits<double>::infinity();
+};
+
 struct Hood {
   double c[27];
   std::uint32_t blocked;  ///< bit k set when cell k has cost +infinity
@@ -58,7 +63,7 @@ struct Planner::Impl {
   std::vector<std::int32_t> scratch;
 
   // ---- search state ----
-  std::vector<double> g, rhs;
+  std::vector<GR> gr;  // g and rhs of a vertex side by side: one cache line serves both
   detail::KeyQueue queue;
   std::vector<std::uint32_t> touched;  // vertices with a finite g or rhs since the last reset
   std::optional<Cell> start, goal;
@@ -136,7 +141,7 @@ struct Planner::Impl {
   }
   [[nodiscard]] detail::Key calculate_key_at(std::uint32_t v, std::int32_t x, std::int32_t y,
                                              std::int32_t z) const {
-    const double m = std::min(g[v], rhs[v]);
+    const double m = std::min(gr[v].g, gr[v].rhs);
     return detail::Key{m + heuristic_at(x, y, z) + km, m};
   }
   [[nodiscard]] detail::Key calculate_key(std::uint32_t v) const {
@@ -152,7 +157,7 @@ struct Planner::Impl {
       const double c = edge(h, m);
       if (c == kInf)
         continue;
-      best = std::min(best, c + g[neighbour(u, m)]);
+      best = std::min(best, c + gr[neighbour(u, m)].g);
     }
     return best;
   }
@@ -164,7 +169,7 @@ struct Planner::Impl {
   /// UpdateVertex(u), with u's padded coordinates known to the caller.
   void update_vertex_at(std::uint32_t u, std::int32_t x, std::int32_t y, std::int32_t z) {
     const bool queued = queue.contains(u);
-    if (g[u] != rhs[u]) {
+    if (gr[u].g != gr[u].rhs) {
       const detail::Key k = calculate_key_at(u, x, y, z);
       if (queued) {
         queue.update(u, k);
@@ -181,14 +186,13 @@ struct Planner::Impl {
   }
   void reset_search() {
     queue.clear();
-    if (touched.size() * 4 > g.size()) {
-      std::fill(g.begin(), g.end(), kInf);
-      std::fill(rhs.begin(), rhs.end(), kInf);
-      queue.reset(g.size());
+    if (touched.size() * 4 > gr.size()) {
+      std::fill(gr.begin(), gr.end(), GR{});
+      queue.reset(gr.size());
     } else {
       for (const std::uint32_t v : touched) {
-        g[v] = kInf;
-        rhs[v] = kInf;
+        gr[v].g = kInf;
+        gr[v].rhs = kInf;
         queue.set_position_marker(v, detail::kNeverQueued);
       }
     }
@@ -198,7 +202,7 @@ struct Planner::Impl {
     reset_search();
     km = 0.0;
     last_v = start_v;
-    rhs[goal_v] = 0.0;
+    gr[goal_v].rhs = 0.0;
     update_vertex(goal_v);
     fresh = false;
   }
@@ -219,7 +223,7 @@ struct Planner::Impl {
       const detail::Key ks = calculate_key(start_v);
       const bool below =
           expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1)) : top < ks;
-      if (!below && rhs[start_v] == g[start_v])
+      if (!below && gr[start_v].rhs == gr[start_v].g)
         break;
       if (stop && (++iterations & 255u) == 0 && stop())
         return Status::interrupted;
@@ -231,8 +235,8 @@ struct Planner::Impl {
       if (top < k_new) {
         queue.update(u, k_new);
         ++stats.queue_updates;
-      } else if (g[u] > rhs[u]) {
-        g[u] = rhs[u];
+      } else if (gr[u].g > gr[u].rhs) {
+        gr[u].g = gr[u].rhs;
         queue.remove(u);
         ++stats.queue_updates;
         ++stats.expansions;
@@ -244,15 +248,15 @@ struct Planner::Impl {
           if (c == kInf)
             continue;
           const std::uint32_t s = neighbour(u, m);
-          const double through_u = c + g[u];
-          if (s != goal_v && through_u < rhs[s]) {
-            rhs[s] = through_u;
+          const double through_u = c + gr[u].g;
+          if (s != goal_v && through_u < gr[s].rhs) {
+            gr[s].rhs = through_u;
             update_vertex_at(s, ux + m.dx, uy + m.dy, uz + m.dz);
           }
         }
       } else {
-        const double g_old = g[u];
-        g[u] = kInf;
+        const double g_old = gr[u].g;
+        gr[u].g = kInf;
         ++stats.expansions;
         gather(u, h);
         for (const Move& m : moves) {
@@ -260,16 +264,16 @@ struct Planner::Impl {
           if (c == kInf)
             continue;
           const std::uint32_t s = neighbour(u, m);
-          if (s != goal_v && rhs[s] == c + g_old) {
+          if (s != goal_v && gr[s].rhs == c + g_old) {
             const double recomputed = min_successor(s);
-            if (recomputed != rhs[s]) {
-              rhs[s] = recomputed;
+            if (recomputed != gr[s].rhs) {
+              gr[s].rhs = recomputed;
               update_vertex_at(s, ux + m.dx, uy + m.dy, uz + m.dz);
             }
           }
         }
-        if (u != goal_v && rhs[u] == g_old)
-          rhs[u] = min_successor(u);
+        if (u != goal_v && gr[u].rhs == g_old)
+          gr[u].rhs = min_successor(u);
         update_vertex_at(u, ux, uy, uz);
       }
     }
@@ -295,7 +299,7 @@ struct Planner::Impl {
         if (c == kInf)
           continue;
         const std::uint32_t s = neighbour(v, m);
-        const double value = c + g[s];
+        const double value = c + gr[s].g;
         if (value < best) {
           best = value;
           best_cost = c;
@@ -303,8 +307,9 @@ struct Planner::Impl {
           next = s;
         }
       }
-      const double here = g[v];
-      if (best == kInf || !(g[next] < here) || std::abs(best - here) > 1e-9 * std::max(1.0, here)) {
+      const double here = gr[v].g;
+      if (best == kInf || !(gr[next].g < here) ||
+          std::abs(best - here) > 1e-9 * std::max(1.0, here)) {
         return false;
       }
       out.cost += best_cost;
@@ -391,8 +396,7 @@ struct Planner::Impl {
       }
     }
     scratch = std::vector<std::int32_t>();
-    g.assign(n, kInf);
-    rhs.assign(n, kInf);
+    gr.assign(n, GR{});
     queue.reset(n);
     touched.clear();
     start.reset();
@@ -526,7 +530,7 @@ Status Planner::update_cells(std::span<const CellUpdate> updates) {
     if (!s.interior(v))
       continue;
     if (v != s.goal_v)
-      s.rhs[v] = s.min_successor(v);
+      s.gr[v].rhs = s.min_successor(v);
     s.update_vertex(v);
   }
   return Status::ok;
@@ -562,7 +566,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
   Status st = s.compute_shortest_path(stop);
   if (st != Status::ok)
     return finish(st);
-  if (s.g[s.start_v] == kInf)
+  if (s.gr[s.start_v].g == kInf)
     return finish(Status::no_path);
   if (s.extract_path(out))
     return finish(Status::ok);
@@ -579,7 +583,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
   st = s.compute_shortest_path(stop);
   if (st != Status::ok)
     return finish(st);
-  if (s.g[s.start_v] != kInf && s.extract_path(out))
+  if (s.gr[s.start_v].g != kInf && s.extract_path(out))
     return finish(Status::ok);
   out.cells.clear();
   out.cost = out.length_cells = 0.0;
@@ -624,7 +628,7 @@ double Planner::cell_cost(const Cell& c) const {
 
 std::size_t Planner::memory_bytes() const {
   const Impl& s = *impl_;
-  return (s.cost.capacity() + s.g.capacity() + s.rhs.capacity()) * sizeof(double) +
+  return s.cost.capacity() * sizeof(double) + s.gr.capacity() * sizeof(GR) +
          s.queue.memory_bytes() + s.touched.capacity() * sizeof(std::uint32_t) +
          s.scratch.capacity() * sizeof(std::int32_t);
 }
