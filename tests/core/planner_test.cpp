@@ -215,3 +215,31 @@ TEST(Planner, MemoryIsAFewDozenBytesPerCell) {
 
 }  // namespace
 }  // namespace dsp
+
+namespace dsp {
+namespace {
+
+// Regression: after this update a stale vertex's key equals the start's up to rounding; the
+// optimized loop used to stop there and the walk along g found no path (the fresh cost is
+// 3 + 2 sqrt 2).
+TEST(Planner, ReplanAfterARoundingTieMatchesAFreshSearch) {
+  CostParams p;
+  p.risk_radius_cells = 0;
+  p.unknown_cost = 10.0;
+  Planner planner;
+  ASSERT_EQ(planner.set_map(from_rows({".#..", "....", "....", "..##", "...."}), p), Status::ok);
+  ASSERT_TRUE(planner.plan(Cell{3, 0, 0}, Cell{0, 4, 0}).ok());
+  const std::vector<CellUpdate> change = {{Cell{0, 3, 0}, CellState::occupied}};
+  ASSERT_EQ(planner.update_cells(change), Status::ok);
+  const PlanResult incremental = planner.plan();
+  Planner fresh;
+  ASSERT_EQ(fresh.set_map(planner.grid(), p), Status::ok);
+  const PlanResult expected = fresh.plan(Cell{3, 0, 0}, Cell{0, 4, 0});
+  ASSERT_TRUE(expected.ok());
+  ASSERT_TRUE(incremental.ok()) << to_string(incremental.status);
+  EXPECT_NEAR(incremental.cost, expected.cost, 1e-12);
+  EXPECT_NEAR(expected.cost, 3.0 + 2.0 * std::sqrt(2.0), 1e-12);
+}
+
+}  // namespace
+}  // namespace dsp
