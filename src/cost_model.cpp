@@ -77,16 +77,4 @@ std::vector<double> cell_costs(const OccupancyGrid& grid, const CostParams& para
   return out;
 }
 
-double octile_distance(std::int32_t dx, std::int32_t dy, std::int32_t dz) {
-  // a >= b >= c: (a - b) straight moves, (b - c) face diagonals, c body diagonals.
-  std::int64_t v[3] = {std::abs(static_cast<std::int64_t>(dx)),
-                       std::abs(static_cast<std::int64_t>(dy)),
-                       std::abs(static_cast<std::int64_t>(dz))};
-  std::sort(v, v + 3);
-  const double c = static_cast<double>(v[0]);
-  const double b = static_cast<double>(v[1]);
-  const double a = static_cast<double>(v[2]);
-  return (a - b) + std::sqrt(2.0) * (b - c) + std::sqrt(3.0) * c;
-}
-
 }  // namespace dsp

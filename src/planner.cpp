@@ -22,9 +22,6 @@ namespace dsp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// The same values as std::sqrt(2.0) and std::sqrt(3.0) (correctly rounded).
-constexpr double kSqrt2 = 1.4142135623730951;
-constexpr double kSqrt3 = 1.7320508075688772;
 
 /// One of the 8 (2D) or 26 (3D) moves, in padded linear offsets.
 struct Move {
@@ -119,19 +116,9 @@ struct Planner::Impl {
   }
 
   // ---- D* Lite ----
-  /// C_f x octile distance from the start to padded coordinates (x, y, z); the same
-  /// arithmetic as dsp::octile_distance, inlined for the inner loop.
+  /// C_f x octile distance from the start to padded coordinates (x, y, z).
   [[nodiscard]] double heuristic_at(std::int32_t x, std::int32_t y, std::int32_t z) const {
-    double a = std::abs(static_cast<double>(x - start_px));
-    double b = std::abs(static_cast<double>(y - start_py));
-    double c = std::abs(static_cast<double>(z - start_pz));
-    if (a < b)
-      std::swap(a, b);
-    if (b < c)
-      std::swap(b, c);
-    if (a < b)
-      std::swap(a, b);
-    return params.free_cost * ((a - b) + kSqrt2 * (b - c) + kSqrt3 * c);
+    return params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz);
   }
   [[nodiscard]] double heuristic(std::uint32_t a, std::uint32_t b) const {
     std::int32_t ax, ay, az, bx, by, bz;
@@ -220,7 +207,7 @@ struct Planner::Impl {
     std::uint64_t iterations = 0;
     while (!queue.empty()) {
       const detail::Key top = queue.top_key();
-      const detail::Key ks = calculate_key(start_v);
+      const detail::Key ks = calculate_key_at(start_v, start_px, start_py, start_pz);
       const bool below =
           expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1)) : top < ks;
       if (!below && gr[start_v].rhs == gr[start_v].g)
@@ -283,7 +270,7 @@ struct Planner::Impl {
   /// c(s, s') + g(s'). After compute_shortest_path() this is a shortest path (D* Lite's theorem);
   /// the walk also checks it, so that rounding ties between a vertex on the path and a stale one
   /// can never yield a wrong path or a cycle: every step must keep c + g(s') == g(s) (up to
-  /// rounding), so g strictly decreases. Returns false when the check fails.
+  /// rounding), so g strictly decreases. Returns false, with `out` emptied, when the check fails.
   [[nodiscard]] bool extract_path(PlanResult& out) const {
     out.cells.clear();
     out.cost = out.length_cells = 0.0;
@@ -310,6 +297,8 @@ struct Planner::Impl {
       const double here = gr[v].g;
       if (best == kInf || !(gr[next].g < here) ||
           std::abs(best - here) > 1e-9 * std::max(1.0, here)) {
+        out.cells.clear();
+        out.cost = out.length_cells = 0.0;
         return false;
       }
       out.cost += best_cost;
@@ -563,30 +552,22 @@ PlanResult Planner::plan(const StopCondition& stop) {
   } else {
     s.sync_start();
   }
-  Status st = s.compute_shortest_path(stop);
-  if (st != Status::ok)
-    return finish(st);
-  if (s.gr[s.start_v].g == kInf)
-    return finish(Status::no_path);
-  if (s.extract_path(out))
-    return finish(Status::ok);
-  // Rounding left a tie between the start's key and a stale vertex on the greedy walk: expand
-  // the ties, and as a last resort search afresh (a fresh search has no stale values).
-  ++s.stats.repairs;
-  st = s.compute_shortest_path(stop, /*expand_ties=*/true);
-  if (st != Status::ok)
-    return finish(st);
-  if (s.extract_path(out))
-    return finish(Status::ok);
-  ++s.stats.repairs;
-  s.initialise();
-  st = s.compute_shortest_path(stop);
-  if (st != Status::ok)
-    return finish(st);
-  if (s.gr[s.start_v].g != kInf && s.extract_path(out))
-    return finish(Status::ok);
-  out.cells.clear();
-  out.cost = out.length_cells = 0.0;
+  // One pass normally. If the path check fails (rounding left a tie between the start's key and
+  // a stale vertex on the greedy walk), expand the ties; as a last resort search afresh (a fresh
+  // search has no stale values).
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    if (attempt > 0)
+      ++s.stats.repairs;
+    if (attempt == 2)
+      s.initialise();
+    const Status st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1);
+    if (st != Status::ok)
+      return finish(st);
+    if (s.gr[s.start_v].g == kInf)
+      return finish(Status::no_path);
+    if (s.extract_path(out))
+      return finish(Status::ok);
+  }
   return finish(Status::no_path);
 }
 

@@ -14,9 +14,11 @@
 //    (cells outside the grid count as occupied).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "dsp/grid.hpp"
@@ -62,6 +64,21 @@ inline constexpr std::int32_t kNoObstacle = std::numeric_limits<std::int32_t>::m
 
 /// Octile distance in cell units (2D when dz == 0): the length of the shortest 26-connected path
 /// on an empty grid. Multiplied by C_f it is D*+'s (consistent) heuristic.
-[[nodiscard]] double octile_distance(std::int32_t dx, std::int32_t dy, std::int32_t dz);
+/// Inline: the planner's heuristic calls it for every key.
+[[nodiscard]] inline double octile_distance(std::int32_t dx, std::int32_t dy, std::int32_t dz) {
+  // a >= b >= c: (a - b) straight moves, (b - c) face diagonals, c body diagonals.
+  double a = std::abs(static_cast<double>(dx));
+  double b = std::abs(static_cast<double>(dy));
+  double c = std::abs(static_cast<double>(dz));
+  if (a < b)
+    std::swap(a, b);
+  if (b < c)
+    std::swap(b, c);
+  if (a < b)
+    std::swap(a, b);
+  constexpr double kSqrt2 = 1.4142135623730951;  // std::sqrt(2.0), correctly rounded
+  constexpr double kSqrt3 = 1.7320508075688772;  // std::sqrt(3.0)
+  return (a - b) + kSqrt2 * (b - c) + kSqrt3 * c;
+}
 
 }  // namespace dsp
