@@ -1,6 +1,11 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(dsp main.cpp)
+add_executable(dsp
+  main.cpp
+  cli.cpp
+  info_command.cpp
+  plan_command.cpp
+)
 target_link_libraries(dsp PRIVATE dsp::core dsp::io CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(dsp PRIVATE ${DSP_WARNINGS})
 target_compile_definitions(dsp PRIVATE DSP_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,125 @@
+// Argument parsers and helpers shared by the subcommands.
+#include "cli.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <optional>
+#include <sstream>
+
+namespace dsp::cli {
+
+std::vector<double> parse_numbers(const std::string& text, const std::string& flag) {
+  std::vector<double> values;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto first = item.find_first_not_of(" \t");
+    const auto last = item.find_last_not_of(" \t");
+    if (first == std::string::npos)
+      throw UsageError{flag + ": empty coordinate in '" + text + "'"};
+    item = item.substr(first, last - first + 1);
+    double v = 0.0;
+    const auto [p, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
+    if (ec != std::errc() || p != item.data() + item.size() || !std::isfinite(v)) {
+      throw UsageError{flag + ": '" + item + "' is not a number"};
+    }
+    values.push_back(v);
+  }
+  if (values.size() != 2 && values.size() != 3) {
+    throw UsageError{flag + ": expected X,Y or X,Y,Z, got '" + text + "'"};
+  }
+  return values;
+}
+
+Cell parse_cell(const std::string& text, const std::string& flag, bool three_d) {
+  const std::vector<double> v = parse_numbers(text, flag);
+  if (three_d && v.size() != 3)
+    throw UsageError{flag + ": the map is 3D, give X,Y,Z"};
+  for (const double x : v) {
+    if (x != std::floor(x) || std::abs(x) > 2e9) {
+      throw UsageError{flag + ": cell indices must be integers, got '" + text + "'"};
+    }
+  }
+  return Cell{static_cast<std::int32_t>(v[0]), static_cast<std::int32_t>(v[1]),
+              v.size() == 3 ? static_cast<std::int32_t>(v[2]) : 0};
+}
+
+/// A world point to its cell; a point outside the map is a usage error naming the map's extent.
+Cell parse_world(const std::string& text, const std::string& flag, const GridGeometry& geo) {
+  const std::vector<double> v = parse_numbers(text, flag);
+  if (!geo.is_2d() && v.size() != 3)
+    throw UsageError{flag + ": the map is 3D, give x,y,z"};
+  const Point p{v[0], v[1], v.size() == 3 ? v[2] : geo.to_world(Cell{}).z};
+  const std::optional<Cell> c = geo.to_cell(p);
+  if (!c) {
+    std::ostringstream os;
+    const double r = geo.resolution_m;
+    os << flag << ": (" << text << ") is outside the map, which spans x [" << geo.origin_m.x << ", "
+       << geo.origin_m.x + geo.size_x * r << ") y [" << geo.origin_m.y << ", "
+       << geo.origin_m.y + geo.size_y * r << ")";
+    if (!geo.is_2d()) {
+      os << " z [" << geo.origin_m.z << ", " << geo.origin_m.z + geo.size_z * r << ")";
+    }
+    throw UsageError{os.str()};
+  }
+  return *c;
+}
+
+RiskFormula parse_formula(const std::string& s) {
+  if (s == "released")
+    return RiskFormula::released;
+  if (s == "paper")
+    return RiskFormula::paper;
+  throw UsageError{"--risk-formula: expected 'released' or 'paper', got '" + s + "'"};
+}
+
+std::string cell_text(const Cell& c, bool three_d) {
+  std::ostringstream os;
+  os << '(' << c.x << ',' << c.y;
+  if (three_d)
+    os << ',' << c.z;
+  os << ')';
+  return os.str();
+}
+
+void require_inside(const Cell& cell, const std::string& flag, const GridGeometry& geo) {
+  if (geo.contains(cell))
+    return;
+  const bool three_d = !geo.is_2d();
+  std::ostringstream os;
+  os << flag << ": cell " << cell_text(cell, three_d || cell.z != 0)
+     << " is outside the map, which has " << geo.size_x << " x " << geo.size_y;
+  if (three_d)
+    os << " x " << geo.size_z;
+  os << " cells";
+  throw UsageError{os.str()};
+}
+
+void add_cost_options(CLI::App& app, CostOptions& o) {
+  app.add_option("--free-cost", o.free_cost, "Cost C_f of a free cell")->capture_default_str();
+  app.add_option("--unknown-cost", o.unknown_cost, "Cost C_u of an unknown cell")
+      ->capture_default_str();
+  app.add_option("--risk-radius", o.risk_radius, "Risk radius r in cells (0 turns risk off)")
+      ->capture_default_str();
+  app.add_option("--risk-formula", o.risk_formula,
+                 "released: C_u/(d^2+2) within the (2r+1) box; paper: C_u/(d+1) where d < r")
+      ->capture_default_str();
+}
+
+CostParams to_params(const CostOptions& o) {
+  CostParams params;
+  params.free_cost = o.free_cost;
+  params.unknown_cost = o.unknown_cost;
+  params.risk_radius_cells = o.risk_radius;
+  params.risk_formula = parse_formula(o.risk_formula);
+  if (params.validate() != Status::ok) {
+    std::ostringstream os;
+    os << "invalid cost parameters: need 0 < --free-cost <= --unknown-cost (finite) and "
+       << "0 <= --risk-radius <= " << CostParams::kMaxRiskRadius << "; got free " << o.free_cost
+       << ", unknown " << o.unknown_cost << ", radius " << o.risk_radius;
+    throw UsageError{os.str()};
+  }
+  return params;
+}
+
+}  // namespace dsp::cli
