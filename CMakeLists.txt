@@ -36,15 +36,29 @@ target_compile_options(dsp_core PRIVATE ${DSP_WARNINGS})
 set_target_properties(dsp_core PROPERTIES EXPORT_NAME core OUTPUT_NAME dsp_core
   POSITION_INDEPENDENT_CODE ON)
 
+# ---- dsp::sim: the simulated sensor and robot mission (core only, no files) ------------------
+add_library(dsp_sim
+  src/sim/sensor.cpp
+  src/sim/mission.cpp
+)
+add_library(dsp::sim ALIAS dsp_sim)
+target_link_libraries(dsp_sim PUBLIC dsp::core)
+target_compile_options(dsp_sim PRIVATE ${DSP_WARNINGS})
+set_target_properties(dsp_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME dsp_sim
+  POSITION_INDEPENDENT_CODE ON)
+
 # ---- dsp::io: readers and writers ------------------------------------------------------------
 if(DSP_BUILD_IO)
   find_package(octomap REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
+  find_package(PNG REQUIRED)
   add_library(dsp_io
     src/io/map_reader.cpp
     src/io/movingai.cpp
     src/io/octomap_reader.cpp
     src/io/path_writer.cpp
+    src/io/png_writer.cpp
+    src/io/render.cpp
     src/io/ros_map.cpp
     src/io/scenario.cpp
     src/io/text_util.cpp
@@ -53,7 +67,7 @@ if(DSP_BUILD_IO)
   target_link_libraries(dsp_io PUBLIC dsp::core PRIVATE nlohmann_json::nlohmann_json)
   # Debian's octomap-config.cmake exports plain variables, not targets.
   target_include_directories(dsp_io SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-  target_link_libraries(dsp_io PRIVATE ${OCTOMAP_LIBRARIES})
+  target_link_libraries(dsp_io PRIVATE ${OCTOMAP_LIBRARIES} PNG::PNG)
   target_compile_options(dsp_io PRIVATE ${DSP_WARNINGS})
   set_target_properties(dsp_io PROPERTIES EXPORT_NAME io OUTPUT_NAME dsp_io
     POSITION_INDEPENDENT_CODE ON)
@@ -84,7 +98,7 @@ endif()
 if(DSP_INSTALL)
   include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
-  set(_dsp_targets dsp_core)
+  set(_dsp_targets dsp_core dsp_sim)
   if(DSP_BUILD_IO)
     list(APPEND _dsp_targets dsp_io)
   endif()

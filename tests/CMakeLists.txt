@@ -36,7 +36,15 @@ dsp_add_test(dsp_io_tests "unit"
   io/octomap_reader_test.cpp
   io/ros_map_test.cpp
   io/scenario_test.cpp
+  io/render_test.cpp
 )
+# The simulated sensor and missions: dsp::sim (and dsp::io for shipped maps).
+set(DSP_TEST_LIBS dsp::core dsp::sim dsp::io)
+dsp_add_test(dsp_sim_tests "unit"
+  sim/sensor_test.cpp
+  sim/mission_test.cpp
+)
+set(DSP_TEST_LIBS dsp::core dsp::io)
 dsp_add_test(dsp_benchmark_data_tests "integration"
   integration/movingai_benchmark_test.cpp
 )
@@ -51,3 +59,6 @@ endif()
 # The OctoMap reader's tests compare against liboctomap directly.
 target_include_directories(dsp_io_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(dsp_io_tests PRIVATE ${OCTOMAP_LIBRARIES})
+# The render tests decode the PNGs they write with libpng.
+find_package(PNG REQUIRED)
+target_link_libraries(dsp_io_tests PRIVATE PNG::PNG)

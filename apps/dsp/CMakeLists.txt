@@ -5,8 +5,10 @@ add_executable(dsp
   cli.cpp
   info_command.cpp
   plan_command.cpp
+  render_command.cpp
+  simulate_command.cpp
 )
-target_link_libraries(dsp PRIVATE dsp::core dsp::io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(dsp PRIVATE dsp::core dsp::sim dsp::io CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(dsp PRIVATE ${DSP_WARNINGS})
 target_compile_definitions(dsp PRIVATE DSP_VERSION="${PROJECT_VERSION}")
 # The program lands at the top of the build tree: build/dsp.

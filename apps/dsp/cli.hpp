@@ -27,6 +27,8 @@ struct Command {
 
 Command add_plan_command(CLI::App& parent);
 Command add_info_command(CLI::App& parent);
+Command add_render_command(CLI::App& parent);    // render_command.cpp
+Command add_simulate_command(CLI::App& parent);  // simulate_command.cpp
 
 /// The cost-model flags shared by the subcommands that plan.
 struct CostOptions {

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   const std::vector<dsp::cli::Command> commands = {
       dsp::cli::add_plan_command(app),
       dsp::cli::add_info_command(app),
+      dsp::cli::add_render_command(app),
+      dsp::cli::add_simulate_command(app),
   };
 
   try {
