@@ -32,6 +32,8 @@ std::optional<CellState> movingai_cell(char c) {
     case 'O':
     case 'T':
       return CellState::occupied;
+    case '?':  // dsp's extension: unknown space (the benchmark maps never use it)
+      return CellState::unknown;
     default:
       return std::nullopt;
   }

@@ -107,7 +107,7 @@ TEST(MovingAiMap, EveryCharacterOfTheFormat) {
   const std::string path = dir.write("chars.map",
                                      "type octile\nheight 2\nwidth 4\nmap\n"
                                      ".GSW\n"
-                                     "@OT.\n");
+                                     "@OT?\n");
   const auto r = read_movingai_map(path);
   ASSERT_TRUE(r.ok()) << r.error();
   const OccupancyGrid& g = r.value();
@@ -118,7 +118,7 @@ TEST(MovingAiMap, EveryCharacterOfTheFormat) {
   EXPECT_EQ(g.at(Cell{0, 1, 0}), CellState::occupied);
   EXPECT_EQ(g.at(Cell{1, 1, 0}), CellState::occupied);
   EXPECT_EQ(g.at(Cell{2, 1, 0}), CellState::occupied);
-  EXPECT_EQ(g.at(Cell{3, 1, 0}), CellState::free);
+  EXPECT_EQ(g.at(Cell{3, 1, 0}), CellState::unknown);  // '?': dsp's extension
 }
 
 TEST(MovingAiMap, CrlfAndLfReadAlike) {

@@ -13,7 +13,8 @@ namespace dsp::io {
 /// Any other extension is an error that lists the supported ones.
 [[nodiscard]] Result<OccupancyGrid> read_map(const std::string& path);
 
-/// Moving AI 2D `.map`: `.`, `G`, `S`, `W` free; `@`, `O`, `T` occupied; LF or CRLF line ends.
+/// Moving AI 2D `.map`: `.`, `G`, `S`, `W` free; `@`, `O`, `T` occupied; `?` unknown (a dsp
+/// extension, for maps with unmapped space); LF or CRLF line ends.
 /// Cell (x, y) = (column, row from the top); resolution 1 m, origin (0, 0, 0).
 [[nodiscard]] Result<OccupancyGrid> read_movingai_map(const std::string& path);
 
