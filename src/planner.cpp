@@ -1,10 +1,16 @@
 // D* Lite (Koenig & Likhachev 2002, the optimized version of Fig. 4) on the D*+ cost model.
 //
-// Layout: the grid is stored padded by one occupied cell on each side (x and y; z too in 3D), so
-// that neighbours are found by adding a constant offset to a 32-bit vertex index, with no bounds
-// checks: the padding has cost +infinity, which makes every move into or across it illegal.
-// Per cell the planner keeps C(v), g and rhs (doubles) and a queue position (uint32): 28 bytes,
-// plus the 1-byte state of the grid copy. Nothing is allocated per cell or per edge.
+// Layout: the grid is a window in a padded box (the capacity), with at least one cell of padding
+// on each side (x and y; z too in 3D), so that neighbours are found by adding a constant offset
+// to a 32-bit vertex index, with no bounds checks: the padding has cost +infinity, which makes
+// every move into or across it illegal. Per cell of the box the planner keeps C(v), g and rhs
+// (doubles) and a queue position (uint32): 28 bytes, plus the 1-byte state of the grid copy.
+// Nothing is allocated per cell or per edge.
+//
+// Map growth: when update_map() brings larger or shifted bounds, the window moves inside the box
+// if it fits; otherwise the box is reallocated with slack on the sides that grew (a quarter of
+// the new size along that axis, at least 8 cells), so that a map growing step by step is copied
+// O(log) times, like a std::vector, and each step costs time in proportion to its new cells.
 //
 // The graph is undirected (c(u, v) == c(v, u), bit for bit), so Pred(u) == Succ(u).
 #include "dsp/planner.hpp"
@@ -51,7 +57,8 @@ struct Planner::Impl {
   bool has_map = false;
   OccupancyGrid grid;
   CostParams params;
-  std::int32_t px = 0, py = 0, pz = 0;  // padded sizes
+  std::int32_t px = 0, py = 0, pz = 0;  // sizes of the padded box
+  std::int32_t ox = 1, oy = 1, oz = 0;  // padded coordinates of cell (0, 0, 0)
   std::int32_t pad_z = 0;               // 1 in 3D, 0 in 2D
   std::vector<Move> moves;
   std::vector<std::ptrdiff_t> hood_offsets;  // 9 or 27, cell k = (dx+1) + 3 (dy+1) + 9 (dz+1)
@@ -64,8 +71,9 @@ struct Planner::Impl {
   detail::KeyQueue queue;
   std::vector<std::uint32_t> touched;  // vertices with a finite g or rhs since the last reset
   std::optional<Cell> start, goal;
-  std::uint32_t start_v = 0, goal_v = 0, last_v = 0;
+  std::uint32_t start_v = 0, goal_v = 0;
   std::int32_t start_px = 0, start_py = 0, start_pz = 0;  // padded coordinates of the start
+  std::int32_t last_px = 0, last_py = 0, last_pz = 0;     // the start at the last k_m update
   double km = 0.0;
   bool fresh = true;  // the search must be initialised by the next plan()
   SearchStats stats;
@@ -73,8 +81,8 @@ struct Planner::Impl {
   // ---- indexing ----
   [[nodiscard]] std::uint32_t vertex(const Cell& c) const {
     return static_cast<std::uint32_t>(
-        (c.x + 1) + static_cast<std::int64_t>(px) *
-                        ((c.y + 1) + static_cast<std::int64_t>(py) * (c.z + pad_z)));
+        (c.x + ox) +
+        static_cast<std::int64_t>(px) * ((c.y + oy) + static_cast<std::int64_t>(py) * (c.z + oz)));
   }
   void decode(std::uint32_t v, std::int32_t& x, std::int32_t& y, std::int32_t& z) const {
     const auto upx = static_cast<std::uint32_t>(px);
@@ -87,12 +95,14 @@ struct Planner::Impl {
   [[nodiscard]] Cell cell_of(std::uint32_t v) const {
     std::int32_t x, y, z;
     decode(v, x, y, z);
-    return Cell{x - 1, y - 1, z - pad_z};
+    return Cell{x - ox, y - oy, z - oz};
   }
   [[nodiscard]] bool interior(std::uint32_t v) const {
     std::int32_t x, y, z;
     decode(v, x, y, z);
-    return x > 0 && y > 0 && x < px - 1 && y < py - 1 && (pad_z == 0 || (z > 0 && z < pz - 1));
+    const GridGeometry& g = grid.geometry();
+    return x >= ox && y >= oy && z >= oz && x < ox + g.size_x && y < oy + g.size_y &&
+           z < oz + g.size_z;
   }
 
   // ---- cost model ----
@@ -119,12 +129,6 @@ struct Planner::Impl {
   /// C_f x octile distance from the start to padded coordinates (x, y, z).
   [[nodiscard]] double heuristic_at(std::int32_t x, std::int32_t y, std::int32_t z) const {
     return params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz);
-  }
-  [[nodiscard]] double heuristic(std::uint32_t a, std::uint32_t b) const {
-    std::int32_t ax, ay, az, bx, by, bz;
-    decode(a, ax, ay, az);
-    decode(b, bx, by, bz);
-    return params.free_cost * octile_distance(ax - bx, ay - by, az - bz);
   }
   [[nodiscard]] detail::Key calculate_key_at(std::uint32_t v, std::int32_t x, std::int32_t y,
                                              std::int32_t z) const {
@@ -188,16 +192,20 @@ struct Planner::Impl {
   void initialise() {
     reset_search();
     km = 0.0;
-    last_v = start_v;
+    last_px = start_px;
+    last_py = start_py;
+    last_pz = start_pz;
     gr[goal_v].rhs = 0.0;
     update_vertex(goal_v);
     fresh = false;
   }
   /// k_m absorbs the start's moves since the last repair, keeping queued keys lower bounds.
   void sync_start() {
-    if (last_v != start_v) {
-      km += heuristic(last_v, start_v);
-      last_v = start_v;
+    if (last_px != start_px || last_py != start_py || last_pz != start_pz) {
+      km += heuristic_at(last_px, last_py, last_pz);
+      last_px = start_px;
+      last_py = start_py;
+      last_pz = start_pz;
     }
   }
   /// D* Lite's main loop. It runs until the start is consistent and no queued key is below the
@@ -323,8 +331,36 @@ struct Planner::Impl {
     px = geo.size_x + 2;
     py = geo.size_y + 2;
     pz = geo.size_z + 2 * pad_z;
-    const std::size_t n =
-        static_cast<std::size_t>(px) * static_cast<std::size_t>(py) * static_cast<std::size_t>(pz);
+    ox = 1;
+    oy = 1;
+    oz = pad_z;
+    const std::size_t n = box_size();
+    make_moves();
+    cost.assign(n, kInf);
+    // The cost layer in slabs of layers (rows in 2D), so that the scratch space of the risk
+    // passes stays a small fraction of the grid.
+    std::vector<std::uint32_t> unused;
+    recompute_costs_in_slabs({Cell{0, 0, 0}, Cell{geo.size_x - 1, geo.size_y - 1, geo.size_z - 1}},
+                             unused,
+                             /*record=*/false);
+    scratch = std::vector<std::int32_t>();
+    gr.assign(n, GR{});
+    queue.reset(n);
+    touched.clear();
+    start.reset();
+    goal.reset();
+    km = 0.0;
+    fresh = true;
+    has_map = true;
+  }
+
+  [[nodiscard]] std::size_t box_size() const {
+    return static_cast<std::size_t>(px) * static_cast<std::size_t>(py) *
+           static_cast<std::size_t>(pz);
+  }
+
+  /// The moves and neighbourhood offsets of the current box sizes.
+  void make_moves() {
     auto off = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
       return static_cast<std::ptrdiff_t>(x) +
              static_cast<std::ptrdiff_t>(px) *
@@ -366,33 +402,360 @@ struct Planner::Impl {
         }
       }
     }
-    cost.assign(n, kInf);
-    // The cost layer in slabs of layers (rows in 2D), so that the scratch space of the risk
-    // passes stays a small fraction of the grid.
-    std::vector<std::uint32_t> unused;
+  }
+
+  /// recompute_costs over `region` cut into slabs of 16 layers (rows in 2D), so that the scratch
+  /// space of the risk passes stays small for large regions.
+  void recompute_costs_in_slabs(const detail::CellBox& region, std::vector<std::uint32_t>& changed,
+                                bool record = true) {
     const std::int32_t slab = 16;
-    if (geo.is_2d()) {
-      for (std::int32_t y0 = 0; y0 < geo.size_y; y0 += slab) {
-        recompute_costs(
-            {Cell{0, y0, 0}, Cell{geo.size_x - 1, std::min(y0 + slab, geo.size_y) - 1, 0}}, unused,
-            /*record=*/false);
+    if (region.lo.z == region.hi.z) {
+      for (std::int32_t y0 = region.lo.y; y0 <= region.hi.y; y0 += slab) {
+        detail::CellBox b = region;
+        b.lo.y = y0;
+        b.hi.y = std::min(y0 + slab - 1, region.hi.y);
+        recompute_costs(b, changed, record);
       }
     } else {
-      for (std::int32_t z0 = 0; z0 < geo.size_z; z0 += slab) {
-        recompute_costs({Cell{0, 0, z0},
-                         Cell{geo.size_x - 1, geo.size_y - 1, std::min(z0 + slab, geo.size_z) - 1}},
-                        unused, /*record=*/false);
+      for (std::int32_t z0 = region.lo.z; z0 <= region.hi.z; z0 += slab) {
+        detail::CellBox b = region;
+        b.lo.z = z0;
+        b.hi.z = std::min(z0 + slab - 1, region.hi.z);
+        recompute_costs(b, changed, record);
       }
     }
-    scratch = std::vector<std::int32_t>();
-    gr.assign(n, GR{});
-    queue.reset(n);
-    touched.clear();
-    start.reset();
-    goal.reset();
-    km = 0.0;
-    fresh = true;
-    has_map = true;
+  }
+
+  // ---- updates ----
+  /// A box of changed cells and how far around it costs may change.
+  struct Region {
+    detail::CellBox box;
+    std::int32_t margin;
+  };
+  /// A change of occupancy moves the risk of the cells around it; a change between free and
+  /// unknown only the cell's own cost.
+  [[nodiscard]] Region region_of_change(const Cell& c, CellState before, CellState after) const {
+    const bool occupancy = (before == CellState::occupied) != (after == CellState::occupied);
+    return Region{detail::CellBox{c, c}, occupancy ? params.risk_radius_cells : 0};
+  }
+  /// Recomputes C(v) around every region (one bounding box when the regions are dense, else box
+  /// by box); appends the vertices whose cost changed.
+  void recompute_regions(const std::vector<Region>& regions, std::vector<std::uint32_t>& changed) {
+    if (regions.empty())
+      return;
+    const GridGeometry& geo = grid.geometry();
+    detail::CellBox bounds =
+        detail::grow_and_clip(regions.front().box, regions.front().margin, geo);
+    std::size_t separate_volume = 0;
+    for (const Region& r : regions) {
+      const detail::CellBox b = detail::grow_and_clip(r.box, r.margin, geo);
+      separate_volume += detail::volume(b);
+      bounds.lo = Cell{std::min(bounds.lo.x, b.lo.x), std::min(bounds.lo.y, b.lo.y),
+                       std::min(bounds.lo.z, b.lo.z)};
+      bounds.hi = Cell{std::max(bounds.hi.x, b.hi.x), std::max(bounds.hi.y, b.hi.y),
+                       std::max(bounds.hi.z, b.hi.z)};
+    }
+    if (detail::volume(bounds) <= 4 * separate_volume) {
+      recompute_costs_in_slabs(bounds, changed);
+    } else {
+      for (const Region& r : regions)
+        recompute_costs_in_slabs(detail::grow_and_clip(r.box, r.margin, geo), changed);
+    }
+  }
+  /// After cost changes: every move whose cost or legality changed has both ends within one cell
+  /// of a changed cell, so those vertices (and the `seeds`) get their rhs recomputed and their
+  /// queue entries updated. Nothing to do before the first search.
+  void repair(const std::vector<std::uint32_t>& changed, const std::vector<std::uint32_t>& seeds) {
+    if (fresh || (changed.empty() && seeds.empty()))
+      return;
+    sync_start();
+    std::vector<std::uint32_t> affected = seeds;
+    affected.reserve(seeds.size() + changed.size() * (moves.size() + 1));
+    for (const std::uint32_t v : changed) {
+      affected.push_back(v);
+      for (const Move& m : moves)
+        affected.push_back(neighbour(v, m));
+    }
+    std::sort(affected.begin(), affected.end());
+    affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+    for (const std::uint32_t v : affected) {
+      if (!interior(v))
+        continue;
+      if (v != goal_v)
+        gr[v].rhs = min_successor(v);
+      update_vertex(v);
+    }
+  }
+
+  /// The shift, in whole cells, from `from`'s cells to `to`'s (to's cell c is from's cell
+  /// c + shift), or nullopt when the resolutions, the dimensionality or the cell alignment
+  /// differ (origins must be whole cells apart, within 1e-6 of a cell).
+  static std::optional<Cell> alignment(const GridGeometry& from, const GridGeometry& to) {
+    if (from.is_2d() != to.is_2d())
+      return std::nullopt;
+    const double res = from.resolution_m;
+    if (std::abs(to.resolution_m - res) > 1e-9 * res)
+      return std::nullopt;
+    std::int32_t d[3] = {0, 0, 0};
+    const double delta[3] = {to.origin_m.x - from.origin_m.x, to.origin_m.y - from.origin_m.y,
+                             to.origin_m.z - from.origin_m.z};
+    for (int axis = 0; axis < (from.is_2d() ? 2 : 3); ++axis) {
+      const double t = delta[axis] / res;
+      const double r = std::round(t);
+      if (!(std::abs(t - r) <= 1e-6) || std::abs(r) > 1e9)
+        return std::nullopt;
+      d[axis] = static_cast<std::int32_t>(r);
+    }
+    return Cell{d[0], d[1], d[2]};
+  }
+
+  /// update_map() with new bounds: `shift` is the old cell index of the new cell (0, 0, 0).
+  void resize(OccupancyGrid new_grid, const Cell& shift) {
+    const GridGeometry og = grid.geometry();
+    const GridGeometry ng = new_grid.geometry();
+    // Boxes in the new map's cell coordinates.
+    const detail::CellBox new_win{Cell{}, Cell{ng.size_x - 1, ng.size_y - 1, ng.size_z - 1}};
+    const detail::CellBox old_win{
+        Cell{-shift.x, -shift.y, -shift.z},
+        Cell{og.size_x - 1 - shift.x, og.size_y - 1 - shift.y, og.size_z - 1 - shift.z}};
+    const std::optional<detail::CellBox> overlap = intersect(new_win, old_win);
+    if (!overlap) {
+      // Nothing of the old map remains: a new map, with start and goal cleared.
+      build(std::move(new_grid), params);
+      return;
+    }
+    if (!fresh && start)
+      sync_start();  // k_m is brought up to date while the start's coordinates are valid
+
+    // 1. Cells that leave the map lose their values (still in the old layout).
+    for (const detail::CellBox& b : difference(old_win, new_win)) {
+      for_each_cell(b, [&](const Cell& c) {
+        const std::uint32_t v = vertex(Cell{c.x + shift.x, c.y + shift.y, c.z + shift.z});
+        if (queue.contains(v))
+          queue.remove(v);
+        gr[v] = GR{};
+        cost[v] = kInf;
+      });
+    }
+
+    // 2. Place the new window in the box, reallocating it when it does not fit. `t` is how far
+    //    the padded coordinates of the kept cells move.
+    const std::int32_t new_size[3] = {ng.size_x, ng.size_y, ng.size_z};
+    std::int32_t box[3] = {px, py, pz};
+    std::int32_t org[3] = {ox + shift.x, oy + shift.y, oz + shift.z};  // in the current box
+    const int axes = pad_z == 0 ? 2 : 3;
+    bool fits = true;
+    for (int a = 0; a < axes; ++a)
+      fits = fits && org[a] >= 1 && org[a] + new_size[a] + 1 <= box[a];
+    Cell t{};
+    if (fits) {
+      ox = org[0];
+      oy = org[1];
+      oz = org[2];
+    } else {
+      std::int32_t new_box[3] = {1, 1, 1}, new_org[3] = {0, 0, 0};
+      for (int with_slack = 1; with_slack >= 0; --with_slack) {
+        for (int a = 0; a < axes; ++a) {
+          const std::int32_t slack = with_slack ? std::max(8, new_size[a] / 4) : 0;
+          const std::int32_t lo_pad = org[a] - 1 < 0 ? 1 + slack : std::min(org[a], 1 + slack);
+          const std::int32_t hi_room = box[a] - org[a] - new_size[a];
+          const std::int32_t hi_pad = hi_room < 1 ? 1 + slack : std::min(hi_room, 1 + slack);
+          new_org[a] = lo_pad;
+          new_box[a] = lo_pad + new_size[a] + hi_pad;
+        }
+        const double cells = static_cast<double>(new_box[0]) * static_cast<double>(new_box[1]) *
+                             static_cast<double>(new_box[2]);
+        if (cells < static_cast<double>(detail::kNotQueued))
+          break;
+      }
+      t = Cell{new_org[0] - org[0], new_org[1] - org[1], axes == 3 ? new_org[2] - org[2] : 0};
+      relayout(new_box, t, *overlap, shift);
+      ox = new_org[0];
+      oy = new_org[1];
+      oz = axes == 3 ? new_org[2] : 0;
+    }
+
+    // 3. The new grid; start and goal in its cell coordinates.
+    const OccupancyGrid old_grid = std::exchange(grid, std::move(new_grid));
+    last_px += t.x;
+    last_py += t.y;
+    last_pz += t.z;
+    if (goal) {
+      const Cell g{goal->x - shift.x, goal->y - shift.y, goal->z - shift.z};
+      if (ng.contains(g)) {
+        goal = g;
+        goal_v = vertex(g);
+      } else {
+        goal.reset();
+        fresh = true;
+      }
+    }
+    if (start) {
+      const Cell c{start->x - shift.x, start->y - shift.y, start->z - shift.z};
+      if (ng.contains(c)) {
+        start = c;
+        start_v = vertex(c);
+        decode(start_v, start_px, start_py, start_pz);
+      } else {
+        start.reset();
+        fresh = true;  // k_m cannot follow a start that left the map
+      }
+    }
+
+    // 4. Costs: the new cells and the old ones within the risk radius of them, the strips along
+    //    the sides that shrank (their risk from cells that left), and changed states.
+    std::vector<Region> regions;
+    const std::int32_t r = params.risk_radius_cells;
+    for (const detail::CellBox& b : difference(new_win, old_win))
+      regions.push_back(Region{b, r});
+    std::vector<std::uint32_t> seeds;
+    for (const detail::CellBox& b : sides_that_shrank(new_win, old_win)) {
+      regions.push_back(Region{b, r});
+      for_each_cell(b, [&](const Cell& c) { seeds.push_back(vertex(c)); });
+    }
+    for_each_cell(*overlap, [&](const Cell& c) {
+      const CellState before = old_grid.at(Cell{c.x + shift.x, c.y + shift.y, c.z + shift.z});
+      const CellState after = grid.at(c);
+      if (before != after)
+        regions.push_back(region_of_change(c, before, after));
+    });
+    std::vector<std::uint32_t> changed;
+    recompute_regions(regions, changed);
+    repair(changed, seeds);
+  }
+
+  /// Reallocates the box with sizes `new_box`; kept cells (`overlap`, new cell coordinates) move
+  /// by `t` in padded coordinates, keeping their costs, g, rhs and queue entries.
+  void relayout(const std::int32_t new_box[3], const Cell& t, const detail::CellBox& overlap,
+                const Cell& shift) {
+    const std::int32_t opx = px, opy = py;
+    const auto old_index = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+      return static_cast<std::size_t>(x) +
+             static_cast<std::size_t>(opx) *
+                 (static_cast<std::size_t>(y) + static_cast<std::size_t>(opy) * z);
+    };
+    const std::int32_t npx = new_box[0], npy = new_box[1], npz = new_box[2];
+    const std::size_t n = static_cast<std::size_t>(npx) * static_cast<std::size_t>(npy) *
+                          static_cast<std::size_t>(npz);
+    const auto new_index = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+      return static_cast<std::uint32_t>(
+          static_cast<std::size_t>(x + t.x) +
+          static_cast<std::size_t>(npx) *
+              (static_cast<std::size_t>(y + t.y) + static_cast<std::size_t>(npy) * (z + t.z)));
+    };
+    std::vector<double> new_cost(n, kInf);
+    std::vector<GR> new_gr(n);
+    // The kept cells, row by row, in the old box's padded coordinates.
+    const std::int32_t run = overlap.hi.x - overlap.lo.x + 1;
+    for (std::int32_t z = overlap.lo.z; z <= overlap.hi.z; ++z) {
+      for (std::int32_t y = overlap.lo.y; y <= overlap.hi.y; ++y) {
+        const std::int32_t x0 = overlap.lo.x + shift.x + ox;
+        const std::int32_t y0 = y + shift.y + oy;
+        const std::int32_t z0 = z + shift.z + oz;
+        const std::size_t from = old_index(x0, y0, z0);
+        const std::size_t to = new_index(x0, y0, z0);
+        std::copy_n(cost.begin() + static_cast<std::ptrdiff_t>(from), run,
+                    new_cost.begin() + static_cast<std::ptrdiff_t>(to));
+        std::copy_n(gr.begin() + static_cast<std::ptrdiff_t>(from), run,
+                    new_gr.begin() + static_cast<std::ptrdiff_t>(to));
+      }
+    }
+    const auto map = [&](std::uint32_t v) {
+      std::int32_t x, y, z;
+      decode(v, x, y, z);  // still the old box
+      return new_index(x, y, z);
+    };
+    // Touched vertices that are kept stay touched; the others were reset in resize().
+    const detail::CellBox kept{
+        Cell{overlap.lo.x + shift.x + ox, overlap.lo.y + shift.y + oy, overlap.lo.z + shift.z + oz},
+        Cell{overlap.hi.x + shift.x + ox, overlap.hi.y + shift.y + oy,
+             overlap.hi.z + shift.z + oz}};
+    std::vector<std::uint32_t> new_touched;
+    for (const std::uint32_t v : touched) {
+      std::int32_t x, y, z;
+      decode(v, x, y, z);
+      if (x >= kept.lo.x && x <= kept.hi.x && y >= kept.lo.y && y <= kept.hi.y && z >= kept.lo.z &&
+          z <= kept.hi.z) {
+        new_touched.push_back(new_index(x, y, z));
+      }
+    }
+    queue.relabel(n, map);
+    for (const std::uint32_t v : new_touched) {
+      if (!queue.contains(v))
+        queue.set_position_marker(v, detail::kNotQueued);
+    }
+    start_px += t.x;
+    start_py += t.y;
+    start_pz += t.z;
+    cost = std::move(new_cost);
+    gr = std::move(new_gr);
+    touched = std::move(new_touched);
+    px = npx;
+    py = npy;
+    pz = npz;
+    make_moves();
+  }
+
+  static std::optional<detail::CellBox> intersect(const detail::CellBox& a,
+                                                  const detail::CellBox& b) {
+    const detail::CellBox i{
+        Cell{std::max(a.lo.x, b.lo.x), std::max(a.lo.y, b.lo.y), std::max(a.lo.z, b.lo.z)},
+        Cell{std::min(a.hi.x, b.hi.x), std::min(a.hi.y, b.hi.y), std::min(a.hi.z, b.hi.z)}};
+    if (i.lo.x > i.hi.x || i.lo.y > i.hi.y || i.lo.z > i.hi.z)
+      return std::nullopt;
+    return i;
+  }
+  /// a minus b as at most six disjoint boxes.
+  static std::vector<detail::CellBox> difference(const detail::CellBox& a,
+                                                 const detail::CellBox& b) {
+    const std::optional<detail::CellBox> i = intersect(a, b);
+    if (!i)
+      return {a};
+    std::vector<detail::CellBox> out;
+    detail::CellBox rest = a;
+    for (std::int32_t Cell::*axis : {&Cell::x, &Cell::y, &Cell::z}) {
+      if (rest.lo.*axis < i->lo.*axis) {
+        detail::CellBox part = rest;
+        part.hi.*axis = i->lo.*axis - 1;
+        out.push_back(part);
+      }
+      if (rest.hi.*axis > i->hi.*axis) {
+        detail::CellBox part = rest;
+        part.lo.*axis = i->hi.*axis + 1;
+        out.push_back(part);
+      }
+      rest.lo.*axis = i->lo.*axis;
+      rest.hi.*axis = i->hi.*axis;
+    }
+    return out;
+  }
+  /// The one-cell-thick layers of `new_win` along each side where the old window extended
+  /// beyond it: their neighbours left the map.
+  static std::vector<detail::CellBox> sides_that_shrank(const detail::CellBox& new_win,
+                                                        const detail::CellBox& old_win) {
+    std::vector<detail::CellBox> out;
+    for (std::int32_t Cell::*axis : {&Cell::x, &Cell::y, &Cell::z}) {
+      if (old_win.lo.*axis < new_win.lo.*axis && old_win.hi.*axis >= new_win.lo.*axis) {
+        detail::CellBox side = new_win;
+        side.hi.*axis = new_win.lo.*axis;
+        out.push_back(side);
+      }
+      if (old_win.hi.*axis > new_win.hi.*axis && old_win.lo.*axis <= new_win.hi.*axis) {
+        detail::CellBox side = new_win;
+        side.lo.*axis = new_win.hi.*axis;
+        out.push_back(side);
+      }
+    }
+    return out;
+  }
+  template <class F>
+  static void for_each_cell(const detail::CellBox& b, F&& f) {
+    for (std::int32_t z = b.lo.z; z <= b.hi.z; ++z) {
+      for (std::int32_t y = b.lo.y; y <= b.hi.y; ++y) {
+        for (std::int32_t x = b.lo.x; x <= b.hi.x; ++x)
+          f(Cell{x, y, z});
+      }
+    }
   }
 
   /// Recomputes C(v) over `region`; appends the vertices whose cost changed.
@@ -464,64 +827,46 @@ Status Planner::update_cells(std::span<const CellUpdate> updates) {
     if (!geo.contains(u.cell))
       return Status::cell_out_of_map;
   }
-  // Apply the states; a change of occupancy moves the risk of the cells around it, a change
-  // between free and unknown only the cell's own cost.
-  struct Region {
-    detail::CellBox box;
-    std::int32_t margin;
-  };
-  std::vector<Region> regions;
+  std::vector<Impl::Region> regions;
   for (const CellUpdate& u : updates) {
     const CellState old = s.grid.at(u.cell);
     if (old == u.state)
       continue;
     s.grid.set(u.cell, u.state);
-    const bool occupancy_changed = (old == CellState::occupied) != (u.state == CellState::occupied);
-    regions.push_back(Region{detail::CellBox{u.cell, u.cell},
-                             occupancy_changed ? s.params.risk_radius_cells : 0});
-  }
-  if (regions.empty())
-    return Status::ok;
-
-  detail::CellBox bounds = detail::grow_and_clip(regions.front().box, regions.front().margin, geo);
-  std::size_t separate_volume = 0;
-  for (const Region& r : regions) {
-    const detail::CellBox b = detail::grow_and_clip(r.box, r.margin, geo);
-    separate_volume += detail::volume(b);
-    bounds.lo = Cell{std::min(bounds.lo.x, b.lo.x), std::min(bounds.lo.y, b.lo.y),
-                     std::min(bounds.lo.z, b.lo.z)};
-    bounds.hi = Cell{std::max(bounds.hi.x, b.hi.x), std::max(bounds.hi.y, b.hi.y),
-                     std::max(bounds.hi.z, b.hi.z)};
+    regions.push_back(s.region_of_change(u.cell, old, u.state));
   }
   std::vector<std::uint32_t> changed;
-  if (detail::volume(bounds) <= 4 * separate_volume) {
-    s.recompute_costs(bounds, changed);
-  } else {
-    for (const Region& r : regions) {
-      s.recompute_costs(detail::grow_and_clip(r.box, r.margin, geo), changed);
-    }
-  }
-  if (s.fresh || changed.empty())
-    return Status::ok;
+  s.recompute_regions(regions, changed);
+  s.repair(changed, {});
+  return Status::ok;
+}
 
-  // Every move whose cost or legality changed has both ends within one cell of a changed cell.
-  s.sync_start();
-  std::vector<std::uint32_t> affected;
-  affected.reserve(changed.size() * (s.moves.size() + 1));
-  for (const std::uint32_t v : changed) {
-    affected.push_back(v);
-    for (const Move& m : s.moves)
-      affected.push_back(s.neighbour(v, m));
+Status Planner::update_map(OccupancyGrid grid) {
+  Impl& s = *impl_;
+  if (!s.has_map)
+    return Status::no_map;
+  const GridGeometry& ng = grid.geometry();
+  if (!ng.valid() || grid.size() != ng.cell_count())
+    return Status::invalid_parameters;
+  const std::optional<Cell> shift = Impl::alignment(s.grid.geometry(), ng);
+  if (!shift)
+    return Status::map_mismatch;
+  const GridGeometry& og = s.grid.geometry();
+  if (*shift == Cell{} && og.size_x == ng.size_x && og.size_y == ng.size_y &&
+      og.size_z == ng.size_z) {
+    // Same bounds: the changed cells, found by comparing the states.
+    std::vector<Impl::Region> regions;
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      if (grid[i] != s.grid[i])
+        regions.push_back(s.region_of_change(ng.cell(i), s.grid[i], grid[i]));
+    }
+    s.grid = std::move(grid);
+    std::vector<std::uint32_t> changed;
+    s.recompute_regions(regions, changed);
+    s.repair(changed, {});
+    return Status::ok;
   }
-  std::sort(affected.begin(), affected.end());
-  affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
-  for (const std::uint32_t v : affected) {
-    if (!s.interior(v))
-      continue;
-    if (v != s.goal_v)
-      s.gr[v].rhs = s.min_successor(v);
-    s.update_vertex(v);
-  }
+  s.resize(std::move(grid), *shift);
   return Status::ok;
 }
 

@@ -28,6 +28,8 @@ std::string_view to_string(Status s) {
       return "no_goal";
     case Status::interrupted:
       return "interrupted";
+    case Status::map_mismatch:
+      return "map_mismatch";
   }
   return "unknown_status";
 }

@@ -26,6 +26,7 @@ dsp_add_test(dsp_property_tests "property"
   property/risk_bruteforce_test.cpp
   property/dijkstra_oracle_test.cpp
   property/incremental_test.cpp
+  property/map_update_test.cpp
 )
 
 # Readers, benchmark data and the command-line program.

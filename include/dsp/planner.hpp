@@ -6,6 +6,9 @@
 //  - set_start() moves the robot; the search tree is kept (the key modifier k_m absorbs the move).
 //  - update_cells() changes cell states; costs and the risk layer are updated around the changed
 //    cells only, and the affected vertices are repaired, keeping the rest of the search.
+//  - update_map() installs a whole new map of the same resolution: the planner finds the changed
+//    cells itself, and when the bounds grew or moved, the grid grows (or shrinks) in place,
+//    keeping the search wherever it is still valid. Start and goal keep their world positions.
 //  - plan() (re)computes the shortest path from the current start and returns it as a value.
 // The planner owns no global state, prints nothing and reads the clock only to report the time a
 // plan took. Stopping early is the caller's decision, through StopCondition.
@@ -80,6 +83,19 @@ class Planner {
   /// with a changed move (within one cell of a changed cost) is repaired, so shortcuts through
   /// freed cells are found as well as detours around new obstacles.
   Status update_cells(std::span<const CellUpdate> updates);
+
+  /// Installs a new version of the map (a newer OctoMap, a grown occupancy grid), keeping the
+  /// cost parameters and the search. The planner compares it with the current map and updates
+  /// costs, risk and search state where cells changed, as update_cells() does.
+  /// The bounds may differ: the new grid must have the same resolution and dimensionality and
+  /// an origin a whole number of cells away from the current one (else map_mismatch, and
+  /// nothing changes). Cells of the new bounds that the old map did not cover are added
+  /// (work in proportion to their number, plus the risk radius around them); cells outside the
+  /// new bounds are dropped. Start and goal keep their world positions, so their cell indices
+  /// change when the origin moves (read start() and goal()); one that falls outside the new
+  /// bounds is cleared (plan() then reports no_start or no_goal), and a cleared goal resets the
+  /// search. Fails with no_map before set_map(), invalid_parameters for an invalid grid.
+  Status update_map(OccupancyGrid grid);
 
   /// Computes (or repairs) the shortest path from the start to the goal.
   [[nodiscard]] PlanResult plan(const StopCondition& stop = {});

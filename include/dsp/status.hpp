@@ -18,6 +18,7 @@ enum class Status {
   no_start,            ///< no start was set
   no_goal,             ///< no goal was set
   interrupted,         ///< the caller's stop condition ended the search; replan to resume
+  map_mismatch,        ///< update_map: resolution, dimensionality or cell alignment differ
 };
 
 /// A stable lower-case name for each status ("ok", "no_path", ...), as written by the CLI.

@@ -75,6 +75,16 @@ class KeyQueue {
       heap_.pop_back();
     }
   }
+  /// Moves the queue to a new vertex numbering of n vertices: every queued vertex v becomes
+  /// map(v), with its key and heap position kept; all other vertices become kNeverQueued.
+  template <class Map>
+  void relabel(std::size_t n, Map&& map) {
+    pos_.assign(n, kNeverQueued);
+    for (std::size_t i = 0; i < heap_.size(); ++i) {
+      heap_[i].vertex = map(heap_[i].vertex);
+      pos_[heap_[i].vertex] = static_cast<std::uint32_t>(i);
+    }
+  }
   /// Empties the queue; vertices that were queued become kNotQueued.
   void clear() {
     for (const Entry& e : heap_)

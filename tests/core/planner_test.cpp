@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -239,6 +240,80 @@ TEST(Planner, ReplanAfterARoundingTieMatchesAFreshSearch) {
   ASSERT_TRUE(incremental.ok()) << to_string(incremental.status);
   EXPECT_NEAR(incremental.cost, expected.cost, 1e-12);
   EXPECT_NEAR(expected.cost, 3.0 + 2.0 * std::sqrt(2.0), 1e-12);
+}
+
+// ---- update_map: whole new maps, growth and shrinking ----------------------------------------
+
+/// `rows` as a grid whose cell (0, 0) lies at world (x0, y0) (resolution 1).
+OccupancyGrid from_rows_at(const std::vector<std::string>& rows, double x0, double y0) {
+  OccupancyGrid grid = from_rows(rows);
+  GridGeometry g = grid.geometry();
+  g.origin_m = Point{x0, y0, 0.0};
+  OccupancyGrid moved(g);
+  for (std::size_t i = 0; i < grid.size(); ++i)
+    moved[i] = grid[i];
+  return moved;
+}
+
+TEST(PlannerUpdateMap, SameBoundsFindsTheChangedCells) {
+  Planner planner;
+  ASSERT_EQ(planner.set_map(from_rows({".....", ".....", "....."}), no_risk()), Status::ok);
+  const PlanResult first = planner.plan(Cell{0, 1, 0}, Cell{4, 1, 0});
+  ASSERT_TRUE(first.ok());
+  EXPECT_DOUBLE_EQ(first.cost, 4.0);
+  ASSERT_EQ(planner.update_map(from_rows({".....", "..#..", "....."})), Status::ok);
+  const PlanResult second = planner.plan();
+  ASSERT_TRUE(second.ok());
+  EXPECT_DOUBLE_EQ(second.cost, 2.0 + 2.0 * std::sqrt(2.0));
+  EXPECT_EQ(second.stats.repairs, 0u);
+}
+
+TEST(PlannerUpdateMap, GrowthOpensAShorterWayAndKeepsWorldPositions) {
+  // A wall with its only gap at the top row; the map then grows by two rows at the bottom
+  // (y = -2, -1 in world terms, so the origin moves) where the wall is open.
+  Planner planner;
+  ASSERT_EQ(
+      planner.set_map(from_rows_at({"..#..", "..#..", "..#..", "....."}, 0.0, 0.0), no_risk()),
+      Status::ok);
+  const PlanResult before = planner.plan(Cell{0, 0, 0}, Cell{4, 0, 0});
+  ASSERT_TRUE(before.ok());
+  EXPECT_DOUBLE_EQ(before.cost, 4.0 + 2.0 * std::sqrt(2.0) + 2.0);
+  ASSERT_EQ(planner.update_map(
+                from_rows_at({".....", ".....", "..#..", "..#..", "..#..", "....."}, 0.0, -2.0)),
+            Status::ok);
+  // The same world cells: y shifted by two.
+  EXPECT_EQ(planner.start(), std::optional<Cell>(Cell{0, 2, 0}));
+  EXPECT_EQ(planner.goal(), std::optional<Cell>(Cell{4, 2, 0}));
+  const PlanResult after = planner.plan();
+  ASSERT_TRUE(after.ok());
+  EXPECT_DOUBLE_EQ(after.cost, 2.0 + 2.0 * std::sqrt(2.0));
+  EXPECT_EQ(after.cells.front(), (Cell{0, 2, 0}));
+  EXPECT_EQ(after.stats.repairs, 0u);
+}
+
+TEST(PlannerUpdateMap, ShrinkingRemovesPathsThroughTheCellsThatLeft) {
+  // The only way around the wall is row 0; the new map drops it.
+  Planner planner;
+  ASSERT_EQ(planner.set_map(from_rows({".....", "..#..", "..#.."}), no_risk()), Status::ok);
+  ASSERT_TRUE(planner.plan(Cell{0, 2, 0}, Cell{4, 2, 0}).ok());
+  ASSERT_EQ(planner.update_map(from_rows_at({"..#..", "..#.."}, 0.0, 1.0)), Status::ok);
+  const PlanResult r = planner.plan();
+  EXPECT_EQ(r.status, Status::no_path);
+  // The vertices next to the removed row were repaired, so no fallback pass was needed.
+  EXPECT_EQ(r.stats.repairs, 0u);
+}
+
+TEST(PlannerUpdateMap, AGoalThatLeavesTheMapIsCleared) {
+  Planner planner;
+  ASSERT_EQ(planner.set_map(from_rows({"....", "...."}), no_risk()), Status::ok);
+  ASSERT_TRUE(planner.plan(Cell{0, 0, 0}, Cell{3, 1, 0}).ok());
+  ASSERT_EQ(planner.update_map(from_rows_at({"...", "..."}, 0.0, 0.0)), Status::ok);
+  EXPECT_FALSE(planner.goal().has_value());
+  EXPECT_EQ(planner.plan().status, Status::no_goal);
+  ASSERT_EQ(planner.set_goal(Cell{2, 1, 0}), Status::ok);
+  const PlanResult r = planner.plan();
+  ASSERT_TRUE(r.ok());
+  EXPECT_DOUBLE_EQ(r.cost, 1.0 + std::sqrt(2.0));
 }
 
 }  // namespace
