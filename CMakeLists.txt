@@ -56,12 +56,14 @@ if(DSP_BUILD_IO)
     src/io/map_reader.cpp
     src/io/movingai.cpp
     src/io/octomap_reader.cpp
+    src/io/path_reader.cpp
     src/io/path_writer.cpp
     src/io/png_writer.cpp
     src/io/render.cpp
     src/io/ros_map.cpp
     src/io/scenario.cpp
     src/io/text_util.cpp
+    src/io/updates.cpp
   )
   add_library(dsp::io ALIAS dsp_io)
   target_link_libraries(dsp_io PUBLIC dsp::core PRIVATE nlohmann_json::nlohmann_json)

@@ -1,9 +1,221 @@
-// placeholder: being written
+// `dsp render`: a PNG picture (and optionally a PLY point cloud) of a map with paths on it.
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <new>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include "cli.hpp"
+#include "dsp/io/image.hpp"
+#include "dsp/io/map_reader.hpp"
+#include "dsp/io/path_reader.hpp"
+#include "dsp/io/render.hpp"
 
 namespace dsp::cli {
-Command add_render_command(CLI::App& parent) {
-  CLI::App* app = parent.add_subcommand("render", "(not yet available)");
-  return Command{app, [] { return 2; }};
+namespace {
+
+struct RenderCliOptions {
+  std::string map;
+  std::string out, ply;
+  bool ply_unknown = false;
+  std::string paths;
+  std::string start, goal, start_world, goal_world;
+  std::int32_t scale = 0;  // 0: automatic
+  bool no_risk = false;
+  std::string y_axis = "auto";
+  CostOptions cost;
+};
+
+/// The lower-cased extension of `path` with its dot, or "".
+std::string extension(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash) || dot == 0 ||
+      (slash != std::string::npos && dot == slash + 1)) {
+    return {};
+  }
+  std::string ext = path.substr(dot);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
 }
+
+/// True when the map's y axis should point up in the picture: ROS map_server images have y = 0
+/// at the bottom, and OctoMaps live in a metric world frame (x right, y up seen from above).
+bool y_up(const RenderCliOptions& o) {
+  if (o.y_axis == "up")
+    return true;
+  if (o.y_axis == "down")
+    return false;
+  if (o.y_axis != "auto")
+    throw UsageError{"--y-axis: expected 'auto', 'up' or 'down', got '" + o.y_axis + "'"};
+  const std::string ext = extension(o.map);
+  return ext == ".yaml" || ext == ".yml" || ext == ".bt" || ext == ".ot";
+}
+
+/// Pixels per cell so that the longer side is at most 1600 px (and at least 800 px for maps of
+/// up to 1600 cells on a side); 1 for larger maps.
+std::int32_t default_scale(const GridGeometry& geo) {
+  const std::int32_t longer = std::max(geo.size_x, geo.size_y);
+  return std::max(1, 1600 / longer);
+}
+
+/// The successful paths of a `dsp plan --output json` file, checked against the map.
+std::vector<dsp::io::RenderPath> read_paths(const std::string& file, const std::string& map,
+                                            const GridGeometry& geo, std::size_t first_colour) {
+  dsp::io::Result<std::vector<dsp::io::PathLine>> read = dsp::io::read_path_lines(file);
+  if (!read)
+    throw UsageError{read.error()};
+  const bool three_d = !geo.is_2d();
+  std::vector<dsp::io::RenderPath> paths;
+  for (const dsp::io::PathLine& line : read.value()) {
+    if (line.cells.empty())
+      continue;
+    const std::string where = file + ": line " + std::to_string(line.line);
+    if (line.three_d != three_d) {
+      throw UsageError{where + ": a " + (line.three_d ? "3D" : "2D") + " path on the " +
+                       (three_d ? "3D" : "2D") + " map " + map};
+    }
+    for (const Cell& c : line.cells)
+      require_inside(c, where, geo);
+    dsp::io::RenderPath p;
+    p.cells = line.cells;
+    p.colour = dsp::io::path_colour(first_colour + paths.size());
+    p.label = where;
+    paths.push_back(std::move(p));
+  }
+  return paths;
+}
+
+int run_render(const RenderCliOptions& o) {
+  if (o.out.empty() && o.ply.empty())
+    throw UsageError{"--out is missing: give --out FILE.png (and/or --ply FILE.ply)"};
+  const bool has_start = !o.start.empty() || !o.start_world.empty();
+  const bool has_goal = !o.goal.empty() || !o.goal_world.empty();
+  if (!o.start.empty() && !o.start_world.empty())
+    throw UsageError{"give --start or --start-world, not both"};
+  if (!o.goal.empty() && !o.goal_world.empty())
+    throw UsageError{"give --goal or --goal-world, not both"};
+  if (has_start != has_goal)
+    throw UsageError{has_start ? "--goal is missing (--start needs it)"
+                               : "--start is missing (--goal needs it)"};
+  if (o.scale < 0)
+    throw UsageError{"--scale: must be at least 1 (or 0 for automatic), got " +
+                     std::to_string(o.scale)};
+  const CostParams params = to_params(o.cost);
+  const bool flip_y = y_up(o);
+
+  dsp::io::Result<OccupancyGrid> map = dsp::io::read_map(o.map);
+  if (!map)
+    throw UsageError{map.error()};
+  const GridGeometry geo = map.value().geometry();
+  const bool three_d = !geo.is_2d();
+
+  std::vector<dsp::io::RenderPath> paths;
+  Cell start, goal;
+  if (has_start) {
+    start = o.start.empty() ? parse_world(o.start_world, "--start-world", geo)
+                            : parse_cell(o.start, "--start", three_d);
+    goal = o.goal.empty() ? parse_world(o.goal_world, "--goal-world", geo)
+                          : parse_cell(o.goal, "--goal", three_d);
+    require_inside(start, "--start", geo);
+    require_inside(goal, "--goal", geo);
+  }
+  if (!o.paths.empty()) {
+    paths = read_paths(o.paths, o.map, geo, has_start ? 1 : 0);
+  }
+
+  // The planner keeps the grid; render from its copy rather than holding two.
+  Planner planner;
+  const OccupancyGrid* grid = &map.value();
+  if (has_start) {
+    try {
+      if (planner.set_map(std::move(map.value()), params) != Status::ok)
+        throw UsageError{o.map + ": the planner refused the map"};
+    } catch (const std::bad_alloc&) {
+      std::ostringstream os;
+      os << o.map << ": not enough memory to plan on " << geo.cell_count()
+         << " cells (the planner keeps about 29 bytes per cell)";
+      throw UsageError{os.str()};
+    }
+    grid = &planner.grid();
+    const PlanResult r = planner.plan(start, goal);
+    dsp::io::RenderPath p;
+    p.colour = dsp::io::path_colour(0);
+    p.label = "plan " + cell_text(start, three_d) + " -> " + cell_text(goal, three_d);
+    if (r.ok()) {
+      p.cells = r.cells;
+    } else {
+      // Only the two markers, so the picture shows where the failed query was.
+      p.cells = {start, goal};
+      p.draw_line = false;
+      std::cerr << "dsp: " << p.label << ": " << to_string(r.status)
+                << " (start and goal marked, no path drawn)\n";
+    }
+    paths.insert(paths.begin(), std::move(p));
+  }
+
+  std::ostringstream said;
+  if (!o.out.empty()) {
+    dsp::io::RenderOptions ro;
+    ro.scale_px = o.scale > 0 ? o.scale : default_scale(geo);
+    ro.draw_risk = !o.no_risk;
+    ro.params = params;
+    ro.flip_y = flip_y;
+    dsp::io::Result<dsp::io::RgbImage> image = dsp::io::render_map(*grid, paths, ro);
+    if (!image)
+      throw UsageError{o.map + ": " + image.error()};
+    const dsp::io::Result<std::uintmax_t> written = dsp::io::write_png(o.out, image.value());
+    if (!written)
+      throw UsageError{written.error()};
+    said << "wrote " << o.out << " (" << image.value().width << " x " << image.value().height
+         << " pixels)";
+  }
+  if (!o.ply.empty()) {
+    dsp::io::PlyOptions po;
+    po.include_unknown = o.ply_unknown;
+    const dsp::io::Result<std::size_t> points = dsp::io::write_ply(o.ply, *grid, paths, po);
+    if (!points)
+      throw UsageError{points.error()};
+    said << (o.out.empty() ? "wrote " : " and ") << o.ply << " (" << points.value() << " points)";
+  }
+  std::cout << said.str() << '\n';
+  return 0;
+}
+
+}  // namespace
+
+Command add_render_command(CLI::App& parent) {
+  auto o = std::make_shared<RenderCliOptions>();
+  CLI::App* app = parent.add_subcommand(
+      "render", "Draw a map (2D, or a top-down view of a 3D map) and paths into a PNG image");
+  app->add_option("--map", o->map,
+                  "Map file: .map, .3dmap (Moving AI), .yaml (ROS map_server), .bt/.ot (OctoMap)")
+      ->required();
+  app->add_option("--out", o->out, "PNG file to write");
+  app->add_option("--paths", o->paths,
+                  "JSON lines from 'dsp plan --output json'; lines with status 'ok' are drawn");
+  app->add_option("--start", o->start, "Plan and draw a path from this cell X,Y or X,Y,Z");
+  app->add_option("--goal", o->goal, "... to this cell X,Y or X,Y,Z");
+  app->add_option("--start-world", o->start_world, "Start position x,y[,z] in metres");
+  app->add_option("--goal-world", o->goal_world, "Goal position x,y[,z] in metres");
+  app->add_option("--scale", o->scale,
+                  "Pixels per cell; 0: automatic (longer side up to 1600 px, at least 1 px/cell)")
+      ->capture_default_str();
+  app->add_flag("--no-risk", o->no_risk, "Do not colour cells by their risk cost (2D maps)");
+  app->add_option("--y-axis", o->y_axis,
+                  "auto (up for .yaml/.yml/.bt/.ot maps, down otherwise), up (y = 0 at the "
+                  "bottom) or down (y = 0 at the top)")
+      ->capture_default_str();
+  app->add_option("--ply", o->ply,
+                  "Also write an ASCII PLY point cloud: occupied voxels by height, path cells");
+  app->add_flag("--ply-unknown", o->ply_unknown, "Include unknown voxels (grey) in --ply");
+  add_cost_options(*app, o->cost);
+  return Command{app, [o] { return run_render(*o); }};
+}
+
 }  // namespace dsp::cli

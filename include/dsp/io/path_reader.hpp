@@ -1,0 +1,29 @@
+// Reader of the JSON lines written by `dsp plan --output json` (see path_writer.hpp).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "dsp/geometry.hpp"
+#include "dsp/io/result.hpp"
+
+namespace dsp::io {
+
+/// One successful path of a JSON-lines file.
+struct PathLine {
+  std::size_t line = 0;  ///< 1-based line number in the file
+  std::vector<Cell> cells;
+  bool three_d = false;  ///< the cells were written as [x, y, z] (else [x, y], z = 0)
+};
+
+/// The paths of a JSON-lines file, in file order. Each non-blank line must be a JSON object.
+/// Objects without a "cells" key are ignored (other kinds of lines may share the file); an
+/// object with "cells" needs a string "status", and only those with status "ok" are returned.
+/// Their "cells" must be an array of [x, y] or [x, y, z] integer arrays (32-bit, one arity per
+/// line); an empty array gives a PathLine without cells. Cells are not checked against any map.
+/// Fails with "path: line N: ..." on the first bad line, or "path: ..." when the file cannot be
+/// read.
+[[nodiscard]] Result<std::vector<PathLine>> read_path_lines(const std::string& path);
+
+}  // namespace dsp::io

@@ -1,0 +1,89 @@
+#include "dsp/io/path_reader.hpp"
+
+#include <cstdint>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+#include "text_util.hpp"
+
+namespace dsp::io {
+namespace {
+
+/// A cell from [x, y] or [x, y, z] of 32-bit integers; false when `j` is anything else.
+bool to_cell(const nlohmann::json& j, Cell& c, std::size_t& arity) {
+  if (!j.is_array() || (j.size() != 2 && j.size() != 3))
+    return false;
+  std::int32_t v[3] = {0, 0, 0};
+  for (std::size_t k = 0; k < j.size(); ++k) {
+    const nlohmann::json& e = j[k];
+    if (!e.is_number_integer())
+      return false;
+    constexpr std::int64_t kLo = std::numeric_limits<std::int32_t>::min();
+    constexpr std::int64_t kHi = std::numeric_limits<std::int32_t>::max();
+    if (e.is_number_unsigned() && e.get<std::uint64_t>() > static_cast<std::uint64_t>(kHi))
+      return false;  // also keeps values above INT64_MAX from wrapping below
+    const std::int64_t x = e.get<std::int64_t>();
+    if (x < kLo || x > kHi)
+      return false;
+    v[k] = static_cast<std::int32_t>(x);
+  }
+  c = Cell{v[0], v[1], v[2]};
+  arity = j.size();
+  return true;
+}
+
+}  // namespace
+
+Result<std::vector<PathLine>> read_path_lines(const std::string& path) {
+  using R = Result<std::vector<PathLine>>;
+  return detail::guarded<std::vector<PathLine>>(path, [&]() -> R {
+    Result<std::string> text = detail::read_file(path);
+    if (!text)
+      return R::failure(text.error());
+    std::vector<PathLine> paths;
+    detail::LineCursor cursor(text.value());
+    for (std::string_view raw; cursor.next(raw);) {
+      const std::size_t n = cursor.line_number();
+      const std::string_view line = detail::trim(raw);
+      if (line.empty())
+        continue;
+      const nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+      if (j.is_discarded() || !j.is_object())
+        return R::failure(detail::line_error(path, n, "not a JSON object"));
+      const auto cells = j.find("cells");
+      if (cells == j.end())
+        continue;
+      const auto status = j.find("status");
+      if (status == j.end() || !status->is_string())
+        return R::failure(detail::line_error(path, n, "\"cells\" without a string \"status\""));
+      if (status->get<std::string>() != "ok")
+        continue;
+      if (!cells->is_array())
+        return R::failure(detail::line_error(path, n, "\"cells\" is not an array"));
+      PathLine p;
+      p.line = n;
+      std::size_t arity = 0;
+      for (std::size_t k = 0; k < cells->size(); ++k) {
+        Cell c;
+        std::size_t a = 0;
+        if (!to_cell((*cells)[k], c, a)) {
+          return R::failure(detail::line_error(
+              path, n, "cell " + std::to_string(k) + " is not [x, y] or [x, y, z] integers"));
+        }
+        if (arity != 0 && a != arity) {
+          return R::failure(detail::line_error(
+              path, n, "cells mix [x, y] and [x, y, z] (cell " + std::to_string(k) + ")"));
+        }
+        arity = a;
+        p.cells.push_back(c);
+      }
+      p.three_d = arity == 3;
+      paths.push_back(std::move(p));
+    }
+    return paths;
+  });
+}
+
+}  // namespace dsp::io
