@@ -63,6 +63,7 @@ if(DSP_BUILD_IO)
     src/io/ros_map.cpp
     src/io/scenario.cpp
     src/io/text_util.cpp
+    src/io/updates.cpp
   )
   add_library(dsp::io ALIAS dsp_io)
   target_link_libraries(dsp_io PUBLIC dsp::core PRIVATE nlohmann_json::nlohmann_json)

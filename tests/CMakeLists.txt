@@ -37,6 +37,7 @@ dsp_add_test(dsp_io_tests "unit"
   io/octomap_reader_test.cpp
   io/ros_map_test.cpp
   io/scenario_test.cpp
+  io/updates_test.cpp
   io/render_test.cpp
 )
 # The simulated sensor and missions: dsp::sim (and dsp::io for shipped maps).
@@ -51,7 +52,7 @@ dsp_add_test(dsp_benchmark_data_tests "integration"
 )
 
 if(DSP_BUILD_APP)
-  dsp_add_test(dsp_cli_tests "integration" integration/cli_test.cpp)
+  dsp_add_test(dsp_cli_tests "integration" integration/cli_test.cpp integration/updates_cli_test.cpp)
   target_link_libraries(dsp_cli_tests PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(dsp_cli_tests PRIVATE DSP_BINARY="$<TARGET_FILE:dsp>")
   add_dependencies(dsp_cli_tests dsp)

@@ -14,6 +14,7 @@
 #include "dsp/io/map_reader.hpp"
 #include "dsp/io/path_writer.hpp"
 #include "dsp/io/scenario.hpp"
+#include "dsp/io/updates.hpp"
 
 namespace dsp::cli {
 namespace {
@@ -26,7 +27,63 @@ struct PlanOptions {
   CostOptions cost;
   std::string output = "text";
   double max_time_s = 0.0;
+  std::string updates;
+  bool from_scratch = false;
 };
+
+/// Sums over the queries of one stage.
+struct StageTotals {
+  std::size_t ok = 0, failed = 0, mismatched = 0;
+  double plan_s = 0.0, update_s = 0.0;
+  void add(const PlanResult& r, double update_time_s, const std::optional<double>& optimum) {
+    r.ok() ? ++ok : ++failed;
+    if (optimum && !matches(r, *optimum))
+      ++mismatched;
+    plan_s += r.stats.elapsed_s;
+    update_s += update_time_s;
+  }
+  static bool matches(const PlanResult& r, double optimum) {
+    return r.ok() && std::abs(r.length_cells - optimum) <= 1e-3 * std::max(1.0, std::abs(optimum));
+  }
+};
+
+/// One query's result as a JSON line or a line of text, newline included.
+std::string format_result(const dsp::io::Query& q, std::size_t index, const PlanResult& r,
+                          bool three_d, bool json, std::optional<std::size_t> stage,
+                          double update_s) {
+  if (json) {
+    dsp::io::QueryInfo info;
+    info.index = index;
+    info.start = q.start;
+    info.goal = q.goal;
+    info.three_d = three_d;
+    info.optimal_length = q.optimal_length;
+    info.stage = stage;
+    if (stage && *stage > 0)
+      info.update_time_s = update_s;
+    return dsp::io::to_json_line(r, info) + "\n";
+  }
+  std::ostringstream os;
+  char buf[160];
+  if (stage)
+    os << "stage " << *stage << ": ";
+  os << cell_text(q.start, three_d) << " -> " << cell_text(q.goal, three_d) << ": "
+     << to_string(r.status);
+  if (r.ok()) {
+    std::snprintf(buf, sizeof buf, ", cost %.6f, length %.6f cells (%.3f m), %zu cells", r.cost,
+                  r.length_cells, r.length_m, r.cells.size());
+    os << buf;
+  }
+  if (q.optimal_length) {
+    std::snprintf(buf, sizeof buf, ", published optimum %.6f%s", *q.optimal_length,
+                  StageTotals::matches(r, *q.optimal_length) ? "" : " (differs)");
+    os << buf;
+  }
+  std::snprintf(buf, sizeof buf, ", %llu expansions, %.3f ms\n",
+                static_cast<unsigned long long>(r.stats.expansions), r.stats.elapsed_s * 1e3);
+  os << buf;
+  return os.str();
+}
 
 int run_plan(const PlanOptions& o) {
   const int sources =
@@ -45,6 +102,8 @@ int run_plan(const PlanOptions& o) {
   if (!o.goal.empty() && !o.goal_world.empty()) {
     throw UsageError{"give --goal or --goal-world, not both"};
   }
+  if (o.from_scratch && o.updates.empty())
+    throw UsageError{"--from-scratch compares against --updates: give an update file"};
   if (o.every == 0)
     throw UsageError{"--every: must be at least 1"};
   if (o.output != "text" && o.output != "json") {
@@ -100,47 +159,103 @@ int run_plan(const PlanOptions& o) {
     throw UsageError{os.str()};
   }
 
-  const bool json = o.output == "json";
-  std::size_t ok = 0, failed = 0, mismatched = 0;
-  double total_time = 0.0;
-  for (std::size_t i = 0; i < queries.size(); ++i) {
-    const dsp::io::Query& q = queries[i];
-    StopCondition stop;
-    if (o.max_time_s > 0.0) {
-      const auto deadline =
-          std::chrono::steady_clock::now() + std::chrono::duration<double>(o.max_time_s);
-      stop = [deadline] { return std::chrono::steady_clock::now() > deadline; };
-    }
-    const PlanResult r = planner.plan(q.start, q.goal, stop);
-    total_time += r.stats.elapsed_s;
-    r.ok() ? ++ok : ++failed;
-    if (json) {
-      dsp::io::QueryInfo info{i, q.start, q.goal, three_d, q.optimal_length};
-      std::cout << dsp::io::to_json_line(r, info) << '\n';
-      continue;
-    }
-    std::printf("%s -> %s: %s", cell_text(q.start, three_d).c_str(),
-                cell_text(q.goal, three_d).c_str(), std::string(to_string(r.status)).c_str());
-    if (r.ok()) {
-      std::printf(", cost %.6f, length %.6f cells (%.3f m), %zu cells", r.cost, r.length_cells,
-                  r.length_m, r.cells.size());
-    }
-    if (q.optimal_length) {
-      const bool match = r.ok() && std::abs(r.length_cells - *q.optimal_length) <=
-                                       1e-3 * std::max(1.0, std::abs(*q.optimal_length));
-      if (!match)
-        ++mismatched;
-      std::printf(", published optimum %.6f%s", *q.optimal_length, match ? "" : " (differs)");
-    }
-    std::printf(", %llu expansions, %.3f ms\n", static_cast<unsigned long long>(r.stats.expansions),
-                r.stats.elapsed_s * 1e3);
+  std::vector<dsp::io::UpdateBatch> batches;
+  if (!o.updates.empty()) {
+    auto read = dsp::io::read_updates(o.updates, geo);
+    if (!read)
+      throw UsageError{read.error()};
+    batches = std::move(read.value());
   }
-  if (!json && queries.size() > 1) {
-    std::printf("%zu queries: %zu with a path, %zu without", queries.size(), ok, failed);
-    if (queries.front().optimal_length) {
-      std::printf(", %zu differ from the published optimum", mismatched);
+  const std::size_t stages = 1 + batches.size();
+  const bool staged = !o.updates.empty();
+  const bool json = o.output == "json";
+
+  std::vector<StageTotals> totals(stages);
+  // The lines of every stage: printed stage by stage, each query in input order.
+  std::vector<std::vector<std::string>> lines(stages, std::vector<std::string>(queries.size()));
+  const auto record = [&](std::size_t stage, std::size_t i, const PlanResult& r, double update_s) {
+    totals[stage].add(r, update_s, queries[i].optimal_length);
+    lines[stage][i] =
+        format_result(queries[i], i, r, three_d, json,
+                      staged ? std::optional<std::size_t>(stage) : std::nullopt, update_s);
+    if (!staged) {  // a single stage streams
+      std::fputs(lines[stage][i].c_str(), stdout);
+      lines[stage][i].clear();
     }
-    std::printf("; planning time %.3f s\n", total_time);
+  };
+  const auto make_stop = [&o]() -> StopCondition {
+    if (o.max_time_s <= 0.0)
+      return {};
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(o.max_time_s);
+    return [deadline] { return std::chrono::steady_clock::now() > deadline; };
+  };
+  const auto seconds_since = [](std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+
+  if (!o.from_scratch) {
+    // Incremental: one planner per query (a copy of the one whose cost layer is built), which
+    // applies each batch with update_cells() and repairs its search with D* Lite.
+    for (std::size_t i = 0; i < queries.size(); ++i) {
+      const dsp::io::Query& q = queries[i];
+      if (!staged) {  // consecutive queries to one goal share its search tree
+        record(0, i, planner.plan(q.start, q.goal, make_stop()), 0.0);
+        continue;
+      }
+      Planner p = planner;
+      record(0, i, p.plan(q.start, q.goal, make_stop()), 0.0);
+      for (std::size_t k = 0; k < batches.size(); ++k) {
+        const auto t0 = std::chrono::steady_clock::now();
+        if (p.update_cells(batches[k]) != Status::ok)
+          throw UsageError{o.updates + ": batch " + std::to_string(k + 1) + " was refused"};
+        const double update_s = seconds_since(t0);
+        record(k + 1, i, p.plan(make_stop()), update_s);
+      }
+    }
+  } else {
+    // From scratch: every stage builds a new planner on the changed map (cost layer included)
+    // and searches afresh for every query.
+    OccupancyGrid current = planner.grid();
+    for (std::size_t stage = 0; stage < stages; ++stage) {
+      double update_s = 0.0;
+      if (stage > 0) {
+        for (const CellUpdate& u : batches[stage - 1])
+          current.set(u.cell, u.state);
+        const auto t0 = std::chrono::steady_clock::now();
+        planner = Planner{};
+        if (planner.set_map(current, params) != Status::ok)
+          throw UsageError{o.map + ": the planner refused the map"};
+        update_s = seconds_since(t0);
+      }
+      for (std::size_t i = 0; i < queries.size(); ++i) {
+        const dsp::io::Query& q = queries[i];
+        (void)planner.set_goal(q.goal);  // a fresh search even when the goal repeats
+        record(stage, i, planner.plan(q.start, q.goal, make_stop()), update_s);
+      }
+    }
+  }
+  if (staged) {
+    for (const std::vector<std::string>& stage_lines : lines) {
+      for (const std::string& line : stage_lines)
+        std::fputs(line.c_str(), stdout);
+    }
+  }
+  if (!json && (queries.size() > 1 || staged)) {
+    for (std::size_t stage = 0; stage < stages; ++stage) {
+      const StageTotals& t = totals[stage];
+      if (staged)
+        std::printf("stage %zu: ", stage);
+      std::printf("%zu queries: %zu with a path, %zu without", queries.size(), t.ok, t.failed);
+      if (queries.front().optimal_length)
+        std::printf(", %zu differ from the published optimum", t.mismatched);
+      std::printf("; planning time %.3f ms", t.plan_s * 1e3);
+      if (stage > 0) {
+        std::printf(", %s %.3f ms", o.from_scratch ? "map rebuild" : "map update",
+                    1e3 * t.update_s / (o.from_scratch ? static_cast<double>(queries.size()) : 1.0));
+      }
+      std::printf("\n");
+    }
   }
   std::fflush(stdout);
   return 0;
@@ -169,6 +284,13 @@ Command add_plan_command(CLI::App& parent) {
   plan->add_option("--max-time", o->max_time_s,
                    "Stop a query after this many seconds (status 'interrupted'); 0: no limit")
       ->capture_default_str();
+  plan->add_option("--updates", o->updates,
+                   "File of map changes: lines 'x y state' or 'x y z state' (free, unknown, "
+                   "occupied), batches separated by '---'; every query is planned on the map, "
+                   "then replanned incrementally after each batch");
+  plan->add_flag("--from-scratch", o->from_scratch,
+                 "With --updates: plan every stage with a new planner and a fresh search (the "
+                 "baseline for the incremental replanning)");
   return Command{plan, [o] { return run_plan(*o); }};
 }
 

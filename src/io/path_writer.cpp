@@ -44,6 +44,10 @@ std::string to_json_line(const PlanResult& result, const QueryInfo& query) {
   j["time_s"] = result.stats.elapsed_s;
   if (query.optimal_length)
     j["optimal"] = *query.optimal_length;
+  if (query.stage)
+    j["stage"] = *query.stage;
+  if (query.update_time_s)
+    j["update_time_s"] = *query.update_time_s;
   return j.dump();
 }
 

@@ -190,7 +190,7 @@ void run_map_update_case(std::uint32_t seed, bool three_d, int steps, int& faili
       ASSERT_EQ(planner.update_map(crop(world, w)), Status::ok);
     } else if (action < 8) {  // a whole new map with the same bounds
       mutate(rng, world, w);
-      history.append(" same-bounds map");
+      history += " same-bounds map";
       ASSERT_EQ(planner.update_map(crop(world, w)), Status::ok);
     } else {  // a list of changed cells
       std::vector<CellUpdate> updates;
@@ -200,7 +200,7 @@ void run_map_update_case(std::uint32_t seed, bool three_d, int steps, int& faili
         world[linear_index(wg, c)] = s;
         updates.push_back(CellUpdate{to_map(w, c), s});
       }
-      history += " " + std::to_string(updates.size()) + " cell updates";
+      history.append(" ").append(std::to_string(updates.size())).append(" cell updates");
       ASSERT_EQ(planner.update_cells(updates), Status::ok);
     }
     SCOPED_TRACE("step " + std::to_string(step) + ":" + history);

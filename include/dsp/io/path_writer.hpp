@@ -17,13 +17,16 @@ struct QueryInfo {
   Cell goal;
   bool three_d = false;                  ///< write cells and points with z
   std::optional<double> optimal_length;  ///< published optimum, when the input had one
+  std::optional<std::size_t> stage;      ///< with updates: 0 for the initial map, k after batch k
+  std::optional<double> update_time_s;   ///< with updates: time to apply the stage's batch
 };
 
 /// One JSON object on one line (no trailing newline):
 /// {"query", "start", "goal", "status", "cost", "length", "length_m", "cells", "points",
-///  "expansions", "time_s"[, "optimal"]}. `cost`, `length` and `length_m` are null unless the
-/// status is "ok"; `cells` are [x,y] or [x,y,z], start first; `points` are world metres.
-/// Numbers are written with enough digits to round-trip a double.
+///  "expansions", "time_s"[, "optimal"][, "stage"][, "update_time_s"]}. `time_s` is the plan's
+/// (or replan's) search time; `update_time_s` the time the stage's map change took. `cost`,
+/// `length` and `length_m` are null unless the status is "ok"; `cells` are [x,y] or [x,y,z], start
+/// first; `points` are world metres. Numbers are written with enough digits to round-trip a double.
 [[nodiscard]] std::string to_json_line(const PlanResult& result, const QueryInfo& query);
 
 }  // namespace dsp::io
