@@ -208,7 +208,7 @@ std::int32_t line_width_px(std::int32_t scale_px) {
 }
 
 std::int32_t marker_radius_px(std::int32_t scale_px) {
-  return std::max(2, (2 * scale_px) / 5);
+  return std::max(3, (3 * scale_px) / 5);
 }
 
 Result<RgbImage> render_map(const OccupancyGrid& grid, const std::vector<RenderPath>& paths,
