@@ -1,9 +1,236 @@
-// placeholder: being written
+// `dsp simulate`: a robot with a simulated range sensor explores a ground-truth map, replanning
+// incrementally (dsp::sim::run_mission), and reports what happened.
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <new>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include "cli.hpp"
+#include "dsp/io/map_reader.hpp"
+#include "dsp/sim/mission.hpp"
 
 namespace dsp::cli {
-Command add_simulate_command(CLI::App& parent) {
-  CLI::App* app = parent.add_subcommand("simulate", "(not yet available)");
-  return Command{app, [] { return 2; }};
+namespace {
+
+struct SimulateOptions {
+  std::string truth, prior;
+  std::string start, goal, start_world, goal_world;
+  double sensor_range = sim::MissionOptions{}.sensor_range_cells;
+  std::int64_t max_steps = 0;
+  std::string baseline = "dsp";
+  CostOptions cost;
+  std::string output = "text";
+};
+
+std::string size_text(const GridGeometry& g) {
+  std::ostringstream os;
+  os << g.size_x << " x " << g.size_y;
+  if (!g.is_2d())
+    os << " x " << g.size_z;
+  return os.str();
 }
+
+nlohmann::ordered_json cell_json(const Cell& c, bool three_d) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array({c.x, c.y});
+  if (three_d)
+    j.push_back(c.z);
+  return j;
+}
+
+/// A finite number, or null (JSON has no infinity).
+nlohmann::ordered_json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
+
+OccupancyGrid read(const std::string& path) {
+  dsp::io::Result<OccupancyGrid> map = dsp::io::read_map(path);
+  if (!map)
+    throw UsageError{map.error()};
+  return std::move(map.value());
+}
+
+int run_simulate(const SimulateOptions& o) {
+  if (o.output != "text" && o.output != "json") {
+    throw UsageError{"--output: expected 'text' or 'json', got '" + o.output + "'"};
+  }
+  const std::optional<sim::Baseline> baseline = sim::parse_baseline(o.baseline);
+  if (!baseline) {
+    throw UsageError{"--baseline: expected dsp, dstar-lite, no-risk or no-unknown, got '" +
+                     o.baseline + "'"};
+  }
+  if (!(o.sensor_range > 0.0) || !std::isfinite(o.sensor_range)) {
+    throw UsageError{"--sensor-range: must be a positive number of cells"};
+  }
+  if (o.max_steps < 0)
+    throw UsageError{"--max-steps: must not be negative (0: 20 x (sx + sy + sz))"};
+  if (o.start.empty() && o.start_world.empty())
+    throw UsageError{"--start (or --start-world) is missing"};
+  if (o.goal.empty() && o.goal_world.empty())
+    throw UsageError{"--goal (or --goal-world) is missing"};
+  if (!o.start.empty() && !o.start_world.empty())
+    throw UsageError{"give --start or --start-world, not both"};
+  if (!o.goal.empty() && !o.goal_world.empty())
+    throw UsageError{"give --goal or --goal-world, not both"};
+  const CostParams params = to_params(o.cost);
+
+  const OccupancyGrid truth = read(o.truth);
+  const GridGeometry& geo = truth.geometry();
+  const bool three_d = !geo.is_2d();
+  std::optional<OccupancyGrid> prior;
+  if (!o.prior.empty()) {
+    prior = read(o.prior);
+    const GridGeometry& pg = prior->geometry();
+    if (!(pg == geo)) {
+      std::ostringstream os;
+      os << "--prior: " << o.prior << " has " << size_text(pg) << " cells (resolution "
+         << pg.resolution_m << " m), the truth " << o.truth << " has " << size_text(geo)
+         << " cells (resolution " << geo.resolution_m
+         << " m): they must have the same size, resolution and origin";
+      throw UsageError{os.str()};
+    }
+  }
+
+  sim::MissionOptions mission;
+  mission.start = o.start.empty() ? parse_world(o.start_world, "--start-world", geo)
+                                  : parse_cell(o.start, "--start", three_d);
+  mission.goal = o.goal.empty() ? parse_world(o.goal_world, "--goal-world", geo)
+                                : parse_cell(o.goal, "--goal", three_d);
+  require_inside(mission.start, "--start", geo);
+  require_inside(mission.goal, "--goal", geo);
+  if (truth.at(mission.start) != CellState::free) {
+    throw UsageError{"--start: cell " + cell_text(mission.start, three_d) + " is " +
+                     (truth.at(mission.start) == CellState::occupied ? "occupied" : "unknown") +
+                     " in the truth " + o.truth};
+  }
+  mission.sensor_range_cells = o.sensor_range;
+  mission.max_steps = o.max_steps;
+  mission.cost = params;
+  mission.baseline = *baseline;
+
+  const bool json = o.output == "json";
+  sim::StepCallback on_step;
+  if (json) {
+    on_step = [three_d](const sim::StepRecord& s) {
+      const nlohmann::ordered_json line = {
+          {"step", s.step},
+          {"position", cell_json(s.position, three_d)},
+          {"changed", s.changed},
+          {"plan", std::string(to_string(s.plan_status))},
+          {"replan_time_s", s.replan_time_s},
+          {"expansions", s.expansions},
+          {"path_cells", s.path.size()},
+          {"path_cost", s.path_cost},
+          {"obstacle_cells_on_path", s.obstacle_cells_on_path},
+      };
+      std::cout << line.dump() << '\n';
+    };
+  }
+
+  sim::MissionResult r;
+  try {
+    r = sim::run_mission(truth, prior, mission, on_step);
+  } catch (const std::bad_alloc&) {
+    std::ostringstream os;
+    os << o.truth << ": not enough memory to simulate on " << geo.cell_count()
+       << " cells (the planner keeps about 29 bytes per cell)";
+    throw UsageError{os.str()};
+  }
+  if (r.status == sim::MissionStatus::invalid_input)
+    throw UsageError{r.message};
+
+  const Cell end = r.trajectory.back();
+  if (json) {
+    const nlohmann::ordered_json summary = {
+        {"summary", true},
+        {"status", std::string(to_string(r.status))},
+        {"last_plan", std::string(to_string(r.last_plan_status))},
+        {"baseline", std::string(to_string(r.baseline))},
+        {"start", cell_json(mission.start, three_d)},
+        {"goal", cell_json(mission.goal, three_d)},
+        {"position", cell_json(end, three_d)},
+        {"sensor_range", mission.sensor_range_cells},
+        {"free_cost", r.params.free_cost},
+        {"unknown_cost", r.params.unknown_cost},
+        {"risk_radius", r.params.risk_radius_cells},
+        {"risk_formula", std::string(to_string(r.params.risk_formula))},
+        {"steps", r.steps},
+        {"replans", r.replans},
+        {"travelled", r.travelled},
+        {"travelled_m", r.travelled * geo.resolution_m},
+        {"collisions", r.collisions},
+        {"min_clearance", number_or_null(r.min_clearance)},
+        {"replan_time_median_s", r.replan_time_median_s},
+        {"replan_time_max_s", r.replan_time_max_s},
+        {"expansions", r.expansions},
+        {"plans_through_obstacles", r.plans_through_obstacles},
+        {"max_obstacle_cells_on_plan", r.max_obstacle_cells_on_plan},
+    };
+    std::cout << summary.dump() << '\n';
+    std::cout.flush();
+    return 0;
+  }
+  std::printf(
+      "%s -> %s: %s at %s after %lld steps, travelled %.3f cells (%.3f m), %lld "
+      "collisions\n",
+      cell_text(mission.start, three_d).c_str(), cell_text(mission.goal, three_d).c_str(),
+      std::string(to_string(r.status)).c_str(), cell_text(end, three_d).c_str(),
+      static_cast<long long>(r.steps), r.travelled, r.travelled * geo.resolution_m,
+      static_cast<long long>(r.collisions));
+  std::printf("%zu replans: median %.3f ms, max %.3f ms, %llu expansions in all\n", r.replans,
+              r.replan_time_median_s * 1e3, r.replan_time_max_s * 1e3,
+              static_cast<unsigned long long>(r.expansions));
+  std::printf("plans through obstacles: %zu (at most %zu truth-occupied cells on one plan)\n",
+              r.plans_through_obstacles, r.max_obstacle_cells_on_plan);
+  if (std::isfinite(r.min_clearance)) {
+    std::printf("minimum clearance: %.3f cells (%.3f m)\n", r.min_clearance,
+                r.min_clearance * geo.resolution_m);
+  } else {
+    std::printf("minimum clearance: no obstacle in the truth\n");
+  }
+  std::printf("baseline %s: C_f %g, C_u %g, risk radius %d (%s); sensor range %g cells\n",
+              std::string(to_string(r.baseline)).c_str(), r.params.free_cost, r.params.unknown_cost,
+              r.params.risk_radius_cells, std::string(to_string(r.params.risk_formula)).c_str(),
+              mission.sensor_range_cells);
+  std::fflush(stdout);
+  return 0;
+}
+
+}  // namespace
+
+Command add_simulate_command(CLI::App& parent) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* app = parent.add_subcommand(
+      "simulate", "Simulate a robot with a range sensor exploring a map while replanning");
+  app->add_option("--truth", o->truth,
+                  "Ground-truth map (any format dsp reads); truth-unknown cells are opaque and "
+                  "off limits")
+      ->required();
+  app->add_option("--prior", o->prior,
+                  "The robot's initial map, same geometry as the truth (default: all unknown)");
+  app->add_option("--start", o->start, "Start cell X,Y or X,Y,Z");
+  app->add_option("--goal", o->goal, "Goal cell X,Y or X,Y,Z");
+  app->add_option("--start-world", o->start_world, "Start position x,y[,z] in metres");
+  app->add_option("--goal-world", o->goal_world, "Goal position x,y[,z] in metres");
+  app->add_option("--sensor-range", o->sensor_range, "Sensor range in cells")
+      ->capture_default_str();
+  app->add_option("--max-steps", o->max_steps,
+                  "Move attempts before giving up; 0: 20 x (sx + sy + sz)")
+      ->capture_default_str();
+  app->add_option("--baseline", o->baseline,
+                  "dsp (D*+), dstar-lite (unknown as free, no risk), no-risk, no-unknown")
+      ->capture_default_str();
+  add_cost_options(*app, o->cost);
+  app->add_option("--output", o->output,
+                  "text (a summary) or json (one object per replan, then a summary object)")
+      ->capture_default_str();
+  return Command{app, [o] { return run_simulate(*o); }};
+}
+
 }  // namespace dsp::cli
