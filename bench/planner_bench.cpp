@@ -138,6 +138,65 @@ void BM_UpdateCells3d(benchmark::State& state) {
 }
 BENCHMARK(BM_UpdateCells3d)->Unit(benchmark::kMicrosecond);
 
+/// A square N x N map (random obstacles) that grows by a strip of 8 columns per step, with a
+/// search in place: update_map() against set_map() of the grown map (a rebuild, as the released
+/// D*+ does). The caller's construction of the new grid is not timed. Arg: N.
+dsp::OccupancyGrid random_square(std::int32_t sx, std::int32_t sy, unsigned seed) {
+  dsp::GridGeometry g;
+  g.size_x = sx;
+  g.size_y = sy;
+  dsp::OccupancyGrid grid(g);
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    seed = seed * 1664525u + 1013904223u;
+    grid[i] = (seed >> 24) < 26 ? dsp::CellState::occupied : dsp::CellState::free;
+  }
+  return grid;
+}
+
+void BM_GrowthStep(benchmark::State& state) {
+  const auto n = static_cast<std::int32_t>(state.range(0));
+  const bool rebuild = state.range(1) != 0;
+  constexpr std::int32_t kStrip = 8;
+  const std::int32_t steps = 64;
+  const dsp::OccupancyGrid world = random_square(n + kStrip * steps, n, 7);
+  const auto crop = [&](std::int32_t width) {
+    dsp::GridGeometry g = world.geometry();
+    g.size_x = width;
+    dsp::OccupancyGrid out(g);
+    for (std::int32_t y = 0; y < n; ++y)
+      for (std::int32_t x = 0; x < width; ++x)
+        out.set(dsp::Cell{x, y, 0}, world.at(dsp::Cell{x, y, 0}));
+    return out;
+  };
+  dsp::Planner planner;
+  std::int32_t width = n;
+  const dsp::Cell goal{n / 2, n / 2, 0}, start{n / 2 + 20, n / 2 + 20, 0};
+  for (auto _ : state) {
+    state.PauseTiming();
+    if (width == n || width >= n + kStrip * steps) {  // start over
+      width = n;
+      dsp::OccupancyGrid first = crop(width);
+      first.set(goal, dsp::CellState::free);
+      first.set(start, dsp::CellState::free);
+      planner.set_map(std::move(first));
+      benchmark::DoNotOptimize(planner.plan(start, goal).cost);
+    }
+    width += kStrip;
+    dsp::OccupancyGrid next = crop(width);
+    state.ResumeTiming();
+    if (rebuild) {
+      benchmark::DoNotOptimize(planner.set_map(std::move(next)));
+    } else {
+      benchmark::DoNotOptimize(planner.update_map(std::move(next)));
+    }
+  }
+  state.counters["new_cells"] = static_cast<double>(kStrip) * n;
+}
+BENCHMARK(BM_GrowthStep)
+    ->ArgsProduct({{256, 512, 1024, 2048}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond)
+    ->Iterations(64);
+
 }  // namespace
 
 BENCHMARK_MAIN();

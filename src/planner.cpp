@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <utility>
 
@@ -509,7 +510,8 @@ struct Planner::Impl {
     return Cell{d[0], d[1], d[2]};
   }
 
-  /// update_map() with new bounds: `shift` is the old cell index of the new cell (0, 0, 0).
+  /// update_map(): `shift` is the old cell index of the new cell (0, 0, 0). Same bounds are the
+  /// special case with nothing added or dropped.
   void resize(OccupancyGrid new_grid, const Cell& shift) {
     const GridGeometry og = grid.geometry();
     const GridGeometry ng = new_grid.geometry();
@@ -613,15 +615,40 @@ struct Planner::Impl {
       regions.push_back(Region{b, r});
       for_each_cell(b, [&](const Cell& c) { seeds.push_back(vertex(c)); });
     }
-    for_each_cell(*overlap, [&](const Cell& c) {
-      const CellState before = old_grid.at(Cell{c.x + shift.x, c.y + shift.y, c.z + shift.z});
-      const CellState after = grid.at(c);
-      if (before != after)
-        regions.push_back(region_of_change(c, before, after));
-    });
+    // Changed states of the kept cells: whole rows compared at once, cells only in rows that
+    // differ, so that an unchanged map costs little more than a memory scan.
+    const std::size_t run = static_cast<std::size_t>(overlap->hi.x - overlap->lo.x + 1);
+    for (std::int32_t z = overlap->lo.z; z <= overlap->hi.z; ++z) {
+      for (std::int32_t y = overlap->lo.y; y <= overlap->hi.y; ++y) {
+        const CellState* after = grid.cells().data() + ng.index(Cell{overlap->lo.x, y, z});
+        const CellState* before = old_grid.cells().data() +
+                                  og.index(Cell{overlap->lo.x + shift.x, y + shift.y, z + shift.z});
+        if (std::memcmp(after, before, run) == 0)
+          continue;
+        for (std::size_t i = 0; i < run; ++i) {
+          if (after[i] != before[i]) {
+            const Cell c{overlap->lo.x + static_cast<std::int32_t>(i), y, z};
+            regions.push_back(region_of_change(c, before[i], after[i]));
+          }
+        }
+      }
+    }
     std::vector<std::uint32_t> changed;
     recompute_regions(regions, changed);
+    // A new cell more than one cell away from the old map has only new neighbours, all with
+    // g = rhs = infinity: it stays consistent, and repairing it would cost time in proportion
+    // to the new area for nothing. Only the seam between old and new cells is repaired.
+    const detail::CellBox seam{Cell{old_win.lo.x - 1, old_win.lo.y - 1, old_win.lo.z - pad_z},
+                               Cell{old_win.hi.x + 1, old_win.hi.y + 1, old_win.hi.z + pad_z}};
+    changed.erase(std::remove_if(changed.begin(), changed.end(),
+                                 [&](std::uint32_t v) { return !contains(seam, cell_of(v)); }),
+                  changed.end());
     repair(changed, seeds);
+  }
+
+  static bool contains(const detail::CellBox& b, const Cell& c) {
+    return c.x >= b.lo.x && c.y >= b.lo.y && c.z >= b.lo.z && c.x <= b.hi.x && c.y <= b.hi.y &&
+           c.z <= b.hi.z;
   }
 
   /// Reallocates the box with sizes `new_box`; kept cells (`overlap`, new cell coordinates) move
@@ -851,21 +878,6 @@ Status Planner::update_map(OccupancyGrid grid) {
   const std::optional<Cell> shift = Impl::alignment(s.grid.geometry(), ng);
   if (!shift)
     return Status::map_mismatch;
-  const GridGeometry& og = s.grid.geometry();
-  if (*shift == Cell{} && og.size_x == ng.size_x && og.size_y == ng.size_y &&
-      og.size_z == ng.size_z) {
-    // Same bounds: the changed cells, found by comparing the states.
-    std::vector<Impl::Region> regions;
-    for (std::size_t i = 0; i < grid.size(); ++i) {
-      if (grid[i] != s.grid[i])
-        regions.push_back(s.region_of_change(ng.cell(i), s.grid[i], grid[i]));
-    }
-    s.grid = std::move(grid);
-    std::vector<std::uint32_t> changed;
-    s.recompute_regions(regions, changed);
-    s.repair(changed, {});
-    return Status::ok;
-  }
   s.resize(std::move(grid), *shift);
   return Status::ok;
 }
