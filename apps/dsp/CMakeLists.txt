@@ -5,6 +5,7 @@ add_executable(dsp
   cli.cpp
   info_command.cpp
   plan_command.cpp
+  picture.cpp
   render_command.cpp
   simulate_command.cpp
 )

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dsp/dsp.hpp"
+#include "dsp/io/render.hpp"
 
 namespace dsp::cli {
 
@@ -41,6 +42,29 @@ struct CostOptions {
 void add_cost_options(CLI::App& app, CostOptions& o);
 /// The validated parameters; throws UsageError naming the bad flag.
 [[nodiscard]] CostParams to_params(const CostOptions& o);
+
+/// The picture flags shared by `dsp render` and `dsp simulate` (picture.cpp).
+struct PictureOptions {
+  std::int32_t scale = 0;  ///< pixels per cell; 0: automatic
+  bool no_risk = false;
+  std::string y_axis = "auto";
+  std::string ply;
+  bool ply_unknown = false;
+};
+/// Adds --scale, --no-risk, --y-axis, --ply and --ply-unknown.
+void add_picture_options(CLI::App& app, PictureOptions& o);
+/// Throws UsageError for a negative scale or an unknown --y-axis.
+void check_picture_options(const PictureOptions& o);
+/// Whether y = 0 is drawn at the bottom: --y-axis up/down, or by the map's format (auto).
+[[nodiscard]] bool y_axis_up(const PictureOptions& o, const std::string& map_path);
+/// Pixels per cell for a longer side of at most 1600 px (at least 1).
+[[nodiscard]] std::int32_t default_scale(const GridGeometry& geo);
+/// Writes `png` (when not empty) and the PLY of `o` (when set); returns the line saying what was
+/// written ("wrote a.png (W x H pixels) and b.ply (N points)"). Throws UsageError.
+[[nodiscard]] std::string write_pictures(const OccupancyGrid& grid,
+                                         const std::vector<io::RenderPath>& paths,
+                                         const std::string& png, const PictureOptions& o,
+                                         const std::string& map_path, const CostParams& params);
 
 /// "X,Y" or "X,Y,Z" as numbers (finite); throws UsageError.
 [[nodiscard]] std::vector<double> parse_numbers(const std::string& text, const std::string& flag);

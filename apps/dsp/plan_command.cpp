@@ -251,8 +251,9 @@ int run_plan(const PlanOptions& o) {
         std::printf(", %zu differ from the published optimum", t.mismatched);
       std::printf("; planning time %.3f ms", t.plan_s * 1e3);
       if (stage > 0) {
-        std::printf(", %s %.3f ms", o.from_scratch ? "map rebuild" : "map update",
-                    1e3 * t.update_s / (o.from_scratch ? static_cast<double>(queries.size()) : 1.0));
+        std::printf(
+            ", %s %.3f ms", o.from_scratch ? "map rebuild" : "map update",
+            1e3 * t.update_s / (o.from_scratch ? static_cast<double>(queries.size()) : 1.0));
       }
       std::printf("\n");
     }

@@ -20,49 +20,12 @@ namespace {
 
 struct RenderCliOptions {
   std::string map;
-  std::string out, ply;
-  bool ply_unknown = false;
+  std::string out;
   std::string paths;
   std::string start, goal, start_world, goal_world;
-  std::int32_t scale = 0;  // 0: automatic
-  bool no_risk = false;
-  std::string y_axis = "auto";
+  PictureOptions picture;
   CostOptions cost;
 };
-
-/// The lower-cased extension of `path` with its dot, or "".
-std::string extension(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash) || dot == 0 ||
-      (slash != std::string::npos && dot == slash + 1)) {
-    return {};
-  }
-  std::string ext = path.substr(dot);
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return ext;
-}
-
-/// True when the map's y axis should point up in the picture: ROS map_server images have y = 0
-/// at the bottom, and OctoMaps live in a metric world frame (x right, y up seen from above).
-bool y_up(const RenderCliOptions& o) {
-  if (o.y_axis == "up")
-    return true;
-  if (o.y_axis == "down")
-    return false;
-  if (o.y_axis != "auto")
-    throw UsageError{"--y-axis: expected 'auto', 'up' or 'down', got '" + o.y_axis + "'"};
-  const std::string ext = extension(o.map);
-  return ext == ".yaml" || ext == ".yml" || ext == ".bt" || ext == ".ot";
-}
-
-/// Pixels per cell so that the longer side is at most 1600 px (and at least 800 px for maps of
-/// up to 1600 cells on a side); 1 for larger maps.
-std::int32_t default_scale(const GridGeometry& geo) {
-  const std::int32_t longer = std::max(geo.size_x, geo.size_y);
-  return std::max(1, 1600 / longer);
-}
 
 /// The successful paths of a `dsp plan --output json` file, checked against the map.
 std::vector<dsp::io::RenderPath> read_paths(const std::string& file, const std::string& map,
@@ -92,7 +55,7 @@ std::vector<dsp::io::RenderPath> read_paths(const std::string& file, const std::
 }
 
 int run_render(const RenderCliOptions& o) {
-  if (o.out.empty() && o.ply.empty())
+  if (o.out.empty() && o.picture.ply.empty())
     throw UsageError{"--out is missing: give --out FILE.png (and/or --ply FILE.ply)"};
   const bool has_start = !o.start.empty() || !o.start_world.empty();
   const bool has_goal = !o.goal.empty() || !o.goal_world.empty();
@@ -103,11 +66,8 @@ int run_render(const RenderCliOptions& o) {
   if (has_start != has_goal)
     throw UsageError{has_start ? "--goal is missing (--start needs it)"
                                : "--start is missing (--goal needs it)"};
-  if (o.scale < 0)
-    throw UsageError{"--scale: must be at least 1 (or 0 for automatic), got " +
-                     std::to_string(o.scale)};
+  check_picture_options(o.picture);
   const CostParams params = to_params(o.cost);
-  const bool flip_y = y_up(o);
 
   dsp::io::Result<OccupancyGrid> map = dsp::io::read_map(o.map);
   if (!map)
@@ -159,31 +119,8 @@ int run_render(const RenderCliOptions& o) {
     paths.insert(paths.begin(), std::move(p));
   }
 
-  std::ostringstream said;
-  if (!o.out.empty()) {
-    dsp::io::RenderOptions ro;
-    ro.scale_px = o.scale > 0 ? o.scale : default_scale(geo);
-    ro.draw_risk = !o.no_risk;
-    ro.params = params;
-    ro.flip_y = flip_y;
-    dsp::io::Result<dsp::io::RgbImage> image = dsp::io::render_map(*grid, paths, ro);
-    if (!image)
-      throw UsageError{o.map + ": " + image.error()};
-    const dsp::io::Result<std::uintmax_t> written = dsp::io::write_png(o.out, image.value());
-    if (!written)
-      throw UsageError{written.error()};
-    said << "wrote " << o.out << " (" << image.value().width << " x " << image.value().height
-         << " pixels)";
-  }
-  if (!o.ply.empty()) {
-    dsp::io::PlyOptions po;
-    po.include_unknown = o.ply_unknown;
-    const dsp::io::Result<std::size_t> points = dsp::io::write_ply(o.ply, *grid, paths, po);
-    if (!points)
-      throw UsageError{points.error()};
-    said << (o.out.empty() ? "wrote " : " and ") << o.ply << " (" << points.value() << " points)";
-  }
-  std::cout << said.str() << '\n';
+  const std::string said = write_pictures(*grid, paths, o.out, o.picture, o.map, params);
+  std::cout << said << '\n';
   return 0;
 }
 
@@ -203,17 +140,7 @@ Command add_render_command(CLI::App& parent) {
   app->add_option("--goal", o->goal, "... to this cell X,Y or X,Y,Z");
   app->add_option("--start-world", o->start_world, "Start position x,y[,z] in metres");
   app->add_option("--goal-world", o->goal_world, "Goal position x,y[,z] in metres");
-  app->add_option("--scale", o->scale,
-                  "Pixels per cell; 0: automatic (longer side up to 1600 px, at least 1 px/cell)")
-      ->capture_default_str();
-  app->add_flag("--no-risk", o->no_risk, "Do not colour cells by their risk cost (2D maps)");
-  app->add_option("--y-axis", o->y_axis,
-                  "auto (up for .yaml/.yml/.bt/.ot maps, down otherwise), up (y = 0 at the "
-                  "bottom) or down (y = 0 at the top)")
-      ->capture_default_str();
-  app->add_option("--ply", o->ply,
-                  "Also write an ASCII PLY point cloud: occupied voxels by height, path cells");
-  app->add_flag("--ply-unknown", o->ply_unknown, "Include unknown voxels (grey) in --ply");
+  add_picture_options(*app, o->picture);
   add_cost_options(*app, o->cost);
   return Command{app, [o] { return run_render(*o); }};
 }

@@ -14,6 +14,7 @@
 
 #include "cli.hpp"
 #include "dsp/io/map_reader.hpp"
+#include "dsp/io/render.hpp"
 #include "dsp/sim/mission.hpp"
 
 namespace dsp::cli {
@@ -27,6 +28,8 @@ struct SimulateOptions {
   std::string baseline = "dsp";
   CostOptions cost;
   std::string output = "text";
+  std::string render;  ///< PNG of the robot's final map with the travelled and planned paths
+  PictureOptions picture;
 };
 
 std::string size_text(const GridGeometry& g) {
@@ -79,6 +82,7 @@ int run_simulate(const SimulateOptions& o) {
   if (!o.goal.empty() && !o.goal_world.empty())
     throw UsageError{"give --goal or --goal-world, not both"};
   const CostParams params = to_params(o.cost);
+  check_picture_options(o.picture);
 
   const OccupancyGrid truth = read(o.truth);
   const GridGeometry& geo = truth.geometry();
@@ -146,8 +150,21 @@ int run_simulate(const SimulateOptions& o) {
     throw UsageError{r.message};
 
   const Cell end = r.trajectory.back();
+  std::string pictures;
+  if (!o.render.empty() || !o.picture.ply.empty()) {
+    // The robot's final map; the first plan, the last plan when the robot did not arrive, and
+    // the travelled path.
+    // Drawn in this order, so the travelled path lies on top.
+    std::vector<dsp::io::RenderPath> paths;
+    if (r.first_path.size() > 1)
+      paths.push_back({r.first_path, dsp::io::path_colour(1), "first plan", true});
+    if (r.status != sim::MissionStatus::reached && r.last_path.size() > 1)
+      paths.push_back({r.last_path, dsp::io::path_colour(2), "last plan", true});
+    paths.push_back({r.trajectory, dsp::io::path_colour(0), "travelled", true});
+    pictures = write_pictures(r.final_map, paths, o.render, o.picture, o.truth, r.params);
+  }
   if (json) {
-    const nlohmann::ordered_json summary = {
+    nlohmann::ordered_json summary = {
         {"summary", true},
         {"status", std::string(to_string(r.status))},
         {"last_plan", std::string(to_string(r.last_plan_status))},
@@ -172,6 +189,10 @@ int run_simulate(const SimulateOptions& o) {
         {"plans_through_obstacles", r.plans_through_obstacles},
         {"max_obstacle_cells_on_plan", r.max_obstacle_cells_on_plan},
     };
+    if (!o.render.empty())
+      summary["render"] = o.render;
+    if (!o.picture.ply.empty())
+      summary["ply"] = o.picture.ply;
     std::cout << summary.dump() << '\n';
     std::cout.flush();
     return 0;
@@ -198,6 +219,8 @@ int run_simulate(const SimulateOptions& o) {
               std::string(to_string(r.baseline)).c_str(), r.params.free_cost, r.params.unknown_cost,
               r.params.risk_radius_cells, std::string(to_string(r.params.risk_formula)).c_str(),
               mission.sensor_range_cells);
+  if (!pictures.empty())
+    std::printf("%s\n", pictures.c_str());
   std::fflush(stdout);
   return 0;
 }
@@ -230,6 +253,10 @@ Command add_simulate_command(CLI::App& parent) {
   app->add_option("--output", o->output,
                   "text (a summary) or json (one object per replan, then a summary object)")
       ->capture_default_str();
+  app->add_option("--render", o->render,
+                  "Write a PNG of the robot's final map (2D; a top-down view of 3D maps) with the "
+                  "travelled path, the first plan and, unless the goal was reached, the last one");
+  add_picture_options(*app, o->picture);
   return Command{app, [o] { return run_simulate(*o); }};
 }
 

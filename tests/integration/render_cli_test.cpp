@@ -240,4 +240,26 @@ TEST(RenderCli, BadArgumentsAreUsageErrors) {
   EXPECT_FALSE(std::filesystem::exists(png));
 }
 
+// `dsp simulate --render`: the robot's final map with its paths, through the same writer.
+TEST(RenderCli, SimulationWritesItsPicture) {
+  Scratch dir;
+  const std::string examples = DSP_EXAMPLES_DIR;
+  const std::string dsp_png = dir.path("dsp.png"), baseline_png = dir.path("baseline.png");
+  const std::string mission = "simulate --truth " + examples + "/tunnel/truth.map --prior " +
+                              examples + "/tunnel/prior.map --start 10,4 --goal 50,4 --scale 4";
+  const Output a = run(mission + " --render " + dsp_png + " --output json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  expect_png(dsp_png, 240, 160);  // 60 x 40 cells at 4 px
+  const std::string last = a.out.substr(a.out.rfind('\n', a.out.size() - 2) + 1);
+  EXPECT_NE(last.find("\"render\":\"" + dsp_png + "\""), std::string::npos) << last;
+  const Output b = run(mission + " --baseline dstar-lite --render " + baseline_png);
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NE(b.out.find("wrote " + baseline_png + " (240 x 160 pixels)"), std::string::npos)
+      << b.out;
+  // Different missions (paths, and no risk colours for the baseline): different pictures.
+  EXPECT_NE(read_bytes(dsp_png), read_bytes(baseline_png));
+  expect_usage_error(run(mission + " --render " + dir.path("no/such/dir/x.png")), "x.png");
+  expect_usage_error(run(mission + " --render " + dsp_png + " --scale -1"), "--scale");
+}
+
 }  // namespace

@@ -192,7 +192,6 @@ TEST(SimulateCli, BadArgumentsGiveOneLineOnStderr) {
       "simulate --truth " + truth + " --start 10,4 --goal 50,4 --sensor-range 0",
       "simulate --truth " + truth + " --start 10,4 --goal 50,4 --max-steps -1",
       "simulate --truth " + truth + " --start 10,4 --goal 50,4 --unknown-cost 0.5",
-      "simulate --truth " + truth + " --start 10,4 --goal 50,4 --render out.png",
   };
   for (const std::string& args : bad) {
     const Output r = run(args);
