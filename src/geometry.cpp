@@ -45,4 +45,20 @@ std::optional<Cell> GridGeometry::to_cell(const Point& p) const {
               static_cast<std::int32_t>(fz)};
 }
 
+std::string to_string(const Cell& c, bool with_z) {
+  std::string s = "(";
+  s.append(std::to_string(c.x)).append(",").append(std::to_string(c.y));
+  if (with_z)
+    s.append(",").append(std::to_string(c.z));
+  return s.append(")");
+}
+
+std::string size_string(const GridGeometry& g) {
+  std::string s = std::to_string(g.size_x);
+  s.append(" x ").append(std::to_string(g.size_y));
+  if (!g.is_2d())
+    s.append(" x ").append(std::to_string(g.size_z));
+  return s;
+}
+
 }  // namespace dsp

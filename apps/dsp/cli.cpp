@@ -3,8 +3,12 @@
 
 #include <charconv>
 #include <cmath>
+#include <new>
 #include <optional>
 #include <sstream>
+#include <utility>
+
+#include "dsp/io/map_reader.hpp"
 
 namespace dsp::cli {
 
@@ -74,12 +78,7 @@ RiskFormula parse_formula(const std::string& s) {
 }
 
 std::string cell_text(const Cell& c, bool three_d) {
-  std::ostringstream os;
-  os << '(' << c.x << ',' << c.y;
-  if (three_d)
-    os << ',' << c.z;
-  os << ')';
-  return os.str();
+  return to_string(c, three_d);
 }
 
 void require_inside(const Cell& cell, const std::string& flag, const GridGeometry& geo) {
@@ -88,10 +87,7 @@ void require_inside(const Cell& cell, const std::string& flag, const GridGeometr
   const bool three_d = !geo.is_2d();
   std::ostringstream os;
   os << flag << ": cell " << cell_text(cell, three_d || cell.z != 0)
-     << " is outside the map, which has " << geo.size_x << " x " << geo.size_y;
-  if (three_d)
-    os << " x " << geo.size_z;
-  os << " cells";
+     << " is outside the map, which has " << size_string(geo) << " cells";
   throw UsageError{os.str()};
 }
 
@@ -104,6 +100,43 @@ void add_cost_options(CLI::App& app, CostOptions& o) {
   app.add_option("--risk-formula", o.risk_formula,
                  "released: C_u/(d^2+2) within the (2r+1) box; paper: C_u/(d+1) where d < r")
       ->capture_default_str();
+}
+
+OccupancyGrid load_map(const std::string& path) {
+  io::Result<OccupancyGrid> map = io::read_map(path);
+  if (!map)
+    throw UsageError{map.error()};
+  return std::move(map.value());
+}
+
+void install_map(Planner& planner, OccupancyGrid map, const CostParams& params,
+                 const std::string& path) {
+  const std::size_t cells = map.size();
+  try {
+    if (planner.set_map(std::move(map), params) != Status::ok)
+      throw UsageError{path + ": the planner refused the map"};
+  } catch (const std::bad_alloc&) {
+    std::ostringstream os;
+    os << path << ": not enough memory to plan on " << cells
+       << " cells (the planner keeps about 29 bytes per cell)";
+    throw UsageError{os.str()};
+  }
+}
+
+void check_endpoint_flags(const std::string& cell, const std::string& world,
+                          const std::string& name, bool required) {
+  if (!cell.empty() && !world.empty())
+    throw UsageError{"give --" + name + " or --" + name + "-world, not both"};
+  if (required && cell.empty() && world.empty())
+    throw UsageError{"--" + name + " (or --" + name + "-world) is missing"};
+}
+
+Cell endpoint(const std::string& cell, const std::string& world, const std::string& name,
+              const GridGeometry& geo) {
+  const Cell c = cell.empty() ? parse_world(world, "--" + name + "-world", geo)
+                              : parse_cell(cell, "--" + name, !geo.is_2d());
+  require_inside(c, "--" + name, geo);
+  return c;
 }
 
 CostParams to_params(const CostOptions& o) {

@@ -66,6 +66,19 @@ void check_picture_options(const PictureOptions& o);
                                          const std::string& png, const PictureOptions& o,
                                          const std::string& map_path, const CostParams& params);
 
+/// dsp::io::read_map(), or a UsageError with its message.
+[[nodiscard]] OccupancyGrid load_map(const std::string& path);
+/// planner.set_map(), with a refused map or too little memory as a UsageError naming the file.
+void install_map(Planner& planner, OccupancyGrid map, const CostParams& params,
+                 const std::string& path);
+/// Checks the pair --NAME / --NAME-world: not both; one of them when `required`.
+void check_endpoint_flags(const std::string& cell, const std::string& world,
+                          const std::string& name, bool required);
+/// The cell given by --NAME (cell indices) or --NAME-world (metres), whichever is set, checked
+/// to lie in the map; throws UsageError. Precondition: one of them is set.
+[[nodiscard]] Cell endpoint(const std::string& cell, const std::string& world,
+                            const std::string& name, const GridGeometry& geo);
+
 /// "X,Y" or "X,Y,Z" as numbers (finite); throws UsageError.
 [[nodiscard]] std::vector<double> parse_numbers(const std::string& text, const std::string& flag);
 /// Integer cell indices; a 3D map needs all three.

@@ -10,10 +10,7 @@ namespace dsp::cli {
 namespace {
 
 int run_info(const std::string& path) {
-  dsp::io::Result<OccupancyGrid> map = dsp::io::read_map(path);
-  if (!map)
-    throw UsageError{map.error()};
-  const OccupancyGrid& grid = map.value();
+  const OccupancyGrid grid = load_map(path);
   const GridGeometry& g = grid.geometry();
   std::printf("%s: %s grid %d x %d x %d cells, resolution %g m, origin (%g, %g, %g) m\n",
               path.c_str(), g.is_2d() ? "2D" : "3D", g.size_x, g.size_y, g.size_z, g.resolution_m,

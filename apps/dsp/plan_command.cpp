@@ -96,12 +96,8 @@ int run_plan(const PlanOptions& o) {
   if (sources > 1) {
     throw UsageError{"--start/--goal, --queries and --scen are alternatives: give one of them"};
   }
-  if (!o.start.empty() && !o.start_world.empty()) {
-    throw UsageError{"give --start or --start-world, not both"};
-  }
-  if (!o.goal.empty() && !o.goal_world.empty()) {
-    throw UsageError{"give --goal or --goal-world, not both"};
-  }
+  check_endpoint_flags(o.start, o.start_world, "start", false);
+  check_endpoint_flags(o.goal, o.goal_world, "goal", false);
   if (o.from_scratch && o.updates.empty())
     throw UsageError{"--from-scratch compares against --updates: give an update file"};
   if (o.every == 0)
@@ -111,10 +107,8 @@ int run_plan(const PlanOptions& o) {
   }
   const CostParams params = to_params(o.cost);
 
-  dsp::io::Result<OccupancyGrid> map = dsp::io::read_map(o.map);
-  if (!map)
-    throw UsageError{map.error()};
-  const GridGeometry geo = map.value().geometry();
+  OccupancyGrid map = load_map(o.map);
+  const GridGeometry geo = map.geometry();
   const bool three_d = !geo.is_2d();
 
   std::vector<dsp::io::Query> queries;
@@ -131,33 +125,18 @@ int run_plan(const PlanOptions& o) {
                        (three_d ? "3D" : "2D") + " map " + o.map};
     }
   } else {
-    if (o.start.empty() && o.start_world.empty())
-      throw UsageError{"--start is missing"};
-    if (o.goal.empty() && o.goal_world.empty())
-      throw UsageError{"--goal is missing"};
-    dsp::io::Query q;
-    q.start = o.start.empty() ? parse_world(o.start_world, "--start-world", geo)
-                              : parse_cell(o.start, "--start", three_d);
-    q.goal = o.goal.empty() ? parse_world(o.goal_world, "--goal-world", geo)
-                            : parse_cell(o.goal, "--goal", three_d);
+    check_endpoint_flags(o.start, o.start_world, "start", true);
+    check_endpoint_flags(o.goal, o.goal_world, "goal", true);
     // One query given on the command line: a cell outside the map is a bad argument (in a
     // batch it is a result, start_out_of_map / goal_out_of_map, like any other).
-    require_inside(q.start, "--start", geo);
-    require_inside(q.goal, "--goal", geo);
+    dsp::io::Query q;
+    q.start = endpoint(o.start, o.start_world, "start", geo);
+    q.goal = endpoint(o.goal, o.goal_world, "goal", geo);
     queries.push_back(q);
   }
 
   Planner planner;
-  try {
-    if (planner.set_map(std::move(map.value()), params) != Status::ok) {
-      throw UsageError{o.map + ": the planner refused the map"};
-    }
-  } catch (const std::bad_alloc&) {
-    std::ostringstream os;
-    os << o.map << ": not enough memory to plan on " << geo.cell_count()
-       << " cells (the planner keeps about 29 bytes per cell)";
-    throw UsageError{os.str()};
-  }
+  install_map(planner, std::move(map), params, o.map);
 
   std::vector<dsp::io::UpdateBatch> batches;
   if (!o.updates.empty()) {

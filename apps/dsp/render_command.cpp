@@ -59,31 +59,23 @@ int run_render(const RenderCliOptions& o) {
     throw UsageError{"--out is missing: give --out FILE.png (and/or --ply FILE.ply)"};
   const bool has_start = !o.start.empty() || !o.start_world.empty();
   const bool has_goal = !o.goal.empty() || !o.goal_world.empty();
-  if (!o.start.empty() && !o.start_world.empty())
-    throw UsageError{"give --start or --start-world, not both"};
-  if (!o.goal.empty() && !o.goal_world.empty())
-    throw UsageError{"give --goal or --goal-world, not both"};
+  check_endpoint_flags(o.start, o.start_world, "start", false);
+  check_endpoint_flags(o.goal, o.goal_world, "goal", false);
   if (has_start != has_goal)
     throw UsageError{has_start ? "--goal is missing (--start needs it)"
                                : "--start is missing (--goal needs it)"};
   check_picture_options(o.picture);
   const CostParams params = to_params(o.cost);
 
-  dsp::io::Result<OccupancyGrid> map = dsp::io::read_map(o.map);
-  if (!map)
-    throw UsageError{map.error()};
-  const GridGeometry geo = map.value().geometry();
+  OccupancyGrid map = load_map(o.map);
+  const GridGeometry geo = map.geometry();
   const bool three_d = !geo.is_2d();
 
   std::vector<dsp::io::RenderPath> paths;
   Cell start, goal;
   if (has_start) {
-    start = o.start.empty() ? parse_world(o.start_world, "--start-world", geo)
-                            : parse_cell(o.start, "--start", three_d);
-    goal = o.goal.empty() ? parse_world(o.goal_world, "--goal-world", geo)
-                          : parse_cell(o.goal, "--goal", three_d);
-    require_inside(start, "--start", geo);
-    require_inside(goal, "--goal", geo);
+    start = endpoint(o.start, o.start_world, "start", geo);
+    goal = endpoint(o.goal, o.goal_world, "goal", geo);
   }
   if (!o.paths.empty()) {
     paths = read_paths(o.paths, o.map, geo, has_start ? 1 : 0);
@@ -91,17 +83,9 @@ int run_render(const RenderCliOptions& o) {
 
   // The planner keeps the grid; render from its copy rather than holding two.
   Planner planner;
-  const OccupancyGrid* grid = &map.value();
+  const OccupancyGrid* grid = &map;
   if (has_start) {
-    try {
-      if (planner.set_map(std::move(map.value()), params) != Status::ok)
-        throw UsageError{o.map + ": the planner refused the map"};
-    } catch (const std::bad_alloc&) {
-      std::ostringstream os;
-      os << o.map << ": not enough memory to plan on " << geo.cell_count()
-         << " cells (the planner keeps about 29 bytes per cell)";
-      throw UsageError{os.str()};
-    }
+    install_map(planner, std::move(map), params, o.map);
     grid = &planner.grid();
     const PlanResult r = planner.plan(start, goal);
     dsp::io::RenderPath p;

@@ -32,14 +32,6 @@ struct SimulateOptions {
   PictureOptions picture;
 };
 
-std::string size_text(const GridGeometry& g) {
-  std::ostringstream os;
-  os << g.size_x << " x " << g.size_y;
-  if (!g.is_2d())
-    os << " x " << g.size_z;
-  return os.str();
-}
-
 nlohmann::ordered_json cell_json(const Cell& c, bool three_d) {
   nlohmann::ordered_json j = nlohmann::ordered_json::array({c.x, c.y});
   if (three_d)
@@ -50,13 +42,6 @@ nlohmann::ordered_json cell_json(const Cell& c, bool three_d) {
 /// A finite number, or null (JSON has no infinity).
 nlohmann::ordered_json number_or_null(double v) {
   return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
-}
-
-OccupancyGrid read(const std::string& path) {
-  dsp::io::Result<OccupancyGrid> map = dsp::io::read_map(path);
-  if (!map)
-    throw UsageError{map.error()};
-  return std::move(map.value());
 }
 
 int run_simulate(const SimulateOptions& o) {
@@ -73,28 +58,22 @@ int run_simulate(const SimulateOptions& o) {
   }
   if (o.max_steps < 0)
     throw UsageError{"--max-steps: must not be negative (0: 20 x (sx + sy + sz))"};
-  if (o.start.empty() && o.start_world.empty())
-    throw UsageError{"--start (or --start-world) is missing"};
-  if (o.goal.empty() && o.goal_world.empty())
-    throw UsageError{"--goal (or --goal-world) is missing"};
-  if (!o.start.empty() && !o.start_world.empty())
-    throw UsageError{"give --start or --start-world, not both"};
-  if (!o.goal.empty() && !o.goal_world.empty())
-    throw UsageError{"give --goal or --goal-world, not both"};
+  check_endpoint_flags(o.start, o.start_world, "start", true);
+  check_endpoint_flags(o.goal, o.goal_world, "goal", true);
   const CostParams params = to_params(o.cost);
   check_picture_options(o.picture);
 
-  const OccupancyGrid truth = read(o.truth);
+  const OccupancyGrid truth = load_map(o.truth);
   const GridGeometry& geo = truth.geometry();
   const bool three_d = !geo.is_2d();
   std::optional<OccupancyGrid> prior;
   if (!o.prior.empty()) {
-    prior = read(o.prior);
+    prior = load_map(o.prior);
     const GridGeometry& pg = prior->geometry();
     if (!(pg == geo)) {
       std::ostringstream os;
-      os << "--prior: " << o.prior << " has " << size_text(pg) << " cells (resolution "
-         << pg.resolution_m << " m), the truth " << o.truth << " has " << size_text(geo)
+      os << "--prior: " << o.prior << " has " << size_string(pg) << " cells (resolution "
+         << pg.resolution_m << " m), the truth " << o.truth << " has " << size_string(geo)
          << " cells (resolution " << geo.resolution_m
          << " m): they must have the same size, resolution and origin";
       throw UsageError{os.str()};
@@ -102,12 +81,8 @@ int run_simulate(const SimulateOptions& o) {
   }
 
   sim::MissionOptions mission;
-  mission.start = o.start.empty() ? parse_world(o.start_world, "--start-world", geo)
-                                  : parse_cell(o.start, "--start", three_d);
-  mission.goal = o.goal.empty() ? parse_world(o.goal_world, "--goal-world", geo)
-                                : parse_cell(o.goal, "--goal", three_d);
-  require_inside(mission.start, "--start", geo);
-  require_inside(mission.goal, "--goal", geo);
+  mission.start = endpoint(o.start, o.start_world, "start", geo);
+  mission.goal = endpoint(o.goal, o.goal_world, "goal", geo);
   if (truth.at(mission.start) != CellState::free) {
     throw UsageError{"--start: cell " + cell_text(mission.start, three_d) + " is " +
                      (truth.at(mission.start) == CellState::occupied ? "occupied" : "unknown") +

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
 
 namespace dsp {
 
@@ -65,5 +66,10 @@ struct GridGeometry {
 
   friend bool operator==(const GridGeometry&, const GridGeometry&) = default;
 };
+
+/// "(x,y)", or "(x,y,z)" when `with_z`: how cells are written in messages.
+[[nodiscard]] std::string to_string(const Cell& c, bool with_z);
+/// "sx x sy" for a 2D geometry, "sx x sy x sz" for a 3D one.
+[[nodiscard]] std::string size_string(const GridGeometry& g);
 
 }  // namespace dsp

@@ -47,23 +47,6 @@ void distance_transform_1d(const double* f, double* d, std::int32_t* v, double* 
   }
 }
 
-std::string cell_string(const Cell& c, bool three_d) {
-  std::ostringstream os;
-  os << '(' << c.x << ',' << c.y;
-  if (three_d)
-    os << ',' << c.z;
-  os << ')';
-  return os.str();
-}
-
-std::string size_string(const GridGeometry& g) {
-  std::ostringstream os;
-  os << g.size_x << " x " << g.size_y;
-  if (!g.is_2d())
-    os << " x " << g.size_z;
-  return os.str();
-}
-
 double median(std::vector<double> v) {
   if (v.empty())
     return 0.0;
@@ -99,16 +82,16 @@ std::string check_inputs(const OccupancyGrid& truth, const std::optional<Occupan
     return os.str();
   }
   if (!geo.contains(o.start)) {
-    return "the start " + cell_string(o.start, three_d || o.start.z != 0) +
+    return "the start " + to_string(o.start, three_d || o.start.z != 0) +
            " is outside the map, which has " + size_string(geo) + " cells";
   }
   if (!geo.contains(o.goal)) {
-    return "the goal " + cell_string(o.goal, three_d || o.goal.z != 0) +
+    return "the goal " + to_string(o.goal, three_d || o.goal.z != 0) +
            " is outside the map, which has " + size_string(geo) + " cells";
   }
   const CellState s = truth.at(o.start);
   if (s != CellState::free) {
-    return "the start " + cell_string(o.start, three_d) + " is " +
+    return "the start " + to_string(o.start, three_d) + " is " +
            (s == CellState::occupied ? "occupied" : "unknown") + " in the truth";
   }
   if (!(o.sensor_range_cells > 0.0) || !std::isfinite(o.sensor_range_cells))

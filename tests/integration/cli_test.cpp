@@ -1,6 +1,5 @@
 // The `dsp` program end to end: runs the built binary and reads what it prints.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdio>
@@ -11,49 +10,16 @@
 #include <string>
 #include <vector>
 
+#include "integration/cli_test_util.hpp"
+
 namespace {
 
+using dsp::test::count_lines;
+using dsp::test::Output;
+using dsp::test::run;
+using dsp::test::Scratch;
+
 const std::string kData = DSP_TEST_DATA_DIR;
-const std::string kDsp = DSP_BINARY;
-
-struct Output {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-  [[nodiscard]] std::vector<std::string> out_lines() const {
-    std::vector<std::string> lines;
-    std::istringstream is(out);
-    for (std::string line; std::getline(is, line);)
-      lines.push_back(line);
-    return lines;
-  }
-};
-
-Output run(const std::string& args) {
-  const auto err_path = std::filesystem::temp_directory_path() /
-                        ("dsp_cli_test_" + std::to_string(::getpid()) + ".err");
-  const std::string cmd = kDsp + " " + args + " 2>" + err_path.string();
-  Output r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr)
-    return r;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;)
-    r.out.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(err_path);
-  r.err.assign(std::istreambuf_iterator<char>(err), std::istreambuf_iterator<char>());
-  std::filesystem::remove(err_path);
-  return r;
-}
-
-int count_lines(const std::string& s) {
-  int n = 0;
-  for (const char c : s)
-    n += c == '\n';
-  return n;
-}
 
 TEST(Cli, SingleQueryJson) {
   const Output r =

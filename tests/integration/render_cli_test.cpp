@@ -1,7 +1,6 @@
 // `dsp render` end to end: runs the built binary, then reads the PNG's header (IHDR) and the PLY
 // header from the files it wrote.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -14,68 +13,17 @@
 #include <string>
 #include <vector>
 
+#include "integration/cli_test_util.hpp"
+
 namespace {
 
+using dsp::test::count_lines;
+using dsp::test::Output;
+using dsp::test::run;
+using dsp::test::Scratch;
+
 const std::string kData = DSP_TEST_DATA_DIR;
-const std::string kDsp = DSP_BINARY;
 const std::string kArena = kData + "/movingai/2d/arena.map";  // 49 x 49 cells
-
-struct Output {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-Output run(const std::string& args) {
-  const auto err_path = std::filesystem::temp_directory_path() /
-                        ("dsp_render_cli_test_" + std::to_string(::getpid()) + ".err");
-  const std::string cmd = kDsp + " " + args + " 2>" + err_path.string();
-  Output r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr)
-    return r;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;)
-    r.out.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(err_path);
-  r.err.assign(std::istreambuf_iterator<char>(err), std::istreambuf_iterator<char>());
-  std::filesystem::remove(err_path);
-  return r;
-}
-
-int count_lines(const std::string& s) {
-  int n = 0;
-  for (const char c : s)
-    n += c == '\n';
-  return n;
-}
-
-/// A scratch directory removed at the end of the test.
-class Scratch {
- public:
-  Scratch() {
-    std::random_device rd;
-    dir_ = std::filesystem::temp_directory_path() /
-           ("dsp_render_cli_" + std::to_string(::getpid()) + "_" + std::to_string(rd()));
-    std::filesystem::create_directories(dir_);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    std::filesystem::remove_all(dir_, ec);
-  }
-  Scratch(const Scratch&) = delete;
-  Scratch& operator=(const Scratch&) = delete;
-  [[nodiscard]] std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  std::string write(const std::string& name, const std::string& content) const {
-    std::ofstream(dir_ / name, std::ios::binary) << content;
-    return path(name);
-  }
-
- private:
-  std::filesystem::path dir_;
-};
 
 std::string read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -1,6 +1,5 @@
 // `dsp plan --updates`: staged replanning end to end, incremental against --from-scratch.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,35 +12,16 @@
 #include <string>
 #include <vector>
 
+#include "integration/cli_test_util.hpp"
+
 namespace {
 
+using dsp::test::count_lines;
+using dsp::test::Output;
+using dsp::test::run;
+using dsp::test::Scratch;
+
 const std::string kData = DSP_TEST_DATA_DIR;
-const std::string kDsp = DSP_BINARY;
-
-struct Output {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-Output run(const std::string& args) {
-  const auto err_path = std::filesystem::temp_directory_path() /
-                        ("dsp_updates_cli_" + std::to_string(::getpid()) + ".err");
-  const std::string cmd = kDsp + " " + args + " 2>" + err_path.string();
-  Output r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr)
-    return r;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;)
-    r.out.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(err_path);
-  r.err.assign(std::istreambuf_iterator<char>(err), std::istreambuf_iterator<char>());
-  std::filesystem::remove(err_path);
-  return r;
-}
 
 std::vector<nlohmann::json> json_lines(const std::string& out) {
   std::vector<nlohmann::json> lines;
