@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <new>
 #include <utility>
 
 #include "detail/key_queue.hpp"
@@ -817,8 +818,29 @@ Status Planner::set_map(OccupancyGrid grid, const CostParams& params) {
       grid.size() != grid.geometry().cell_count()) {
     return Status::invalid_parameters;
   }
-  impl_->build(std::move(grid), params);
-  return Status::ok;
+  return guarded([&] { impl_->build(std::move(grid), params); });
+}
+
+Status Planner::guarded(const std::function<void()>& change) {
+  try {
+    change();
+    return Status::ok;
+  } catch (const std::bad_alloc&) {
+    *impl_ = Impl{};  // releases everything: no half-built map is left behind
+    return Status::out_of_memory;
+  }
+}
+
+std::uint64_t Planner::memory_estimate(const GridGeometry& g) {
+  if (!g.valid())
+    return 0;
+  const std::uint64_t pad_z = g.is_2d() ? 0 : 2;
+  const std::uint64_t box = (static_cast<std::uint64_t>(g.size_x) + 2) *
+                            (static_cast<std::uint64_t>(g.size_y) + 2) *
+                            (static_cast<std::uint64_t>(g.size_z) + pad_z);
+  // C(v), g and rhs, the queue position; the grid copy: one byte per cell.
+  return box * (sizeof(double) + sizeof(GR) + sizeof(std::uint32_t)) +
+         static_cast<std::uint64_t>(g.cell_count());
 }
 
 Status Planner::set_goal(const Cell& goal) {
@@ -854,18 +876,19 @@ Status Planner::update_cells(std::span<const CellUpdate> updates) {
     if (!geo.contains(u.cell))
       return Status::cell_out_of_map;
   }
-  std::vector<Impl::Region> regions;
-  for (const CellUpdate& u : updates) {
-    const CellState old = s.grid.at(u.cell);
-    if (old == u.state)
-      continue;
-    s.grid.set(u.cell, u.state);
-    regions.push_back(s.region_of_change(u.cell, old, u.state));
-  }
-  std::vector<std::uint32_t> changed;
-  s.recompute_regions(regions, changed);
-  s.repair(changed, {});
-  return Status::ok;
+  return guarded([&] {
+    std::vector<Impl::Region> regions;
+    for (const CellUpdate& u : updates) {
+      const CellState old = s.grid.at(u.cell);
+      if (old == u.state)
+        continue;
+      s.grid.set(u.cell, u.state);
+      regions.push_back(s.region_of_change(u.cell, old, u.state));
+    }
+    std::vector<std::uint32_t> changed;
+    s.recompute_regions(regions, changed);
+    s.repair(changed, {});
+  });
 }
 
 Status Planner::update_map(OccupancyGrid grid) {
@@ -878,8 +901,7 @@ Status Planner::update_map(OccupancyGrid grid) {
   const std::optional<Cell> shift = Impl::alignment(s.grid.geometry(), ng);
   if (!shift)
     return Status::map_mismatch;
-  s.resize(std::move(grid), *shift);
-  return Status::ok;
+  return guarded([&] { s.resize(std::move(grid), *shift); });
 }
 
 PlanResult Planner::plan(const StopCondition& stop) {
@@ -904,28 +926,39 @@ PlanResult Planner::plan(const StopCondition& stop) {
     return finish(Status::start_occupied);
   if (s.cost[s.goal_v] == kInf)
     return finish(Status::goal_occupied);
-  if (s.fresh) {
-    s.initialise();
-  } else {
-    s.sync_start();
-  }
   // One pass normally. If the path check fails (rounding left a tie between the start's key and
   // a stale vertex on the greedy walk), expand the ties; as a last resort search afresh (a fresh
   // search has no stale values).
-  for (int attempt = 0; attempt < 3; ++attempt) {
-    if (attempt > 0)
-      ++s.stats.repairs;
-    if (attempt == 2)
+  const auto search = [&]() -> Status {
+    if (s.fresh) {
       s.initialise();
-    const Status st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1);
-    if (st != Status::ok)
-      return finish(st);
-    if (s.gr[s.start_v].g == kInf)
-      return finish(Status::no_path);
-    if (s.extract_path(out))
-      return finish(Status::ok);
+    } else {
+      s.sync_start();
+    }
+    for (int attempt = 0; attempt < 3; ++attempt) {
+      if (attempt > 0)
+        ++s.stats.repairs;
+      if (attempt == 2)
+        s.initialise();
+      const Status st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1);
+      if (st != Status::ok)
+        return st;
+      if (s.gr[s.start_v].g == kInf)
+        return Status::no_path;
+      if (s.extract_path(out))
+        return Status::ok;
+    }
+    return Status::no_path;
+  };
+  try {
+    return finish(search());
+  } catch (const std::bad_alloc&) {
+    // The queue or the path could not grow: the search state may be half updated, so the next
+    // plan() starts afresh. The map is kept.
+    s.fresh = true;
+    out = PlanResult{};
+    return finish(Status::out_of_memory);
   }
-  return finish(Status::no_path);
 }
 
 PlanResult Planner::plan(const Cell& start, const Cell& goal, const StopCondition& stop) {

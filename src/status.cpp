@@ -30,6 +30,8 @@ std::string_view to_string(Status s) {
       return "interrupted";
     case Status::map_mismatch:
       return "map_mismatch";
+    case Status::out_of_memory:
+      return "out_of_memory";
   }
   return "unknown_status";
 }

@@ -22,6 +22,8 @@ dsp_add_test(dsp_core_tests "unit"
   core/cost_model_test.cpp
   core/planner_test.cpp
 )
+# Allocation failures: replaces the global operator new, so it is an executable of its own.
+dsp_add_test(dsp_oom_tests "unit" core/out_of_memory_test.cpp)
 dsp_add_test(dsp_property_tests "property"
   property/risk_bruteforce_test.cpp
   property/dijkstra_oracle_test.cpp

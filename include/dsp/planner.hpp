@@ -68,8 +68,15 @@ class Planner {
   Planner& operator=(const Planner&);
 
   /// Installs a map. Returns invalid_parameters (and keeps the previous map) when
-  /// params.validate() fails or the grid geometry is invalid. Clears start and goal.
+  /// params.validate() fails or the grid geometry is invalid. Clears start and goal. Returns
+  /// out_of_memory when the planner's arrays cannot be allocated (about memory_estimate() bytes);
+  /// the planner then holds no map.
   Status set_map(OccupancyGrid grid, const CostParams& params = {});
+
+  /// Bytes set_map() allocates for a grid of this geometry (the per-cell arrays and the grid
+  /// copy; the search queue grows with the cells a search touches, on top of this). 0 when the
+  /// geometry is invalid. Lets a caller refuse a map that would not fit before reading it all.
+  [[nodiscard]] static std::uint64_t memory_estimate(const GridGeometry& geometry);
 
   /// Sets the goal and resets the search. Fails with no_map or goal_out_of_map; an occupied goal
   /// is accepted here (a later update may free it) and reported by plan().
@@ -81,7 +88,8 @@ class Planner {
   /// checked first: if any cell is outside the grid, nothing is applied and cell_out_of_map is
   /// returned. Costs and risk are recomputed around the changed cells only, and every vertex
   /// with a changed move (within one cell of a changed cost) is repaired, so shortcuts through
-  /// freed cells are found as well as detours around new obstacles.
+  /// freed cells are found as well as detours around new obstacles. out_of_memory when an
+  /// allocation fails (the planner then holds no map).
   Status update_cells(std::span<const CellUpdate> updates);
 
   /// Installs a new version of the map (a newer OctoMap, a grown occupancy grid), keeping the
@@ -94,10 +102,12 @@ class Planner {
   /// new bounds are dropped. Start and goal keep their world positions, so their cell indices
   /// change when the origin moves (read start() and goal()); one that falls outside the new
   /// bounds is cleared (plan() then reports no_start or no_goal), and a cleared goal resets the
-  /// search. Fails with no_map before set_map(), invalid_parameters for an invalid grid.
+  /// search. Fails with no_map before set_map(), invalid_parameters for an invalid grid, and
+  /// out_of_memory when growing fails (the planner then holds no map).
   Status update_map(OccupancyGrid grid);
 
-  /// Computes (or repairs) the shortest path from the start to the goal.
+  /// Computes (or repairs) the shortest path from the start to the goal. Status out_of_memory
+  /// when the queue cannot grow; the map is kept and the next plan() searches afresh.
   [[nodiscard]] PlanResult plan(const StopCondition& stop = {});
 
   /// One-shot convenience: set_start + set_goal (a fresh search when the goal changed) + plan.
@@ -119,6 +129,9 @@ class Planner {
 
  private:
   struct Impl;
+  /// Runs a change of the map; on std::bad_alloc the planner is emptied and out_of_memory
+  /// returned.
+  Status guarded(const std::function<void()>& change);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -19,6 +19,7 @@ enum class Status {
   no_goal,             ///< no goal was set
   interrupted,         ///< the caller's stop condition ended the search; replan to resume
   map_mismatch,        ///< update_map: resolution, dimensionality or cell alignment differ
+  out_of_memory,       ///< an allocation failed; see the call's documentation for what is kept
 };
 
 /// A stable lower-case name for each status ("ok", "no_path", ...), as written by the CLI.

@@ -1,0 +1,109 @@
+// The planner under allocation failure: a replaced global operator new throws std::bad_alloc for
+// large blocks on demand, so the out_of_memory paths run for real. Its own executable, since the
+// replacement applies to the whole program.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <new>
+
+#include "dsp/planner.hpp"
+
+namespace {
+
+std::size_t g_fail_above = 0;  ///< 0: never fail; else blocks larger than this throw
+
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (g_fail_above != 0 && n > g_fail_above)
+    throw std::bad_alloc();
+  if (void* p = std::malloc(n == 0 ? 1 : n))
+    return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace dsp {
+namespace {
+
+/// Allocations above `bytes` fail while this lives.
+struct FailAbove {
+  explicit FailAbove(std::size_t bytes) { g_fail_above = bytes; }
+  ~FailAbove() { g_fail_above = 0; }
+  FailAbove(const FailAbove&) = delete;
+  FailAbove& operator=(const FailAbove&) = delete;
+};
+
+OccupancyGrid open_grid(std::int32_t sx, std::int32_t sy) {
+  GridGeometry g;
+  g.size_x = sx;
+  g.size_y = sy;
+  return OccupancyGrid(g);
+}
+
+TEST(OutOfMemory, SetMapReportsItAndHoldsNoMap) {
+  Planner planner;
+  const OccupancyGrid grid = open_grid(200, 200);
+  {
+    const FailAbove guard(100'000);  // the 200 x 200 arrays are about 330 kB each
+    EXPECT_EQ(planner.set_map(grid), Status::out_of_memory);
+  }
+  EXPECT_FALSE(planner.has_map());
+  EXPECT_EQ(planner.plan().status, Status::no_map);
+  // Memory back: the same planner works.
+  ASSERT_EQ(planner.set_map(grid), Status::ok);
+  EXPECT_TRUE(planner.plan(Cell{0, 0, 0}, Cell{199, 199, 0}).ok());
+}
+
+TEST(OutOfMemory, APlanThatCannotGrowItsQueueSearchesAfreshNextTime) {
+  CostParams params;
+  params.risk_radius_cells = 0;
+  Planner planner;
+  ASSERT_EQ(planner.set_map(open_grid(300, 300), params), Status::ok);
+  ASSERT_EQ(planner.set_goal(Cell{299, 299, 0}), Status::ok);
+  ASSERT_EQ(planner.set_start(Cell{0, 0, 0}), Status::ok);
+  {
+    const FailAbove guard(16'000);  // the queue's heap outgrows this within a few hundred entries
+    const PlanResult r = planner.plan();
+    EXPECT_EQ(r.status, Status::out_of_memory);
+    EXPECT_TRUE(r.cells.empty());
+  }
+  EXPECT_TRUE(planner.has_map());
+  const PlanResult again = planner.plan();
+  ASSERT_TRUE(again.ok());
+  EXPECT_NEAR(again.cost, 299.0 * std::sqrt(2.0), 1e-9);
+}
+
+TEST(OutOfMemory, GrowthThatCannotAllocateReportsItAndHoldsNoMap) {
+  Planner planner;
+  ASSERT_EQ(planner.set_map(open_grid(100, 100)), Status::ok);
+  ASSERT_TRUE(planner.plan(Cell{0, 0, 0}, Cell{99, 99, 0}).ok());
+  OccupancyGrid bigger = open_grid(400, 400);  // allocated before the failures start
+  {
+    const FailAbove guard(500'000);  // a 400 x 400 box needs far more
+    EXPECT_EQ(planner.update_map(std::move(bigger)), Status::out_of_memory);
+  }
+  EXPECT_FALSE(planner.has_map());
+}
+
+TEST(OutOfMemory, EstimateCoversTheArrays) {
+  GridGeometry g;
+  g.size_x = 100;
+  g.size_y = 100;
+  g.size_z = 10;
+  // 102 x 102 x 12 padded cells of 28 bytes, and the 100 000-cell grid.
+  EXPECT_EQ(Planner::memory_estimate(g), 102u * 102u * 12u * 28u + 100'000u);
+  Planner planner;
+  ASSERT_EQ(planner.set_map(OccupancyGrid(g)), Status::ok);
+  EXPECT_LE(planner.memory_bytes(), Planner::memory_estimate(g));
+  EXPECT_EQ(Planner::memory_estimate(GridGeometry{}), 0u);  // invalid geometry
+}
+
+}  // namespace
+}  // namespace dsp
