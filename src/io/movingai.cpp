@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dsp/io/map_reader.hpp"
+#include "parse.hpp"
 #include "text_util.hpp"
 
 namespace dsp::io {
@@ -110,17 +111,17 @@ Result<MapHeader> read_map_header(const std::string& path, detail::LineCursor& l
   return MapHeader{*height, *width};
 }
 
-Result<OccupancyGrid> parse_movingai_map(const std::string& path, std::string_view text) {
+Result<OccupancyGrid> parse_map_unguarded(const std::string& path, std::string_view text,
+                                          const ReadOptions& options) {
   detail::LineCursor lines(text);
   Result<MapHeader> header = read_map_header(path, lines);
   if (!header) {
     return Result<OccupancyGrid>::failure(header.error());
   }
   const auto [height, width] = header.value();
-  if (!detail::bounded_cell_count(width, height, 1)) {
-    return Result<OccupancyGrid>::failure(file_error(
-        path, "map of " + std::to_string(width) + " x " + std::to_string(height) +
-                  " cells is too large (limit " + std::to_string(detail::kMaxCells) + " cells)"));
+  if (const auto problem = detail::grid_size_problem("the header declares", "cells", width, height,
+                                                     1, false, options)) {
+    return Result<OccupancyGrid>::failure(file_error(path, *problem));
   }
 
   // Check every row before allocating, so a header claiming far more rows than the file holds
@@ -180,7 +181,8 @@ Result<OccupancyGrid> parse_movingai_map(const std::string& path, std::string_vi
   return grid;
 }
 
-Result<OccupancyGrid> parse_movingai_3dmap(const std::string& path, std::string_view text) {
+Result<OccupancyGrid> parse_3dmap_unguarded(const std::string& path, std::string_view text,
+                                            const ReadOptions& options) {
   detail::LineCursor lines(text);
   std::string_view line;
   if (!lines.next(line)) {
@@ -201,12 +203,9 @@ Result<OccupancyGrid> parse_movingai_3dmap(const std::string& path, std::string_
     }
     size[i] = *v;
   }
-  if (!detail::bounded_cell_count(size[0], size[1], size[2])) {
-    return Result<OccupancyGrid>::failure(
-        line_error(path, 1,
-                   "map of " + std::to_string(size[0]) + " x " + std::to_string(size[1]) + " x " +
-                       std::to_string(size[2]) + " voxels is too large (limit " +
-                       std::to_string(detail::kMaxCells) + " cells)"));
+  if (const auto problem = detail::grid_size_problem("the header declares", "voxels", size[0],
+                                                     size[1], size[2], true, options)) {
+    return Result<OccupancyGrid>::failure(line_error(path, 1, *problem));
   }
 
   GridGeometry geometry;
@@ -253,23 +252,37 @@ Result<OccupancyGrid> parse_movingai_3dmap(const std::string& path, std::string_
 
 }  // namespace
 
-Result<OccupancyGrid> read_movingai_map(const std::string& path) {
+namespace detail {
+
+Result<OccupancyGrid> parse_movingai_map(std::string_view text, const std::string& name,
+                                         const ReadOptions& options) {
+  return guarded<OccupancyGrid>(name, [&] { return parse_map_unguarded(name, text, options); });
+}
+
+Result<OccupancyGrid> parse_movingai_3dmap(std::string_view text, const std::string& name,
+                                           const ReadOptions& options) {
+  return guarded<OccupancyGrid>(name, [&] { return parse_3dmap_unguarded(name, text, options); });
+}
+
+}  // namespace detail
+
+Result<OccupancyGrid> read_movingai_map(const std::string& path, const ReadOptions& options) {
   return detail::guarded<OccupancyGrid>(path, [&]() -> Result<OccupancyGrid> {
     Result<std::string> text = detail::read_file(path);
     if (!text) {
       return Result<OccupancyGrid>::failure(text.error());
     }
-    return parse_movingai_map(path, text.value());
+    return detail::parse_movingai_map(text.value(), path, options);
   });
 }
 
-Result<OccupancyGrid> read_movingai_3dmap(const std::string& path) {
+Result<OccupancyGrid> read_movingai_3dmap(const std::string& path, const ReadOptions& options) {
   return detail::guarded<OccupancyGrid>(path, [&]() -> Result<OccupancyGrid> {
     Result<std::string> text = detail::read_file(path);
     if (!text) {
       return Result<OccupancyGrid>::failure(text.error());
     }
-    return parse_movingai_3dmap(path, text.value());
+    return detail::parse_movingai_3dmap(text.value(), path, options);
   });
 }
 

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "dsp/io/map_reader.hpp"
+#include "parse.hpp"
 #include "text_util.hpp"
 
 namespace dsp::io {
@@ -267,7 +268,7 @@ std::string with_canonical_header(const Header& header, std::string_view data) {
 /// The grid of a tree's leaves: bounding box of the leaves' voxels, unknown elsewhere.
 template <class Node>
 Result<OccupancyGrid> tree_to_grid(const octomap::OccupancyOcTreeBase<Node>& tree,
-                                   const std::string& path) {
+                                   const std::string& path, const ReadOptions& options) {
   if (tree.getTreeDepth() != kTreeDepth) {
     return Result<OccupancyGrid>::failure(
         file_error(path, "unsupported tree depth " + std::to_string(tree.getTreeDepth())));
@@ -291,13 +292,12 @@ Result<OccupancyGrid> tree_to_grid(const octomap::OccupancyOcTreeBase<Node>& tre
   const std::array<std::int64_t, 3> size{std::int64_t{hi[0]} - lo[0] + 1,
                                          std::int64_t{hi[1]} - lo[1] + 1,
                                          std::int64_t{hi[2]} - lo[2] + 1};
+  if (const auto problem = detail::grid_size_problem("the tree's bounding box is", "voxels",
+                                                     size[0], size[1], size[2], true, options)) {
+    return Result<OccupancyGrid>::failure(file_error(path, *problem));
+  }
   const std::string size_text =
       std::to_string(size[0]) + " x " + std::to_string(size[1]) + " x " + std::to_string(size[2]);
-  if (!detail::bounded_cell_count(size[0], size[1], size[2])) {
-    return Result<OccupancyGrid>::failure(
-        file_error(path, "the tree's bounding box is " + size_text + " voxels, more than " +
-                             std::to_string(detail::kMaxCells) + " cells"));
-  }
   const double res = tree.getResolution();
   GridGeometry geometry;
   geometry.size_x = static_cast<std::int32_t>(size[0]);
@@ -333,7 +333,9 @@ Result<OccupancyGrid> tree_to_grid(const octomap::OccupancyOcTreeBase<Node>& tre
   return grid;
 }
 
-Result<OccupancyGrid> read_octomap_unguarded(const std::string& path, const CerrCapture& capture) {
+Result<OccupancyGrid> parse_octomap_unguarded(std::string bytes, const std::string& path,
+                                              const ReadOptions& options,
+                                              const CerrCapture& capture) {
   const auto failure = [&](std::string_view what) {
     std::string message = file_error(path, what);
     const std::string captured = capture.one_line();
@@ -343,11 +345,7 @@ Result<OccupancyGrid> read_octomap_unguarded(const std::string& path, const Cerr
     return Result<OccupancyGrid>::failure(std::move(message));
   };
 
-  Result<std::string> bytes = detail::read_file(path);
-  if (!bytes) {
-    return Result<OccupancyGrid>::failure(bytes.error());
-  }
-  auto stream = std::make_unique<std::istringstream>(std::move(bytes.value()));
+  auto stream = std::make_unique<std::istringstream>(std::move(bytes));
 
   Header header;
   if (auto error = parse_header(*stream, header)) {
@@ -394,7 +392,7 @@ Result<OccupancyGrid> read_octomap_unguarded(const std::string& path, const Cerr
     if (!tree.readBinary(*stream)) {
       return failure("liboctomap could not read the binary tree");
     }
-    return tree_to_grid(tree, path);
+    return tree_to_grid(tree, path, options);
   }
   const std::unique_ptr<octomap::AbstractOcTree> tree(octomap::AbstractOcTree::read(*stream));
   if (!tree) {
@@ -405,24 +403,39 @@ Result<OccupancyGrid> read_octomap_unguarded(const std::string& path, const Cerr
                    std::to_string(node_count));
   }
   if (const auto* t = dynamic_cast<const octomap::OcTree*>(tree.get())) {
-    return tree_to_grid(*t, path);
+    return tree_to_grid(*t, path, options);
   }
   if (const auto* t = dynamic_cast<const octomap::ColorOcTree*>(tree.get())) {
-    return tree_to_grid(*t, path);
+    return tree_to_grid(*t, path, options);
   }
   if (const auto* t = dynamic_cast<const octomap::OcTreeStamped*>(tree.get())) {
-    return tree_to_grid(*t, path);
+    return tree_to_grid(*t, path, options);
   }
   return failure("unsupported OctoMap tree type " + quote(tree->getTreeType()));
 }
 
 }  // namespace
 
-Result<OccupancyGrid> read_octomap(const std::string& path) {
-  return detail::guarded<OccupancyGrid>(path, [&]() -> Result<OccupancyGrid> {
+namespace detail {
+
+Result<OccupancyGrid> parse_octomap(std::string bytes, const std::string& name,
+                                    const ReadOptions& options) {
+  return guarded<OccupancyGrid>(name, [&]() -> Result<OccupancyGrid> {
     const std::lock_guard<std::mutex> lock(g_cerr_mutex);
     const CerrCapture capture;
-    return read_octomap_unguarded(path, capture);
+    return parse_octomap_unguarded(std::move(bytes), name, options, capture);
+  });
+}
+
+}  // namespace detail
+
+Result<OccupancyGrid> read_octomap(const std::string& path, const ReadOptions& options) {
+  return detail::guarded<OccupancyGrid>(path, [&]() -> Result<OccupancyGrid> {
+    Result<std::string> bytes = detail::read_file(path);
+    if (!bytes) {
+      return Result<OccupancyGrid>::failure(bytes.error());
+    }
+    return detail::parse_octomap(std::move(bytes.value()), path, options);
   });
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <string_view>
 
+#include "parse.hpp"
 #include "text_util.hpp"
 
 namespace dsp::io {
@@ -34,7 +35,60 @@ bool to_cell(const nlohmann::json& j, Cell& c, std::size_t& arity) {
   return true;
 }
 
+Result<std::vector<PathLine>> parse_unguarded(std::string_view text, const std::string& path) {
+  using R = Result<std::vector<PathLine>>;
+  std::vector<PathLine> paths;
+  detail::LineCursor cursor(text);
+  for (std::string_view raw; cursor.next(raw);) {
+    const std::size_t n = cursor.line_number();
+    const std::string_view line = detail::trim(raw);
+    if (line.empty())
+      continue;
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded() || !j.is_object())
+      return R::failure(detail::line_error(path, n, "not a JSON object"));
+    const auto cells = j.find("cells");
+    if (cells == j.end())
+      continue;
+    const auto status = j.find("status");
+    if (status == j.end() || !status->is_string())
+      return R::failure(detail::line_error(path, n, "\"cells\" without a string \"status\""));
+    if (status->get<std::string>() != "ok")
+      continue;
+    if (!cells->is_array())
+      return R::failure(detail::line_error(path, n, "\"cells\" is not an array"));
+    PathLine p;
+    p.line = n;
+    std::size_t arity = 0;
+    for (std::size_t k = 0; k < cells->size(); ++k) {
+      Cell c;
+      std::size_t a = 0;
+      if (!to_cell((*cells)[k], c, a)) {
+        return R::failure(detail::line_error(
+            path, n, "cell " + std::to_string(k) + " is not [x, y] or [x, y, z] integers"));
+      }
+      if (arity != 0 && a != arity) {
+        return R::failure(detail::line_error(
+            path, n, "cells mix [x, y] and [x, y, z] (cell " + std::to_string(k) + ")"));
+      }
+      arity = a;
+      p.cells.push_back(c);
+    }
+    p.three_d = arity == 3;
+    paths.push_back(std::move(p));
+  }
+  return paths;
+}
+
 }  // namespace
+
+namespace detail {
+
+Result<std::vector<PathLine>> parse_path_lines(std::string_view text, const std::string& name) {
+  return guarded<std::vector<PathLine>>(name, [&] { return parse_unguarded(text, name); });
+}
+
+}  // namespace detail
 
 Result<std::vector<PathLine>> read_path_lines(const std::string& path) {
   using R = Result<std::vector<PathLine>>;
@@ -42,47 +96,7 @@ Result<std::vector<PathLine>> read_path_lines(const std::string& path) {
     Result<std::string> text = detail::read_file(path);
     if (!text)
       return R::failure(text.error());
-    std::vector<PathLine> paths;
-    detail::LineCursor cursor(text.value());
-    for (std::string_view raw; cursor.next(raw);) {
-      const std::size_t n = cursor.line_number();
-      const std::string_view line = detail::trim(raw);
-      if (line.empty())
-        continue;
-      const nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-      if (j.is_discarded() || !j.is_object())
-        return R::failure(detail::line_error(path, n, "not a JSON object"));
-      const auto cells = j.find("cells");
-      if (cells == j.end())
-        continue;
-      const auto status = j.find("status");
-      if (status == j.end() || !status->is_string())
-        return R::failure(detail::line_error(path, n, "\"cells\" without a string \"status\""));
-      if (status->get<std::string>() != "ok")
-        continue;
-      if (!cells->is_array())
-        return R::failure(detail::line_error(path, n, "\"cells\" is not an array"));
-      PathLine p;
-      p.line = n;
-      std::size_t arity = 0;
-      for (std::size_t k = 0; k < cells->size(); ++k) {
-        Cell c;
-        std::size_t a = 0;
-        if (!to_cell((*cells)[k], c, a)) {
-          return R::failure(detail::line_error(
-              path, n, "cell " + std::to_string(k) + " is not [x, y] or [x, y, z] integers"));
-        }
-        if (arity != 0 && a != arity) {
-          return R::failure(detail::line_error(
-              path, n, "cells mix [x, y] and [x, y, z] (cell " + std::to_string(k) + ")"));
-        }
-        arity = a;
-        p.cells.push_back(c);
-      }
-      p.three_d = arity == 3;
-      paths.push_back(std::move(p));
-    }
-    return paths;
+    return detail::parse_path_lines(text.value(), path);
   });
 }
 

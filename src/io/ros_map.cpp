@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "dsp/io/map_reader.hpp"
+#include "parse.hpp"
 #include "text_util.hpp"
 
 namespace dsp::io {
@@ -201,29 +202,21 @@ class YamlFields {
   std::string error_;
 };
 
-struct MapDescription {
-  std::string image_path;
-  double resolution_m = 0.0;
-  double origin_x = 0.0;
-  double origin_y = 0.0;
-  bool negate = false;
-  double occupied_thresh = 0.0;
-  double free_thresh = 0.0;
-};
+using detail::RosMapDescription;
 
-Result<MapDescription> describe(const std::string& yaml_path, const YamlMap& map) {
+Result<RosMapDescription> describe(const std::string& yaml_path, const YamlMap& map) {
   YamlFields fields(yaml_path, map);
-  MapDescription d;
+  RosMapDescription d;
 
   if (const auto mode = map.find("mode"); mode != map.end()) {
     const std::string& m = mode->second.scalar;
     if (m == "scale" || m == "raw") {
-      return Result<MapDescription>::failure(
+      return Result<RosMapDescription>::failure(
           line_error(yaml_path, mode->second.line,
                      "mode " + quote(m) + " is not supported (only 'trinary', the default)"));
     }
     if (m != "trinary") {
-      return Result<MapDescription>::failure(
+      return Result<RosMapDescription>::failure(
           line_error(yaml_path, mode->second.line,
                      "unknown mode " + quote(m) +
                          " (map_server knows trinary, scale and raw; "
@@ -232,6 +225,15 @@ Result<MapDescription> describe(const std::string& yaml_path, const YamlMap& map
   }
 
   if (const YamlValue* image = fields.scalar("image")) {
+    // The name ends up in messages about the image: no control characters in it.
+    const auto control = std::find_if(image->scalar.begin(), image->scalar.end(), [](char c) {
+      return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
+    });
+    if (control != image->scalar.end()) {
+      fields.fail(
+          line_error(yaml_path, image->line,
+                     "image name " + quote(image->scalar) + " contains control characters"));
+    }
     const std::filesystem::path image_path(image->scalar);
     d.image_path = image_path.is_absolute()
                        ? image_path.string()
@@ -264,9 +266,9 @@ Result<MapDescription> describe(const std::string& yaml_path, const YamlMap& map
         }
       }
       if (xyz[2] != 0.0) {
-        fields.fail(
-            line_error(yaml_path, o.line,
-                       "origin yaw " + o.items[2] + " is not 0: rotated maps are not supported"));
+        fields.fail(line_error(
+            yaml_path, o.line,
+            "origin yaw " + quote(o.items[2]) + " is not 0: rotated maps are not supported"));
       }
       d.origin_x = xyz[0];
       d.origin_y = xyz[1];
@@ -295,7 +297,7 @@ Result<MapDescription> describe(const std::string& yaml_path, const YamlMap& map
                                           std::to_string(d.occupied_thresh) + ")"));
   }
   if (!fields.error().empty()) {
-    return Result<MapDescription>::failure(fields.error());
+    return Result<RosMapDescription>::failure(fields.error());
   }
   return d;
 }
@@ -337,8 +339,8 @@ class PgmTokens {
   std::size_t pos_;
 };
 
-Result<OccupancyGrid> parse_pgm(const std::string& image_path, std::string_view data,
-                                const MapDescription& d) {
+Result<OccupancyGrid> pgm_unguarded(const std::string& image_path, std::string_view data,
+                                    const RosMapDescription& d, const ReadOptions& options) {
   using R = Result<OccupancyGrid>;
   if (data.size() < 2 || data[0] != 'P' || (data[1] != '5' && data[1] != '2')) {
     return R::failure(file_error(image_path, "not a PGM image (expected magic 'P5' or 'P2', got " +
@@ -369,13 +371,11 @@ Result<OccupancyGrid> parse_pgm(const std::string& image_path, std::string_view 
     header[i] = *v;
   }
   const auto [width, height, maxval] = header;
-  const std::optional<std::size_t> count = detail::bounded_cell_count(width, height, 1);
-  if (!count) {
-    return R::failure(file_error(image_path, "image of " + std::to_string(width) + " x " +
-                                                 std::to_string(height) +
-                                                 " pixels is too large (limit " +
-                                                 std::to_string(detail::kMaxCells) + " cells)"));
+  if (const auto problem =
+          detail::grid_size_problem("the image is", "pixels", width, height, 1, false, options)) {
+    return R::failure(file_error(image_path, *problem));
   }
+  const auto count = static_cast<std::size_t>(width * height);
 
   // Check the raster is all there before allocating the grid.
   std::size_t raster = tokens.position();
@@ -385,15 +385,20 @@ Result<OccupancyGrid> parse_pgm(const std::string& image_path, std::string_view 
     if (raster >= data.size()) {
       return R::failure(file_error(image_path, "truncated pixel data: no raster after header"));
     }
+    if (!is_pgm_space(data[raster])) {
+      return R::failure(file_error(
+          image_path, "bad PGM header: maxval must be followed by one whitespace byte, got " +
+                          quote(data.substr(raster, 1))));
+    }
     ++raster;
-    const std::size_t needed = *count * bytes_per_sample;
+    const std::size_t needed = count * bytes_per_sample;
     const std::size_t available = data.size() - raster;
     if (available < needed) {
       return R::failure(
           file_error(image_path, "truncated pixel data: " + std::to_string(available) +
                                      " bytes, expected " + std::to_string(needed)));
     }
-  } else if ((data.size() - raster) / 2 + 1 < *count) {
+  } else if ((data.size() - raster) / 2 + 1 < count) {
     // Every ASCII sample takes at least one digit and one separator.
     return R::failure(file_error(image_path, "truncated pixel data: too few samples for " +
                                                  std::to_string(width) + " x " +
@@ -440,7 +445,7 @@ Result<OccupancyGrid> parse_pgm(const std::string& image_path, std::string_view 
         if (token.empty()) {
           return R::failure(
               file_error(image_path, "truncated pixel data: " + std::to_string(r * w + x) +
-                                         " samples, expected " + std::to_string(*count)));
+                                         " samples, expected " + std::to_string(count)));
         }
         const std::optional<std::int64_t> s = detail::parse_int(token);
         if (!s || *s < 0) {
@@ -461,31 +466,50 @@ Result<OccupancyGrid> parse_pgm(const std::string& image_path, std::string_view 
   return grid;
 }
 
-Result<OccupancyGrid> load_ros_map(const std::string& yaml_path) {
+Result<RosMapDescription> ros_yaml_unguarded(std::string_view text, const std::string& yaml_path) {
+  Result<YamlMap> yaml = parse_yaml(yaml_path, text);
+  if (!yaml) {
+    return Result<RosMapDescription>::failure(yaml.error());
+  }
+  return describe(yaml_path, yaml.value());
+}
+
+Result<OccupancyGrid> load_ros_map(const std::string& yaml_path, const ReadOptions& options) {
   Result<std::string> yaml_text = detail::read_file(yaml_path);
   if (!yaml_text) {
     return Result<OccupancyGrid>::failure(yaml_text.error());
   }
-  Result<YamlMap> yaml = parse_yaml(yaml_path, yaml_text.value());
-  if (!yaml) {
-    return Result<OccupancyGrid>::failure(yaml.error());
-  }
-  Result<MapDescription> description = describe(yaml_path, yaml.value());
+  Result<RosMapDescription> description = detail::parse_ros_yaml(yaml_text.value(), yaml_path);
   if (!description) {
     return Result<OccupancyGrid>::failure(description.error());
   }
-  const MapDescription& d = description.value();
+  const RosMapDescription& d = description.value();
   Result<std::string> image = detail::read_file(d.image_path);
   if (!image) {
     return Result<OccupancyGrid>::failure(image.error() + " (the image of " + yaml_path + ")");
   }
-  return parse_pgm(d.image_path, image.value(), d);
+  return detail::parse_pgm(image.value(), d.image_path, d, options);
 }
 
 }  // namespace
 
-Result<OccupancyGrid> read_ros_map(const std::string& yaml_path) {
-  return detail::guarded<OccupancyGrid>(yaml_path, [&] { return load_ros_map(yaml_path); });
+namespace detail {
+
+Result<RosMapDescription> parse_ros_yaml(std::string_view text, const std::string& yaml_path) {
+  return guarded<RosMapDescription>(yaml_path, [&] { return ros_yaml_unguarded(text, yaml_path); });
+}
+
+Result<OccupancyGrid> parse_pgm(std::string_view data, const std::string& image_name,
+                                const RosMapDescription& description, const ReadOptions& options) {
+  return guarded<OccupancyGrid>(
+      image_name, [&] { return pgm_unguarded(image_name, data, description, options); });
+}
+
+}  // namespace detail
+
+Result<OccupancyGrid> read_ros_map(const std::string& yaml_path, const ReadOptions& options) {
+  return detail::guarded<OccupancyGrid>(yaml_path,
+                                        [&] { return load_ros_map(yaml_path, options); });
 }
 
 }  // namespace dsp::io

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "parse.hpp"
 #include "text_util.hpp"
 
 namespace dsp::io {
@@ -75,7 +76,7 @@ Result<Queries> no_queries(const std::string& path) {
   return Result<Queries>::failure(file_error(path, "no queries"));
 }
 
-Result<Queries> parse_queries(const std::string& path, std::string_view text) {
+Result<Queries> queries_unguarded(const std::string& path, std::string_view text) {
   detail::LineCursor lines(text);
   Queries queries;
   std::size_t arity = 0;
@@ -133,7 +134,7 @@ Result<Queries> parse_queries(const std::string& path, std::string_view text) {
   return queries;
 }
 
-Result<Queries> parse_scen(const std::string& path, std::string_view text) {
+Result<Queries> scen_unguarded(const std::string& path, std::string_view text) {
   detail::LineCursor lines(text);
   if (const std::optional<std::string> bad = check_version(path, lines)) {
     return Result<Queries>::failure(*bad);
@@ -186,7 +187,7 @@ Result<Queries> parse_scen(const std::string& path, std::string_view text) {
   return queries;
 }
 
-Result<Queries> parse_3dscen(const std::string& path, std::string_view text) {
+Result<Queries> scen3d_unguarded(const std::string& path, std::string_view text) {
   detail::LineCursor lines(text);
   if (const std::optional<std::string> bad = check_version(path, lines)) {
     return Result<Queries>::failure(*bad);
@@ -239,22 +240,38 @@ Result<Queries> read_with(const std::string& path, Parse parse) {
     if (!text) {
       return Result<Queries>::failure(text.error());
     }
-    return parse(path, text.value());
+    return parse(text.value(), path);
   });
 }
 
 }  // namespace
 
+namespace detail {
+
+Result<std::vector<Query>> parse_queries(std::string_view text, const std::string& name) {
+  return guarded<Queries>(name, [&] { return queries_unguarded(name, text); });
+}
+
+Result<std::vector<Query>> parse_movingai_scen(std::string_view text, const std::string& name) {
+  return guarded<Queries>(name, [&] { return scen_unguarded(name, text); });
+}
+
+Result<std::vector<Query>> parse_movingai_3dscen(std::string_view text, const std::string& name) {
+  return guarded<Queries>(name, [&] { return scen3d_unguarded(name, text); });
+}
+
+}  // namespace detail
+
 Result<std::vector<Query>> read_queries(const std::string& path) {
-  return read_with(path, parse_queries);
+  return read_with(path, detail::parse_queries);
 }
 
 Result<std::vector<Query>> read_movingai_scen(const std::string& path) {
-  return read_with(path, parse_scen);
+  return read_with(path, detail::parse_movingai_scen);
 }
 
 Result<std::vector<Query>> read_movingai_3dscen(const std::string& path) {
-  return read_with(path, parse_3dscen);
+  return read_with(path, detail::parse_movingai_3dscen);
 }
 
 Result<std::vector<Query>> read_scenario(const std::string& path) {

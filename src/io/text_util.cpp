@@ -4,7 +4,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <locale>
+#include <sstream>
 #include <system_error>
+
+#include "dsp/geometry.hpp"
 
 namespace dsp::io::detail {
 
@@ -95,21 +100,52 @@ std::optional<double> parse_double(std::string_view s) {
   return value;
 }
 
-std::optional<std::size_t> bounded_cell_count(std::int64_t x, std::int64_t y, std::int64_t z) {
-  if (x <= 0 || y <= 0 || z <= 0) {
+std::optional<std::string> grid_size_problem(std::string_view declared, std::string_view unit,
+                                             std::int64_t x, std::int64_t y, std::int64_t z,
+                                             bool three_d, const ReadOptions& options) {
+  // Each factor is below 2^31, so x * y fits in 64 bits; the third factor is compared by
+  // division so that nothing overflows.
+  const auto xy = static_cast<std::uint64_t>(x) * static_cast<std::uint64_t>(y);
+  const auto uz = static_cast<std::uint64_t>(z);
+  const std::uint64_t limit = options.max_grid_bytes;
+  const bool fits_64 = uz <= std::numeric_limits<std::uint64_t>::max() / xy;
+  const bool over_limit = !fits_64 || xy * uz > limit;
+
+  GridGeometry geometry;
+  geometry.size_x = static_cast<std::int32_t>(x);
+  geometry.size_y = static_cast<std::int32_t>(y);
+  geometry.size_z = static_cast<std::int32_t>(z);
+  if (!over_limit && geometry.valid()) {
     return std::nullopt;
   }
-  const auto limit = static_cast<std::int64_t>(kMaxCells);
-  // Each factor is at most `limit` once checked, and the partial products are kept below it, so
-  // nothing overflows.
-  if (x > limit || y > limit / x) {
-    return std::nullopt;
+
+  std::string text(declared);
+  text += ' ';
+  text += std::to_string(x) + " x " + std::to_string(y);
+  if (three_d) {
+    text += " x " + std::to_string(z);
   }
-  const std::int64_t xy = x * y;
-  if (z > limit / xy) {
-    return std::nullopt;
+  text += ' ';
+  text += unit;
+  // Exact below 2^53, where a double would start rounding; "1e+18" style above.
+  std::string bytes;
+  if (fits_64 && xy * uz < (std::uint64_t{1} << 53)) {
+    bytes = std::to_string(xy * uz);
+  } else {
+    std::ostringstream os;
+    os.imbue(std::locale::classic());
+    os << static_cast<double>(xy) * static_cast<double>(uz);
+    bytes = os.str();
   }
-  return static_cast<std::size_t>(xy * z);
+  text += " (" + bytes + " bytes as a grid), ";
+  if (over_limit) {
+    text += "more than the limit of " + std::to_string(limit) + " bytes";
+  } else {
+    text +=
+        "more than a grid can index (with a one-cell border on every side it must have "
+        "fewer than 2^32 cells)";
+  }
+  return text;
 }
 
 Result<std::string> read_file(const std::string& path) {

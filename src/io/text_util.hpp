@@ -11,13 +11,10 @@
 #include <string_view>
 #include <vector>
 
+#include "dsp/io/map_reader.hpp"
 #include "dsp/io/result.hpp"
 
 namespace dsp::io::detail {
-
-/// Largest grid a reader agrees to allocate (one byte per cell, so 2 GiB). Headers claiming more
-/// are refused with an error instead of attempting the allocation.
-inline constexpr std::size_t kMaxCells = std::size_t{1} << 31;
 
 /// Largest file read_file() loads into memory.
 inline constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{1} << 32;
@@ -47,9 +44,17 @@ inline constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{1} << 32;
 /// nullopt. "inf", "nan", a leading '+' and trailing characters are rejected.
 [[nodiscard]] std::optional<double> parse_double(std::string_view s);
 
-/// x * y * z when every factor is positive and the product is at most kMaxCells, else nullopt.
-[[nodiscard]] std::optional<std::size_t> bounded_cell_count(std::int64_t x, std::int64_t y,
-                                                            std::int64_t z);
+/// Why a grid of x * y * z cells cannot be built, or nullopt when it can. Precondition: every
+/// factor is in [1, INT32_MAX]. A grid is refused when it needs more than
+/// options.max_grid_bytes bytes (one per cell), or when GridGeometry::valid() would reject its
+/// size. The text reads "<declared> X x Y [x Z] <unit> (N bytes as a grid), more than the limit
+/// of L bytes", e.g. declared = "the header declares", unit = "cells"; the Z is shown when
+/// `three_d`.
+[[nodiscard]] std::optional<std::string> grid_size_problem(std::string_view declared,
+                                                           std::string_view unit, std::int64_t x,
+                                                           std::int64_t y, std::int64_t z,
+                                                           bool three_d,
+                                                           const ReadOptions& options);
 
 /// The whole content of a regular file (binary, unmodified), or an error "path: ..." saying why
 /// it could not be read (missing, a directory, unreadable, larger than kMaxFileBytes).

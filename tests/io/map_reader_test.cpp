@@ -96,4 +96,17 @@ TEST(ReadMap, MissingAndBrokenFilesAreErrors) {
   expect_failure(read_map(binary), binary, "line 1");
 }
 
+TEST(ReadMap, PassesTheGridLimitToEveryReader) {
+  const dsp::io::ReadOptions tiny{100};
+  for (const std::string& name :
+       {data("movingai/2d/den201d.map"), data("movingai/3d/Simple.3dmap"),
+        data("rosmap/turtlebot3_world.yaml"), data("octomap/geb079.bt")}) {
+    SCOPED_TRACE(name);
+    const auto r = read_map(name, tiny);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().find("more than the limit of 100 bytes"), std::string::npos) << r.error();
+    EXPECT_EQ(r.error().find('\n'), std::string::npos) << r.error();
+  }
+}
+
 }  // namespace

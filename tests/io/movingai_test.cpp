@@ -7,6 +7,7 @@
 //   3D counts:       `tail -n +2 X.3dmap | wc -l`, with `sort | uniq -d` empty (no duplicates).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <string>
 
 #include "dsp/io/map_reader.hpp"
@@ -20,6 +21,7 @@ using dsp::CellState;
 using dsp::OccupancyGrid;
 using dsp::io::read_movingai_3dmap;
 using dsp::io::read_movingai_map;
+using dsp::io::ReadOptions;
 using dsp::test::data;
 using dsp::test::expect_failure;
 using dsp::test::TempDir;
@@ -170,7 +172,7 @@ TEST(MovingAiMap, BrokenFilesAreErrorsNamingFileAndLine) {
       {"negative.map", "type octile\nheight 1\nwidth -3\nmap\n", "line 3"},
       {"trailing_junk.map", "type octile\nheight 1x\nwidth 3\nmap\n...\n", "line 2"},
       {"overflow.map", "type octile\nheight 99999999999999999999\nwidth 3\nmap\n", "line 2"},
-      {"huge.map", "type octile\nheight 1000000\nwidth 1000000\nmap\n...\n", "too large"},
+      {"huge.map", "type octile\nheight 1000000\nwidth 1000000\nmap\n...\n", "more than the limit"},
       {"duplicate.map", "type octile\nheight 1\nheight 1\nwidth 3\nmap\n...\n", "line 3"},
       {"lone_cr.map", "type octile\rheight 1\rwidth 3\rmap\r...\r", "map"},
       {"nul.map", "type octile\nheight 1\nwidth 3\nmap\n.\0.\n"s, "line 5"},
@@ -252,7 +254,7 @@ TEST(MovingAi3dMap, BrokenFilesAreErrorsNamingFileAndLine) {
       {"short_header.3dmap", "voxel 3 3\n", "line 1"},
       {"zero_size.3dmap", "voxel 3 0 3\n", "line 1"},
       {"text_size.3dmap", "voxel 3 three 3\n", "line 1"},
-      {"huge.3dmap", "voxel 100000 100000 100000\n", "too large"},
+      {"huge.3dmap", "voxel 100000 100000 100000\n", "more than the limit"},
       {"out_of_range.3dmap", "voxel 3 3 3\n0 0 0\n1 3 1\n", "line 3"},
       {"negative.3dmap", "voxel 3 3 3\n0 -1 0\n", "line 2"},
       {"two_fields.3dmap", "voxel 3 3 3\n0 0 0\n1 1\n", "line 3"},
@@ -266,6 +268,62 @@ TEST(MovingAi3dMap, BrokenFilesAreErrorsNamingFileAndLine) {
   }
   const std::string missing = dir.path("missing.3dmap");
   expect_failure(read_movingai_3dmap(missing), missing);
+}
+
+// ---- the grid size limit (ReadOptions::max_grid_bytes)
+// -----------------------------------------------------------
+
+TEST(MovingAiMap, HugeHeaderIsRefusedQuicklyWithCellsBytesAndLimit) {
+  TempDir dir("dsp_movingai_");
+  const std::string path =
+      dir.write("big.map", "type octile\nheight 1000000000\nwidth 1000000000\nmap\n...\n");
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = read_movingai_map(path);
+  const auto elapsed = std::chrono::steady_clock::now() - start;
+  expect_failure(r, path);
+  EXPECT_EQ(r.error(), path +
+                           ": the header declares 1000000000 x 1000000000 cells (1e+18 bytes as a "
+                           "grid), more than the limit of 2147483648 bytes");
+  EXPECT_LT(elapsed, std::chrono::seconds(1));
+}
+
+TEST(MovingAiMap, SmallMapsPassTheDefaultLimitAndACustomLimitRefusesThem) {
+  const std::string path = data("movingai/2d/arena.map");  // 49 x 49 = 2401 cells
+  ASSERT_TRUE(read_movingai_map(path).ok());
+  const auto exact = read_movingai_map(path, ReadOptions{2401});
+  ASSERT_TRUE(exact.ok()) << exact.error();
+  EXPECT_EQ(exact.value().size(), 2401u);
+  const auto r = read_movingai_map(path, ReadOptions{2400});
+  expect_failure(r, path,
+                 "the header declares 49 x 49 cells (2401 bytes as a grid), more than the limit "
+                 "of 2400 bytes");
+}
+
+TEST(MovingAiMap, SizesTheGridCannotIndexAreRefusedEvenUnderALargerLimit) {
+  // 40000 x 40000 is below the 2 GiB default, but the planner's padded grid would need 2^32
+  // cells or more.
+  TempDir dir("dsp_movingai_");
+  const std::string path = dir.write("wide.map", "type octile\nheight 40000\nwidth 40000\nmap\n");
+  expect_failure(read_movingai_map(path), path, "more than a grid can index");
+  expect_failure(read_movingai_map(path, ReadOptions{std::uint64_t{1} << 40}), path,
+                 "more than a grid can index");
+}
+
+TEST(MovingAi3dMap, HugeHeaderIsRefusedAndACustomLimitRefusesARealMap) {
+  TempDir dir("dsp_movingai_");
+  const std::string huge = dir.write("huge.3dmap", "voxel 100000 100000 100000\n0 0 0\n");
+  expect_failure(read_movingai_3dmap(huge), huge,
+                 "line 1: the header declares 100000 x 100000 x 100000 voxels "
+                 "(1000000000000000 bytes as a grid), more than the limit of 2147483648 bytes");
+  // Every factor at INT32_MAX: the product overflows 64 bits and must still be refused.
+  const std::string max = dir.write("max.3dmap", "voxel 2147483647 2147483647 2147483647\n");
+  expect_failure(read_movingai_3dmap(max), max, "more than the limit of 2147483648 bytes");
+
+  const std::string simple = data("movingai/3d/Simple.3dmap");  // 105 x 132 x 105 = 1455300
+  ASSERT_TRUE(read_movingai_3dmap(simple, ReadOptions{1455300}).ok());
+  expect_failure(read_movingai_3dmap(simple, ReadOptions{1455299}), simple,
+                 "105 x 132 x 105 voxels (1455300 bytes as a grid), more than the limit of "
+                 "1455299 bytes");
 }
 
 }  // namespace

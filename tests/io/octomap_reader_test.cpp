@@ -592,7 +592,33 @@ TEST(OctomapReader, HugeExtentIsRefusedWithoutAllocating) {
   const TempDir dir("dsp_octomap_test_");
   const std::string file = dir.path("huge.bt");
   write_bytes(file, "# Octomap OcTree binary file\nid OcTree\nsize 9\nres 0.1\ndata\n\xaa\xaa");
-  read_fails(file);
+  const std::string error = read_fails(file);
+  EXPECT_NE(error.find("the tree's bounding box is 65536 x 65536 x 65536 voxels "
+                       "(281474976710656 bytes as a grid), more than the limit of 2147483648 "
+                       "bytes"),
+            std::string::npos)
+      << error;
+}
+
+TEST(OctomapReader, CustomGridLimitRefusesARealTree) {
+  const std::string path = data_path("geb079.bt");
+  const OccupancyGrid grid = read_ok(path);
+  const GridGeometry& g = grid.geometry();
+  const std::uint64_t bytes = grid.size();
+  OutputCapture capture;
+  const auto exact = dsp::io::read_octomap(path, dsp::io::ReadOptions{bytes});
+  const auto below = dsp::io::read_octomap(path, dsp::io::ReadOptions{bytes - 1});
+  const std::string printed = capture.finish();
+  EXPECT_EQ(printed, "");
+  ASSERT_TRUE(exact.ok()) << exact.error();
+  EXPECT_TRUE(exact.value() == grid);
+  ASSERT_FALSE(below.ok());
+  const std::string expected = path + ": the tree's bounding box is " + std::to_string(g.size_x) +
+                               " x " + std::to_string(g.size_y) + " x " + std::to_string(g.size_z) +
+                               " voxels (" + std::to_string(bytes) +
+                               " bytes as a grid), more than the limit of " +
+                               std::to_string(bytes - 1) + " bytes";
+  EXPECT_EQ(below.error(), expected);
 }
 
 TEST(OctomapReader, RandomlyDamagedFilesNeverCrashOrPrint) {

@@ -22,6 +22,7 @@ using dsp::Cell;
 using dsp::CellState;
 using dsp::OccupancyGrid;
 using dsp::io::read_ros_map;
+using dsp::io::ReadOptions;
 using dsp::test::data;
 using dsp::test::expect_failure;
 using dsp::test::TempDir;
@@ -294,7 +295,10 @@ TEST(RosMap, BrokenImageIsAnErrorNamingTheImage) {
       {"no_maxval.pgm", "P2\n3 2\n", "maxval"},
       {"above_maxval.pgm", "P2\n2 1\n15\n3 16\n", "maxval"},
       {"bad_sample.pgm", "P2\n2 1\n255\n3 x\n", "pixel"},
-      {"huge.pgm", "P5\n1000000 1000000\n255\n", "too large"},
+      {"huge.pgm", "P5\n1000000 1000000\n255\n",
+       "the image is 1000000 x 1000000 pixels (1000000000000 bytes as a grid), more than the "
+       "limit of 2147483648 bytes"},
+      {"no_space_after_maxval.pgm", "P5\n2 1\n255#\x01\x02", "whitespace"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
@@ -311,6 +315,29 @@ TEST(RosMap, MissingImageNamesImageAndYaml) {
   const auto r = read_ros_map(yaml_path);
   expect_failure(r, dir.path("nowhere.pgm"));
   EXPECT_NE(r.error().find(yaml_path), std::string::npos) << r.error();
+}
+
+TEST(RosMap, GridLimitRefusesAnImageLargerThanIt) {
+  const std::string yaml_path = data("rosmap/depot.yaml");  // depot.pgm is 604 x 307 = 185428
+  const auto exact = read_ros_map(yaml_path, ReadOptions{185428});
+  ASSERT_TRUE(exact.ok()) << exact.error();
+  const auto r = read_ros_map(yaml_path, ReadOptions{185427});
+  expect_failure(r, data("rosmap/depot.pgm"),
+                 "the image is 604 x 307 pixels (185428 bytes as a grid), more than the limit of "
+                 "185427 bytes");
+}
+
+TEST(RosMap, ControlCharactersInTheImageNameAreRefused) {
+  TempDir dir("dsp_rosmap_");
+  const std::string yaml_path = dir.write("cr.yaml", yaml("a\rb.pgm"));
+  expect_failure(read_ros_map(yaml_path), yaml_path, "line 1: image name 'a\\x0db.pgm'");
+}
+
+TEST(RosMap, OriginYawIsQuotedInTheMessage) {
+  TempDir dir("dsp_rosmap_");
+  dir.write("small.pgm", p5_image());
+  const std::string yaml_path = dir.write("yaw.yaml", yaml("small.pgm", "", "[1.0, -2.0, 0.5]"));
+  expect_failure(read_ros_map(yaml_path), yaml_path, "origin yaw '0.5' is not 0");
 }
 
 }  // namespace
