@@ -47,9 +47,10 @@ set(DSP_TEST_LIBS dsp::core dsp::sim dsp::io)
 dsp_add_test(dsp_sim_tests "unit"
   sim/sensor_test.cpp
   sim/mission_test.cpp
+  sim/soak_test.cpp
 )
 set(DSP_TEST_LIBS dsp::core dsp::io)
-dsp_add_test(dsp_benchmark_data_tests "integration"
+dsp_add_test(dsp_benchmark_data_tests "integration;slow"
   integration/movingai_benchmark_test.cpp
 )
 

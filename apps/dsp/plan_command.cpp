@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli.hpp"
@@ -100,6 +101,8 @@ int run_plan(const PlanOptions& o) {
   check_endpoint_flags(o.goal, o.goal_world, "goal", false);
   if (o.from_scratch && o.updates.empty())
     throw UsageError{"--from-scratch compares against --updates: give an update file"};
+  if (!(o.max_time_s >= 0.0) || !std::isfinite(o.max_time_s))
+    throw UsageError{"--max-time: expected a finite number of seconds >= 0 (0: no limit)"};
   if (o.every == 0)
     throw UsageError{"--every: must be at least 1"};
   if (o.output != "text" && o.output != "json") {
@@ -111,6 +114,7 @@ int run_plan(const PlanOptions& o) {
   const GridGeometry geo = map.geometry();
   const bool three_d = !geo.is_2d();
 
+  const bool single = o.queries.empty() && o.scen.empty();
   std::vector<dsp::io::Query> queries;
   if (!o.queries.empty() || !o.scen.empty()) {
     auto read = o.scen.empty() ? dsp::io::read_queries(o.queries) : dsp::io::read_scenario(o.scen);
@@ -147,6 +151,18 @@ int run_plan(const PlanOptions& o) {
   }
   const std::size_t stages = 1 + batches.size();
   const bool staged = !o.updates.empty();
+  if (single && !staged) {
+    // A query typed on the command line with its start or goal in an obstacle is a mistake to
+    // point out (in a batch, or before updates that may free the cell, it is a result).
+    const std::string& map_name = o.map;
+    for (const auto& [cell, flag] :
+         {std::pair{queries.front().start, "--start"}, std::pair{queries.front().goal, "--goal"}}) {
+      if (planner.grid().at(cell) == CellState::occupied) {
+        throw UsageError{std::string(flag) + ": cell " + cell_text(cell, three_d) +
+                         " is occupied in " + map_name};
+      }
+    }
+  }
   const bool json = o.output == "json";
 
   std::vector<StageTotals> totals(stages);

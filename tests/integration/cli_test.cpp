@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "integration/cli_test_util.hpp"
@@ -103,11 +104,28 @@ TEST(Cli, HumanSummary) {
 }
 
 TEST(Cli, QueryWithoutPathIsAResultNotAnError) {
-  // (0,0) is inside the border wall of arena.map.
+  // (0,0) is inside the border wall of arena.map: in a batch, a result like any other.
+  Scratch dir;
+  const std::string queries = dir.write("q.txt", "0 0 4 12\n1 11 4 12\n");
   const Output r =
-      run("plan --map " + kData + "/movingai/2d/arena.map --start 0,0 --goal 4,12 --output json");
+      run("plan --map " + kData + "/movingai/2d/arena.map --queries " + queries + " --output json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.out_lines().size(), 2u);
   EXPECT_EQ(nlohmann::json::parse(r.out_lines().at(0)).at("status"), "start_occupied");
+  EXPECT_EQ(nlohmann::json::parse(r.out_lines().at(1)).at("status"), "ok");
+}
+
+TEST(Cli, ASingleQueryFromAnObstacleIsABadArgument) {
+  const std::string arena = kData + "/movingai/2d/arena.map";
+  for (const auto& [args, flag] :
+       {std::pair{"--start 0,0 --goal 4,12", "--start: cell (0,0) is occupied"},
+        std::pair{"--start 4,12 --goal 0,0", "--goal: cell (0,0) is occupied"}}) {
+    const Output r = run("plan --map " + arena + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(flag), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
 }
 
 TEST(Cli, BadArgumentsGiveOneLineOnStderr) {
@@ -119,6 +137,8 @@ TEST(Cli, BadArgumentsGiveOneLineOnStderr) {
       "plan --map " + arena + " --start 1,11 --goal 4,12 --free-cost -1",
       "plan --map " + arena + " --start 1,11 --goal 4,12 --unknown-cost 0.5",
       "plan --map " + arena + " --start 1,11 --goal 4,12 --risk-radius -1",
+      "plan --map " + arena + " --start 1,11 --goal 4,12 --max-time nan",
+      "plan --map " + arena + " --start 1,11 --goal 4,12 --max-time -1",
       "plan --map " + arena + " --start 1,11",
       "plan --map " + arena + " --start 1,x --goal 4,12",
       "plan --map " + arena + " --start 1.5,11 --goal 4,12",
