@@ -1,12 +1,15 @@
 // Argument parsers and helpers shared by the subcommands.
 #include "cli.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <new>
 #include <optional>
 #include <sstream>
 #include <utility>
+
+#include <unistd.h>
 
 #include "dsp/io/map_reader.hpp"
 
@@ -102,25 +105,74 @@ void add_cost_options(CLI::App& app, CostOptions& o) {
       ->capture_default_str();
 }
 
-OccupancyGrid load_map(const std::string& path) {
-  io::Result<OccupancyGrid> map = io::read_map(path);
+namespace {
+
+std::string megabytes(std::uint64_t bytes) {
+  std::ostringstream os;
+  os.precision(bytes < 10'000'000 ? 2 : 0);
+  os << std::fixed << static_cast<double>(bytes) / 1e6 << " MB";
+  return os.str();
+}
+
+std::uint64_t physical_memory() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page = ::sysconf(_SC_PAGE_SIZE);
+  if (pages <= 0 || page <= 0)
+    return std::uint64_t{8} << 30;  // unknown: assume a modest 8 GiB
+  return static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page);
+}
+
+}  // namespace
+
+void add_memory_option(CLI::App& app, MemoryOptions& o) {
+  app.add_option("--max-memory", o.max_memory_mb,
+                 "Refuse maps whose grid and planner would need more than this many MB (0: 80% "
+                 "of this machine's physical memory)")
+      ->capture_default_str();
+}
+
+std::uint64_t memory_limit(const MemoryOptions& o) {
+  if (!(o.max_memory_mb >= 0.0) || !std::isfinite(o.max_memory_mb))
+    throw UsageError{"--max-memory: expected a number of MB >= 0 (0: 80% of physical memory)"};
+  if (o.max_memory_mb == 0.0)
+    return physical_memory() / 10 * 8;
+  return static_cast<std::uint64_t>(std::min(o.max_memory_mb * 1e6, 1.8e19));
+}
+
+OccupancyGrid load_map(const std::string& path, const MemoryOptions& memory) {
+  io::ReadOptions options;
+  options.max_grid_bytes = memory_limit(memory);
+  io::Result<OccupancyGrid> map = io::read_map(path, options);
   if (!map)
     throw UsageError{map.error()};
   return std::move(map.value());
 }
 
-void install_map(Planner& planner, OccupancyGrid map, const CostParams& params,
-                 const std::string& path) {
-  const std::size_t cells = map.size();
-  try {
-    if (planner.set_map(std::move(map), params) != Status::ok)
-      throw UsageError{path + ": the planner refused the map"};
-  } catch (const std::bad_alloc&) {
-    std::ostringstream os;
-    os << path << ": not enough memory to plan on " << cells
-       << " cells (the planner keeps about 29 bytes per cell)";
-    throw UsageError{os.str()};
+std::uint64_t require_memory(const std::string& path, const GridGeometry& geo,
+                             std::uint64_t other_bytes, const MemoryOptions& memory) {
+  const std::uint64_t need = Planner::memory_estimate(geo) + other_bytes;
+  const std::uint64_t limit = memory_limit(memory);
+  if (need > limit) {
+    throw UsageError{path + ": planning on " + std::to_string(geo.cell_count()) +
+                     " cells needs about " + megabytes(need) + ", more than the memory limit of " +
+                     megabytes(limit) +
+                     (memory.max_memory_mb > 0.0 ? " (--max-memory)"
+                                                 : " (80% of physical memory; see --max-memory)")};
   }
+  return need;
+}
+
+void install_map(Planner& planner, OccupancyGrid map, const CostParams& params,
+                 const std::string& path, const MemoryOptions& memory, std::uint64_t other_bytes) {
+  const GridGeometry geo = map.geometry();
+  const std::uint64_t need = require_memory(path, geo, other_bytes, memory);
+  const Status st = planner.set_map(std::move(map), params);
+  if (st == Status::out_of_memory) {
+    throw UsageError{path + ": not enough memory to plan on " + std::to_string(geo.cell_count()) +
+                     " cells (about " + megabytes(need) + ")"};
+  }
+  if (st != Status::ok)
+    throw UsageError{path + ": the planner refused the map"};
 }
 
 void check_endpoint_flags(const std::string& cell, const std::string& world,

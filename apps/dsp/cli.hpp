@@ -66,11 +66,28 @@ void check_picture_options(const PictureOptions& o);
                                          const std::string& png, const PictureOptions& o,
                                          const std::string& map_path, const CostParams& params);
 
-/// dsp::io::read_map(), or a UsageError with its message.
-[[nodiscard]] OccupancyGrid load_map(const std::string& path);
-/// planner.set_map(), with a refused map or too little memory as a UsageError naming the file.
+/// --max-memory: the most memory a command may use for its maps and planner (MB; 0 or unset:
+/// 80% of this machine's physical memory). Maps whose grid or planner would need more are
+/// refused before anything large is allocated.
+struct MemoryOptions {
+  double max_memory_mb = 0.0;
+};
+void add_memory_option(CLI::App& app, MemoryOptions& o);
+/// The limit in bytes (validated: a finite number >= 0; throws UsageError).
+[[nodiscard]] std::uint64_t memory_limit(const MemoryOptions& o);
+
+/// dsp::io::read_map() within the memory limit, or a UsageError with its message.
+[[nodiscard]] OccupancyGrid load_map(const std::string& path, const MemoryOptions& memory = {});
+/// Throws UsageError unless Planner::memory_estimate(geo) + other_bytes fits the limit; returns
+/// that sum.
+std::uint64_t require_memory(const std::string& path, const GridGeometry& geo,
+                             std::uint64_t other_bytes, const MemoryOptions& memory);
+/// planner.set_map(), refused up front when Planner::memory_estimate() plus `other_bytes` (other
+/// grids the command keeps) exceeds the limit; a refused map or too little memory is a
+/// UsageError naming the file.
 void install_map(Planner& planner, OccupancyGrid map, const CostParams& params,
-                 const std::string& path);
+                 const std::string& path, const MemoryOptions& memory = {},
+                 std::uint64_t other_bytes = 0);
 /// Checks the pair --NAME / --NAME-world: not both; one of them when `required`.
 void check_endpoint_flags(const std::string& cell, const std::string& world,
                           const std::string& name, bool required);

@@ -9,24 +9,31 @@
 namespace dsp::cli {
 namespace {
 
-int run_info(const std::string& path) {
-  const OccupancyGrid grid = load_map(path);
+int run_info(const std::string& path, const MemoryOptions& memory) {
+  const OccupancyGrid grid = load_map(path, memory);
   const GridGeometry& g = grid.geometry();
   std::printf("%s: %s grid %d x %d x %d cells, resolution %g m, origin (%g, %g, %g) m\n",
               path.c_str(), g.is_2d() ? "2D" : "3D", g.size_x, g.size_y, g.size_z, g.resolution_m,
               g.origin_m.x, g.origin_m.y, g.origin_m.z);
   std::printf("cells: %zu free, %zu unknown, %zu occupied\n", grid.count(CellState::free),
               grid.count(CellState::unknown), grid.count(CellState::occupied));
+  std::printf("planning on it takes about %.1f MB (the planner's arrays and the grid)\n",
+              static_cast<double>(Planner::memory_estimate(g)) / 1e6);
   return 0;
 }
 
 }  // namespace
 
 Command add_info_command(CLI::App& parent) {
-  auto map = std::make_shared<std::string>();
+  struct InfoOptions {
+    std::string map;
+    MemoryOptions memory;
+  };
+  auto o = std::make_shared<InfoOptions>();
   CLI::App* info = parent.add_subcommand("info", "Print a map's size, resolution and cell counts");
-  info->add_option("--map", *map, "Map file")->required();
-  return Command{info, [map] { return run_info(*map); }};
+  info->add_option("--map", o->map, "Map file")->required();
+  add_memory_option(*info, o->memory);
+  return Command{info, [o] { return run_info(o->map, o->memory); }};
 }
 
 }  // namespace dsp::cli

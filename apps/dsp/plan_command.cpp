@@ -26,6 +26,7 @@ struct PlanOptions {
   std::string queries, scen;
   std::size_t every = 1;
   CostOptions cost;
+  MemoryOptions memory;
   std::string output = "text";
   double max_time_s = 0.0;
   std::string updates;
@@ -110,7 +111,7 @@ int run_plan(const PlanOptions& o) {
   }
   const CostParams params = to_params(o.cost);
 
-  OccupancyGrid map = load_map(o.map);
+  OccupancyGrid map = load_map(o.map, o.memory);
   const GridGeometry geo = map.geometry();
   const bool three_d = !geo.is_2d();
 
@@ -140,7 +141,11 @@ int run_plan(const PlanOptions& o) {
   }
 
   Planner planner;
-  install_map(planner, std::move(map), params, o.map);
+  // --from-scratch keeps a copy of the map, and every incremental query a planner copy.
+  install_map(planner, std::move(map), params, o.map, o.memory,
+              o.updates.empty() ? 0
+              : o.from_scratch  ? geo.cell_count()
+                                : Planner::memory_estimate(geo));
 
   std::vector<dsp::io::UpdateBatch> batches;
   if (!o.updates.empty()) {
@@ -275,6 +280,7 @@ Command add_plan_command(CLI::App& parent) {
   plan->add_option("--every", o->every, "Run every K-th query of --queries/--scen (first included)")
       ->capture_default_str();
   add_cost_options(*plan, o->cost);
+  add_memory_option(*plan, o->memory);
   plan->add_option("--output", o->output, "text (a short summary) or json (one object per line)")
       ->capture_default_str();
   plan->add_option("--max-time", o->max_time_s,

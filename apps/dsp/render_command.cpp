@@ -25,6 +25,7 @@ struct RenderCliOptions {
   std::string start, goal, start_world, goal_world;
   PictureOptions picture;
   CostOptions cost;
+  MemoryOptions memory;
 };
 
 /// The successful paths of a `dsp plan --output json` file, checked against the map.
@@ -67,7 +68,7 @@ int run_render(const RenderCliOptions& o) {
   check_picture_options(o.picture);
   const CostParams params = to_params(o.cost);
 
-  OccupancyGrid map = load_map(o.map);
+  OccupancyGrid map = load_map(o.map, o.memory);
   const GridGeometry geo = map.geometry();
   const bool three_d = !geo.is_2d();
 
@@ -85,7 +86,7 @@ int run_render(const RenderCliOptions& o) {
   Planner planner;
   const OccupancyGrid* grid = &map;
   if (has_start) {
-    install_map(planner, std::move(map), params, o.map);
+    install_map(planner, std::move(map), params, o.map, o.memory);
     grid = &planner.grid();
     const PlanResult r = planner.plan(start, goal);
     dsp::io::RenderPath p;
@@ -126,6 +127,7 @@ Command add_render_command(CLI::App& parent) {
   app->add_option("--goal-world", o->goal_world, "Goal position x,y[,z] in metres");
   add_picture_options(*app, o->picture);
   add_cost_options(*app, o->cost);
+  add_memory_option(*app, o->memory);
   return Command{app, [o] { return run_render(*o); }};
 }
 

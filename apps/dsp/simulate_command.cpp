@@ -27,6 +27,7 @@ struct SimulateOptions {
   std::int64_t max_steps = 0;
   std::string baseline = "dsp";
   CostOptions cost;
+  MemoryOptions memory;
   std::string output = "text";
   std::string render;  ///< PNG of the robot's final map with the travelled and planned paths
   PictureOptions picture;
@@ -63,12 +64,12 @@ int run_simulate(const SimulateOptions& o) {
   const CostParams params = to_params(o.cost);
   check_picture_options(o.picture);
 
-  const OccupancyGrid truth = load_map(o.truth);
+  const OccupancyGrid truth = load_map(o.truth, o.memory);
   const GridGeometry& geo = truth.geometry();
   const bool three_d = !geo.is_2d();
   std::optional<OccupancyGrid> prior;
   if (!o.prior.empty()) {
-    prior = load_map(o.prior);
+    prior = load_map(o.prior, o.memory);
     const GridGeometry& pg = prior->geometry();
     if (!(pg == geo)) {
       std::ostringstream os;
@@ -79,6 +80,9 @@ int run_simulate(const SimulateOptions& o) {
       throw UsageError{os.str()};
     }
   }
+
+  // The mission keeps the truth, the prior, the robot's map and the planner's copy of it.
+  (void)require_memory(o.truth, geo, 3 * geo.cell_count(), o.memory);
 
   sim::MissionOptions mission;
   mission.start = endpoint(o.start, o.start_world, "start", geo);
@@ -225,6 +229,7 @@ Command add_simulate_command(CLI::App& parent) {
                   "dsp (D*+), dstar-lite (unknown as free, no risk), no-risk, no-unknown")
       ->capture_default_str();
   add_cost_options(*app, o->cost);
+  add_memory_option(*app, o->memory);
   app->add_option("--output", o->output,
                   "text (a summary) or json (one object per replan, then a summary object)")
       ->capture_default_str();
