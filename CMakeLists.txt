@@ -12,12 +12,27 @@ option(DSP_BUILD_APP "Build the dsp command-line program" ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_TESTS "Build the tests" ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_BENCH "Build the benchmarks" ${DSP_IS_TOP_LEVEL})
 option(DSP_INSTALL "Generate the install target" ${DSP_IS_TOP_LEVEL})
+option(DSP_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments everything)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
 set(DSP_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# ---- fuzzing: every target of this build is instrumented for libFuzzer, ASan and UBSan ---------
+if(DSP_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DSP_BUILD_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+      "configure a fresh build directory with -DCMAKE_CXX_COMPILER=clang++ (see scripts/fuzz.sh)")
+  endif()
+  if(NOT DSP_BUILD_IO)
+    message(FATAL_ERROR "DSP_BUILD_FUZZ needs DSP_BUILD_IO (the fuzz targets exercise dsp::io)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+    -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # ---- dsp::core: the planner, standard library only -------------------------------------------
 add_library(dsp_core
@@ -86,6 +101,10 @@ endif()
 if(DSP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(DSP_BUILD_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(DSP_BUILD_BENCH)

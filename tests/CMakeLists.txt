@@ -41,6 +41,7 @@ dsp_add_test(dsp_io_tests "unit"
   io/scenario_test.cpp
   io/updates_test.cpp
   io/render_test.cpp
+  io/fuzz_regression_test.cpp
 )
 # The simulated sensor and missions: dsp::sim (and dsp::io for shipped maps).
 set(DSP_TEST_LIBS dsp::core dsp::sim dsp::io)
@@ -65,6 +66,8 @@ endif()
 # The OctoMap reader's tests compare against liboctomap directly.
 target_include_directories(dsp_io_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(dsp_io_tests PRIVATE ${OCTOMAP_LIBRARIES})
+# The fuzz targets' seeds and kept crash inputs, replayed by io/fuzz_regression_test.cpp.
+target_compile_definitions(dsp_io_tests PRIVATE DSP_FUZZ_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz")
 # The render tests decode the PNGs they write with libpng.
 find_package(PNG REQUIRED)
 target_link_libraries(dsp_io_tests PRIVATE PNG::PNG)
