@@ -2,3 +2,15 @@ add_executable(dsp_bench planner_bench.cpp)
 target_link_libraries(dsp_bench PRIVATE dsp::core dsp::io benchmark::benchmark)
 target_compile_definitions(dsp_bench PRIVATE DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 target_compile_options(dsp_bench PRIVATE ${DSP_WARNINGS})
+
+# The scenario runner: Moving AI / Warframe scenarios, OctoMaps and update batches, with a textbook
+# A* as the yardstick (bench/textbook_astar.hpp). `dsp_scenarios --suite quick` is CI's smoke test.
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(dsp_scenarios scenario_runner.cpp)
+target_link_libraries(dsp_scenarios PRIVATE dsp::core dsp::io nlohmann_json::nlohmann_json)
+target_compile_definitions(dsp_scenarios PRIVATE DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+target_compile_options(dsp_scenarios PRIVATE ${DSP_WARNINGS})
+if(DSP_BUILD_TESTS)
+  add_test(NAME ScenarioRunner.QuickSuite COMMAND dsp_scenarios --suite quick)
+  set_tests_properties(ScenarioRunner.QuickSuite PROPERTIES LABELS "integration")
+endif()

@@ -52,6 +52,16 @@ struct Hood {
   std::uint32_t blocked;  ///< bit k set when cell k has cost +infinity
 };
 
+/// A CellState holds one of its three values (bindings or casts could store any byte).
+bool valid_state(CellState s) {
+  return static_cast<std::uint8_t>(s) <= static_cast<std::uint8_t>(CellState::occupied);
+}
+
+bool all_states_valid(const OccupancyGrid& grid) {
+  const std::vector<CellState>& cells = grid.cells();
+  return std::all_of(cells.begin(), cells.end(), valid_state);
+}
+
 }  // namespace
 
 struct Planner::Impl {
@@ -76,6 +86,7 @@ struct Planner::Impl {
   std::uint32_t start_v = 0, goal_v = 0;
   std::int32_t start_px = 0, start_py = 0, start_pz = 0;  // padded coordinates of the start
   std::int32_t last_px = 0, last_py = 0, last_pz = 0;     // the start at the last k_m update
+  double start_delta = 0.0;  // the heuristic's start term in force (see heuristic_at)
   double km = 0.0;
   bool fresh = true;  // the search must be initialised by the next plan()
   SearchStats stats;
@@ -128,9 +139,22 @@ struct Planner::Impl {
   }
 
   // ---- D* Lite ----
-  /// C_f x octile distance from the start to padded coordinates (x, y, z).
+  /// The heuristic: a lower bound on the cost from the start to padded coordinates (x, y, z),
+  /// C_f x octile distance plus, for every vertex but the start, start_delta = (C(start) - C_f)/2.
+  /// Every path leaves the start by a move costing |step| (C(start) + C(next)) / 2 >= |step| C_f
+  /// + (C(start) - C_f) / 2, so the bound holds, and it is consistent (a move into the start
+  /// costs at least C_f |step| + start_delta). Without the term, a start with a high risk cost
+  /// (next to an obstacle: C_u / 3) adds the same constant to every path and the search floods
+  /// everything cheaper than that constant.
   [[nodiscard]] double heuristic_at(std::int32_t x, std::int32_t y, std::int32_t z) const {
-    return params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz);
+    const bool at_start = x == start_px && y == start_py && z == start_pz;
+    return params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz) +
+           (at_start ? 0.0 : start_delta);
+  }
+  /// start_delta for the current start and costs (0 for an occupied start: no path leaves it).
+  [[nodiscard]] double current_start_delta() const {
+    const double c = cost[start_v];
+    return c == kInf ? 0.0 : 0.5 * (c - params.free_cost);
   }
   [[nodiscard]] detail::Key calculate_key_at(std::uint32_t v, std::int32_t x, std::int32_t y,
                                              std::int32_t z) const {
@@ -191,24 +215,44 @@ struct Planner::Impl {
     }
     touched.clear();
   }
+  /// A fresh search. Until the first cost change, k1 ties in the queue go to the larger k2, i.e.
+  /// to the vertex nearer the start: on the octile heuristic's plateaus of equal k1 (every cell
+  /// of every optimal path in open space) the search then dives to the start, where D* Lite's own
+  /// order (smaller k2 first) expands the whole plateau first. This is safe without cost changes:
+  /// every g and rhs is then the cost of a real path, and a vertex expanded with rhs above its
+  /// distance would have an optimal-path vertex queued with a strictly smaller k1 (consistent
+  /// heuristic), so expanded values are optimal whatever the order of ties, as in A*. The first
+  /// repair() switches to D* Lite's order, whose second key D* Lite needs once vertices can be
+  /// underconsistent.
   void initialise() {
     reset_search();
+    queue.set_larger_k2_first(true);
     km = 0.0;
     last_px = start_px;
     last_py = start_py;
     last_pz = start_pz;
+    start_delta = current_start_delta();
     gr[goal_v].rhs = 0.0;
     update_vertex(goal_v);
     fresh = false;
   }
-  /// k_m absorbs the start's moves since the last repair, keeping queued keys lower bounds.
+  /// k_m absorbs the changes of the heuristic since keys were last computed, keeping every queued
+  /// key a lower bound: by how much h(s) can drop for any s. When the start moved from a to b that
+  /// is at most C_f octile(a, b) + delta(a) (at s = b); when only its cost changed, by how much
+  /// delta dropped.
   void sync_start() {
+    const double delta = current_start_delta();
     if (last_px != start_px || last_py != start_py || last_pz != start_pz) {
-      km += heuristic_at(last_px, last_py, last_pz);
+      km += params.free_cost *
+                octile_distance(last_px - start_px, last_py - start_py, last_pz - start_pz) +
+            start_delta;
       last_px = start_px;
       last_py = start_py;
       last_pz = start_pz;
+    } else if (delta < start_delta) {
+      km += start_delta - delta;
     }
+    start_delta = delta;
   }
   /// D* Lite's main loop. It runs until the start is consistent and no queued key is below the
   /// start's (the basic version's condition: the start's g is then final, not only its rhs). With
@@ -218,8 +262,8 @@ struct Planner::Impl {
     while (!queue.empty()) {
       const detail::Key top = queue.top_key();
       const detail::Key ks = calculate_key_at(start_v, start_px, start_py, start_pz);
-      const bool below =
-          expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1)) : top < ks;
+      const bool below = expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1))
+                                     : queue.before(top, ks);
       if (!below && gr[start_v].rhs == gr[start_v].g)
         break;
       if (stop && (++iterations & 255u) == 0 && stop())
@@ -229,7 +273,7 @@ struct Planner::Impl {
       decode(u, ux, uy, uz);
       const detail::Key k_new = calculate_key_at(u, ux, uy, uz);
       Hood h;
-      if (top < k_new) {
+      if (queue.before(top, k_new)) {
         queue.update(u, k_new);
         ++stats.queue_updates;
       } else if (gr[u].g > gr[u].rhs) {
@@ -470,6 +514,7 @@ struct Planner::Impl {
   void repair(const std::vector<std::uint32_t>& changed, const std::vector<std::uint32_t>& seeds) {
     if (fresh || (changed.empty() && seeds.empty()))
       return;
+    queue.set_larger_k2_first(false);  // from now on vertices may be underconsistent
     sync_start();
     std::vector<std::uint32_t> affected = seeds;
     affected.reserve(seeds.size() + changed.size() * (moves.size() + 1));
@@ -815,7 +860,7 @@ Planner& Planner::operator=(const Planner& other) {
 
 Status Planner::set_map(OccupancyGrid grid, const CostParams& params) {
   if (params.validate() != Status::ok || !grid.geometry().valid() ||
-      grid.size() != grid.geometry().cell_count()) {
+      grid.size() != grid.geometry().cell_count() || !all_states_valid(grid)) {
     return Status::invalid_parameters;
   }
   return guarded([&] { impl_->build(std::move(grid), params); });
@@ -875,6 +920,8 @@ Status Planner::update_cells(std::span<const CellUpdate> updates) {
   for (const CellUpdate& u : updates) {
     if (!geo.contains(u.cell))
       return Status::cell_out_of_map;
+    if (!valid_state(u.state))
+      return Status::invalid_parameters;
   }
   return guarded([&] {
     std::vector<Impl::Region> regions;
@@ -896,7 +943,7 @@ Status Planner::update_map(OccupancyGrid grid) {
   if (!s.has_map)
     return Status::no_map;
   const GridGeometry& ng = grid.geometry();
-  if (!ng.valid() || grid.size() != ng.cell_count())
+  if (!ng.valid() || grid.size() != ng.cell_count() || !all_states_valid(grid))
     return Status::invalid_parameters;
   const std::optional<Cell> shift = Impl::alignment(s.grid.geometry(), ng);
   if (!shift)

@@ -1,5 +1,10 @@
 // D* Lite's priority queue U: a binary min-heap of vertices keyed by (k1, k2), with the heap
 // position of every vertex kept in a dense array so that update and remove are O(log n).
+//
+// Order: k1 first; ties in k1 go to the smaller k2 (D* Lite's order), or, in the fresh-search
+// order, to the larger k2. See Planner::Impl::initialise() for why the second is safe before the
+// first cost change and much faster on grids, whose octile heuristic leaves vast plateaus of
+// equal k1.
 #pragma once
 
 #include <cstdint>
@@ -23,6 +28,22 @@ inline constexpr std::uint32_t kNotQueued = 0xFFFFFFFEu;    ///< touched, not in
 
 class KeyQueue {
  public:
+  /// a comes before b in the queue's order.
+  [[nodiscard]] bool before(const Key& a, const Key& b) const {
+    if (a.k1 != b.k1)
+      return a.k1 < b.k1;
+    return larger_k2_first_ ? a.k2 > b.k2 : a.k2 < b.k2;
+  }
+  [[nodiscard]] bool larger_k2_first() const { return larger_k2_first_; }
+  /// Switches the order of k1 ties (see above) and restores the heap in O(size).
+  void set_larger_k2_first(bool on) {
+    if (on == larger_k2_first_)
+      return;
+    larger_k2_first_ = on;
+    for (std::size_t i = heap_.size() / 2; i-- > 0;)
+      sift_down(i);
+  }
+
   /// Makes room for vertices 0..n-1, all kNeverQueued, and empties the queue.
   void reset(std::size_t n) {
     heap_.clear();
@@ -51,7 +72,7 @@ class KeyQueue {
     const std::size_t i = pos_[v];
     const Key old = heap_[i].key;
     heap_[i].key = k;
-    if (k < old) {
+    if (before(k, old)) {
       sift_up(i);
     } else {
       sift_down(i);
@@ -66,7 +87,7 @@ class KeyQueue {
       heap_[i] = heap_[last];
       pos_[heap_[i].vertex] = static_cast<std::uint32_t>(i);
       heap_.pop_back();
-      if (i > 0 && heap_[i].key < heap_[(i - 1) / 2].key) {
+      if (i > 0 && before(heap_[i].key, heap_[(i - 1) / 2].key)) {
         sift_up(i);
       } else {
         sift_down(i);
@@ -106,7 +127,7 @@ class KeyQueue {
     const Entry e = heap_[i];
     while (i > 0) {
       const std::size_t parent = (i - 1) / 2;
-      if (!(e.key < heap_[parent].key))
+      if (!before(e.key, heap_[parent].key))
         break;
       place(i, heap_[parent]);
       i = parent;
@@ -120,9 +141,9 @@ class KeyQueue {
       std::size_t child = 2 * i + 1;
       if (child >= n)
         break;
-      if (child + 1 < n && heap_[child + 1].key < heap_[child].key)
+      if (child + 1 < n && before(heap_[child + 1].key, heap_[child].key))
         ++child;
-      if (!(heap_[child].key < e.key))
+      if (!before(heap_[child].key, e.key))
         break;
       place(i, heap_[child]);
       i = child;
@@ -132,6 +153,7 @@ class KeyQueue {
 
   std::vector<Entry> heap_;
   std::vector<std::uint32_t> pos_;
+  bool larger_k2_first_ = false;
 };
 
 }  // namespace dsp::detail
