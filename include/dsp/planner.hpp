@@ -68,7 +68,8 @@ class Planner {
   Planner& operator=(const Planner&);
 
   /// Installs a map. Returns invalid_parameters (and keeps the previous map) when
-  /// params.validate() fails or the grid geometry is invalid. Clears start and goal. Returns
+  /// params.validate() fails, the grid geometry is invalid or a cell holds a value that is not a
+  /// CellState. Clears start and goal. Returns
   /// out_of_memory when the planner's arrays cannot be allocated (about memory_estimate() bytes);
   /// the planner then holds no map.
   Status set_map(OccupancyGrid grid, const CostParams& params = {});
@@ -86,7 +87,8 @@ class Planner {
 
   /// Applies state changes, in order (a later update of the same cell wins). All updates are
   /// checked first: if any cell is outside the grid, nothing is applied and cell_out_of_map is
-  /// returned. Costs and risk are recomputed around the changed cells only, and every vertex
+  /// returned; a state that is not a CellState value gives invalid_parameters, likewise with
+  /// nothing applied. Costs and risk are recomputed around the changed cells only, and every vertex
   /// with a changed move (within one cell of a changed cost) is repaired, so shortcuts through
   /// freed cells are found as well as detours around new obstacles. out_of_memory when an
   /// allocation fails (the planner then holds no map).

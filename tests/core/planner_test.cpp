@@ -316,5 +316,24 @@ TEST(PlannerUpdateMap, AGoalThatLeavesTheMapIsCleared) {
   EXPECT_DOUBLE_EQ(r.cost, 1.0 + std::sqrt(2.0));
 }
 
+TEST(Planner, CellValuesThatAreNoCellStateAreRefused) {
+  // A binding or a cast can put any byte in a CellState; the planner refuses it everywhere.
+  const auto bogus = static_cast<CellState>(7);
+  OccupancyGrid grid = from_rows({"...", "..."});
+  Planner planner;
+  ASSERT_EQ(planner.set_map(grid), Status::ok);
+  const std::vector<CellUpdate> bad = {{Cell{0, 0, 0}, CellState::occupied},
+                                       {Cell{1, 1, 0}, bogus}};
+  EXPECT_EQ(planner.update_cells(bad), Status::invalid_parameters);
+  EXPECT_EQ(planner.grid().at(Cell{0, 0, 0}), CellState::free) << "nothing of the batch applied";
+  OccupancyGrid broken = grid;
+  broken.set(Cell{2, 1, 0}, bogus);
+  EXPECT_EQ(planner.update_map(broken), Status::invalid_parameters);
+  Planner other;
+  EXPECT_EQ(other.set_map(broken), Status::invalid_parameters);
+  EXPECT_FALSE(other.has_map());
+  EXPECT_TRUE(planner.plan(Cell{0, 0, 0}, Cell{2, 1, 0}).ok()) << "the first map is kept";
+}
+
 }  // namespace
 }  // namespace dsp
