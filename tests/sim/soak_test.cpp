@@ -13,6 +13,16 @@
 #include "dsp/sim/sensor.hpp"
 #include "property/oracle.hpp"
 
+// AddressSanitizer keeps freed blocks in quarantine, so resident memory grows under it by
+// design; there LeakSanitizer checks for leaks instead of the RSS bound below.
+#if defined(__SANITIZE_ADDRESS__)
+#define DSP_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define DSP_UNDER_ASAN 1
+#endif
+#endif
+
 namespace dsp::test {
 namespace {
 
@@ -105,6 +115,9 @@ TEST(Soak, ThousandsOfReplansStayOptimalAndMemoryStaysFlat) {
   // capacity a larger search needs once, and the process does not grow by more than a few MB.
   EXPECT_LE(planner.memory_bytes(), planner_bytes_after_warm_up + 64 * 1024);
   const std::size_t rss_end = resident_bytes();
+#ifdef DSP_UNDER_ASAN
+  rss_after_warm_up = 0;
+#endif
   if (rss_after_warm_up != 0 && rss_end != 0) {
     EXPECT_LT(rss_end, rss_after_warm_up + 4u * 1024u * 1024u)
         << "resident memory grew from " << rss_after_warm_up << " to " << rss_end << " bytes";
