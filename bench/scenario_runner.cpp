@@ -44,7 +44,7 @@ struct Entry {
   std::size_t every = 1;
   std::size_t random_queries = 0;
   std::int32_t risk_radius = 2;
-  std::size_t replans = 5;  ///< queries that also get an update batch
+  std::size_t replans = 5;  ///< the last (longest) queries also get an update batch
 };
 
 std::vector<Entry> suite(const std::string& name) {
@@ -172,7 +172,7 @@ nlohmann::ordered_json run_entry(const Entry& e, const std::string& data) {
     astar_s.push_back(seconds_since(t0));
     if (a.found != r.ok() || (r.ok() && std::abs(a.cost - r.cost) > 1e-9 * std::max(1.0, a.cost)))
       ++mismatches;
-    if (i < e.replans && r.ok() && r.cells.size() > 4) {
+    if (i + e.replans >= queries.size() && r.ok() && r.cells.size() > 4) {
       // A batch of about 30 cells across the middle of the path: incremental replan against a
       // fresh search on the changed map; then the cells are restored.
       const auto block = clump(r.cells, map.value().geometry(), dsp::CellState::occupied);
