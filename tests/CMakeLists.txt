@@ -51,7 +51,8 @@ dsp_add_test(dsp_sim_tests "unit"
   sim/soak_test.cpp
 )
 set(DSP_TEST_LIBS dsp::core dsp::io)
-dsp_add_test(dsp_benchmark_data_tests "integration;slow"
+# Every published Moving AI / Warframe optimum: the long run (label slow, not integration).
+dsp_add_test(dsp_benchmark_data_tests "slow"
   integration/movingai_benchmark_test.cpp
 )
 
