@@ -240,10 +240,11 @@ Result<RosMapDescription> describe(const std::string& yaml_path, const YamlMap& 
                        : (std::filesystem::path(yaml_path).parent_path() / image_path).string();
   }
   const auto inf = std::numeric_limits<double>::infinity();
-  if (const auto r = fields.number("resolution", 0.0, inf)) {
+  if (const auto r = fields.number("resolution", -inf, inf)) {
     if (*r <= 0.0) {
       fields.fail(line_error(yaml_path, map.find("resolution")->second.line,
-                             "resolution must be positive"));
+                             "resolution must be a positive number of metres, got " +
+                                 quote(map.find("resolution")->second.scalar)));
     }
     d.resolution_m = *r;
   }

@@ -78,7 +78,7 @@ TEST(BadInput, Maps) {
                   "image: x.pgm\nresolution: -1\norigin: [0,0,0]\nnegate: 0\n"
                   "occupied_thresh: 0.65\nfree_thresh: 0.196\n") +
            q,
-       "resolution"},
+       "line 2: resolution must be a positive number of metres, got '-1'"},
       {"B06", "plan --map " + f.path("junk.bt", "hello") + qw, "not an OctoMap file"},
       {"B07",
        "plan --map " +
