@@ -3,8 +3,8 @@
 #
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]
 #   SECONDS_PER_TARGET  how long each target runs (-max_total_time), default 60
-#   TARGET              movingai_map movingai_3dmap ros_yaml ros_pgm octomap queries
-#                       movingai_scen movingai_3dscen updates path_lines (default: all of them)
+#   TARGET              movingai_map movingai_3dmap ros_yaml ros_pgm ros_map octomap
+#                       queries movingai_scen movingai_3dscen updates path_lines (default: all of them)
 #
 # Configures and builds ./build-fuzz, then runs the targets one after the other (one fuzzer
 # process at a time). Each target's corpus starts from the shipped files of tests/data, the small
@@ -20,7 +20,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_targets=(movingai_map movingai_3dmap ros_yaml ros_pgm octomap queries movingai_scen
+all_targets=(movingai_map movingai_3dmap ros_yaml ros_pgm ros_map octomap queries movingai_scen
   movingai_3dscen updates path_lines)
 
 usage() {
@@ -59,7 +59,7 @@ seed_globs() {
 max_len() {
   case $1 in
     octomap) echo 16384 ;;
-    ros_pgm) echo 8192 ;;
+    ros_pgm | ros_map) echo 8192 ;;
     *) echo 4096 ;;
   esac
 }
@@ -96,10 +96,24 @@ describe_failure() {
       in=$(grep -m1 -A12 'Direct leak' "$log" | grep -m1 -o ' in dsp::[A-Za-z_:]*' || true)
       slug "leak ${in# in }"
     else
-      # "SUMMARY: AddressSanitizer: heap-buffer-overflow /path/f.cpp:1:2 in func(...)"
-      local rest=${line#SUMMARY: AddressSanitizer: } func=""
-      [[ $rest == *" in "* ]] && func=${rest##* in }
-      slug "${rest%% *} ${func%%(*}"
+      # "SUMMARY: AddressSanitizer: heap-buffer-overflow /path/f.cpp:1:2 in ns::func(args)"
+      # becomes "heap-buffer-overflow-f.cpp-1-func".
+      local rest=${line#SUMMARY: AddressSanitizer: } where="" func=""
+      if [[ $rest == *" in "* ]]; then
+        func=${rest##* in }
+        func=${func//(anonymous namespace)::/}
+        func=${func%%(*}
+        func=${func%%\[*}  # "[abi:cxx11]"
+        func=${func##*::}
+      fi
+      where=${rest#* }
+      where=${where%% in *}
+      if [[ $where == */*:* ]]; then
+        where="$(basename "${where%%:*}") $(cut -d: -f2 <<<"$where")"
+      elif [[ $where == "("*")" ]]; then  # "(/lib/libx.so+0x12)": the module
+        where=$(basename "${where%%+*}")
+      fi
+      slug "${rest%% *} ${where} ${func}"
     fi
   elif grep -q 'ERROR: libFuzzer: out-of-memory' "$log"; then
     slug "out-of-memory $(grep -m1 -o 'malloc([0-9]*)' "$log" || true)"

@@ -415,6 +415,16 @@ Result<OccupancyGrid> pgm_unguarded(const std::string& image_path, std::string_v
   if (!geometry.valid()) {
     return R::failure(file_error(image_path, "invalid grid geometry"));
   }
+  // The origin and the resolution are finite, but the far edge of the map may not be.
+  const double far_x = d.origin_x + static_cast<double>(width) * d.resolution_m;
+  const double far_y = d.origin_y + static_cast<double>(height) * d.resolution_m;
+  if (!std::isfinite(far_x) || !std::isfinite(far_y)) {
+    return R::failure(file_error(image_path, "the map's far edge (origin + " +
+                                                 std::to_string(width) + " x " +
+                                                 std::to_string(height) +
+                                                 " cells x the yaml's resolution) is beyond the "
+                                                 "range of a double"));
+  }
 
   // One state per possible sample value.
   std::vector<CellState> state_of(static_cast<std::size_t>(maxval) + 1);

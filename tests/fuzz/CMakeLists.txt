@@ -6,6 +6,7 @@ set(DSP_FUZZ_TARGETS
   movingai_3dmap
   ros_yaml
   ros_pgm
+  ros_map
   octomap
   queries
   movingai_scen

@@ -8,6 +8,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -202,6 +203,32 @@ inline std::string ros_pgm(std::string_view input) {
   return "";
 }
 
+/// A yaml and its image in one input, split at the first NUL byte (the yaml never holds one):
+/// what parse_ros_yaml() gives parse_pgm() as in read_ros_map(), without the files.
+inline std::string ros_map(std::string_view input) {
+  const std::string yaml_name = "maps/fuzz.yaml";
+  const std::size_t split = std::min(input.find('\0'), input.size());
+  const auto description = io::detail::parse_ros_yaml(input.substr(0, split), yaml_name);
+  if (!description.ok()) {
+    return error_violation(description, yaml_name);
+  }
+  const io::detail::RosMapDescription& d = description.value();
+  const std::string_view image = split < input.size() ? input.substr(split + 1) : "";
+  const auto r = io::detail::parse_pgm(image, d.image_path, d, options());
+  if (const std::string v = grid_violation(r, d.image_path); !v.empty() || !r.ok()) {
+    return v;
+  }
+  const GridGeometry& g = r.value().geometry();
+  if (g.resolution_m != d.resolution_m || g.origin_m != Point{d.origin_x, d.origin_y, 0.0}) {
+    return "ok grid whose geometry does not follow the yaml";
+  }
+  const Point far = g.to_world(Cell{g.size_x - 1, g.size_y - 1, 0});
+  if (!std::isfinite(far.x) || !std::isfinite(far.y)) {
+    return "ok grid whose far cell is not at a finite position";
+  }
+  return "";
+}
+
 inline std::string octomap(std::string_view input) {
   const std::string name = "fuzz.bt";
   std::string violation;
@@ -318,6 +345,7 @@ inline constexpr Target kTargets[] = {
     {"movingai_3dmap", movingai_3dmap},
     {"ros_yaml", ros_yaml},
     {"ros_pgm", ros_pgm},
+    {"ros_map", ros_map},
     {"octomap", octomap},
     {"queries", queries},
     {"movingai_scen", movingai_scen},

@@ -340,4 +340,15 @@ TEST(RosMap, OriginYawIsQuotedInTheMessage) {
   expect_failure(read_ros_map(yaml_path), yaml_path, "origin yaw '0.5' is not 0");
 }
 
+TEST(RosMap, MapWhoseFarEdgeOverflowsIsRefused) {
+  TempDir dir("dsp_rosmap_");
+  dir.write("small.pgm", p5_image());
+  const std::string yaml_path =
+      dir.write("far.yaml",
+                "image: small.pgm\nresolution: 1e308\norigin: [1e308, 0, 0]\n"
+                "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n");
+  expect_failure(read_ros_map(yaml_path), dir.path("small.pgm"),
+                 "far edge (origin + 3 x 2 cells x the yaml's resolution) is beyond the range");
+}
+
 }  // namespace
