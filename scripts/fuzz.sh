@@ -161,6 +161,7 @@ for t in "${targets[@]}"; do
     kind=${base%%-*}
     hash=${base#*-}
     what=$(describe_failure "$log")
+    [[ $what == "$kind" ]] && what=""  # "timeout-<hash>", not "timeout-timeout-<hash>"
     name="$kind${what:+-$what}-${hash:0:12}"
     mkdir -p "$regressions"
     cp "$a" "$regressions/$name"

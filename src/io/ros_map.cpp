@@ -39,6 +39,9 @@ using detail::file_error;
 using detail::line_error;
 using detail::quote;
 
+/// Longest image name a yaml may give (Linux's PATH_MAX).
+constexpr std::size_t kMaxImagePathBytes = 4096;
+
 // ---- the YAML subset ---------------------------------------------------------------------------
 
 struct YamlValue {
@@ -225,7 +228,8 @@ Result<RosMapDescription> describe(const std::string& yaml_path, const YamlMap& 
   }
 
   if (const YamlValue* image = fields.scalar("image")) {
-    // The name ends up in messages about the image: no control characters in it.
+    // The name starts every message about the image: no control characters in it, and no more
+    // bytes than a path can have (a longer one could not be opened anyway).
     const auto control = std::find_if(image->scalar.begin(), image->scalar.end(), [](char c) {
       return static_cast<unsigned char>(c) < 0x20 || c == 0x7f;
     });
@@ -233,6 +237,12 @@ Result<RosMapDescription> describe(const std::string& yaml_path, const YamlMap& 
       fields.fail(
           line_error(yaml_path, image->line,
                      "image name " + quote(image->scalar) + " contains control characters"));
+    } else if (image->scalar.size() > kMaxImagePathBytes) {
+      fields.fail(line_error(yaml_path, image->line,
+                             "image name " + quote(image->scalar) + " is " +
+                                 std::to_string(image->scalar.size()) +
+                                 " bytes long, more than a path can have (" +
+                                 std::to_string(kMaxImagePathBytes) + ")"));
     }
     const std::filesystem::path image_path(image->scalar);
     d.image_path = image_path.is_absolute()

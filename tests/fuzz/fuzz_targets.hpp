@@ -80,8 +80,9 @@ std::string error_violation(const io::Result<T>& r, const std::string& name) {
              ": " + e;
     }
   }
-  if (e.size() > 1000) {
-    return "error of " + std::to_string(e.size()) + " characters";
+  // Beyond the name (which may come from the input: a ROS map's image), a message stays short.
+  if (e.size() > name.size() + 1000) {
+    return "error of " + std::to_string(e.size()) + " characters after the name";
   }
   return "";
 }

@@ -351,4 +351,19 @@ TEST(RosMap, MapWhoseFarEdgeOverflowsIsRefused) {
                  "far edge (origin + 3 x 2 cells x the yaml's resolution) is beyond the range");
 }
 
+TEST(RosMap, ImageNameLongerThanAPathIsRefused) {
+  TempDir dir("dsp_rosmap_");
+  const std::string yaml_path = dir.write("long.yaml", yaml(std::string(5000, 'a') + ".pgm"));
+  const auto r = read_ros_map(yaml_path);
+  expect_failure(r, yaml_path, "line 1: image name 'aaaa");
+  EXPECT_NE(r.error().find("is 5004 bytes long, more than a path can have (4096)"),
+            std::string::npos)
+      << r.error();
+  EXPECT_LT(r.error().size(), yaml_path.size() + 200);
+  // A long name that a path can hold is kept: the error is about the missing file.
+  const std::string name = std::string(200, 'b') + ".pgm";
+  const std::string ok_yaml = dir.write("ok.yaml", yaml(name));
+  expect_failure(read_ros_map(ok_yaml), dir.path(name), "no such file");
+}
+
 }  // namespace
