@@ -3,9 +3,13 @@
 // Layout: the grid is a window in a padded box (the capacity), with at least one cell of padding
 // on each side (x and y; z too in 3D), so that neighbours are found by adding a constant offset
 // to a 32-bit vertex index, with no bounds checks: the padding has cost +infinity, which makes
-// every move into or across it illegal. Per cell of the box the planner keeps C(v), g and rhs
-// (doubles) and a queue position (uint32): 28 bytes, plus the 1-byte state of the grid copy.
-// Nothing is allocated per cell or per edge.
+// every move into or across it illegal.
+//
+// Memory: per cell of the box the planner keeps a 16-bit cost code (C(v) is a function of the
+// cell's state and its squared distance to the nearest obstacle, a small set of values looked up
+// in a table), plus the 1-byte state of the grid copy and an eighth of a byte of page table.
+// g, rhs and the queue position (24 bytes) exist only for the vertices a search touched, in pages
+// of 64 (detail/search_state.hpp). Nothing is allocated per edge.
 //
 // Map growth: when update_map() brings larger or shifted bounds, the window moves inside the box
 // if it fits; otherwise the box is reallocated with slack on the sides that grew (a quarter of
@@ -20,11 +24,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <new>
 #include <utility>
 
-#include "detail/key_queue.hpp"
 #include "detail/obstacle_distance.hpp"
+#include "detail/search_state.hpp"
 
 namespace dsp {
 namespace {
@@ -42,11 +47,6 @@ struct Move {
 
 /// The costs of the 3x3 (2D) or 3x3x3 (3D) cells around a vertex, loaded once per expansion:
 /// every move's legality is then one mask test, since a move's box lies in this neighbourhood.
-struct GR {
-  double g = std::numeric_limits<double>::infinity();
-  double rhs = std::numeric_limits<double>::infinity();
-};
-
 struct Hood {
   double c[27];
   std::uint32_t blocked;  ///< bit k set when cell k has cost +infinity
@@ -75,13 +75,17 @@ struct Planner::Impl {
   std::vector<Move> moves;
   std::vector<std::ptrdiff_t> hood_offsets;  // 9 or 27, cell k = (dx+1) + 3 (dy+1) + 9 (dz+1)
   int hood_centre = 4;
-  std::vector<double> cost;  // C(v); +infinity for occupied and padding cells
+  // C(v) = code_cost[code[v]]. A cell's cost is a function of its state and of its squared
+  // obstacle distance d2 (in [1, 3 r^2], or none), so the planner stores a 16-bit code of that
+  // pair; pairs with equal costs share a code, so a code changes exactly when the cost does.
+  // Code 0 is +infinity: occupied and padding cells.
+  std::vector<std::uint16_t> code;
+  std::vector<double> code_cost;
+  std::vector<std::uint16_t> free_code, unknown_code;  // by d2, the last entry for "none"
   std::vector<std::int32_t> scratch;
 
   // ---- search state ----
-  std::vector<GR> gr;  // g and rhs of a vertex side by side: one cache line serves both
-  detail::KeyQueue queue;
-  std::vector<std::uint32_t> touched;  // vertices with a finite g or rhs since the last reset
+  detail::SearchState search;  // g, rhs and the queue U, for the touched vertices only
   std::optional<Cell> start, goal;
   std::uint32_t start_v = 0, goal_v = 0;
   std::int32_t start_px = 0, start_py = 0, start_pz = 0;  // padded coordinates of the start
@@ -119,12 +123,45 @@ struct Planner::Impl {
   }
 
   // ---- cost model ----
+  [[nodiscard]] double cost_at(std::uint32_t v) const { return code_cost[code[v]]; }
+  [[nodiscard]] std::uint16_t code_for(CellState s, std::int32_t d2) const {
+    if (s == CellState::occupied)
+      return 0;
+    const std::size_t i = d2 == kNoObstacle ? free_code.size() - 1 : static_cast<std::size_t>(d2);
+    return s == CellState::free ? free_code[i] : unknown_code[i];
+  }
+  /// The code tables of the current parameters.
+  void make_codes() {
+    const std::int32_t r = params.risk_radius_cells;
+    const std::size_t entries = static_cast<std::size_t>(3 * r * r) + 2;  // d2 in [0, 3 r^2], none
+    static_assert(1 + 2 * (3 * CostParams::kMaxRiskRadius * CostParams::kMaxRiskRadius + 2) <=
+                  std::numeric_limits<std::uint16_t>::max());
+    code_cost.assign(1, kInf);
+    std::map<double, std::uint16_t> by_cost;
+    const auto code_of = [&](CellState s, std::int32_t d2) -> std::uint16_t {
+      const double c = dsp::cell_cost(s, d2, params);
+      if (c == kInf)
+        return 0;
+      const auto [it, added] = by_cost.emplace(c, static_cast<std::uint16_t>(code_cost.size()));
+      if (added)
+        code_cost.push_back(c);
+      return it->second;
+    };
+    free_code.resize(entries);
+    unknown_code.resize(entries);
+    for (std::size_t i = 0; i < entries; ++i) {
+      const std::int32_t d2 = i + 1 == entries ? kNoObstacle : static_cast<std::int32_t>(i);
+      free_code[i] = code_of(CellState::free, d2);
+      unknown_code[i] = code_of(CellState::unknown, d2);
+    }
+  }
   void gather(std::uint32_t u, Hood& h) const {
-    const double* c = cost.data() + u;
+    const std::uint16_t* c = code.data() + u;
     h.blocked = 0;
     for (std::size_t k = 0; k < hood_offsets.size(); ++k) {
-      h.c[k] = c[hood_offsets[k]];
-      if (h.c[k] == kInf)
+      const std::uint16_t ck = c[hood_offsets[k]];
+      h.c[k] = code_cost[ck];
+      if (ck == 0)
         h.blocked |= 1u << k;
     }
   }
@@ -153,13 +190,17 @@ struct Planner::Impl {
   }
   /// start_delta for the current start and costs (0 for an occupied start: no path leaves it).
   [[nodiscard]] double current_start_delta() const {
-    const double c = cost[start_v];
+    const double c = cost_at(start_v);
     return c == kInf ? 0.0 : 0.5 * (c - params.free_cost);
+  }
+  [[nodiscard]] detail::Key calculate_key_at(const detail::Node& n, std::int32_t x, std::int32_t y,
+                                             std::int32_t z) const {
+    const double m = std::min(n.g, n.rhs);
+    return detail::Key{m + heuristic_at(x, y, z) + km, m};
   }
   [[nodiscard]] detail::Key calculate_key_at(std::uint32_t v, std::int32_t x, std::int32_t y,
                                              std::int32_t z) const {
-    const double m = std::min(gr[v].g, gr[v].rhs);
-    return detail::Key{m + heuristic_at(x, y, z) + km, m};
+    return calculate_key_at(search.get(v), x, y, z);
   }
   [[nodiscard]] detail::Key calculate_key(std::uint32_t v) const {
     std::int32_t x, y, z;
@@ -174,47 +215,32 @@ struct Planner::Impl {
       const double c = edge(h, m);
       if (c == kInf)
         continue;
-      best = std::min(best, c + gr[neighbour(u, m)].g);
+      best = std::min(best, c + search.get(neighbour(u, m)).g);
     }
     return best;
   }
-  void update_vertex(std::uint32_t u) {
+  void update_vertex(std::uint32_t u, detail::Node& n) {
     std::int32_t x, y, z;
     decode(u, x, y, z);
-    update_vertex_at(u, x, y, z);
+    update_vertex_at(u, n, x, y, z);
   }
-  /// UpdateVertex(u), with u's padded coordinates known to the caller.
-  void update_vertex_at(std::uint32_t u, std::int32_t x, std::int32_t y, std::int32_t z) {
-    const bool queued = queue.contains(u);
-    if (gr[u].g != gr[u].rhs) {
-      const detail::Key k = calculate_key_at(u, x, y, z);
-      if (queued) {
-        queue.update(u, k);
+  /// UpdateVertex(u), with u's node (search.at(u)) and padded coordinates known to the caller.
+  void update_vertex_at(std::uint32_t u, detail::Node& n, std::int32_t x, std::int32_t y,
+                        std::int32_t z) {
+    if (n.g != n.rhs) {
+      const detail::Key k = calculate_key_at(n, x, y, z);
+      if (n.queued()) {
+        search.update(n, k);
       } else {
-        if (queue.position(u) == detail::kNeverQueued)
-          touched.push_back(u);
-        queue.insert(u, k);
+        search.insert(u, n, k);
       }
       ++stats.queue_updates;
-    } else if (queued) {
-      queue.remove(u);
+    } else if (n.queued()) {
+      search.remove(n);
       ++stats.queue_updates;
     }
   }
-  void reset_search() {
-    queue.clear();
-    if (touched.size() * 4 > gr.size()) {
-      std::fill(gr.begin(), gr.end(), GR{});
-      queue.reset(gr.size());
-    } else {
-      for (const std::uint32_t v : touched) {
-        gr[v].g = kInf;
-        gr[v].rhs = kInf;
-        queue.set_position_marker(v, detail::kNeverQueued);
-      }
-    }
-    touched.clear();
-  }
+  void reset_search() { search.clear(); }
   /// A fresh search. Until the first cost change, k1 ties in the queue go to the larger k2, i.e.
   /// to the vertex nearer the start: on the octile heuristic's plateaus of equal k1 (every cell
   /// of every optimal path in open space) the search then dives to the start, where D* Lite's own
@@ -226,14 +252,15 @@ struct Planner::Impl {
   /// underconsistent.
   void initialise() {
     reset_search();
-    queue.set_larger_k2_first(true);
+    search.set_larger_k2_first(true);
     km = 0.0;
     last_px = start_px;
     last_py = start_py;
     last_pz = start_pz;
     start_delta = current_start_delta();
-    gr[goal_v].rhs = 0.0;
-    update_vertex(goal_v);
+    detail::Node& goal_node = search.at(goal_v);
+    goal_node.rhs = 0.0;
+    update_vertex(goal_v, goal_node);
     fresh = false;
   }
   /// k_m absorbs the changes of the heuristic since keys were last computed, keeping every queued
@@ -259,45 +286,49 @@ struct Planner::Impl {
   /// `expand_ties` it also expands every vertex whose k1 equals the start's up to rounding.
   Status compute_shortest_path(const StopCondition& stop, bool expand_ties = false) {
     std::uint64_t iterations = 0;
-    while (!queue.empty()) {
-      const detail::Key top = queue.top_key();
-      const detail::Key ks = calculate_key_at(start_v, start_px, start_py, start_pz);
+    while (!search.empty()) {
+      const detail::Key top = search.top_key();
+      const detail::Node& start_node = search.get(start_v);
+      const detail::Key ks = calculate_key_at(start_node, start_px, start_py, start_pz);
       const bool below = expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1))
-                                     : queue.before(top, ks);
-      if (!below && gr[start_v].rhs == gr[start_v].g)
+                                     : search.before(top, ks);
+      if (!below && start_node.rhs == start_node.g)
         break;
       if (stop && (++iterations & 255u) == 0 && stop())
         return Status::interrupted;
-      const std::uint32_t u = queue.top();
+      const std::uint32_t u = search.top();
+      detail::Node& un = search.at(u);  // queued, so its page exists: no allocation
       std::int32_t ux, uy, uz;
       decode(u, ux, uy, uz);
-      const detail::Key k_new = calculate_key_at(u, ux, uy, uz);
+      const detail::Key k_new = calculate_key_at(un, ux, uy, uz);
       Hood h;
-      if (queue.before(top, k_new)) {
-        queue.update(u, k_new);
+      if (search.before(top, k_new)) {
+        search.update(un, k_new);
         ++stats.queue_updates;
-      } else if (gr[u].g > gr[u].rhs) {
-        gr[u].g = gr[u].rhs;
-        queue.remove(u);
+      } else if (un.g > un.rhs) {
+        un.g = un.rhs;
+        search.remove(un);
         ++stats.queue_updates;
         ++stats.expansions;
         // Only neighbours whose rhs drops change; start and k_m are fixed within this loop, so
         // the others' queue entries stay valid.
         gather(u, h);
+        const double gu = un.g;
         for (const Move& m : moves) {
           const double c = edge(h, m);
           if (c == kInf)
             continue;
           const std::uint32_t s = neighbour(u, m);
-          const double through_u = c + gr[u].g;
-          if (s != goal_v && through_u < gr[s].rhs) {
-            gr[s].rhs = through_u;
-            update_vertex_at(s, ux + m.dx, uy + m.dy, uz + m.dz);
+          const double through_u = c + gu;
+          if (s != goal_v && through_u < search.get(s).rhs) {
+            detail::Node& sn = search.at(s);
+            sn.rhs = through_u;
+            update_vertex_at(s, sn, ux + m.dx, uy + m.dy, uz + m.dz);
           }
         }
       } else {
-        const double g_old = gr[u].g;
-        gr[u].g = kInf;
+        const double g_old = un.g;
+        un.g = kInf;
         ++stats.expansions;
         gather(u, h);
         for (const Move& m : moves) {
@@ -305,17 +336,18 @@ struct Planner::Impl {
           if (c == kInf)
             continue;
           const std::uint32_t s = neighbour(u, m);
-          if (s != goal_v && gr[s].rhs == c + g_old) {
+          if (s != goal_v && search.get(s).rhs == c + g_old) {
             const double recomputed = min_successor(s);
-            if (recomputed != gr[s].rhs) {
-              gr[s].rhs = recomputed;
-              update_vertex_at(s, ux + m.dx, uy + m.dy, uz + m.dz);
+            detail::Node& sn = search.at(s);
+            if (recomputed != sn.rhs) {
+              sn.rhs = recomputed;
+              update_vertex_at(s, sn, ux + m.dx, uy + m.dy, uz + m.dz);
             }
           }
         }
-        if (u != goal_v && gr[u].rhs == g_old)
-          gr[u].rhs = min_successor(u);
-        update_vertex_at(u, ux, uy, uz);
+        if (u != goal_v && un.rhs == g_old)
+          un.rhs = min_successor(u);
+        update_vertex_at(u, un, ux, uy, uz);
       }
     }
     return Status::ok;
@@ -340,7 +372,7 @@ struct Planner::Impl {
         if (c == kInf)
           continue;
         const std::uint32_t s = neighbour(v, m);
-        const double value = c + gr[s].g;
+        const double value = c + search.get(s).g;
         if (value < best) {
           best = value;
           best_cost = c;
@@ -348,8 +380,8 @@ struct Planner::Impl {
           next = s;
         }
       }
-      const double here = gr[v].g;
-      if (best == kInf || !(gr[next].g < here) ||
+      const double here = search.get(v).g;
+      if (best == kInf || !(search.get(next).g < here) ||
           std::abs(best - here) > 1e-9 * std::max(1.0, here)) {
         out.cells.clear();
         out.cost = out.length_cells = 0.0;
@@ -382,7 +414,8 @@ struct Planner::Impl {
     oz = pad_z;
     const std::size_t n = box_size();
     make_moves();
-    cost.assign(n, kInf);
+    make_codes();
+    code.assign(n, 0);
     // The cost layer in slabs of layers (rows in 2D), so that the scratch space of the risk
     // passes stays a small fraction of the grid.
     std::vector<std::uint32_t> unused;
@@ -390,9 +423,7 @@ struct Planner::Impl {
                              unused,
                              /*record=*/false);
     scratch = std::vector<std::int32_t>();
-    gr.assign(n, GR{});
-    queue.reset(n);
-    touched.clear();
+    search.reset(n);
     start.reset();
     goal.reset();
     km = 0.0;
@@ -514,7 +545,7 @@ struct Planner::Impl {
   void repair(const std::vector<std::uint32_t>& changed, const std::vector<std::uint32_t>& seeds) {
     if (fresh || (changed.empty() && seeds.empty()))
       return;
-    queue.set_larger_k2_first(false);  // from now on vertices may be underconsistent
+    search.set_larger_k2_first(false);  // from now on vertices may be underconsistent
     sync_start();
     std::vector<std::uint32_t> affected = seeds;
     affected.reserve(seeds.size() + changed.size() * (moves.size() + 1));
@@ -528,9 +559,17 @@ struct Planner::Impl {
     for (const std::uint32_t v : affected) {
       if (!interior(v))
         continue;
-      if (v != goal_v)
-        gr[v].rhs = min_successor(v);
-      update_vertex(v);
+      if (v == goal_v) {
+        update_vertex(v, search.at(v));
+        continue;
+      }
+      const double rhs = min_successor(v);
+      detail::Node* n = search.find(v);
+      if (n == nullptr && rhs == kInf)
+        continue;  // untouched and still unreachable: nothing to store
+      detail::Node& node = n != nullptr ? *n : search.at(v);
+      node.rhs = rhs;
+      update_vertex(v, node);
     }
   }
 
@@ -579,10 +618,12 @@ struct Planner::Impl {
     for (const detail::CellBox& b : difference(old_win, new_win)) {
       for_each_cell(b, [&](const Cell& c) {
         const std::uint32_t v = vertex(Cell{c.x + shift.x, c.y + shift.y, c.z + shift.z});
-        if (queue.contains(v))
-          queue.remove(v);
-        gr[v] = GR{};
-        cost[v] = kInf;
+        if (detail::Node* n = search.find(v)) {
+          if (n->queued())
+            search.remove(*n);
+          *n = detail::Node{};
+        }
+        code[v] = 0;
       });
     }
 
@@ -716,8 +757,7 @@ struct Planner::Impl {
           static_cast<std::size_t>(npx) *
               (static_cast<std::size_t>(y + t.y) + static_cast<std::size_t>(npy) * (z + t.z)));
     };
-    std::vector<double> new_cost(n, kInf);
-    std::vector<GR> new_gr(n);
+    std::vector<std::uint16_t> new_code(n, 0);
     // The kept cells, row by row, in the old box's padded coordinates.
     const std::int32_t run = overlap.hi.x - overlap.lo.x + 1;
     for (std::int32_t z = overlap.lo.z; z <= overlap.hi.z; ++z) {
@@ -727,10 +767,8 @@ struct Planner::Impl {
         const std::int32_t z0 = z + shift.z + oz;
         const std::size_t from = old_index(x0, y0, z0);
         const std::size_t to = new_index(x0, y0, z0);
-        std::copy_n(cost.begin() + static_cast<std::ptrdiff_t>(from), run,
-                    new_cost.begin() + static_cast<std::ptrdiff_t>(to));
-        std::copy_n(gr.begin() + static_cast<std::ptrdiff_t>(from), run,
-                    new_gr.begin() + static_cast<std::ptrdiff_t>(to));
+        std::copy_n(code.begin() + static_cast<std::ptrdiff_t>(from), run,
+                    new_code.begin() + static_cast<std::ptrdiff_t>(to));
       }
     }
     const auto map = [&](std::uint32_t v) {
@@ -738,31 +776,24 @@ struct Planner::Impl {
       decode(v, x, y, z);  // still the old box
       return new_index(x, y, z);
     };
-    // Touched vertices that are kept stay touched; the others were reset in resize().
+    // Touched vertices that are kept keep their values and queue entries; the others were reset
+    // in resize().
     const detail::CellBox kept{
         Cell{overlap.lo.x + shift.x + ox, overlap.lo.y + shift.y + oy, overlap.lo.z + shift.z + oz},
         Cell{overlap.hi.x + shift.x + ox, overlap.hi.y + shift.y + oy,
              overlap.hi.z + shift.z + oz}};
-    std::vector<std::uint32_t> new_touched;
-    for (const std::uint32_t v : touched) {
+    const auto keep = [&](std::uint32_t v) {
       std::int32_t x, y, z;
-      decode(v, x, y, z);
-      if (x >= kept.lo.x && x <= kept.hi.x && y >= kept.lo.y && y <= kept.hi.y && z >= kept.lo.z &&
-          z <= kept.hi.z) {
-        new_touched.push_back(new_index(x, y, z));
-      }
-    }
-    queue.relabel(n, map);
-    for (const std::uint32_t v : new_touched) {
-      if (!queue.contains(v))
-        queue.set_position_marker(v, detail::kNotQueued);
-    }
+      decode(v, x, y, z);  // still the old box
+      return x >= kept.lo.x && x <= kept.hi.x && y >= kept.lo.y && y <= kept.hi.y &&
+             z >= kept.lo.z && z <= kept.hi.z;
+    };
+    detail::SearchState moved = search.relabelled(n, keep, map);
     start_px += t.x;
     start_py += t.y;
     start_pz += t.z;
-    cost = std::move(new_cost);
-    gr = std::move(new_gr);
-    touched = std::move(new_touched);
+    code = std::move(new_code);
+    search = std::move(moved);
     px = npx;
     py = npy;
     pz = npz;
@@ -834,16 +865,16 @@ struct Planner::Impl {
   /// Recomputes C(v) over `region`; appends the vertices whose cost changed.
   void recompute_costs(const detail::CellBox& region, std::vector<std::uint32_t>& changed,
                        bool record = true) {
-    detail::for_each_obstacle_distance_sq(
-        grid, params.risk_radius_cells, region, scratch, [&](const Cell& c, std::int32_t d2) {
-          const std::uint32_t v = vertex(c);
-          const double nc = dsp::cell_cost(grid.at(c), d2, params);
-          if (nc != cost[v]) {
-            cost[v] = nc;
-            if (record)
-              changed.push_back(v);
-          }
-        });
+    detail::for_each_obstacle_distance_sq(grid, params.risk_radius_cells, region, scratch,
+                                          [&](const Cell& c, std::int32_t d2) {
+                                            const std::uint32_t v = vertex(c);
+                                            const std::uint16_t nc = code_for(grid.at(c), d2);
+                                            if (nc != code[v]) {
+                                              code[v] = nc;
+                                              if (record)
+                                                changed.push_back(v);
+                                            }
+                                          });
   }
 };
 
@@ -883,8 +914,10 @@ std::uint64_t Planner::memory_estimate(const GridGeometry& g) {
   const std::uint64_t box = (static_cast<std::uint64_t>(g.size_x) + 2) *
                             (static_cast<std::uint64_t>(g.size_y) + 2) *
                             (static_cast<std::uint64_t>(g.size_z) + pad_z);
-  // C(v), g and rhs, the queue position; the grid copy: one byte per cell.
-  return box * (sizeof(double) + sizeof(GR) + sizeof(std::uint32_t)) +
+  // The cost codes and the search state's page table per cell of the box; the grid copy, one
+  // byte per cell. The search's own values grow with the cells it touches, on top of this.
+  constexpr std::uint64_t page = detail::SearchState::kPageSize;
+  return box * sizeof(std::uint16_t) + (box + page - 1) / page * sizeof(void*) +
          static_cast<std::uint64_t>(g.cell_count());
 }
 
@@ -969,9 +1002,9 @@ PlanResult Planner::plan(const StopCondition& stop) {
     return finish(Status::no_goal);
   if (!s.start)
     return finish(Status::no_start);
-  if (s.cost[s.start_v] == kInf)
+  if (s.code[s.start_v] == 0)
     return finish(Status::start_occupied);
-  if (s.cost[s.goal_v] == kInf)
+  if (s.code[s.goal_v] == 0)
     return finish(Status::goal_occupied);
   // One pass normally. If the path check fails (rounding left a tie between the start's key and
   // a stale vertex on the greedy walk), expand the ties; as a last resort search afresh (a fresh
@@ -990,7 +1023,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
       const Status st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1);
       if (st != Status::ok)
         return st;
-      if (s.gr[s.start_v].g == kInf)
+      if (s.search.get(s.start_v).g == kInf)
         return Status::no_path;
       if (s.extract_path(out))
         return Status::ok;
@@ -1041,14 +1074,14 @@ std::optional<Cell> Planner::goal() const {
 }
 
 double Planner::cell_cost(const Cell& c) const {
-  return impl_->cost[impl_->vertex(c)];
+  return impl_->cost_at(impl_->vertex(c));
 }
 
 std::size_t Planner::memory_bytes() const {
   const Impl& s = *impl_;
-  return s.cost.capacity() * sizeof(double) + s.gr.capacity() * sizeof(GR) +
-         s.queue.memory_bytes() + s.touched.capacity() * sizeof(std::uint32_t) +
-         s.scratch.capacity() * sizeof(std::int32_t);
+  return s.code.capacity() * sizeof(std::uint16_t) + s.code_cost.capacity() * sizeof(double) +
+         (s.free_code.capacity() + s.unknown_code.capacity()) * sizeof(std::uint16_t) +
+         s.search.memory_bytes() + s.scratch.capacity() * sizeof(std::int32_t);
 }
 
 }  // namespace dsp

@@ -122,7 +122,8 @@ int run_simulate(const SimulateOptions& o) {
   } catch (const std::bad_alloc&) {
     std::ostringstream os;
     os << o.truth << ": not enough memory to simulate on " << geo.cell_count()
-       << " cells (the planner keeps about 29 bytes per cell)";
+       << " cells (the planner keeps about 3 bytes per cell, plus 24 for every cell a "
+          "search touches)";
     throw UsageError{os.str()};
   }
   if (r.status == sim::MissionStatus::invalid_input)

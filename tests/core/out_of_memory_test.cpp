@@ -51,7 +51,7 @@ TEST(OutOfMemory, SetMapReportsItAndHoldsNoMap) {
   Planner planner;
   const OccupancyGrid grid = open_grid(200, 200);
   {
-    const FailAbove guard(100'000);  // the 200 x 200 arrays are about 330 kB each
+    const FailAbove guard(50'000);  // the 202 x 202 cost codes take about 82 kB
     EXPECT_EQ(planner.set_map(grid), Status::out_of_memory);
   }
   EXPECT_FALSE(planner.has_map());
@@ -86,7 +86,7 @@ TEST(OutOfMemory, GrowthThatCannotAllocateReportsItAndHoldsNoMap) {
   ASSERT_TRUE(planner.plan(Cell{0, 0, 0}, Cell{99, 99, 0}).ok());
   OccupancyGrid bigger = open_grid(400, 400);  // allocated before the failures start
   {
-    const FailAbove guard(500'000);  // a 400 x 400 box needs far more
+    const FailAbove guard(200'000);  // the cost codes of a 400 x 400 box take over 320 kB
     EXPECT_EQ(planner.update_map(std::move(bigger)), Status::out_of_memory);
   }
   EXPECT_FALSE(planner.has_map());
@@ -97,8 +97,10 @@ TEST(OutOfMemory, EstimateCoversTheArrays) {
   g.size_x = 100;
   g.size_y = 100;
   g.size_z = 10;
-  // 102 x 102 x 12 padded cells of 28 bytes, and the 100 000-cell grid.
-  EXPECT_EQ(Planner::memory_estimate(g), 102u * 102u * 12u * 28u + 100'000u);
+  // 102 x 102 x 12 padded cells with a 2-byte cost code each, one 8-byte page-table entry per 64
+  // of them, and the 100 000-cell grid. The search state grows with the cells a search touches.
+  const std::uint64_t box = 102u * 102u * 12u;
+  EXPECT_EQ(Planner::memory_estimate(g), box * 2u + (box + 63u) / 64u * 8u + 100'000u);
   Planner planner;
   ASSERT_EQ(planner.set_map(OccupancyGrid(g)), Status::ok);
   EXPECT_LE(planner.memory_bytes(), Planner::memory_estimate(g));

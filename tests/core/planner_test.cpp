@@ -203,7 +203,7 @@ TEST(Planner, InterruptedSearchResumes) {
   EXPECT_NEAR(r.cost, 49.0 + 150.0 * std::sqrt(2.0), 1e-9);
 }
 
-TEST(Planner, MemoryIsAFewDozenBytesPerCell) {
+TEST(Planner, MemoryIsAFewBytesPerCell) {
   GridGeometry g;
   g.size_x = g.size_y = 100;
   g.size_z = 10;
@@ -211,7 +211,36 @@ TEST(Planner, MemoryIsAFewDozenBytesPerCell) {
   ASSERT_EQ(planner.set_map(OccupancyGrid(g)), Status::ok);
   ASSERT_TRUE(planner.plan(Cell{0, 0, 0}, Cell{99, 99, 9}).ok());
   const double per_cell = static_cast<double>(planner.memory_bytes()) / 1e5;
-  EXPECT_LT(per_cell, 64.0) << "the released D*+ spends about 12 KB per voxel";
+  EXPECT_LT(per_cell, 8.0) << "the released D*+ spends about 12 KB per voxel";
+}
+
+TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
+  GridGeometry g;
+  g.size_x = g.size_y = 1000;
+  OccupancyGrid grid(g);
+  for (std::int32_t x = 900; x <= 902; ++x) {  // a walled-in start at (901, 901)
+    for (std::int32_t y = 900; y <= 902; ++y) {
+      if (x != 901 || y != 901)
+        grid.set(Cell{x, y, 0}, CellState::occupied);
+    }
+  }
+  CostParams params;
+  params.risk_radius_cells = 0;
+  Planner planner;
+  ASSERT_EQ(planner.set_map(grid, params), Status::ok);
+  const std::size_t empty = planner.memory_bytes();
+  // A short plan touches a few hundred cells: a few pages of search state, in the first chunk of
+  // 256 pages (393 kB).
+  ASSERT_TRUE(planner.plan(Cell{10, 10, 0}, Cell{20, 20, 0}).ok());
+  EXPECT_LT(planner.memory_bytes() - empty, std::size_t{500'000});
+  // The search runs from the goal, so an unreachable start floods the whole map: about 24 bytes
+  // for every cell.
+  EXPECT_EQ(planner.plan(Cell{901, 901, 0}, Cell{20, 20, 0}).status, Status::no_path);
+  EXPECT_GT(planner.memory_bytes() - empty, std::size_t{24'000'000});
+  // A new search reuses the pages.
+  const std::size_t flooded = planner.memory_bytes();
+  ASSERT_TRUE(planner.plan(Cell{10, 10, 0}, Cell{30, 30, 0}).ok());
+  EXPECT_EQ(planner.memory_bytes(), flooded);
 }
 
 }  // namespace
