@@ -4,7 +4,9 @@
 // queries, incremental replan against a fresh search after a batch of changed cells across the
 // path, and peak memory. Each map runs in a child process, so its peak memory is its own.
 //
-//   dsp_scenarios [--suite quick|full] [--json FILE] [--data DIR]
+//   dsp_scenarios [--suite quick|full] [--only TEXT] [--json FILE] [--data DIR]
+//
+// --only runs the entries whose name contains TEXT.
 //
 // Progress goes to stderr; the table to stdout; --json writes one object per map.
 #include <sys/resource.h>
@@ -44,7 +46,7 @@ struct Entry {
   std::size_t every = 1;
   std::size_t random_queries = 0;
   std::int32_t risk_radius = 2;
-  std::size_t replans = 5;  ///< the last (longest) queries also get an update batch
+  std::size_t replans = 10;  ///< the last (longest) queries also get update batches
 };
 
 std::vector<Entry> suite(const std::string& name) {
@@ -100,11 +102,19 @@ double quantile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - frac) + v[i + 1] * frac : v[i];
 }
 
-/// About 30 cells in a ball around the middle of `path`, start and goal excluded.
+/// Where along the path an update batch lands: "near" is where a robot's sensor sees changes, a
+/// tenth of the way along (at least 4 cells ahead of the start); "mid" is the middle of the path.
+enum class Where { near, mid };
+
+/// About 30 cells in a ball (29 in a disc of radius 3 in 2D, 33 in a ball of radius 2 in 3D)
+/// around a cell of `path`, start and goal excluded.
 std::vector<dsp::CellUpdate> clump(const std::vector<dsp::Cell>& path, const dsp::GridGeometry& g,
-                                   dsp::CellState s) {
+                                   dsp::CellState s, Where where) {
   std::vector<dsp::CellUpdate> out;
-  const dsp::Cell c = path[path.size() / 2];
+  const std::size_t at =
+      where == Where::mid ? path.size() / 2
+                          : std::min(path.size() / 2, std::max<std::size_t>(4, path.size() / 10));
+  const dsp::Cell c = path[at];
   const std::int32_t r = g.is_2d() ? 3 : 2;
   for (std::int32_t dz = g.is_2d() ? 0 : -r; dz <= (g.is_2d() ? 0 : r); ++dz)
     for (std::int32_t dy = -r; dy <= r; ++dy)
@@ -157,7 +167,7 @@ nlohmann::ordered_json run_entry(const Entry& e, const std::string& data) {
   std::uint64_t expansions = 0, mismatches = 0;
   double search_s = 0.0;
   dsp::bench::TextbookAStar astar(map.value(), params);
-  std::vector<double> replan_s, fresh_s;
+  std::vector<double> replan_s[2], fresh_s[2];
   for (std::size_t i = 0; i < queries.size(); ++i) {
     if (i % 16 == 0)
       std::fprintf(stderr, "\r  %s: query %zu/%zu   ", e.name.c_str(), i, queries.size());
@@ -172,23 +182,28 @@ nlohmann::ordered_json run_entry(const Entry& e, const std::string& data) {
     astar_s.push_back(seconds_since(t0));
     if (a.found != r.ok() || (r.ok() && std::abs(a.cost - r.cost) > 1e-9 * std::max(1.0, a.cost)))
       ++mismatches;
-    if (i + e.replans >= queries.size() && r.ok() && r.cells.size() > 4) {
-      // A batch of about 30 cells across the middle of the path: incremental replan against a
-      // fresh search on the changed map; then the cells are restored.
-      const auto block = clump(r.cells, map.value().geometry(), dsp::CellState::occupied);
-      std::vector<dsp::CellUpdate> restore;
-      for (const dsp::CellUpdate& u : block)
-        restore.push_back({u.cell, planner.grid().at(u.cell)});
-      planner.update_cells(block);
-      const dsp::PlanResult inc = planner.plan();
-      planner.set_goal(q.goal);
-      const dsp::PlanResult fresh = planner.plan();
-      if (inc.status != fresh.status ||
-          (inc.ok() && std::abs(inc.cost - fresh.cost) > 1e-9 * fresh.cost))
-        ++mismatches;
-      replan_s.push_back(inc.stats.elapsed_s);
-      fresh_s.push_back(fresh.stats.elapsed_s);
-      planner.update_cells(restore);
+    if (i + e.replans >= queries.size() && r.ok() && r.cells.size() > 8) {
+      // A batch of about 30 cells across the path, near the robot and in the middle: the
+      // incremental replan against a fresh search on the changed map; then the cells are
+      // restored and the search is made fresh again.
+      for (const Where where : {Where::near, Where::mid}) {
+        const auto block = clump(r.cells, map.value().geometry(), dsp::CellState::occupied, where);
+        std::vector<dsp::CellUpdate> restore;
+        for (const dsp::CellUpdate& u : block)
+          restore.push_back({u.cell, planner.grid().at(u.cell)});
+        planner.update_cells(block);
+        const dsp::PlanResult inc = planner.plan();
+        planner.set_goal(q.goal);
+        const dsp::PlanResult fresh = planner.plan();
+        if (inc.status != fresh.status ||
+            (inc.ok() && std::abs(inc.cost - fresh.cost) > 1e-9 * fresh.cost))
+          ++mismatches;
+        replan_s[static_cast<int>(where)].push_back(inc.stats.elapsed_s);
+        fresh_s[static_cast<int>(where)].push_back(fresh.stats.elapsed_s);
+        planner.update_cells(restore);
+        planner.set_goal(q.goal);
+        (void)planner.plan();
+      }
     }
   }
   std::fprintf(stderr, "\r  %s: %zu queries done          \n", e.name.c_str(), queries.size());
@@ -199,8 +214,11 @@ nlohmann::ordered_json run_entry(const Entry& e, const std::string& data) {
   j["astar_median_s"] = quantile(astar_s, 0.5);
   j["astar_over_dsp"] =
       quantile(plan_s, 0.5) > 0 ? quantile(astar_s, 0.5) / quantile(plan_s, 0.5) : 0.0;
-  j["replan_median_s"] = quantile(replan_s, 0.5);
-  j["fresh_after_update_median_s"] = quantile(fresh_s, 0.5);
+  j["replans"] = replan_s[0].size();
+  j["replan_near_median_s"] = quantile(replan_s[0], 0.5);
+  j["fresh_near_median_s"] = quantile(fresh_s[0], 0.5);
+  j["replan_mid_median_s"] = quantile(replan_s[1], 0.5);
+  j["fresh_mid_median_s"] = quantile(fresh_s[1], 0.5);
   j["cost_mismatches"] = mismatches;
   j["planner_bytes"] = planner.memory_bytes();
   return j;
@@ -241,14 +259,18 @@ nlohmann::ordered_json run_isolated(const Entry& e, const std::string& data) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string suite_name = "full", json_path, data = DSP_TEST_DATA_DIR;
+  std::string suite_name = "full", json_path, data = DSP_TEST_DATA_DIR, only;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if ((a == "--suite" || a == "--json" || a == "--data") && i + 1 < argc) {
-      (a == "--suite" ? suite_name : a == "--json" ? json_path : data) = argv[++i];
+    if ((a == "--suite" || a == "--json" || a == "--data" || a == "--only") && i + 1 < argc) {
+      (a == "--suite"  ? suite_name
+       : a == "--json" ? json_path
+       : a == "--only" ? only
+                       : data) = argv[++i];
     } else {
       std::fprintf(stderr,
-                   "usage: dsp_scenarios [--suite quick|full] [--json FILE] [--data DIR]\n");
+                   "usage: dsp_scenarios [--suite quick|full] [--only TEXT] [--json FILE] "
+                   "[--data DIR]\n");
       return 2;
     }
   }
@@ -257,15 +279,22 @@ int main(int argc, char** argv) {
     return 2;
   }
   nlohmann::ordered_json all = nlohmann::ordered_json::array();
-  const std::vector<Entry> entries = suite(suite_name);
+  std::vector<Entry> entries = suite(suite_name);
+  std::erase_if(entries, [&](const Entry& e) { return e.name.find(only) == std::string::npos; });
+  if (entries.empty()) {
+    std::fprintf(stderr, "dsp_scenarios: --only '%s' matches no entry of the suite\n",
+                 only.c_str());
+    return 2;
+  }
   for (std::size_t k = 0; k < entries.size(); ++k) {
     std::fprintf(stderr, "[%zu/%zu] %s\n", k + 1, entries.size(), entries[k].name.c_str());
     all.push_back(run_isolated(entries[k], data));
   }
   std::printf(
       "| map | cells | r | load s | grid+risk s | queries | plan median ms | p95 ms | "
-      "Mexp/s | A* median ms | A*/dsp | replan ms | fresh ms | peak MB | cost mismatches |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "Mexp/s | A* median ms | A*/dsp | replans | near: replan / fresh ms | mid: replan / fresh "
+      "ms | peak MB | cost mismatches |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   int failures = 0;
   for (const auto& j : all) {
     if (j.contains("error")) {
@@ -275,15 +304,16 @@ int main(int argc, char** argv) {
       continue;
     }
     std::printf(
-        "| %s | %zu | %d | %.3f | %.3f | %zu | %.3f | %.3f | %.2f | %.3f | %.2f | %.3f | %.3f | "
-        "%.0f | %llu |\n",
+        "| %s | %zu | %d | %.3f | %.3f | %zu | %.3f | %.3f | %.2f | %.3f | %.2f | %zu | %.3f / "
+        "%.3f | %.3f / %.3f | %.0f | %llu |\n",
         j["map"].get<std::string>().c_str(), j["cells"].get<std::size_t>(),
         j["risk_radius"].get<int>(), j["load_s"].get<double>(), j["grid_and_risk_s"].get<double>(),
         j["queries"].get<std::size_t>(), 1e3 * j["plan_median_s"].get<double>(),
         1e3 * j["plan_p95_s"].get<double>(), j["expansions_per_s"].get<double>() / 1e6,
         1e3 * j["astar_median_s"].get<double>(), j["astar_over_dsp"].get<double>(),
-        1e3 * j["replan_median_s"].get<double>(),
-        1e3 * j["fresh_after_update_median_s"].get<double>(), j["peak_rss_mb"].get<double>(),
+        j["replans"].get<std::size_t>(), 1e3 * j["replan_near_median_s"].get<double>(),
+        1e3 * j["fresh_near_median_s"].get<double>(), 1e3 * j["replan_mid_median_s"].get<double>(),
+        1e3 * j["fresh_mid_median_s"].get<double>(), j["peak_rss_mb"].get<double>(),
         static_cast<unsigned long long>(j["cost_mismatches"].get<std::uint64_t>()));
     failures += j["cost_mismatches"].get<std::uint64_t>() != 0;
   }
