@@ -92,7 +92,8 @@ struct Planner::Impl {
   std::int32_t last_px = 0, last_py = 0, last_pz = 0;     // the start at the last k_m update
   double start_delta = 0.0;  // the heuristic's start term in force (see heuristic_at)
   double km = 0.0;
-  bool fresh = true;  // the search must be initialised by the next plan()
+  bool fresh = true;                    // the search must be initialised by the next plan()
+  std::size_t search_memory_limit = 0;  // for plan() only; 0: none
   SearchStats stats;
 
   // ---- indexing ----
@@ -902,7 +903,9 @@ Status Planner::guarded(const std::function<void()>& change) {
     change();
     return Status::ok;
   } catch (const std::bad_alloc&) {
+    const std::size_t limit = impl_->search_memory_limit;
     *impl_ = Impl{};  // releases everything: no half-built map is left behind
+    impl_->search_memory_limit = limit;
     return Status::out_of_memory;
   }
 }
@@ -1030,6 +1033,12 @@ PlanResult Planner::plan(const StopCondition& stop) {
     }
     return Status::no_path;
   };
+  // The search memory bound holds within plan() only (see set_search_memory_limit).
+  struct Bound {
+    detail::SearchState& state;
+    ~Bound() { state.set_memory_limit(0); }
+  } bound{s.search};
+  s.search.set_memory_limit(s.search_memory_limit);
   try {
     return finish(search());
   } catch (const std::bad_alloc&) {
@@ -1075,6 +1084,13 @@ std::optional<Cell> Planner::goal() const {
 
 double Planner::cell_cost(const Cell& c) const {
   return impl_->cost_at(impl_->vertex(c));
+}
+
+void Planner::set_search_memory_limit(std::size_t bytes) {
+  impl_->search_memory_limit = bytes;
+}
+std::size_t Planner::search_memory_limit() const {
+  return impl_->search_memory_limit;
 }
 
 std::size_t Planner::memory_bytes() const {

@@ -173,6 +173,11 @@ void install_map(Planner& planner, OccupancyGrid map, const CostParams& params,
   }
   if (st != Status::ok)
     throw UsageError{path + ": the planner refused the map"};
+  // The rest of the budget bounds each search (its state grows with the cells it touches): a
+  // query that would need more ends with status out_of_memory.
+  const std::uint64_t limit = memory_limit(memory);
+  planner.set_search_memory_limit(
+      static_cast<std::size_t>(std::max<std::uint64_t>(1, limit - need)));
 }
 
 void check_endpoint_flags(const std::string& cell, const std::string& world,

@@ -84,7 +84,7 @@ std::uint64_t require_memory(const std::string& path, const GridGeometry& geo,
                              std::uint64_t other_bytes, const MemoryOptions& memory);
 /// planner.set_map(), refused up front when Planner::memory_estimate() plus `other_bytes` (other
 /// grids the command keeps) exceeds the limit; a refused map or too little memory is a
-/// UsageError naming the file.
+/// UsageError naming the file. The rest of the limit becomes the planner's search memory limit.
 void install_map(Planner& planner, OccupancyGrid map, const CostParams& params,
                  const std::string& path, const MemoryOptions& memory = {},
                  std::uint64_t other_bytes = 0);

@@ -129,6 +129,13 @@ class Planner {
   /// Bytes held by the planner's per-cell arrays and queue (not counting the grid copy).
   [[nodiscard]] std::size_t memory_bytes() const;
 
+  /// Bounds the memory of the search state (g, rhs and the queue, which grow with the cells a
+  /// search touches) to about `bytes`; 0 (the default) means no bound. A plan() that would need
+  /// more stops with Status::out_of_memory, keeping the map (the next plan() searches afresh).
+  /// Map changes are not bounded by it: their repairs touch a few cells around each change.
+  void set_search_memory_limit(std::size_t bytes);
+  [[nodiscard]] std::size_t search_memory_limit() const;
+
  private:
   struct Impl;
   /// Runs a change of the map; on std::bad_alloc the planner is emptied and out_of_memory

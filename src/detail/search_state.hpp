@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <new>
 #include <vector>
 
 namespace dsp::detail {
@@ -112,6 +113,10 @@ class SearchState {
   }
 
   [[nodiscard]] std::size_t pages_in_use() const { return pages_in_use_; }
+  /// Bytes the pages and the queue may take (0: no limit). A page chunk that would pass it is
+  /// not allocated: at() throws std::bad_alloc instead, as when the allocation itself fails.
+  /// The queue holds at most one entry per allocated vertex, so it is checked with the chunks.
+  void set_memory_limit(std::size_t bytes) { memory_limit_ = bytes; }
   [[nodiscard]] std::size_t memory_bytes() const {
     return table_.capacity() * sizeof(Node*) + used_.capacity() * sizeof(std::uint32_t) +
            chunks_.size() * kPagesPerChunk * kPageSize * sizeof(Node) +
@@ -195,6 +200,7 @@ class SearchState {
     out.heap_ = heap_;
     for (Entry& e : out.heap_)
       e.vertex = map(e.vertex);
+    out.memory_limit_ = memory_limit_;
     return out;
   }
 
@@ -210,8 +216,12 @@ class SearchState {
 
   Node* new_page(std::uint32_t t) {
     const std::size_t chunk = pages_in_use_ / kPagesPerChunk;
-    if (chunk == chunks_.size())
+    if (chunk == chunks_.size()) {
+      constexpr std::size_t chunk_bytes = kPagesPerChunk * kPageSize * sizeof(Node);
+      if (memory_limit_ != 0 && memory_bytes() + chunk_bytes > memory_limit_)
+        throw std::bad_alloc();
       chunks_.push_back(std::make_unique<Node[]>(kPagesPerChunk * kPageSize));
+    }
     Node* page = chunks_[chunk].get() + (pages_in_use_ % kPagesPerChunk) * kPageSize;
     for (std::uint32_t i = 0; i < kPageSize; ++i)
       page[i] = Node{};
@@ -231,6 +241,7 @@ class SearchState {
         page[i] = from[i];
     }
     heap_ = other.heap_;
+    memory_limit_ = other.memory_limit_;
   }
 
   void place(std::size_t i, const Entry& e) {
@@ -271,6 +282,7 @@ class SearchState {
   std::size_t pages_in_use_ = 0;
   std::vector<Entry> heap_;
   bool larger_k2_first_ = false;
+  std::size_t memory_limit_ = 0;
 };
 
 }  // namespace dsp::detail

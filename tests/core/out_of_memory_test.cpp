@@ -92,6 +92,35 @@ TEST(OutOfMemory, GrowthThatCannotAllocateReportsItAndHoldsNoMap) {
   EXPECT_FALSE(planner.has_map());
 }
 
+TEST(OutOfMemory, ASearchMemoryLimitStopsAFloodAndKeepsTheMap) {
+  OccupancyGrid grid = open_grid(1000, 1000);
+  for (std::int32_t x = 900; x <= 902; ++x) {  // a walled-in start at (901, 901): a flood
+    for (std::int32_t y = 900; y <= 902; ++y) {
+      if (x != 901 || y != 901)
+        grid.set(Cell{x, y, 0}, CellState::occupied);
+    }
+  }
+  CostParams params;
+  params.risk_radius_cells = 0;
+  Planner planner;
+  ASSERT_EQ(planner.set_map(grid, params), Status::ok);
+  planner.set_search_memory_limit(4'000'000);  // the flood needs about 24 MB
+  EXPECT_EQ(planner.search_memory_limit(), 4'000'000u);
+  const PlanResult flood = planner.plan(Cell{901, 901, 0}, Cell{20, 20, 0});
+  EXPECT_EQ(flood.status, Status::out_of_memory);
+  EXPECT_LE(planner.memory_bytes(), std::size_t{4'000'000} + 2'200'000);  // + the cost codes
+  // A plan that fits still works on the same planner, and map changes are not bounded.
+  const PlanResult near = planner.plan(Cell{30, 30, 0}, Cell{20, 20, 0});
+  ASSERT_TRUE(near.ok());
+  EXPECT_NEAR(near.cost, 10.0 * std::sqrt(2.0), 1e-9);
+  const CellUpdate wall[] = {{Cell{25, 25, 0}, CellState::occupied}};
+  EXPECT_EQ(planner.update_cells(wall), Status::ok);
+  EXPECT_TRUE(planner.plan().ok());
+  // Without the limit the flood runs to its end.
+  planner.set_search_memory_limit(0);
+  EXPECT_EQ(planner.plan(Cell{901, 901, 0}, Cell{20, 20, 0}).status, Status::no_path);
+}
+
 TEST(OutOfMemory, EstimateCoversTheArrays) {
   GridGeometry g;
   g.size_x = 100;

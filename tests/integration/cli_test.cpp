@@ -179,4 +179,32 @@ TEST(Cli, InfoDescribesTheMap) {
   EXPECT_NE(r.out.find("2D grid 49 x 49 x 1 cells"), std::string::npos) << r.out;
 }
 
+// --max-memory bounds the search too: the grid fits, but a query that floods the map (its start
+// is walled in) would need more, and ends with status out_of_memory while the others run.
+TEST(Cli, MaxMemoryBoundsTheSearch) {
+  const Scratch dir;
+  std::string map = "type octile\nheight 600\nwidth 600\nmap\n";
+  for (int y = 0; y < 600; ++y) {
+    std::string row(600, '.');
+    if (y >= 499 && y <= 501) {
+      for (int x = 499; x <= 501; ++x)
+        row[static_cast<std::size_t>(x)] = (x == 500 && y == 500) ? '.' : '@';
+    }
+    map += row + "\n";
+  }
+  const std::string path = dir.write("walled.map", map);
+  const std::string queries = dir.write("q.txt", "500 500 10 10\n20 20 10 10\n");
+  const std::string args =
+      "plan --map " + path + " --queries " + queries + " --risk-radius 0 --output json";
+  const Output bounded = run(args + " --max-memory 3");
+  ASSERT_EQ(bounded.exit_code, 0) << bounded.err;
+  const auto lines = bounded.out_lines();
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(nlohmann::json::parse(lines[0]).at("status"), "out_of_memory");
+  EXPECT_EQ(nlohmann::json::parse(lines[1]).at("status"), "ok");
+  const Output free = run(args);
+  ASSERT_EQ(free.exit_code, 0) << free.err;
+  EXPECT_EQ(nlohmann::json::parse(free.out_lines().at(0)).at("status"), "no_path");
+}
+
 }  // namespace
