@@ -90,7 +90,17 @@ struct Planner::Impl {
   std::uint32_t start_v = 0, goal_v = 0;
   std::int32_t start_px = 0, start_py = 0, start_pz = 0;  // padded coordinates of the start
   std::int32_t last_px = 0, last_py = 0, last_pz = 0;     // the start at the last k_m update
-  double start_delta = 0.0;  // the heuristic's start term in force (see heuristic_at)
+  /// The heuristic's start region (see heuristic_at): exact costs from the start to the cells a
+  /// small Dijkstra settled in a box around it, and the least extra cost E of leaving them.
+  struct Escape {
+    bool active = false;                  // false: no table, E = (C(start) - C_f) / 2
+    std::int32_t cx = 0, cy = 0, cz = 0;  // padded coordinates of the start it belongs to
+    std::int32_t side = 0, layers = 1;    // the box: side x side x layers cells around (cx, cy, cz)
+    std::vector<double> dist;             // exact cost from the start, +infinity if not settled
+    double extra = 0.0;                   // E
+  };
+  Escape escape;
+  bool escape_dirty = false;  // costs changed within the start region since `escape` was made
   double km = 0.0;
   bool fresh = true;                    // the search must be initialised by the next plan()
   std::size_t search_memory_limit = 0;  // for plan() only; 0: none
@@ -177,22 +187,157 @@ struct Planner::Impl {
   }
 
   // ---- D* Lite ----
-  /// The heuristic: a lower bound on the cost from the start to padded coordinates (x, y, z),
-  /// C_f x octile distance plus, for every vertex but the start, start_delta = (C(start) - C_f)/2.
-  /// Every path leaves the start by a move costing |step| (C(start) + C(next)) / 2 >= |step| C_f
-  /// + (C(start) - C_f) / 2, so the bound holds, and it is consistent (a move into the start
-  /// costs at least C_f |step| + start_delta). Without the term, a start with a high risk cost
-  /// (next to an obstacle: C_u / 3) adds the same constant to every path and the search floods
-  /// everything cheaper than that constant.
+  /// The heuristic h(v): a lower bound on the cost from the start to padded coordinates
+  /// (x, y, z). Far from the start it is f(v) = C_f octile(start, v) + E; near a start in a risk
+  /// or unknown region it is min(d(v), f(v)) on the cells d is known for; h(start) = 0.
+  ///
+  /// Why: D* Lite searches from the goal, and every key of it carries the cost of leaving the
+  /// start. A start deep in a risk region (every cell near it costs hundreds or thousands) makes
+  /// every path dear by a constant that C_f octile does not see, and the search floods everything
+  /// cheaper than that constant. So before searching, a small Dijkstra from the start (a box of
+  /// radius kEscapeRadius, at most kEscapePops cells) settles a set S of cells with exact costs
+  /// d, and E = min over the unsettled neighbours v of S of (tentative d(v) - C_f octile(v)).
+  ///  - Admissible: a path to v outside S leaves S by some move u -> w, so it costs at least
+  ///    d(u) + c(u, w) + C_f octile(w, v) >= C_f octile(w) + E + C_f octile(w, v) >=
+  ///    C_f octile(v) + E, since moves cost at least C_f |step|.
+  ///  - Consistent: f and d are each consistent (d is an exact distance, and f moves by at most
+  ///    C_f |step| per move), min keeps that, and across the border of S f(w) <= d(u) + c(u, w)
+  ///    by the choice of E.
+  /// Without the region (a start with cost C_f, or no way out of the box) E is
+  /// (C(start) - C_f)/2: every path leaves the start by a move costing
+  /// |step| (C(start) + C(next)) / 2 >= |step| C_f + (C(start) - C_f) / 2.
   [[nodiscard]] double heuristic_at(std::int32_t x, std::int32_t y, std::int32_t z) const {
-    const bool at_start = x == start_px && y == start_py && z == start_pz;
-    return params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz) +
-           (at_start ? 0.0 : start_delta);
+    if (x == start_px && y == start_py && z == start_pz)
+      return 0.0;
+    const double f =
+        params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz) + escape.extra;
+    if (escape.active) {
+      const std::int32_t r = escape.side / 2;
+      const std::int32_t lx = x - escape.cx + r, ly = y - escape.cy + r,
+                         lz = z - escape.cz + (escape.layers / 2);
+      if (lx >= 0 && ly >= 0 && lz >= 0 && lx < escape.side && ly < escape.side &&
+          lz < escape.layers) {
+        const double d = escape.dist[static_cast<std::size_t>(
+            lx + escape.side * (ly + static_cast<std::int64_t>(escape.side) * lz))];
+        return std::min(d, f);
+      }
+    }
+    return f;
   }
-  /// start_delta for the current start and costs (0 for an occupied start: no path leaves it).
-  [[nodiscard]] double current_start_delta() const {
-    const double c = cost_at(start_v);
-    return c == kInf ? 0.0 : 0.5 * (c - params.free_cost);
+  // The start region's box and how many cells its Dijkstra settles at most. Measured with
+  // dsp_scenarios (BENCHMARKS.md): 512 to 4096 pops gave the same tails; the 3D radius took the
+  // Warframe Simple p95 from 537 ms (no region) to 30 ms (10) and 26 ms (12); in 2D the radius
+  // made no measurable difference between 2 and 16 on random512.
+  static constexpr std::int32_t kEscapeRadius2d = 16;
+  static constexpr std::int32_t kEscapeRadius3d = 12;
+  static constexpr std::size_t kEscapePops = 1024;
+  [[nodiscard]] std::int32_t escape_radius() const {
+    return pad_z == 0 ? kEscapeRadius2d : kEscapeRadius3d;
+  }
+  /// The start region for the current start and costs (see heuristic_at).
+  [[nodiscard]] Escape make_escape() const {
+    Escape e;
+    e.cx = start_px;
+    e.cy = start_py;
+    e.cz = start_pz;
+    const double cs = cost_at(start_v);
+    e.extra = cs == kInf ? 0.0 : 0.5 * (cs - params.free_cost);
+    if (cs == kInf || !(cs > params.free_cost))
+      return e;
+    const std::int32_t r = escape_radius();
+    const std::int32_t rz = pad_z == 0 ? 0 : r;
+    e.side = 2 * r + 1;
+    e.layers = 2 * rz + 1;
+    const std::size_t n = static_cast<std::size_t>(e.side) * static_cast<std::size_t>(e.side) *
+                          static_cast<std::size_t>(e.layers);
+    std::vector<double> tentative(n, kInf);
+    e.dist.assign(n, kInf);
+    const auto local = [&](std::int32_t lx, std::int32_t ly, std::int32_t lz) {
+      return static_cast<std::size_t>(lx + e.side * (ly + static_cast<std::int64_t>(e.side) * lz));
+    };
+    using Item = std::pair<double, std::uint32_t>;
+    std::vector<Item> heap;
+    const auto later = [](const Item& a, const Item& b) { return a.first > b.first; };
+    const std::size_t centre = local(r, r, rz);
+    tentative[centre] = 0.0;
+    heap.emplace_back(0.0, static_cast<std::uint32_t>(centre));
+    std::size_t pops = 0;
+    while (!heap.empty() && pops < kEscapePops) {
+      std::pop_heap(heap.begin(), heap.end(), later);
+      const auto [t, i] = heap.back();
+      heap.pop_back();
+      if (e.dist[i] != kInf || t > tentative[i])
+        continue;
+      const std::int32_t lx = static_cast<std::int32_t>(i % static_cast<std::uint32_t>(e.side));
+      const std::int32_t ly = static_cast<std::int32_t>(i / static_cast<std::uint32_t>(e.side) %
+                                                        static_cast<std::uint32_t>(e.side));
+      const std::int32_t lz = static_cast<std::int32_t>(
+          i / (static_cast<std::uint32_t>(e.side) * static_cast<std::uint32_t>(e.side)));
+      // A cell on the border of the box stays unsettled (its neighbours may lie outside): every
+      // settled cell then has its exact cost, as in a Dijkstra over the whole map.
+      if (lx == 0 || ly == 0 || lx == e.side - 1 || ly == e.side - 1 ||
+          (rz > 0 && (lz == 0 || lz == e.layers - 1)))
+        break;
+      e.dist[i] = t;
+      ++pops;
+      const std::uint32_t u = static_cast<std::uint32_t>(
+          static_cast<std::int64_t>(start_v) + (lx - r) +
+          static_cast<std::int64_t>(px) * ((ly - r) + static_cast<std::int64_t>(py) * (lz - rz)));
+      Hood h;
+      gather(u, h);
+      for (const Move& m : moves) {
+        const double c = edge(h, m);
+        if (c == kInf)
+          continue;
+        const std::size_t j = local(lx + m.dx, ly + m.dy, lz + m.dz);
+        if (e.dist[j] == kInf && t + c < tentative[j]) {
+          tentative[j] = t + c;
+          heap.emplace_back(t + c, static_cast<std::uint32_t>(j));
+          std::push_heap(heap.begin(), heap.end(), later);
+        }
+      }
+    }
+    double extra = kInf;
+    for (std::int32_t lz = 0; lz < e.layers; ++lz) {
+      for (std::int32_t ly = 0; ly < e.side; ++ly) {
+        for (std::int32_t lx = 0; lx < e.side; ++lx) {
+          const std::size_t i = local(lx, ly, lz);
+          if (e.dist[i] == kInf && tentative[i] != kInf) {
+            extra = std::min(
+                extra, tentative[i] - params.free_cost * octile_distance(lx - r, ly - r, lz - rz));
+          }
+        }
+      }
+    }
+    if (extra == kInf)
+      return e;  // no way out of the settled cells: only the one-move bound holds beyond them
+    e.active = true;
+    e.extra = std::max(e.extra, extra);
+    return e;
+  }
+  /// By how much h can drop anywhere from `a` to `b`, two start regions of the same start.
+  [[nodiscard]] double max_drop(const Escape& a, const Escape& b) const {
+    double drop = a.extra - b.extra;  // far from the start
+    const Escape& box = a.active ? a : b;
+    if (!box.active)
+      return drop;
+    const std::int32_t r = box.side / 2, rz = box.layers / 2;
+    for (std::int32_t lz = 0; lz < box.layers; ++lz) {
+      for (std::int32_t ly = 0; ly < box.side; ++ly) {
+        for (std::int32_t lx = 0; lx < box.side; ++lx) {
+          if (lx == r && ly == r && lz == rz)
+            continue;  // h(start) = 0 in both
+          const std::size_t i = static_cast<std::size_t>(
+              lx + box.side * (ly + static_cast<std::int64_t>(box.side) * lz));
+          const double oct = params.free_cost * octile_distance(lx - r, ly - r, lz - rz);
+          const double ha = std::min(a.active ? a.dist[i] : kInf, oct + a.extra);
+          const double hb = std::min(b.active ? b.dist[i] : kInf, oct + b.extra);
+          if (ha != kInf)
+            drop = std::max(drop, ha - hb);
+        }
+      }
+    }
+    return drop;
   }
   [[nodiscard]] detail::Key calculate_key_at(const detail::Node& n, std::int32_t x, std::int32_t y,
                                              std::int32_t z) const {
@@ -258,7 +403,8 @@ struct Planner::Impl {
     last_px = start_px;
     last_py = start_py;
     last_pz = start_pz;
-    start_delta = current_start_delta();
+    escape = make_escape();
+    escape_dirty = false;
     detail::Node& goal_node = search.at(goal_v);
     goal_node.rhs = 0.0;
     update_vertex(goal_v, goal_node);
@@ -266,21 +412,39 @@ struct Planner::Impl {
   }
   /// k_m absorbs the changes of the heuristic since keys were last computed, keeping every queued
   /// key a lower bound: by how much h(s) can drop for any s. When the start moved from a to b that
-  /// is at most C_f octile(a, b) + delta(a) (at s = b); when only its cost changed, by how much
-  /// delta dropped.
+  /// is at most C_f octile(a, b) + E(a) (h_a <= C_f octile(a, s) + E(a) and h_b >= C_f
+  /// octile(b, s)); when only costs near the start changed, the largest drop between the two
+  /// start regions, computed cell by cell.
   void sync_start() {
-    const double delta = current_start_delta();
     if (last_px != start_px || last_py != start_py || last_pz != start_pz) {
       km += params.free_cost *
                 octile_distance(last_px - start_px, last_py - start_py, last_pz - start_pz) +
-            start_delta;
+            escape.extra;
       last_px = start_px;
       last_py = start_py;
       last_pz = start_pz;
-    } else if (delta < start_delta) {
-      km += start_delta - delta;
+      escape = make_escape();
+    } else if (escape_dirty) {
+      Escape next = make_escape();
+      km += std::max(0.0, max_drop(escape, next));
+      escape = std::move(next);
     }
-    start_delta = delta;
+    escape_dirty = false;
+  }
+  /// Marks the start region stale when a changed cost lies in it (or next to it).
+  void note_changes_near_start(const std::vector<std::uint32_t>& changed) {
+    if (!start)
+      return;
+    const std::int32_t r = escape_radius() + 1;
+    for (const std::uint32_t v : changed) {
+      std::int32_t x, y, z;
+      decode(v, x, y, z);
+      if (std::abs(x - start_px) <= r && std::abs(y - start_py) <= r &&
+          std::abs(z - start_pz) <= r) {
+        escape_dirty = true;
+        return;
+      }
+    }
   }
   /// D* Lite's main loop. It runs until the start is consistent and no queued key is below the
   /// start's (the basic version's condition: the start's g is then final, not only its rhs). With
@@ -547,6 +711,7 @@ struct Planner::Impl {
     if (fresh || (changed.empty() && seeds.empty()))
       return;
     search.set_larger_k2_first(false);  // from now on vertices may be underconsistent
+    note_changes_near_start(changed);
     sync_start();
     std::vector<std::uint32_t> affected = seeds;
     affected.reserve(seeds.size() + changed.size() * (moves.size() + 1));
@@ -793,6 +958,9 @@ struct Planner::Impl {
     start_px += t.x;
     start_py += t.y;
     start_pz += t.z;
+    escape.cx += t.x;  // the start region's table is relative to its centre
+    escape.cy += t.y;
+    escape.cz += t.z;
     code = std::move(new_code);
     search = std::move(moved);
     px = npx;

@@ -16,6 +16,7 @@
 // equal k1.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -50,7 +51,10 @@ class SearchState {
  public:
   static constexpr unsigned kPageBits = 6;
   static constexpr std::uint32_t kPageSize = 1u << kPageBits;
-  static constexpr std::uint32_t kPagesPerChunk = 256;
+  /// Pages come in chunks of 8, 16, ... up to 256 pages (393 kB), so that a short search on a
+  /// fresh planner does not pay for a large block.
+  static constexpr std::uint32_t kFirstChunkPages = 8;
+  static constexpr std::uint32_t kMaxChunkPages = 256;
 
   SearchState() = default;
   SearchState(SearchState&&) noexcept = default;
@@ -72,7 +76,10 @@ class SearchState {
     used_.clear();
     used_.shrink_to_fit();
     chunks_.clear();
+    chunk_bytes_ = 0;
     pages_in_use_ = 0;
+    chunk_ = 0;
+    used_in_chunk_ = 0;
   }
   /// Every vertex back to untouched and the queue emptied, in time proportional to the pages in
   /// use; the pages stay allocated for the next search.
@@ -82,6 +89,8 @@ class SearchState {
       table_[t] = nullptr;
     used_.clear();
     pages_in_use_ = 0;
+    chunk_ = 0;
+    used_in_chunk_ = 0;
   }
 
   /// The values of v (untouched ones for a vertex without a page).
@@ -119,8 +128,7 @@ class SearchState {
   void set_memory_limit(std::size_t bytes) { memory_limit_ = bytes; }
   [[nodiscard]] std::size_t memory_bytes() const {
     return table_.capacity() * sizeof(Node*) + used_.capacity() * sizeof(std::uint32_t) +
-           chunks_.size() * kPagesPerChunk * kPageSize * sizeof(Node) +
-           heap_.capacity() * sizeof(Entry);
+           chunk_bytes_ + heap_.capacity() * sizeof(Entry);
   }
 
   // ---- the queue ----
@@ -215,14 +223,21 @@ class SearchState {
   Node& node(std::uint32_t v) { return table_[v >> kPageBits][v & (kPageSize - 1)]; }
 
   Node* new_page(std::uint32_t t) {
-    const std::size_t chunk = pages_in_use_ / kPagesPerChunk;
-    if (chunk == chunks_.size()) {
-      constexpr std::size_t chunk_bytes = kPagesPerChunk * kPageSize * sizeof(Node);
-      if (memory_limit_ != 0 && memory_bytes() + chunk_bytes > memory_limit_)
-        throw std::bad_alloc();
-      chunks_.push_back(std::make_unique<Node[]>(kPagesPerChunk * kPageSize));
+    if (chunk_ < chunks_.size() && used_in_chunk_ == chunks_[chunk_].pages) {
+      ++chunk_;
+      used_in_chunk_ = 0;
     }
-    Node* page = chunks_[chunk].get() + (pages_in_use_ % kPagesPerChunk) * kPageSize;
+    if (chunk_ == chunks_.size()) {
+      const std::uint32_t pages =
+          std::min(kMaxChunkPages, kFirstChunkPages << std::min<std::size_t>(chunks_.size(), 8));
+      const std::size_t bytes = std::size_t{pages} * kPageSize * sizeof(Node);
+      if (memory_limit_ != 0 && memory_bytes() + bytes > memory_limit_)
+        throw std::bad_alloc();
+      chunks_.push_back(Chunk{std::make_unique<Node[]>(std::size_t{pages} * kPageSize), pages});
+      chunk_bytes_ += bytes;
+    }
+    Node* page = chunks_[chunk_].nodes.get() + std::size_t{used_in_chunk_} * kPageSize;
+    ++used_in_chunk_;
     for (std::uint32_t i = 0; i < kPageSize; ++i)
       page[i] = Node{};
     used_.push_back(t);
@@ -278,7 +293,14 @@ class SearchState {
 
   std::vector<Node*> table_;         // one entry per page of vertices; nullptr: untouched
   std::vector<std::uint32_t> used_;  // table entries with a page, in allocation order
-  std::vector<std::unique_ptr<Node[]>> chunks_;
+  struct Chunk {
+    std::unique_ptr<Node[]> nodes;
+    std::uint32_t pages = 0;
+  };
+  std::vector<Chunk> chunks_;
+  std::size_t chunk_bytes_ = 0;
+  std::size_t chunk_ = 0;            // the chunk new pages come from
+  std::uint32_t used_in_chunk_ = 0;  // its pages in use
   std::size_t pages_in_use_ = 0;
   std::vector<Entry> heap_;
   bool larger_k2_first_ = false;

@@ -229,10 +229,9 @@ TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
   Planner planner;
   ASSERT_EQ(planner.set_map(grid, params), Status::ok);
   const std::size_t empty = planner.memory_bytes();
-  // A short plan touches a few hundred cells: a few pages of search state, in the first chunk of
-  // 256 pages (393 kB).
+  // A short plan touches a few hundred cells: a few pages of search state.
   ASSERT_TRUE(planner.plan(Cell{10, 10, 0}, Cell{20, 20, 0}).ok());
-  EXPECT_LT(planner.memory_bytes() - empty, std::size_t{500'000});
+  EXPECT_LT(planner.memory_bytes() - empty, std::size_t{100'000});
   // The search runs from the goal, so an unreachable start floods the whole map: about 24 bytes
   // for every cell.
   EXPECT_EQ(planner.plan(Cell{901, 901, 0}, Cell{20, 20, 0}).status, Status::no_path);

@@ -43,16 +43,16 @@ class UpdatesCli : public ::testing::Test {
   void SetUp() override {
     map_ = kData + "/movingai/2d/arena.map";
     queries_ = write_file("queries.txt", "3 3 40 40\n40 3 3 40\n");
-    // Plan once, then block a 5x5 block of cells around the middle of the first path (batch 1)
-    // and free it again (batch 2).
+    // Plan once, then block a 5x5 block of cells across the first path a few cells ahead of
+    // its start, where a robot's sensor sees changes (batch 1), and free it again (batch 2).
     const Output first = run("plan --map " + map_ + " --queries " + queries_ + " --output json");
     ASSERT_EQ(first.exit_code, 0) << first.err;
     const auto lines = json_lines(first.out);
     ASSERT_EQ(lines.size(), 2u);
     const auto& cells = lines[0]["cells"];
     ASSERT_GT(cells.size(), 10u);
-    cx_ = cells[cells.size() / 2][0];
-    cy_ = cells[cells.size() / 2][1];
+    cx_ = cells[8][0];
+    cy_ = cells[8][1];
     std::ostringstream block, unblock;
     for (int dy = -2; dy <= 2; ++dy) {
       for (int dx = -2; dx <= 2; ++dx) {
@@ -67,7 +67,7 @@ class UpdatesCli : public ::testing::Test {
     std::filesystem::remove(updates_);
   }
   std::string map_, queries_, updates_;
-  int cx_ = 0, cy_ = 0;  // centre of the blocked 5x5 cells, on the first path
+  int cx_ = 0, cy_ = 0;  // centre of the blocked 5x5 cells, on the first path, 8 cells along
 };
 
 TEST_F(UpdatesCli, StageByStageIncrementalEqualsFromScratch) {
@@ -102,8 +102,11 @@ TEST_F(UpdatesCli, StageByStageIncrementalEqualsFromScratch) {
         << "stage 1 path runs through the blocked cell " << x << "," << y;
   }
   EXPECT_NEAR(c2, c0, 1e-9 * c0) << "freeing them restores the first cost";
-  // The replans repair the search: fewer expansions than the fresh searches.
-  const std::uint64_t ea = a[2]["expansions"], eb = b[2]["expansions"];
+  // The replans repair the search: fewer expansions in the stage than the fresh searches.
+  const std::uint64_t ea =
+      a[2]["expansions"].get<std::uint64_t>() + a[3]["expansions"].get<std::uint64_t>();
+  const std::uint64_t eb =
+      b[2]["expansions"].get<std::uint64_t>() + b[3]["expansions"].get<std::uint64_t>();
   EXPECT_LT(ea, eb);
 }
 
