@@ -689,6 +689,12 @@ def main():
         log(f"wrote {a.md}")
     if a.plot:
         draw(a.out, res, a.plot)
+    # A smoke run (CI) must fail when a query did not plan or a memory target was missed.
+    bad = [s["name"] for s in series if set(s.get("statuses") or {"none": 1}) != {"ok"}]
+    bad += [t["name"] for t in targets if not t.get("pass")]
+    if bad:
+        log("failed: " + ", ".join(bad))
+        sys.exit(1)
 
 
 if __name__ == "__main__":
