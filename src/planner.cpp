@@ -8,8 +8,9 @@
 // Memory: per cell of the box the planner keeps a 16-bit cost code (C(v) is a function of the
 // cell's state and its squared distance to the nearest obstacle, a small set of values looked up
 // in a table), plus the 1-byte state of the grid copy and an eighth of a byte of page table.
-// g, rhs and the queue position (24 bytes) exist only for the vertices a search touched, in pages
-// of 64 (detail/search_state.hpp). Nothing is allocated per edge.
+// The search state exists only for the vertices a search touched, 8 bytes each, in pages of 64:
+// g for a consistent vertex, its queue position for a queued one, whose g and rhs are in its queue
+// entry (detail/search_state.hpp). Nothing is allocated per edge.
 //
 // Map growth: when update_map() brings larger or shifted bounds, the window moves inside the box
 // if it fits; otherwise the box is reallocated with slack on the sides that grew (a quarter of
@@ -339,14 +340,14 @@ struct Planner::Impl {
     }
     return drop;
   }
-  [[nodiscard]] detail::Key calculate_key_at(const detail::Node& n, std::int32_t x, std::int32_t y,
-                                             std::int32_t z) const {
+  [[nodiscard]] detail::Key calculate_key_at(const detail::Values& n, std::int32_t x,
+                                             std::int32_t y, std::int32_t z) const {
     const double m = std::min(n.g, n.rhs);
     return detail::Key{m + heuristic_at(x, y, z) + km, m};
   }
   [[nodiscard]] detail::Key calculate_key_at(std::uint32_t v, std::int32_t x, std::int32_t y,
                                              std::int32_t z) const {
-    return calculate_key_at(search.get(v), x, y, z);
+    return calculate_key_at(search.values(v), x, y, z);
   }
   [[nodiscard]] detail::Key calculate_key(std::uint32_t v) const {
     std::int32_t x, y, z;
@@ -361,28 +362,24 @@ struct Planner::Impl {
       const double c = edge(h, m);
       if (c == kInf)
         continue;
-      best = std::min(best, c + search.get(neighbour(u, m)).g);
+      best = std::min(best, c + search.g(neighbour(u, m)));
     }
     return best;
   }
-  void update_vertex(std::uint32_t u, detail::Node& n) {
-    std::int32_t x, y, z;
-    decode(u, x, y, z);
-    update_vertex_at(u, n, x, y, z);
+  void update_vertex(std::uint32_t u, const detail::Values& x) {
+    std::int32_t px_, py_, pz_;
+    decode(u, px_, py_, pz_);
+    update_vertex_at(u, x, px_, py_, pz_);
   }
-  /// UpdateVertex(u), with u's node (search.at(u)) and padded coordinates known to the caller.
-  void update_vertex_at(std::uint32_t u, detail::Node& n, std::int32_t x, std::int32_t y,
-                        std::int32_t z) {
-    if (n.g != n.rhs) {
-      const detail::Key k = calculate_key_at(n, x, y, z);
-      if (n.queued()) {
-        search.update(n, k);
-      } else {
-        search.insert(u, n, k);
-      }
+  /// UpdateVertex(u) with u's new values x (g and rhs) and padded coordinates: queued with its
+  /// key when inconsistent, out of the queue (storing g = rhs) when consistent.
+  void update_vertex_at(std::uint32_t u, const detail::Values& x, std::int32_t px_,
+                        std::int32_t py_, std::int32_t pz_) {
+    if (x.g != x.rhs) {
+      search.set_queued(u, x, calculate_key_at(x, px_, py_, pz_));
       ++stats.queue_updates;
-    } else if (n.queued()) {
-      search.remove(n);
+    } else if (search.queued(u)) {
+      search.set_consistent(u, x.g);
       ++stats.queue_updates;
     }
   }
@@ -405,9 +402,7 @@ struct Planner::Impl {
     last_pz = start_pz;
     escape = make_escape();
     escape_dirty = false;
-    detail::Node& goal_node = search.at(goal_v);
-    goal_node.rhs = 0.0;
-    update_vertex(goal_v, goal_node);
+    update_vertex(goal_v, detail::Values{kInf, 0.0});
     fresh = false;
   }
   /// k_m absorbs the changes of the heuristic since keys were last computed, keeping every queued
@@ -453,47 +448,47 @@ struct Planner::Impl {
     std::uint64_t iterations = 0;
     while (!search.empty()) {
       const detail::Key top = search.top_key();
-      const detail::Node& start_node = search.get(start_v);
-      const detail::Key ks = calculate_key_at(start_node, start_px, start_py, start_pz);
+      const detail::Values sv = search.values(start_v);
+      const detail::Key ks = calculate_key_at(sv, start_px, start_py, start_pz);
       const bool below = expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1))
                                      : search.before(top, ks);
-      if (!below && start_node.rhs == start_node.g)
+      if (!below && sv.rhs == sv.g)
         break;
       if (stop && (++iterations & 255u) == 0 && stop())
         return Status::interrupted;
       const std::uint32_t u = search.top();
-      detail::Node& un = search.at(u);  // queued, so its page exists: no allocation
-      std::int32_t ux, uy, uz;
-      decode(u, ux, uy, uz);
-      const detail::Key k_new = calculate_key_at(un, ux, uy, uz);
+      const detail::Values ux = search.values(u);
+      std::int32_t ux_, uy_, uz_;
+      decode(u, ux_, uy_, uz_);
+      const detail::Key k_new = calculate_key_at(ux, ux_, uy_, uz_);
       Hood h;
       if (search.before(top, k_new)) {
-        search.update(un, k_new);
+        search.set_queued(u, ux, k_new);
         ++stats.queue_updates;
-      } else if (un.g > un.rhs) {
-        un.g = un.rhs;
-        search.remove(un);
+      } else if (ux.g > ux.rhs) {
+        const double gu = ux.rhs;
+        search.set_consistent(u, gu);
         ++stats.queue_updates;
         ++stats.expansions;
         // Only neighbours whose rhs drops change; start and k_m are fixed within this loop, so
         // the others' queue entries stay valid.
         gather(u, h);
-        const double gu = un.g;
         for (const Move& m : moves) {
           const double c = edge(h, m);
           if (c == kInf)
             continue;
           const std::uint32_t s = neighbour(u, m);
-          const double through_u = c + gu;
-          if (s != goal_v && through_u < search.get(s).rhs) {
-            detail::Node& sn = search.at(s);
-            sn.rhs = through_u;
-            update_vertex_at(s, sn, ux + m.dx, uy + m.dy, uz + m.dz);
+          if (s == goal_v)
+            continue;
+          detail::Values sx = search.values(s);
+          if (c + gu < sx.rhs) {
+            sx.rhs = c + gu;
+            update_vertex_at(s, sx, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
           }
         }
       } else {
-        const double g_old = un.g;
-        un.g = kInf;
+        const double g_old = ux.g;
+        search.set_values(u, detail::Values{kInf, ux.rhs});  // still queued; key fixed below
         ++stats.expansions;
         gather(u, h);
         for (const Move& m : moves) {
@@ -501,18 +496,21 @@ struct Planner::Impl {
           if (c == kInf)
             continue;
           const std::uint32_t s = neighbour(u, m);
-          if (s != goal_v && search.get(s).rhs == c + g_old) {
+          if (s == goal_v)
+            continue;
+          detail::Values sx = search.values(s);
+          if (sx.rhs == c + g_old) {
             const double recomputed = min_successor(s);
-            detail::Node& sn = search.at(s);
-            if (recomputed != sn.rhs) {
-              sn.rhs = recomputed;
-              update_vertex_at(s, sn, ux + m.dx, uy + m.dy, uz + m.dz);
+            if (recomputed != sx.rhs) {
+              sx.rhs = recomputed;
+              update_vertex_at(s, sx, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
             }
           }
         }
-        if (u != goal_v && un.rhs == g_old)
-          un.rhs = min_successor(u);
-        update_vertex_at(u, un, ux, uy, uz);
+        double rhs_u = ux.rhs;
+        if (u != goal_v && rhs_u == g_old)
+          rhs_u = min_successor(u);
+        update_vertex_at(u, detail::Values{kInf, rhs_u}, ux_, uy_, uz_);
       }
     }
     return Status::ok;
@@ -537,7 +535,7 @@ struct Planner::Impl {
         if (c == kInf)
           continue;
         const std::uint32_t s = neighbour(v, m);
-        const double value = c + search.get(s).g;
+        const double value = c + search.g(s);
         if (value < best) {
           best = value;
           best_cost = c;
@@ -545,8 +543,8 @@ struct Planner::Impl {
           next = s;
         }
       }
-      const double here = search.get(v).g;
-      if (best == kInf || !(search.get(next).g < here) ||
+      const double here = search.g(v);
+      if (best == kInf || !(search.g(next) < here) ||
           std::abs(best - here) > 1e-9 * std::max(1.0, here)) {
         out.cells.clear();
         out.cost = out.length_cells = 0.0;
@@ -725,17 +723,9 @@ struct Planner::Impl {
     for (const std::uint32_t v : affected) {
       if (!interior(v))
         continue;
-      if (v == goal_v) {
-        update_vertex(v, search.at(v));
-        continue;
-      }
-      const double rhs = min_successor(v);
-      detail::Node* n = search.find(v);
-      if (n == nullptr && rhs == kInf)
-        continue;  // untouched and still unreachable: nothing to store
-      detail::Node& node = n != nullptr ? *n : search.at(v);
-      node.rhs = rhs;
-      update_vertex(v, node);
+      detail::Values x = search.values(v);
+      x.rhs = v == goal_v ? 0.0 : min_successor(v);  // the goal's rhs is 0 by definition
+      update_vertex(v, x);  // also re-keys a queued vertex for the current k_m
     }
   }
 
@@ -784,11 +774,7 @@ struct Planner::Impl {
     for (const detail::CellBox& b : difference(old_win, new_win)) {
       for_each_cell(b, [&](const Cell& c) {
         const std::uint32_t v = vertex(Cell{c.x + shift.x, c.y + shift.y, c.z + shift.z});
-        if (detail::Node* n = search.find(v)) {
-          if (n->queued())
-            search.remove(*n);
-          *n = detail::Node{};
-        }
+        search.forget(v);
         code[v] = 0;
       });
     }
@@ -820,7 +806,7 @@ struct Planner::Impl {
         }
         const double cells = static_cast<double>(new_box[0]) * static_cast<double>(new_box[1]) *
                              static_cast<double>(new_box[2]);
-        if (cells < static_cast<double>(detail::kNotQueued))
+        if (cells < static_cast<double>(std::numeric_limits<std::uint32_t>::max()))
           break;
       }
       t = Cell{new_org[0] - org[0], new_org[1] - org[1], axes == 3 ? new_org[2] - org[2] : 0};
@@ -1194,7 +1180,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
       const Status st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1);
       if (st != Status::ok)
         return st;
-      if (s.search.get(s.start_v).g == kInf)
+      if (s.search.g(s.start_v) == kInf)
         return Status::no_path;
       if (s.extract_path(out))
         return Status::ok;

@@ -18,7 +18,7 @@ int run_info(const std::string& path, const MemoryOptions& memory) {
   std::printf("cells: %zu free, %zu unknown, %zu occupied\n", grid.count(CellState::free),
               grid.count(CellState::unknown), grid.count(CellState::occupied));
   std::printf(
-      "planning on it takes about %.1f MB (the grid and its cost layer), plus about 24 "
+      "planning on it takes about %.1f MB (the grid and its cost layer), plus about 8 "
       "bytes for every cell a search touches\n",
       static_cast<double>(Planner::memory_estimate(g)) / 1e6);
   return 0;

@@ -122,7 +122,7 @@ int run_simulate(const SimulateOptions& o) {
   } catch (const std::bad_alloc&) {
     std::ostringstream os;
     os << o.truth << ": not enough memory to simulate on " << geo.cell_count()
-       << " cells (the planner keeps about 3 bytes per cell, plus 24 for every cell a "
+       << " cells (the planner keeps about 3 bytes per cell, plus 8 for every cell a "
           "search touches)";
     throw UsageError{os.str()};
   }

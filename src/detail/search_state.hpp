@@ -1,14 +1,19 @@
 // D* Lite's search state: g and rhs of every vertex and the priority queue U.
 //
-// Memory grows with the vertices a search touches, not with the map. Vertices are numbered
-// linearly; their values live in pages of 64 consecutive vertices (a run along x), allocated on
-// the first write to one of them. A page table of one pointer per 64 vertices (an eighth of a
-// byte per cell) finds them; a vertex whose page is absent has g = rhs = infinity and is not
-// queued. Pages come from chunks that never move, so a reference to a node stays valid while
-// other pages are allocated, and clear() keeps the chunks for the next search.
+// Memory grows with the vertices a search touches, not with the map, and is 8 bytes per touched
+// vertex. D* Lite keeps a vertex in the queue exactly when it is locally inconsistent
+// (g != rhs), so:
+//  - a consistent vertex stores only its g (rhs == g), as a double;
+//  - a queued vertex stores its heap position instead (a NaN bit pattern that no cost can take,
+//    since costs are never NaN), and its g and rhs live in its queue entry.
+// Vertices are numbered linearly; their slots live in pages of 64 consecutive vertices (a run
+// along x), allocated on the first write to one of them. A page table of one pointer per 64
+// vertices (an eighth of a byte per cell) finds them; a vertex whose page is absent has
+// g = rhs = infinity and is not queued. Pages come from chunks that never move, and clear() keeps
+// the chunks for the next search.
 //
-// The queue is a binary min-heap of (key, vertex); every node holds its heap position, so that
-// update and remove are O(log n).
+// The queue is a binary min-heap of (key, g, rhs, vertex) entries, each vertex's slot holding its
+// heap position, so that update and remove are O(log n).
 //
 // Order: k1 first; ties in k1 go to the smaller k2 (D* Lite's order), or, in the fresh-search
 // order, to the larger k2. See Planner::Impl::initialise() for why the second is safe before the
@@ -17,6 +22,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -31,30 +37,20 @@ struct Key {
   double k2 = std::numeric_limits<double>::infinity();
 };
 
-/// Heap position of a vertex that is not in the queue.
-inline constexpr std::uint32_t kNotQueued = 0xFFFFFFFFu;
-
-struct Node {
+/// g and rhs of a vertex.
+struct Values {
   double g = std::numeric_limits<double>::infinity();
   double rhs = std::numeric_limits<double>::infinity();
-  std::uint32_t pos = kNotQueued;  ///< index in the heap, or kNotQueued
-
-  [[nodiscard]] bool queued() const { return pos != kNotQueued; }
-  /// Nothing to keep: the values of a vertex no search has reached.
-  [[nodiscard]] bool untouched() const {
-    return g == std::numeric_limits<double>::infinity() &&
-           rhs == std::numeric_limits<double>::infinity() && !queued();
-  }
 };
 
 class SearchState {
  public:
   static constexpr unsigned kPageBits = 6;
   static constexpr std::uint32_t kPageSize = 1u << kPageBits;
-  /// Pages come in chunks of 8, 16, ... up to 256 pages (393 kB), so that a short search on a
+  /// Pages come in chunks of 8, 16, ... up to 1024 pages (512 kB), so that a short search on a
   /// fresh planner does not pay for a large block.
   static constexpr std::uint32_t kFirstChunkPages = 8;
-  static constexpr std::uint32_t kMaxChunkPages = 256;
+  static constexpr std::uint32_t kMaxChunkPages = 1024;
 
   SearchState() = default;
   SearchState(SearchState&&) noexcept = default;
@@ -93,41 +89,89 @@ class SearchState {
     used_in_chunk_ = 0;
   }
 
-  /// The values of v (untouched ones for a vertex without a page).
-  [[nodiscard]] const Node& get(std::uint32_t v) const {
-    const Node* page = table_[v >> kPageBits];
-    return page != nullptr ? page[v & (kPageSize - 1)] : kUntouched;
+  // ---- reading ----
+  [[nodiscard]] Values values(std::uint32_t v) const {
+    const std::uint64_t s = slot(v);
+    if (is_position(s)) {
+      const Entry& e = heap_[position(s)];
+      return Values{e.g, e.rhs};
+    }
+    const double g = std::bit_cast<double>(s);
+    return Values{g, g};
   }
-  /// The values of v for writing; allocates its page. The reference stays valid until clear()
-  /// or reset().
-  [[nodiscard]] Node& at(std::uint32_t v) {
-    Node*& page = table_[v >> kPageBits];
-    if (page == nullptr)
-      page = new_page(v >> kPageBits);
-    return page[v & (kPageSize - 1)];
+  [[nodiscard]] double g(std::uint32_t v) const {
+    const std::uint64_t s = slot(v);
+    return is_position(s) ? heap_[position(s)].g : std::bit_cast<double>(s);
   }
-  /// The values of v if its page exists, else nullptr (no allocation).
-  [[nodiscard]] Node* find(std::uint32_t v) {
-    Node* page = table_[v >> kPageBits];
-    return page != nullptr ? page + (v & (kPageSize - 1)) : nullptr;
+  [[nodiscard]] bool queued(std::uint32_t v) const { return is_position(slot(v)); }
+
+  // ---- writing (UpdateVertex's two outcomes) ----
+  /// g = rhs = `g`: the vertex leaves the queue if it was in it.
+  void set_consistent(std::uint32_t v, double g) {
+    std::uint64_t* s = find(v);
+    if (s == nullptr) {
+      if (g == kInf)
+        return;  // untouched stays untouched, without a page
+      s = &at(v);
+    }
+    if (is_position(*s))
+      remove_at(position(*s));
+    *s = std::bit_cast<std::uint64_t>(g);
   }
-  /// Calls f(v, node) for every vertex of every allocated page (untouched ones included).
+  /// g != rhs: the vertex is queued with key k (inserted, or its entry updated).
+  void set_queued(std::uint32_t v, const Values& x, const Key& k) {
+    std::uint64_t& s = at(v);
+    if (is_position(s)) {
+      const std::size_t i = position(s);
+      Entry& e = heap_[i];
+      e.g = x.g;
+      e.rhs = x.rhs;
+      const Key old = e.key;
+      e.key = k;
+      if (before(k, old)) {
+        sift_up(i);
+      } else {
+        sift_down(i);
+      }
+    } else {
+      heap_.push_back(Entry{k, x.g, x.rhs, v});
+      s = tag(heap_.size() - 1);
+      sift_up(heap_.size() - 1);
+    }
+  }
+  /// New g and rhs of a queued vertex, its key kept (a later set_queued or set_consistent fixes
+  /// the key). Precondition: queued(v).
+  void set_values(std::uint32_t v, const Values& x) {
+    Entry& e = heap_[position(slot(v))];
+    e.g = x.g;
+    e.rhs = x.rhs;
+  }
+  /// A new key for the queued vertex v. Precondition: queued(v).
+  void rekey(std::uint32_t v, const Key& k) {
+    const Values x = values(v);
+    set_queued(v, x, k);
+  }
+  /// Back to untouched (no page is allocated).
+  void forget(std::uint32_t v) { set_consistent(v, kInf); }
+
+  /// Calls f(v, values) for every vertex of every allocated page (untouched ones included).
   template <class F>
   void for_each_allocated(F&& f) const {
     for (const std::uint32_t t : used_) {
-      const Node* page = table_[t];
-      for (std::uint32_t i = 0; i < kPageSize; ++i)
-        f((t << kPageBits) | i, page[i]);
+      for (std::uint32_t i = 0; i < kPageSize; ++i) {
+        const std::uint32_t v = (t << kPageBits) | i;
+        f(v, values(v));
+      }
     }
   }
 
   [[nodiscard]] std::size_t pages_in_use() const { return pages_in_use_; }
   /// Bytes the pages and the queue may take (0: no limit). A page chunk that would pass it is
-  /// not allocated: at() throws std::bad_alloc instead, as when the allocation itself fails.
+  /// not allocated: the write throws std::bad_alloc instead, as when the allocation itself fails.
   /// The queue holds at most one entry per allocated vertex, so it is checked with the chunks.
   void set_memory_limit(std::size_t bytes) { memory_limit_ = bytes; }
   [[nodiscard]] std::size_t memory_bytes() const {
-    return table_.capacity() * sizeof(Node*) + used_.capacity() * sizeof(std::uint32_t) +
+    return table_.capacity() * sizeof(std::uint64_t*) + used_.capacity() * sizeof(std::uint32_t) +
            chunk_bytes_ + heap_.capacity() * sizeof(Entry);
   }
 
@@ -151,48 +195,6 @@ class SearchState {
   [[nodiscard]] Key top_key() const { return heap_.empty() ? Key{} : heap_.front().key; }
   [[nodiscard]] std::uint32_t top() const { return heap_.front().vertex; }
 
-  /// Precondition: !n.queued(), n is at(v).
-  void insert(std::uint32_t v, Node& n, const Key& k) {
-    heap_.push_back(Entry{k, v});
-    n.pos = static_cast<std::uint32_t>(heap_.size() - 1);
-    sift_up(heap_.size() - 1);
-  }
-  /// Precondition: n.queued(), n is at(v).
-  void update(Node& n, const Key& k) {
-    const std::size_t i = n.pos;
-    const Key old = heap_[i].key;
-    heap_[i].key = k;
-    if (before(k, old)) {
-      sift_up(i);
-    } else {
-      sift_down(i);
-    }
-  }
-  /// Precondition: n.queued(), n is at(v).
-  void remove(Node& n) {
-    const std::size_t i = n.pos;
-    n.pos = kNotQueued;
-    const std::size_t last = heap_.size() - 1;
-    if (i != last) {
-      heap_[i] = heap_[last];
-      node(heap_[i].vertex).pos = static_cast<std::uint32_t>(i);
-      heap_.pop_back();
-      if (i > 0 && before(heap_[i].key, heap_[(i - 1) / 2].key)) {
-        sift_up(i);
-      } else {
-        sift_down(i);
-      }
-    } else {
-      heap_.pop_back();
-    }
-  }
-  /// Empties the queue; the g and rhs values stay.
-  void clear_queue() {
-    for (const Entry& e : heap_)
-      node(e.vertex).pos = kNotQueued;
-    heap_.clear();
-  }
-
   /// This state moved to a new numbering of n vertices: every touched vertex v becomes map(v)
   /// when keep(v), with its values, key and heap position; the others are dropped (a dropped
   /// vertex must not be queued).
@@ -201,10 +203,14 @@ class SearchState {
     SearchState out;
     out.reset(n);
     out.larger_k2_first_ = larger_k2_first_;
-    for_each_allocated([&](std::uint32_t v, const Node& node) {
-      if (!node.untouched() && keep(v))
-        out.at(map(v)) = node;
-    });
+    for (const std::uint32_t t : used_) {
+      const std::uint64_t* page = table_[t];
+      for (std::uint32_t i = 0; i < kPageSize; ++i) {
+        const std::uint32_t v = (t << kPageBits) | i;
+        if (page[i] != kUntouched && keep(v))
+          out.at(map(v)) = page[i];  // a heap position stays valid: the heap keeps its order
+      }
+    }
     out.heap_ = heap_;
     for (Entry& e : out.heap_)
       e.vertex = map(e.vertex);
@@ -215,14 +221,39 @@ class SearchState {
  private:
   struct Entry {
     Key key;
+    double g;
+    double rhs;
     std::uint32_t vertex;
   };
-  static inline const Node kUntouched{};
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  static constexpr std::uint64_t kUntouched = 0x7FF0000000000000u;  // +infinity
+  /// The high half of a slot holding a heap position: a negative quiet NaN.
+  static constexpr std::uint64_t kPositionTag = 0xFFF8000000000000u;
+  static_assert(std::bit_cast<std::uint64_t>(kInf) == kUntouched);
 
+  static bool is_position(std::uint64_t s) { return (s >> 32) == (kPositionTag >> 32); }
+  static std::size_t position(std::uint64_t s) { return static_cast<std::uint32_t>(s); }
+  static std::uint64_t tag(std::size_t i) { return kPositionTag | static_cast<std::uint32_t>(i); }
+
+  [[nodiscard]] std::uint64_t slot(std::uint32_t v) const {
+    const std::uint64_t* page = table_[v >> kPageBits];
+    return page != nullptr ? page[v & (kPageSize - 1)] : kUntouched;
+  }
+  [[nodiscard]] std::uint64_t* find(std::uint32_t v) {
+    std::uint64_t* page = table_[v >> kPageBits];
+    return page != nullptr ? page + (v & (kPageSize - 1)) : nullptr;
+  }
+  /// The slot of v for writing; allocates its page.
+  [[nodiscard]] std::uint64_t& at(std::uint32_t v) {
+    std::uint64_t*& page = table_[v >> kPageBits];
+    if (page == nullptr)
+      page = new_page(v >> kPageBits);
+    return page[v & (kPageSize - 1)];
+  }
   /// A vertex known to have a page.
-  Node& node(std::uint32_t v) { return table_[v >> kPageBits][v & (kPageSize - 1)]; }
+  std::uint64_t& slot_ref(std::uint32_t v) { return table_[v >> kPageBits][v & (kPageSize - 1)]; }
 
-  Node* new_page(std::uint32_t t) {
+  std::uint64_t* new_page(std::uint32_t t) {
     if (chunk_ < chunks_.size() && used_in_chunk_ == chunks_[chunk_].pages) {
       ++chunk_;
       used_in_chunk_ = 0;
@@ -230,16 +261,16 @@ class SearchState {
     if (chunk_ == chunks_.size()) {
       const std::uint32_t pages =
           std::min(kMaxChunkPages, kFirstChunkPages << std::min<std::size_t>(chunks_.size(), 8));
-      const std::size_t bytes = std::size_t{pages} * kPageSize * sizeof(Node);
+      const std::size_t bytes = std::size_t{pages} * kPageSize * sizeof(std::uint64_t);
       if (memory_limit_ != 0 && memory_bytes() + bytes > memory_limit_)
         throw std::bad_alloc();
-      chunks_.push_back(Chunk{std::make_unique<Node[]>(std::size_t{pages} * kPageSize), pages});
+      chunks_.push_back(Chunk{
+          std::make_unique_for_overwrite<std::uint64_t[]>(std::size_t{pages} * kPageSize), pages});
       chunk_bytes_ += bytes;
     }
-    Node* page = chunks_[chunk_].nodes.get() + std::size_t{used_in_chunk_} * kPageSize;
+    std::uint64_t* page = chunks_[chunk_].slots.get() + std::size_t{used_in_chunk_} * kPageSize;
     ++used_in_chunk_;
-    for (std::uint32_t i = 0; i < kPageSize; ++i)
-      page[i] = Node{};
+    std::fill(page, page + kPageSize, kUntouched);
     used_.push_back(t);
     ++pages_in_use_;
     return page;
@@ -249,19 +280,32 @@ class SearchState {
     reset(other.table_.size() << kPageBits);
     larger_k2_first_ = other.larger_k2_first_;
     for (const std::uint32_t t : other.used_) {
-      Node* page = new_page(t);
+      std::uint64_t* page = new_page(t);
       table_[t] = page;
-      const Node* from = other.table_[t];
-      for (std::uint32_t i = 0; i < kPageSize; ++i)
-        page[i] = from[i];
+      std::copy_n(other.table_[t], kPageSize, page);
     }
     heap_ = other.heap_;
     memory_limit_ = other.memory_limit_;
   }
 
+  void remove_at(std::size_t i) {
+    const std::size_t last = heap_.size() - 1;
+    if (i != last) {
+      heap_[i] = heap_[last];
+      slot_ref(heap_[i].vertex) = tag(i);
+      heap_.pop_back();
+      if (i > 0 && before(heap_[i].key, heap_[(i - 1) / 2].key)) {
+        sift_up(i);
+      } else {
+        sift_down(i);
+      }
+    } else {
+      heap_.pop_back();
+    }
+  }
   void place(std::size_t i, const Entry& e) {
     heap_[i] = e;
-    node(e.vertex).pos = static_cast<std::uint32_t>(i);
+    slot_ref(e.vertex) = tag(i);
   }
   void sift_up(std::size_t i) {
     const Entry e = heap_[i];
@@ -291,12 +335,12 @@ class SearchState {
     place(i, e);
   }
 
-  std::vector<Node*> table_;         // one entry per page of vertices; nullptr: untouched
-  std::vector<std::uint32_t> used_;  // table entries with a page, in allocation order
   struct Chunk {
-    std::unique_ptr<Node[]> nodes;
+    std::unique_ptr<std::uint64_t[]> slots;
     std::uint32_t pages = 0;
   };
+  std::vector<std::uint64_t*> table_;  // one entry per page of vertices; nullptr: untouched
+  std::vector<std::uint32_t> used_;    // table entries with a page, in allocation order
   std::vector<Chunk> chunks_;
   std::size_t chunk_bytes_ = 0;
   std::size_t chunk_ = 0;            // the chunk new pages come from

@@ -104,7 +104,7 @@ TEST(OutOfMemory, ASearchMemoryLimitStopsAFloodAndKeepsTheMap) {
   params.risk_radius_cells = 0;
   Planner planner;
   ASSERT_EQ(planner.set_map(grid, params), Status::ok);
-  planner.set_search_memory_limit(4'000'000);  // the flood needs about 24 MB
+  planner.set_search_memory_limit(4'000'000);  // the flood needs about 8 MB
   EXPECT_EQ(planner.search_memory_limit(), 4'000'000u);
   const PlanResult flood = planner.plan(Cell{901, 901, 0}, Cell{20, 20, 0});
   EXPECT_EQ(flood.status, Status::out_of_memory);

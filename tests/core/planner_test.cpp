@@ -232,10 +232,11 @@ TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
   // A short plan touches a few hundred cells: a few pages of search state.
   ASSERT_TRUE(planner.plan(Cell{10, 10, 0}, Cell{20, 20, 0}).ok());
   EXPECT_LT(planner.memory_bytes() - empty, std::size_t{100'000});
-  // The search runs from the goal, so an unreachable start floods the whole map: about 24 bytes
-  // for every cell.
+  // The search runs from the goal, so an unreachable start floods the whole map: 8 bytes for
+  // every cell (g; rhs only for the queued ones, in their queue entries).
   EXPECT_EQ(planner.plan(Cell{901, 901, 0}, Cell{20, 20, 0}).status, Status::no_path);
-  EXPECT_GT(planner.memory_bytes() - empty, std::size_t{24'000'000});
+  EXPECT_GT(planner.memory_bytes() - empty, std::size_t{8'000'000});
+  EXPECT_LT(planner.memory_bytes() - empty, std::size_t{12'000'000});
   // A new search reuses the pages.
   const std::size_t flooded = planner.memory_bytes();
   ASSERT_TRUE(planner.plan(Cell{10, 10, 0}, Cell{30, 30, 0}).ok());
