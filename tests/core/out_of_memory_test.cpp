@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "core/flood_map.hpp"
 #include "dsp/planner.hpp"
 
 namespace {
@@ -93,13 +94,7 @@ TEST(OutOfMemory, GrowthThatCannotAllocateReportsItAndHoldsNoMap) {
 }
 
 TEST(OutOfMemory, ASearchMemoryLimitStopsAFloodAndKeepsTheMap) {
-  OccupancyGrid grid = open_grid(1000, 1000);
-  for (std::int32_t x = 900; x <= 902; ++x) {  // a walled-in start at (901, 901): a flood
-    for (std::int32_t y = 900; y <= 902; ++y) {
-      if (x != 901 || y != 901)
-        grid.set(Cell{x, y, 0}, CellState::occupied);
-    }
-  }
+  const OccupancyGrid grid = test::flood_map(1000, Cell{901, 901, 0});  // start there: a flood
   CostParams params;
   params.risk_radius_cells = 0;
   Planner planner;

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "core/flood_map.hpp"
+
 namespace dsp {
 namespace {
 
@@ -215,15 +217,7 @@ TEST(Planner, MemoryIsAFewBytesPerCell) {
 }
 
 TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
-  GridGeometry g;
-  g.size_x = g.size_y = 1000;
-  OccupancyGrid grid(g);
-  for (std::int32_t x = 900; x <= 902; ++x) {  // a walled-in start at (901, 901)
-    for (std::int32_t y = 900; y <= 902; ++y) {
-      if (x != 901 || y != 901)
-        grid.set(Cell{x, y, 0}, CellState::occupied);
-    }
-  }
+  const OccupancyGrid grid = test::flood_map(1000, Cell{901, 901, 0});  // start there: a flood
   CostParams params;
   params.risk_radius_cells = 0;
   Planner planner;
