@@ -555,8 +555,13 @@ def plot(res, png):
         lo, hi = min(allc), max(allc)
         base = res.get("base_rss_mb") or 0.0
         xs = [lo * (hi / lo) ** (i / 50) for i in range(51)]
-        ax_m.loglog(xs, [base + 29 * x / MIB for x in xs], ":", color="grey",
-                    label=f"{base:.0f} MB + 29 bytes/cell")
+        # The reference line: the largest map's bytes per cell above the baseline (a search that
+        # touches most of its map), measured, not assumed.
+        largest = max(res["series"], key=lambda r: r["cells"], default=None)
+        per_cell = largest["bytes_per_cell_above_base"] if largest else 0.0
+        if per_cell > 0:
+            ax_m.loglog(xs, [base + per_cell * x / MIB for x in xs], ":", color="grey",
+                        label=f"{base:.0f} MB + {per_cell:.1f} bytes/cell")
     ax_t.set_xlabel("cells")
     ax_t.set_ylabel("ms")
     ax_t.set_title("time per query (median) and load + build")
