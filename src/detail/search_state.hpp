@@ -73,7 +73,6 @@ class SearchState {
     used_.shrink_to_fit();
     chunks_.clear();
     chunk_bytes_ = 0;
-    pages_in_use_ = 0;
     chunk_ = 0;
     used_in_chunk_ = 0;
   }
@@ -84,7 +83,6 @@ class SearchState {
     for (const std::uint32_t t : used_)
       table_[t] = nullptr;
     used_.clear();
-    pages_in_use_ = 0;
     chunk_ = 0;
     used_in_chunk_ = 0;
   }
@@ -146,26 +144,9 @@ class SearchState {
     e.g = x.g;
     e.rhs = x.rhs;
   }
-  /// A new key for the queued vertex v. Precondition: queued(v).
-  void rekey(std::uint32_t v, const Key& k) {
-    const Values x = values(v);
-    set_queued(v, x, k);
-  }
   /// Back to untouched (no page is allocated).
   void forget(std::uint32_t v) { set_consistent(v, kInf); }
 
-  /// Calls f(v, values) for every vertex of every allocated page (untouched ones included).
-  template <class F>
-  void for_each_allocated(F&& f) const {
-    for (const std::uint32_t t : used_) {
-      for (std::uint32_t i = 0; i < kPageSize; ++i) {
-        const std::uint32_t v = (t << kPageBits) | i;
-        f(v, values(v));
-      }
-    }
-  }
-
-  [[nodiscard]] std::size_t pages_in_use() const { return pages_in_use_; }
   /// Bytes the pages and the queue may take (0: no limit). A page chunk that would pass it is
   /// not allocated: the write throws std::bad_alloc instead, as when the allocation itself fails.
   /// The queue holds at most one entry per allocated vertex, so it is checked with the chunks.
@@ -272,7 +253,6 @@ class SearchState {
     ++used_in_chunk_;
     std::fill(page, page + kPageSize, kUntouched);
     used_.push_back(t);
-    ++pages_in_use_;
     return page;
   }
 
@@ -345,7 +325,6 @@ class SearchState {
   std::size_t chunk_bytes_ = 0;
   std::size_t chunk_ = 0;            // the chunk new pages come from
   std::uint32_t used_in_chunk_ = 0;  // its pages in use
-  std::size_t pages_in_use_ = 0;
   std::vector<Entry> heap_;
   bool larger_k2_first_ = false;
   std::size_t memory_limit_ = 0;
