@@ -98,7 +98,12 @@ struct Planner::Impl {
     std::int32_t cx = 0, cy = 0, cz = 0;  // padded coordinates of the start it belongs to
     std::int32_t side = 0, layers = 1;    // the box: side x side x layers cells around (cx, cy, cz)
     std::vector<double> dist;             // exact cost from the start, +infinity if not settled
-    double extra = 0.0;                   // E
+    /// Index in `dist` of box coordinates (lx, ly, lz), each from 0.
+    [[nodiscard]] std::size_t index(std::int32_t lx, std::int32_t ly, std::int32_t lz) const {
+      return static_cast<std::size_t>(lx + static_cast<std::int64_t>(side) *
+                                               (ly + static_cast<std::int64_t>(side) * lz));
+    }
+    double extra = 0.0;  // E
   };
   Escape escape;
   bool escape_dirty = false;  // costs changed within the start region since `escape` was made
@@ -218,9 +223,7 @@ struct Planner::Impl {
                          lz = z - escape.cz + (escape.layers / 2);
       if (lx >= 0 && ly >= 0 && lz >= 0 && lx < escape.side && ly < escape.side &&
           lz < escape.layers) {
-        const double d = escape.dist[static_cast<std::size_t>(
-            lx + escape.side * (ly + static_cast<std::int64_t>(escape.side) * lz))];
-        return std::min(d, f);
+        return std::min(escape.dist[escape.index(lx, ly, lz)], f);
       }
     }
     return f;
@@ -253,13 +256,10 @@ struct Planner::Impl {
                           static_cast<std::size_t>(e.layers);
     std::vector<double> tentative(n, kInf);
     e.dist.assign(n, kInf);
-    const auto local = [&](std::int32_t lx, std::int32_t ly, std::int32_t lz) {
-      return static_cast<std::size_t>(lx + e.side * (ly + static_cast<std::int64_t>(e.side) * lz));
-    };
     using Item = std::pair<double, std::uint32_t>;
     std::vector<Item> heap;
     const auto later = [](const Item& a, const Item& b) { return a.first > b.first; };
-    const std::size_t centre = local(r, r, rz);
+    const std::size_t centre = e.index(r, r, rz);
     tentative[centre] = 0.0;
     heap.emplace_back(0.0, static_cast<std::uint32_t>(centre));
     std::size_t pops = 0;
@@ -290,7 +290,7 @@ struct Planner::Impl {
         const double c = edge(h, m);
         if (c == kInf)
           continue;
-        const std::size_t j = local(lx + m.dx, ly + m.dy, lz + m.dz);
+        const std::size_t j = e.index(lx + m.dx, ly + m.dy, lz + m.dz);
         if (e.dist[j] == kInf && t + c < tentative[j]) {
           tentative[j] = t + c;
           heap.emplace_back(t + c, static_cast<std::uint32_t>(j));
@@ -302,7 +302,7 @@ struct Planner::Impl {
     for (std::int32_t lz = 0; lz < e.layers; ++lz) {
       for (std::int32_t ly = 0; ly < e.side; ++ly) {
         for (std::int32_t lx = 0; lx < e.side; ++lx) {
-          const std::size_t i = local(lx, ly, lz);
+          const std::size_t i = e.index(lx, ly, lz);
           if (e.dist[i] == kInf && tentative[i] != kInf) {
             extra = std::min(
                 extra, tentative[i] - params.free_cost * octile_distance(lx - r, ly - r, lz - rz));
@@ -328,8 +328,7 @@ struct Planner::Impl {
         for (std::int32_t lx = 0; lx < box.side; ++lx) {
           if (lx == r && ly == r && lz == rz)
             continue;  // h(start) = 0 in both
-          const std::size_t i = static_cast<std::size_t>(
-              lx + box.side * (ly + static_cast<std::int64_t>(box.side) * lz));
+          const std::size_t i = box.index(lx, ly, lz);
           const double oct = params.free_cost * octile_distance(lx - r, ly - r, lz - rz);
           const double ha = std::min(a.active ? a.dist[i] : kInf, oct + a.extra);
           const double hb = std::min(b.active ? b.dist[i] : kInf, oct + b.extra);
