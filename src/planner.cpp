@@ -342,7 +342,7 @@ struct Planner::Impl {
   [[nodiscard]] detail::Key calculate_key_at(const detail::Values& n, std::int32_t x,
                                              std::int32_t y, std::int32_t z) const {
     const double m = std::min(n.g, n.rhs);
-    return detail::Key{m + heuristic_at(x, y, z) + km, m};
+    return detail::Key{detail::coarse_k1(m + heuristic_at(x, y, z) + km), detail::tie_key(n)};
   }
   [[nodiscard]] detail::Key calculate_key_at(std::uint32_t v, std::int32_t x, std::int32_t y,
                                              std::int32_t z) const {
@@ -383,18 +383,9 @@ struct Planner::Impl {
     }
   }
   void reset_search() { search.clear(); }
-  /// A fresh search. Until the first cost change, k1 ties in the queue go to the larger k2, i.e.
-  /// to the vertex nearer the start: on the octile heuristic's plateaus of equal k1 (every cell
-  /// of every optimal path in open space) the search then dives to the start, where D* Lite's own
-  /// order (smaller k2 first) expands the whole plateau first. This is safe without cost changes:
-  /// every g and rhs is then the cost of a real path, and a vertex expanded with rhs above its
-  /// distance would have an optimal-path vertex queued with a strictly smaller k1 (consistent
-  /// heuristic), so expanded values are optimal whatever the order of ties, as in A*. The first
-  /// repair() switches to D* Lite's order, whose second key D* Lite needs once vertices can be
-  /// underconsistent.
+  /// A fresh search: every g and rhs forgotten, k_m = 0, the start region made anew.
   void initialise() {
     reset_search();
-    search.set_larger_k2_first(true);
     km = 0.0;
     last_px = start_px;
     last_py = start_py;
@@ -453,7 +444,7 @@ struct Planner::Impl {
                                      : search.before(top, ks);
       if (!below && sv.rhs == sv.g)
         break;
-      if (stop && (++iterations & 255u) == 0 && stop())
+      if (stop && (iterations++ & 255u) == 0 && stop())
         return Status::interrupted;
       const std::uint32_t u = search.top();
       const detail::Values ux = search.values(u);
@@ -707,7 +698,6 @@ struct Planner::Impl {
   void repair(const std::vector<std::uint32_t>& changed, const std::vector<std::uint32_t>& seeds) {
     if (fresh || (changed.empty() && seeds.empty()))
       return;
-    search.set_larger_k2_first(false);  // from now on vertices may be underconsistent
     note_changes_near_start(changed);
     sync_start();
     std::vector<std::uint32_t> affected = seeds;

@@ -51,6 +51,10 @@ dsp_add_test(dsp_sim_tests "unit"
   sim/soak_test.cpp
 )
 set(DSP_TEST_LIBS dsp::core dsp::io)
+# Replanning on the shipped real maps (the regression case of the replan blow-up).
+dsp_add_test(dsp_replan_tests "integration"
+  integration/replan_regression_test.cpp
+)
 # Every published Moving AI / Warframe optimum: the long run (label slow, not integration).
 dsp_add_test(dsp_benchmark_data_tests "slow"
   integration/movingai_benchmark_test.cpp

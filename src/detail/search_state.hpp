@@ -15,10 +15,7 @@
 // The queue is a binary min-heap of (key, g, rhs, vertex) entries, each vertex's slot holding its
 // heap position, so that update and remove are O(log n).
 //
-// Order: k1 first; ties in k1 go to the smaller k2 (D* Lite's order), or, in the fresh-search
-// order, to the larger k2. See Planner::Impl::initialise() for why the second is safe before the
-// first cost change and much faster on grids, whose octile heuristic leaves vast plateaus of
-// equal k1.
+// Order: the coarse k1 first (coarse_k1), then the tie key (tie_key).
 #pragma once
 
 #include <algorithm>
@@ -32,16 +29,52 @@
 
 namespace dsp::detail {
 
-struct Key {
-  double k1 = std::numeric_limits<double>::infinity();
-  double k2 = std::numeric_limits<double>::infinity();
-};
-
 /// g and rhs of a vertex.
 struct Values {
   double g = std::numeric_limits<double>::infinity();
   double rhs = std::numeric_limits<double>::infinity();
 };
+
+struct Key {
+  double k1 = std::numeric_limits<double>::infinity();
+  double k2 = std::numeric_limits<double>::infinity();
+};
+
+/// The second key: the order of k1 ties. An underconsistent vertex (g < rhs) comes before
+/// every other, smaller g first (D* Lite's order: a raise reaches each vertex after the vertex
+/// it rested on); then the overconsistent and consistent ones, larger rhs first (nearer the
+/// start: on the octile heuristic's plateaus of equal k1 the search dives to the start instead
+/// of expanding the whole plateau). Encoded in one double: -1/(1+g) in [-1, 0) for the first,
+/// 1/(1+rhs) in (0, 1] for the others.
+[[nodiscard]] inline double tie_key(const Values& x) {
+  return x.g < x.rhs ? -1.0 / (1.0 + x.g) : 1.0 / (1.0 + x.rhs);
+}
+
+/// The low mantissa bits of k1 that the queue ignores (see coarse_k1).
+inline constexpr unsigned kCoarseK1Bits = 16;
+
+/// k1 rounded down to a multiple of 2^16 ulps (about 1.5e-11 of its value), so that keys that are
+/// equal in exact arithmetic compare equal in floating point and D* Lite's second key decides.
+///
+/// Why: along a move u -> s' whose heuristic is tight (h(s') = c(u, s') + h(u), e.g. every
+/// straight move towards the start through cells costing C_f), k1(u) = (c + g(s')) + h(u) and
+/// k1(s') = g(s') + h(s') are equal in exact arithmetic but are rounded differently, a few ulps
+/// either way. D* Lite needs such ties broken by k2 (the supporting s' first): otherwise an
+/// overconsistent u is expanded before the raise of its support s' reaches it, is raised again
+/// afterwards, and a raise that crosses a plateau of tight moves re-expands each vertex once per
+/// supporting neighbour that is raised in the wrong order. On geb079.bt (a change that raised
+/// the path's cost from 782 to 4116) one replan expanded 12.1 M vertices, one vertex 1293 times;
+/// with these keys it expands 295 k, each vertex at most twice (shared/repro/replan-blowup).
+///
+/// Rounding down is monotone, so every `k1(a) <= k1(b)` of the exact keys survives and the
+/// correctness argument of D* Lite is unchanged; only keys within 2^-36 of each other become
+/// ties, so the start's g is final to within that relative amount (the property tests compare
+/// costs to 1e-9). Keys are never negative (g, rhs, h and k_m are not), so rounding the bit
+/// pattern down rounds the value down; +infinity stays +infinity.
+[[nodiscard]] inline double coarse_k1(double k1) {
+  constexpr std::uint64_t mask = ~((std::uint64_t{1} << kCoarseK1Bits) - 1);
+  return std::bit_cast<double>(std::bit_cast<std::uint64_t>(k1) & mask);
+}
 
 class SearchState {
  public:
@@ -161,15 +194,7 @@ class SearchState {
   [[nodiscard]] bool before(const Key& a, const Key& b) const {
     if (a.k1 != b.k1)
       return a.k1 < b.k1;
-    return larger_k2_first_ ? a.k2 > b.k2 : a.k2 < b.k2;
-  }
-  /// Switches the order of k1 ties (see above) and restores the heap in O(size).
-  void set_larger_k2_first(bool on) {
-    if (on == larger_k2_first_)
-      return;
-    larger_k2_first_ = on;
-    for (std::size_t i = heap_.size() / 2; i-- > 0;)
-      sift_down(i);
+    return a.k2 < b.k2;
   }
   [[nodiscard]] bool empty() const { return heap_.empty(); }
   [[nodiscard]] std::size_t size() const { return heap_.size(); }
@@ -183,7 +208,6 @@ class SearchState {
   [[nodiscard]] SearchState relabelled(std::size_t n, Keep&& keep, Map&& map) const {
     SearchState out;
     out.reset(n);
-    out.larger_k2_first_ = larger_k2_first_;
     for (const std::uint32_t t : used_) {
       const std::uint64_t* page = table_[t];
       for (std::uint32_t i = 0; i < kPageSize; ++i) {
@@ -258,7 +282,6 @@ class SearchState {
 
   void copy_from(const SearchState& other) {
     reset(other.table_.size() << kPageBits);
-    larger_k2_first_ = other.larger_k2_first_;
     for (const std::uint32_t t : other.used_) {
       std::uint64_t* page = new_page(t);
       table_[t] = page;
@@ -326,7 +349,6 @@ class SearchState {
   std::size_t chunk_ = 0;            // the chunk new pages come from
   std::uint32_t used_in_chunk_ = 0;  // its pages in use
   std::vector<Entry> heap_;
-  bool larger_k2_first_ = false;
   std::size_t memory_limit_ = 0;
 };
 
