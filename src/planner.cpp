@@ -434,8 +434,12 @@ struct Planner::Impl {
   /// D* Lite's main loop. It runs until the start is consistent and no queued key is below the
   /// start's (the basic version's condition: the start's g is then final, not only its rhs). With
   /// `expand_ties` it also expands every vertex whose k1 equals the start's up to rounding.
-  Status compute_shortest_path(const StopCondition& stop, bool expand_ties = false) {
+  /// `max_expansions` (0: none) bounds the expansions of this call: past it the loop stops
+  /// with Status::interrupted and `limit_hit` set.
+  Status compute_shortest_path(const StopCondition& stop, bool expand_ties = false,
+                               std::uint64_t max_expansions = 0, bool* limit_hit = nullptr) {
     std::uint64_t iterations = 0;
+    const std::uint64_t first_expansion = stats.expansions;
     while (!search.empty()) {
       const detail::Key top = search.top_key();
       const detail::Values sv = search.values(start_v);
@@ -446,6 +450,10 @@ struct Planner::Impl {
         break;
       if (stop && (iterations++ & 255u) == 0 && stop())
         return Status::interrupted;
+      if (max_expansions != 0 && stats.expansions - first_expansion > max_expansions) {
+        *limit_hit = true;
+        return Status::interrupted;
+      }
       const std::uint32_t u = search.top();
       const detail::Values ux = search.values(u);
       std::int32_t ux_, uy_, uz_;
@@ -1156,6 +1164,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // a stale vertex on the greedy walk), expand the ties; as a last resort search afresh (a fresh
   // search has no stale values).
   const auto search = [&]() -> Status {
+    bool repairing = !s.fresh;
     if (s.fresh) {
       s.initialise();
     } else {
@@ -1164,9 +1173,22 @@ PlanResult Planner::plan(const StopCondition& stop) {
     for (int attempt = 0; attempt < 3; ++attempt) {
       if (attempt > 0)
         ++s.stats.repairs;
-      if (attempt == 2)
+      if (attempt == 2) {
         s.initialise();
-      const Status st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1);
+        repairing = false;
+      }
+      // The safety net: D* Lite expands a vertex at most twice per call, and every expanded
+      // vertex holds a slot, so a repair past twice the slots held has gone wrong (as rounded
+      // ties once made it); it is abandoned for a fresh search, which has no stale values.
+      bool limit_hit = false;
+      const std::uint64_t limit = repairing ? 2 * s.search.slots() + 1024 : 0;
+      Status st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1, limit, &limit_hit);
+      if (limit_hit) {
+        ++s.stats.safety_restarts;
+        s.initialise();
+        repairing = false;
+        st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1);
+      }
       if (st != Status::ok)
         return st;
       if (s.search.g(s.start_v) == kInf)

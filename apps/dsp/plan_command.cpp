@@ -81,9 +81,12 @@ std::string format_result(const dsp::io::Query& q, std::size_t index, const Plan
                   StageTotals::matches(r, *q.optimal_length) ? "" : " (differs)");
     os << buf;
   }
-  std::snprintf(buf, sizeof buf, ", %llu expansions, %.3f ms\n",
+  std::snprintf(buf, sizeof buf, ", %llu expansions, %.3f ms",
                 static_cast<unsigned long long>(r.stats.expansions), r.stats.elapsed_s * 1e3);
   os << buf;
+  if (r.stats.safety_restarts > 0)
+    os << ", " << r.stats.safety_restarts << " safety-net restart(s) of a runaway repair";
+  os << '\n';
   return os.str();
 }
 

@@ -39,7 +39,11 @@ struct SearchStats {
   std::uint64_t expansions = 0;     ///< vertices expanded by this plan() call
   std::uint64_t queue_updates = 0;  ///< insertions, key updates and removals of the queue
   std::uint32_t repairs = 0;        ///< extra passes after a failed path check (normally 0)
-  double elapsed_s = 0.0;           ///< wall time of this plan() call, seconds
+  /// Safety net: repairs abandoned for a fresh search because they expanded more than twice
+  /// the vertices the search holds, which D* Lite (each vertex at most twice per call) never
+  /// does in exact arithmetic. 0 unless something is wrong; the stress tests assert it.
+  std::uint32_t safety_restarts = 0;
+  double elapsed_s = 0.0;  ///< wall time of this plan() call, seconds
 };
 
 struct PlanResult {

@@ -196,6 +196,9 @@ class SearchState {
       return a.k1 < b.k1;
     return a.k2 < b.k2;
   }
+  /// Vertex slots held (64 per allocated page): at least the number of touched vertices, hence
+  /// of the vertices any search since clear() has expanded.
+  [[nodiscard]] std::size_t slots() const { return used_.size() * std::size_t{kPageSize}; }
   [[nodiscard]] bool empty() const { return heap_.empty(); }
   [[nodiscard]] std::size_t size() const { return heap_.size(); }
   [[nodiscard]] Key top_key() const { return heap_.empty() ? Key{} : heap_.front().key; }

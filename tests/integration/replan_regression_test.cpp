@@ -49,6 +49,7 @@ TEST(ReplanRegression, Geb079StagesStayWithinTwiceTheFreshSearch) {
     if (!fresh.ok())
       continue;
     EXPECT_NEAR(inc.cost, fresh.cost, 1e-9 * fresh.cost);
+    EXPECT_EQ(inc.stats.safety_restarts, 0u);
     EXPECT_LE(inc.stats.expansions, 2 * fresh.stats.expansions + 64)
         << "incremental " << inc.stats.expansions << ", fresh " << fresh.stats.expansions;
     total_incremental += inc.stats.expansions;

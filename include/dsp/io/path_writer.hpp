@@ -23,7 +23,9 @@ struct QueryInfo {
 
 /// One JSON object on one line (no trailing newline):
 /// {"query", "start", "goal", "status", "cost", "length", "length_m", "cells", "points",
-///  "expansions", "time_s"[, "optimal"][, "stage"][, "update_time_s"]}. `time_s` is the plan's
+///  "expansions", "safety_restarts", "time_s"[, "optimal"][, "stage"][, "update_time_s"]}.
+/// `safety_restarts` counts repairs abandoned for a fresh search (SearchStats; 0 unless the
+/// planner's safety net caught a runaway repair). `time_s` is the plan's
 /// (or replan's) search time; `update_time_s` the time the stage's map change took. `cost`,
 /// `length` and `length_m` are null unless the status is "ok"; `cells` are [x,y] or [x,y,z], start
 /// first; `points` are world metres. Numbers are written with enough digits to round-trip a double.
