@@ -14,3 +14,16 @@ if(DSP_BUILD_TESTS)
   add_test(NAME ScenarioRunner.QuickSuite COMMAND dsp_scenarios --suite quick)
   set_tests_properties(ScenarioRunner.QuickSuite PROPERTIES LABELS "integration")
 endif()
+
+# The stress campaign: thousands of incremental replans (OctoMaps, ROS maps, random maps with
+# unknown space), each checked against a fresh search on the same map. `dsp_stress --quick` is
+# a few minutes; `dsp_stress --minutes M` the long run.
+find_package(CLI11 REQUIRED)
+add_executable(dsp_stress stress_campaign.cpp)
+target_link_libraries(dsp_stress PRIVATE dsp::core dsp::io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(dsp_stress PRIVATE DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+target_compile_options(dsp_stress PRIVATE ${DSP_WARNINGS})
+if(DSP_BUILD_TESTS)
+  add_test(NAME StressCampaign.Quick COMMAND dsp_stress --quick)
+  set_tests_properties(StressCampaign.Quick PROPERTIES LABELS "stress" TIMEOUT 900)
+endif()
