@@ -490,27 +490,26 @@ std::vector<World> worlds(const std::string& data, bool quick) {
   const auto file = [data](const std::string& rel) {
     return [path = data + "/" + rel](std::uint64_t) { return dsp::io::read_map(path); };
   };
+  out.push_back({"geb079.bt", file("octomap/geb079.bt"), false, 4, quick ? 15 : 20, true, 30});
   out.push_back(
-      {"geb079.bt", file("octomap/geb079.bt"), false, quick ? 3 : 4, quick ? 12 : 20, true, 30});
+      {"freiburg1_360.bt", file("octomap/freiburg1_360.bt"), false, 1, quick ? 5 : 6, false, 30});
   out.push_back(
-      {"freiburg1_360.bt", file("octomap/freiburg1_360.bt"), false, 1, quick ? 4 : 6, false, 30});
-  out.push_back(
-      {"depot.yaml", file("rosmap/depot.yaml"), false, quick ? 6 : 8, quick ? 20 : 30, true, 40});
+      {"depot.yaml", file("rosmap/depot.yaml"), false, quick ? 10 : 8, quick ? 25 : 30, true, 40});
   out.push_back({"turtlebot3_world.yaml", file("rosmap/turtlebot3_world.yaml"), false,
-                 quick ? 6 : 8, quick ? 20 : 30, true, 30});
-  const std::int32_t s2 = quick ? 200 : 400;
+                 quick ? 10 : 8, quick ? 25 : 30, true, 30});
+  const std::int32_t s2 = quick ? 300 : 400;
   out.push_back({"random 2D " + std::to_string(s2) + "x" + std::to_string(s2),
                  [s2](std::uint64_t seed) -> dsp::io::Result<dsp::OccupancyGrid> {
                    return random_world(seed * 31 + 2, s2, s2, 1);
                  },
-                 true, quick ? 8 : 8, quick ? 20 : 30, true, 40});
-  const std::int32_t s3 = quick ? 60 : 120, z3 = quick ? 20 : 30;
+                 true, quick ? 12 : 8, quick ? 25 : 30, true, 40});
+  const std::int32_t s3 = quick ? 80 : 120, z3 = quick ? 24 : 30;
   out.push_back(
       {"random 3D " + std::to_string(s3) + "x" + std::to_string(s3) + "x" + std::to_string(z3),
        [s3, z3](std::uint64_t seed) -> dsp::io::Result<dsp::OccupancyGrid> {
          return random_world(seed * 31 + 3, s3, s3, z3);
        },
-       true, quick ? 6 : 6, quick ? 15 : 25, true, 25});
+       true, quick ? 10 : 6, quick ? 20 : 25, true, 25});
   return out;
 }
 
