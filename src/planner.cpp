@@ -29,6 +29,7 @@
 #include <new>
 #include <utility>
 
+#include "detail/crossing_bound.hpp"
 #include "detail/obstacle_distance.hpp"
 #include "detail/search_state.hpp"
 
@@ -83,6 +84,7 @@ struct Planner::Impl {
   std::vector<std::uint16_t> code;
   std::vector<double> code_cost;
   std::vector<std::uint16_t> free_code, unknown_code;  // by d2, the last entry for "none"
+  std::vector<std::uint8_t> heavy_code;  // 1 for codes costing at least C_u (see CrossingBound)
   std::vector<std::int32_t> scratch;
 
   // ---- search state ----
@@ -107,6 +109,15 @@ struct Planner::Impl {
   };
   Escape escape;
   bool escape_dirty = false;  // costs changed within the start region since `escape` was made
+  /// The heuristic's crossing bound (see heuristic_at and detail/crossing_bound.hpp), built
+  /// during a search that has expanded kCrossingTrigger vertices, for the search's goal.
+  detail::CrossingBound crossing;
+  std::uint32_t crossing_k = 0;  // K of the current start, in half units
+  bool crossing_tried = false;   // built (or found useless) since the last change weakened it
+  std::uint64_t crossing_next = kCrossingTrigger;  // expansions of a call at which to build it
+  bool use_crossing = false;                       // Planner::set_crossing_bound
+  std::uint64_t crossing_trigger = kCrossingTrigger;
+  bool crossing_weakened = false;  // a cell lost its block or its weight since it was built
   double km = 0.0;
   bool fresh = true;                    // the search must be initialised by the next plan()
   std::size_t search_memory_limit = 0;  // for plan() only; 0: none
@@ -171,6 +182,9 @@ struct Planner::Impl {
       free_code[i] = code_of(CellState::free, d2);
       unknown_code[i] = code_of(CellState::unknown, d2);
     }
+    heavy_code.assign(code_cost.size(), 0);
+    for (std::size_t c = 1; c < code_cost.size(); ++c)
+      heavy_code[c] = code_cost[c] >= params.unknown_cost ? 1 : 0;
   }
   void gather(std::uint32_t u, Hood& h) const {
     const std::uint16_t* c = code.data() + u;
@@ -217,16 +231,72 @@ struct Planner::Impl {
       return 0.0;
     const double f =
         params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz) + escape.extra;
+    double h = f;
     if (escape.active) {
       const std::int32_t r = escape.side / 2;
       const std::int32_t lx = x - escape.cx + r, ly = y - escape.cy + r,
                          lz = z - escape.cz + (escape.layers / 2);
       if (lx >= 0 && ly >= 0 && lz >= 0 && lx < escape.side && ly < escape.side &&
           lz < escape.layers) {
-        return std::min(escape.dist[escape.index(lx, ly, lz)], f);
+        h = std::min(escape.dist[escape.index(lx, ly, lz)], f);
       }
     }
-    return f;
+    if (crossing.active()) {
+      // max(h, h_U): both are admissible and consistent, so their maximum is (crossing_bound.hpp).
+      const auto v = static_cast<std::uint32_t>(x + static_cast<std::int64_t>(px) *
+                                                        (y + static_cast<std::int64_t>(py) * z));
+      const std::uint32_t deficit = crossing.deficit(crossing_k, v);
+      if (deficit > 0) {
+        h = std::max(h,
+                     params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz) +
+                         crossing_weight() * deficit);
+      }
+    }
+    return h;
+  }
+  /// (C_u - C_f) / 2: the least extra cost of a half unit of the crossing bound.
+  [[nodiscard]] double crossing_weight() const {
+    return 0.5 * (params.unknown_cost - params.free_cost);
+  }
+  /// A search that has expanded this many vertices in one call builds the crossing bound: below
+  /// it the bound's own search would cost more than it can save.
+  static constexpr std::uint64_t kCrossingTrigger = 4096;
+  /// Builds the crossing bound from the goal (when switched on), `expanded` expansions into a
+  /// search. Raising h keeps every queued key a lower bound, so the search goes on with it at
+  /// once (stale keys are fixed when they reach the top).
+  void build_crossing(std::uint64_t expanded) {
+    (void)expanded;
+    crossing_weakened = false;
+    crossing_tried = true;
+    if (!use_crossing || !(params.unknown_cost > params.free_cost))
+      return;
+    const std::size_t n = box_size();
+    if (search_memory_limit != 0 && n > search_memory_limit / 4)
+      return;  // its byte per cell would crowd out the search
+    const std::size_t budget = n;
+    crossing.build(
+        n, goal_v, start_v, budget,
+        [&](std::uint32_t u, auto&& f) {
+          Hood h;
+          gather(u, h);
+          for (const Move& m : moves) {
+            if (!(h.blocked & m.mask))
+              f(neighbour(u, m));
+          }
+        },
+        [&](std::uint32_t v) { return heavy_code[code[v]] != 0; });
+    stats.crossing_visits += crossing.visits();
+    crossing_k = crossing.active() ? crossing.k_for(start_v) : 0;
+  }
+  /// Switches the crossing bound off (a change made it invalid): h drops by at most
+  /// crossing_weight() * K anywhere, which k_m absorbs.
+  void drop_crossing() {
+    if (crossing.active() && !fresh)
+      km += crossing_weight() * crossing_k;
+    crossing.deactivate();
+    crossing_k = 0;
+    crossing_tried = false;
+    crossing_weakened = false;
   }
   // The start region's box and how many cells its Dijkstra settles at most. Measured with
   // dsp_scenarios (BENCHMARKS.md): 512 to 4096 pops gave the same tails; the 3D radius took the
@@ -386,6 +456,10 @@ struct Planner::Impl {
   /// A fresh search: every g and rhs forgotten, k_m = 0, the start region made anew.
   void initialise() {
     reset_search();
+    crossing.deactivate();
+    crossing_k = 0;
+    crossing_tried = false;
+    crossing_weakened = false;
     km = 0.0;
     last_px = start_px;
     last_py = start_py;
@@ -402,9 +476,18 @@ struct Planner::Impl {
   /// start regions, computed cell by cell.
   void sync_start() {
     if (last_px != start_px || last_py != start_py || last_pz != start_pz) {
+      // With the crossing bound, h_U drops by at most C_f octile(a, b) + w (K(a) - K(b))^+, and
+      // the maximum of two heuristics by at most the larger of their drops.
+      double extra = escape.extra;
+      if (crossing.active()) {
+        const std::uint32_t k_new = crossing.k_for(start_v);
+        if (crossing_k > k_new)
+          extra = std::max(extra, crossing_weight() * (crossing_k - k_new));
+        crossing_k = k_new;
+      }
       km += params.free_cost *
                 octile_distance(last_px - start_px, last_py - start_py, last_pz - start_pz) +
-            escape.extra;
+            extra;
       last_px = start_px;
       last_py = start_py;
       last_pz = start_pz;
@@ -440,6 +523,7 @@ struct Planner::Impl {
                                std::uint64_t max_expansions = 0, bool* limit_hit = nullptr) {
     std::uint64_t iterations = 0;
     const std::uint64_t first_expansion = stats.expansions;
+    crossing_next = crossing_trigger;
     while (!search.empty()) {
       const detail::Key top = search.top_key();
       const detail::Values sv = search.values(start_v);
@@ -454,6 +538,8 @@ struct Planner::Impl {
         *limit_hit = true;
         return Status::interrupted;
       }
+      if (!crossing_tried && stats.expansions - first_expansion >= crossing_next)
+        build_crossing(stats.expansions - first_expansion);
       const std::uint32_t u = search.top();
       const detail::Values ux = search.values(u);
       std::int32_t ux_, uy_, uz_;
@@ -708,6 +794,8 @@ struct Planner::Impl {
       return;
     note_changes_near_start(changed);
     sync_start();
+    if (crossing_weakened)
+      drop_crossing();
     std::vector<std::uint32_t> affected = seeds;
     affected.reserve(seeds.size() + changed.size() * (moves.size() + 1));
     for (const std::uint32_t v : changed) {
@@ -765,7 +853,8 @@ struct Planner::Impl {
       return;
     }
     if (!fresh && start)
-      sync_start();  // k_m is brought up to date while the start's coordinates are valid
+      sync_start();   // k_m is brought up to date while the start's coordinates are valid
+    drop_crossing();  // its vertex numbering and its cells change
 
     // 1. Cells that leave the map lose their values (still in the old layout).
     for (const detail::CellBox& b : difference(old_win, new_win)) {
@@ -1017,16 +1106,20 @@ struct Planner::Impl {
   /// Recomputes C(v) over `region`; appends the vertices whose cost changed.
   void recompute_costs(const detail::CellBox& region, std::vector<std::uint32_t>& changed,
                        bool record = true) {
-    detail::for_each_obstacle_distance_sq(grid, params.risk_radius_cells, region, scratch,
-                                          [&](const Cell& c, std::int32_t d2) {
-                                            const std::uint32_t v = vertex(c);
-                                            const std::uint16_t nc = code_for(grid.at(c), d2);
-                                            if (nc != code[v]) {
-                                              code[v] = nc;
-                                              if (record)
-                                                changed.push_back(v);
-                                            }
-                                          });
+    detail::for_each_obstacle_distance_sq(
+        grid, params.risk_radius_cells, region, scratch, [&](const Cell& c, std::int32_t d2) {
+          const std::uint32_t v = vertex(c);
+          const std::uint16_t nc = code_for(grid.at(c), d2);
+          if (nc != code[v]) {
+            // A block or a weight lost: the crossing bound
+            // may now overestimate.
+            if ((code[v] == 0 && nc != 0) || (heavy_code[code[v]] && !heavy_code[nc]))
+              crossing_weakened = true;
+            code[v] = nc;
+            if (record)
+              changed.push_back(v);
+          }
+        });
   }
 };
 
@@ -1055,8 +1148,12 @@ Status Planner::guarded(const std::function<void()>& change) {
     return Status::ok;
   } catch (const std::bad_alloc&) {
     const std::size_t limit = impl_->search_memory_limit;
+    const bool use_crossing = impl_->use_crossing;
+    const std::uint64_t trigger = impl_->crossing_trigger;
     *impl_ = Impl{};  // releases everything: no half-built map is left behind
     impl_->search_memory_limit = limit;
+    impl_->use_crossing = use_crossing;
+    impl_->crossing_trigger = trigger;
     return Status::out_of_memory;
   }
 }
@@ -1251,6 +1348,14 @@ double Planner::cell_cost(const Cell& c) const {
   return impl_->cost_at(impl_->vertex(c));
 }
 
+void Planner::set_crossing_bound(bool on, std::uint64_t after_expansions) {
+  impl_->use_crossing = on;
+  impl_->crossing_trigger = after_expansions;
+}
+bool Planner::crossing_bound() const {
+  return impl_->use_crossing;
+}
+
 void Planner::set_search_memory_limit(std::size_t bytes) {
   impl_->search_memory_limit = bytes;
 }
@@ -1262,7 +1367,8 @@ std::size_t Planner::memory_bytes() const {
   const Impl& s = *impl_;
   return s.code.capacity() * sizeof(std::uint16_t) + s.code_cost.capacity() * sizeof(double) +
          (s.free_code.capacity() + s.unknown_code.capacity()) * sizeof(std::uint16_t) +
-         s.search.memory_bytes() + s.scratch.capacity() * sizeof(std::int32_t);
+         s.search.memory_bytes() + s.scratch.capacity() * sizeof(std::int32_t) +
+         s.crossing.memory_bytes();
 }
 
 }  // namespace dsp

@@ -29,6 +29,7 @@ dsp_add_test(dsp_property_tests "property"
   property/dijkstra_oracle_test.cpp
   property/incremental_test.cpp
   property/map_update_test.cpp
+  property/crossing_bound_test.cpp
 )
 
 # Readers, benchmark data and the command-line program.

@@ -31,6 +31,7 @@ struct PlanOptions {
   double max_time_s = 0.0;
   std::string updates;
   bool from_scratch = false;
+  bool crossing_bound = false;
 };
 
 /// Sums over the queries of one stage.
@@ -144,6 +145,7 @@ int run_plan(const PlanOptions& o) {
   }
 
   Planner planner;
+  planner.set_crossing_bound(o.crossing_bound);
   // --from-scratch keeps a copy of the map, and every incremental query a planner copy.
   install_map(planner, std::move(map), params, o.map, o.memory,
               o.updates.empty() ? 0
@@ -227,6 +229,7 @@ int run_plan(const PlanOptions& o) {
           current.set(u.cell, u.state);
         const auto t0 = std::chrono::steady_clock::now();
         planner = Planner{};
+        planner.set_crossing_bound(o.crossing_bound);
         if (planner.set_map(current, params) != Status::ok)
           throw UsageError{o.map + ": the planner refused the map"};
         update_s = seconds_since(t0);
@@ -293,6 +296,10 @@ Command add_plan_command(CLI::App& parent) {
                    "File of map changes: lines 'x y state' or 'x y z state' (free, unknown, "
                    "occupied), batches separated by '---'; every query is planned on the map, "
                    "then replanned incrementally after each batch");
+  plan->add_flag("--crossing-bound", o->crossing_bound,
+                 "Count in the heuristic the unknown cells a path must cross (a breadth-first "
+                 "search from the goal, a byte per cell): for goals behind unknown space, whose "
+                 "searches otherwise expand every free cell on the goal's side");
   plan->add_flag("--from-scratch", o->from_scratch,
                  "With --updates: plan every stage with a new planner and a fresh search (the "
                  "baseline for the incremental replanning)");

@@ -43,6 +43,9 @@ struct SearchStats {
   /// the vertices the search holds, which D* Lite (each vertex at most twice per call) never
   /// does in exact arithmetic. 0 unless something is wrong; the stress tests assert it.
   std::uint32_t safety_restarts = 0;
+  /// Cells visited by the search of the heuristic's crossing bound (a breadth-first search from
+  /// the goal, built once a search has expanded 4096 vertices; 0 when not built by this call).
+  std::uint64_t crossing_visits = 0;
   double elapsed_s = 0.0;  ///< wall time of this plan() call, seconds
 };
 
@@ -132,6 +135,18 @@ class Planner {
   [[nodiscard]] double cell_cost(const Cell& c) const;
   /// Bytes held by the planner's per-cell arrays and queue (not counting the grid copy).
   [[nodiscard]] std::size_t memory_bytes() const;
+
+  /// Switches the heuristic's crossing bound on or off (default off; kept by set_map). When on,
+  /// a search that has expanded `after_expansions` vertices in one plan() runs a breadth-first
+  /// search from the goal that
+  /// finds how many cells costing at least C_u (unknown space) any path to each cell must cross,
+  /// and the heuristic counts them (C_u - C_f per cell): a goal behind unknown space is then
+  /// found without expanding every free cell on the goal's side. Costs stay optimal. Its price:
+  /// a byte per cell and a visit of every cell that is fewer unknown cells from the goal than
+  /// the start is, which is wasted when the path needs to cross none (BENCHMARKS.md measures
+  /// both). Takes effect at the next search from scratch (a new goal).
+  void set_crossing_bound(bool on, std::uint64_t after_expansions = 4096);
+  [[nodiscard]] bool crossing_bound() const;
 
   /// Bounds the memory of the search state (g, rhs and the queue, which grow with the cells a
   /// search touches) to about `bytes`; 0 (the default) means no bound. A plan() that would need
