@@ -690,8 +690,13 @@ int main(int argc, char** argv) {
       "expansions than the fresh search\n",
       static_cast<unsigned long long>(replans), static_cast<unsigned long long>(mismatches),
       static_cast<unsigned long long>(restarts), static_cast<unsigned long long>(above));
-  for (const Failure& f : campaign.failures)
-    print_failure("FAILURE", f, quick);
+  // The first 40 failures in the text (all of them in --json), so a long run stays readable.
+  constexpr std::size_t kPrinted = 40;
+  for (std::size_t i = 0; i < std::min(kPrinted, campaign.failures.size()); ++i)
+    print_failure("FAILURE", campaign.failures[i], quick);
+  if (campaign.failures.size() > kPrinted)
+    std::printf("- ... and %zu more failures (all in --json)\n",
+                campaign.failures.size() - kPrinted);
   for (const Failure& f : campaign.above_fresh_examples)
     print_failure("above fresh", f, quick);
   j["worlds"] = jw;
