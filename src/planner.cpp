@@ -517,10 +517,11 @@ struct Planner::Impl {
   /// D* Lite's main loop. It runs until the start is consistent and no queued key is below the
   /// start's (the basic version's condition: the start's g is then final, not only its rhs). With
   /// `expand_ties` it also expands every vertex whose k1 equals the start's up to rounding.
-  /// `max_expansions` (0: none) bounds the expansions of this call: past it the loop stops
-  /// with Status::interrupted and `limit_hit` set.
+  /// With `safety_net`, a call that expands more than twice the vertex slots the search holds
+  /// (plus 1024) stops with Status::interrupted and `limit_hit` set: every expanded vertex holds
+  /// a slot, and D* Lite expands a vertex at most twice per call.
   Status compute_shortest_path(const StopCondition& stop, bool expand_ties = false,
-                               std::uint64_t max_expansions = 0, bool* limit_hit = nullptr) {
+                               bool safety_net = false, bool* limit_hit = nullptr) {
     std::uint64_t iterations = 0;
     const std::uint64_t first_expansion = stats.expansions;
     crossing_next = crossing_trigger;
@@ -534,7 +535,7 @@ struct Planner::Impl {
         break;
       if (stop && (iterations++ & 255u) == 0 && stop())
         return Status::interrupted;
-      if (max_expansions != 0 && stats.expansions - first_expansion > max_expansions) {
+      if (safety_net && stats.expansions - first_expansion > 2 * search.slots() + 1024) {
         *limit_hit = true;
         return Status::interrupted;
       }
@@ -1278,8 +1279,8 @@ PlanResult Planner::plan(const StopCondition& stop) {
       // vertex holds a slot, so a repair past twice the slots held has gone wrong (as rounded
       // ties once made it); it is abandoned for a fresh search, which has no stale values.
       bool limit_hit = false;
-      const std::uint64_t limit = repairing ? 2 * s.search.slots() + 1024 : 0;
-      Status st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1, limit, &limit_hit);
+      Status st =
+          s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1, repairing, &limit_hit);
       if (limit_hit) {
         ++s.stats.safety_restarts;
         s.initialise();
