@@ -566,7 +566,12 @@ struct Planner::Impl {
           if (s == goal_v)
             continue;
           detail::Values sx = search.values(s);
-          if (c + gu < sx.rhs) {
+          // Lowered only by more than rounding (2^-40 of the value): two paths of equal cost
+          // summed in different orders differ by a few ulps, and lowering by them re-expands
+          // the vertex and everything resting on it (the stress campaign saw repairs expand
+          // 2.3 times the vertices they touched on depot.yaml). rhs then stays within 2^-40
+          // of the least successor value, the cost within far less than the 1e-9 checked.
+          if (c + gu < sx.rhs && (sx.rhs == kInf || sx.rhs - (c + gu) > 0x1p-40 * sx.rhs)) {
             sx.rhs = c + gu;
             update_vertex_at(s, sx, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
           }
@@ -584,7 +589,10 @@ struct Planner::Impl {
           if (s == goal_v)
             continue;
           detail::Values sx = search.values(s);
-          if (sx.rhs == c + g_old) {
+          // s rested on u: its rhs is c + g_old, or up to 2^-40 above it when u was lowered by
+          // less than that without lowering s (see the overconsistent case).
+          const double via_u = c + g_old;
+          if (sx.rhs >= via_u && sx.rhs - via_u <= 0x1p-40 * sx.rhs) {
             const double recomputed = min_successor(s);
             if (recomputed != sx.rhs) {
               sx.rhs = recomputed;
