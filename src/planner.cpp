@@ -117,11 +117,45 @@ struct Planner::Impl {
   std::uint64_t crossing_next = kCrossingTrigger;  // expansions of a call at which to build it
   bool use_crossing = false;                       // Planner::set_crossing_bound
   std::uint64_t crossing_trigger = kCrossingTrigger;
-  bool crossing_weakened = false;  // a cell lost its block or its weight since it was built
+  bool crossing_weakened = false;    // a cell lost its block or its weight since it was built
+  std::uint64_t run_expansions = 0;  // see compute_shortest_path
   double km = 0.0;
   bool fresh = true;                    // the search must be initialised by the next plan()
   std::size_t search_memory_limit = 0;  // for plan() only; 0: none
   SearchStats stats;
+
+  /// Everything one D* Lite search keeps between expansions, apart from the map: the members
+  /// above that swap_run() exchanges with a SearchRun. plan() races a fresh search, held here
+  /// between plans so that its pages are reused, against a repair (see plan()).
+  struct SearchRun {
+    detail::SearchState search;
+    std::uint64_t run_expansions = 0;
+    double km = 0.0;
+    std::int32_t last_px = 0, last_py = 0, last_pz = 0;
+    Escape escape;
+    bool escape_dirty = false;
+    detail::CrossingBound crossing;
+    std::uint32_t crossing_k = 0;
+    bool crossing_tried = false, crossing_weakened = false;
+    std::uint64_t crossing_next = 0;
+  };
+  SearchRun spare;
+  void swap_run(SearchRun& r) {
+    using std::swap;
+    swap(search, r.search);
+    swap(run_expansions, r.run_expansions);
+    swap(km, r.km);
+    swap(last_px, r.last_px);
+    swap(last_py, r.last_py);
+    swap(last_pz, r.last_pz);
+    swap(escape, r.escape);
+    swap(escape_dirty, r.escape_dirty);
+    swap(crossing, r.crossing);
+    swap(crossing_k, r.crossing_k);
+    swap(crossing_tried, r.crossing_tried);
+    swap(crossing_weakened, r.crossing_weakened);
+    swap(crossing_next, r.crossing_next);
+  }
 
   // ---- indexing ----
   [[nodiscard]] std::uint32_t vertex(const Cell& c) const {
@@ -456,6 +490,8 @@ struct Planner::Impl {
   /// A fresh search: every g and rhs forgotten, k_m = 0, the start region made anew.
   void initialise() {
     reset_search();
+    run_expansions = 0;
+    crossing_next = crossing_trigger;
     crossing.deactivate();
     crossing_k = 0;
     crossing_tried = false;
@@ -514,17 +550,22 @@ struct Planner::Impl {
       }
     }
   }
+  /// Expansions per turn when plan() races a fresh search against a repair.
+  static constexpr std::uint64_t kRaceChunk = 256;
+  /// How a run of compute_shortest_path() ended.
+  enum class RunEnd { finished, stopped, safety_net, budget };
   /// D* Lite's main loop. It runs until the start is consistent and no queued key is below the
   /// start's (the basic version's condition: the start's g is then final, not only its rhs). With
   /// `expand_ties` it also expands every vertex whose k1 equals the start's up to rounding.
-  /// With `safety_net`, a call that expands more than twice the vertex slots the search holds
-  /// (plus 1024) stops with Status::interrupted and `limit_hit` set: every expanded vertex holds
-  /// a slot, and D* Lite expands a vertex at most twice per call.
-  Status compute_shortest_path(const StopCondition& stop, bool expand_ties = false,
-                               bool safety_net = false, bool* limit_hit = nullptr) {
+  /// `run_expansions` counts the expansions of this search since plan() began (or since it was
+  /// made, for a racing fresh search). With `safety_net`, a run past twice the vertex slots the
+  /// search holds (plus 1024) ends with RunEnd::safety_net: every expanded vertex holds a slot,
+  /// and D* Lite expands a vertex at most twice per call. With `budget` > 0 it ends with
+  /// RunEnd::budget after that many expansions; it resumes where it stopped.
+  RunEnd compute_shortest_path(const StopCondition& stop, bool expand_ties = false,
+                               bool safety_net = false, std::uint64_t budget = 0) {
     std::uint64_t iterations = 0;
     const std::uint64_t first_expansion = stats.expansions;
-    crossing_next = crossing_trigger;
     while (!search.empty()) {
       const detail::Key top = search.top_key();
       const detail::Values sv = search.values(start_v);
@@ -534,13 +575,13 @@ struct Planner::Impl {
       if (!below && sv.rhs == sv.g)
         break;
       if (stop && (iterations++ & 255u) == 0 && stop())
-        return Status::interrupted;
-      if (safety_net && stats.expansions - first_expansion > 2 * search.slots() + 1024) {
-        *limit_hit = true;
-        return Status::interrupted;
-      }
-      if (!crossing_tried && stats.expansions - first_expansion >= crossing_next)
-        build_crossing(stats.expansions - first_expansion);
+        return RunEnd::stopped;
+      if (budget != 0 && stats.expansions - first_expansion >= budget)
+        return RunEnd::budget;
+      if (safety_net && run_expansions > 2 * search.slots() + 1024)
+        return RunEnd::safety_net;
+      if (!crossing_tried && run_expansions >= crossing_next)
+        build_crossing(run_expansions);
       const std::uint32_t u = search.top();
       const detail::Values ux = search.values(u);
       std::int32_t ux_, uy_, uz_;
@@ -555,6 +596,7 @@ struct Planner::Impl {
         search.set_consistent(u, gu);
         ++stats.queue_updates;
         ++stats.expansions;
+        ++run_expansions;
         // Only neighbours whose rhs drops change; start and k_m are fixed within this loop, so
         // the others' queue entries stay valid.
         gather(u, h);
@@ -580,6 +622,7 @@ struct Planner::Impl {
         const double g_old = ux.g;
         search.set_values(u, detail::Values{kInf, ux.rhs});  // still queued; key fixed below
         ++stats.expansions;
+        ++run_expansions;
         gather(u, h);
         for (const Move& m : moves) {
           const double c = edge(h, m);
@@ -606,7 +649,7 @@ struct Planner::Impl {
         update_vertex_at(u, detail::Values{kInf, rhs_u}, ux_, uy_, uz_);
       }
     }
-    return Status::ok;
+    return RunEnd::finished;
   }
   /// Follows the g values from the start to the goal: from each vertex, the move minimising
   /// c(s, s') + g(s'). After compute_shortest_path() this is a shortest path (D* Lite's theorem);
@@ -1269,31 +1312,110 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // One pass normally. If the path check fails (rounding left a tie between the start's key and
   // a stale vertex on the greedy walk), expand the ties; as a last resort search afresh (a fresh
   // search has no stale values).
+  // A repair races a fresh search: the repair runs alone for its first kRaceChunk expansions
+  // (most repairs end there), then the two take turns of kRaceChunk expansions each until one
+  // is done; a fresh search that finishes first replaces the repair. A replan then costs at most
+  // about twice what the cheaper of the two would alone: D* Lite searches from the goal, so a
+  // change near the goal can invalidate most of its tree while a fresh search from the start
+  // stays small. The safety net (a repair past twice the vertex slots it holds, which D* Lite
+  // never needs) abandons the repair to the fresh search.
+  const auto race = [&]() -> Status {
+    using RunEnd = Impl::RunEnd;
+    const RunEnd e = s.compute_shortest_path(stop, false, /*safety_net=*/true, Impl::kRaceChunk);
+    if (e == RunEnd::finished || e == RunEnd::stopped)
+      return e == RunEnd::finished ? Status::ok : Status::interrupted;
+    bool repair_alive = e == RunEnd::budget;
+    if (!repair_alive)
+      ++s.stats.safety_restarts;
+    // The fresh search gets what the memory bound leaves after the repair's state; its pages are
+    // released when the race ends (its page table is kept), so a planner between plans holds
+    // one search state.
+    std::size_t spare_limit = 0;
+    if (s.search_memory_limit != 0) {
+      const std::size_t used = s.search.memory_bytes();
+      if (repair_alive && used + (std::size_t{1} << 20) > s.search_memory_limit)
+        return s.compute_shortest_path(stop, false, true) == RunEnd::finished ? Status::ok
+                                                                              : Status::interrupted;
+      spare_limit = used < s.search_memory_limit ? s.search_memory_limit - used : 1;
+    }
+    struct Release {
+      Impl& s;
+      ~Release() {
+        s.spare.search.release_pages();
+        s.spare.search.set_memory_limit(0);
+        s.spare.crossing.deactivate();
+      }
+    } release{s};
+    bool fresh_current = false;
+    try {
+      if (s.spare.search.capacity() != s.search.capacity())
+        s.spare.search.reset(s.box_size());
+      s.spare.search.set_memory_limit(spare_limit);
+      s.swap_run(s.spare);
+      fresh_current = true;
+      s.initialise();
+      // Now the fresh search is current and the repair waits in s.spare.
+      while (true) {
+        const RunEnd f =
+            s.compute_shortest_path(stop, false, false, repair_alive ? Impl::kRaceChunk : 0);
+        if (f == RunEnd::finished) {
+          if (repair_alive)
+            ++s.stats.fresh_wins;
+          return Status::ok;  // the repair, left in s.spare, is released
+        }
+        if (f == RunEnd::stopped) {
+          s.swap_run(s.spare);  // keep the repair: the next plan() resumes it
+          fresh_current = false;
+          if (!repair_alive)
+            s.fresh = true;  // the repair had run away: start afresh next time
+          return Status::interrupted;
+        }
+        s.swap_run(s.spare);  // the repair's turn
+        fresh_current = false;
+        const RunEnd r =
+            s.compute_shortest_path(stop, false, /*safety_net=*/true, Impl::kRaceChunk);
+        if (r == RunEnd::finished)
+          return Status::ok;
+        if (r == RunEnd::stopped)
+          return Status::interrupted;
+        if (r == RunEnd::safety_net) {
+          ++s.stats.safety_restarts;
+          repair_alive = false;
+        }
+        s.swap_run(s.spare);  // the fresh search's turn
+        fresh_current = true;
+      }
+    } catch (const std::bad_alloc&) {
+      // The fresh search found no room: the repair goes on alone (or, if it had run away, the
+      // error reaches plan(), which searches afresh next time).
+      if (fresh_current)
+        s.swap_run(s.spare);
+      if (!repair_alive)
+        throw;
+      return s.compute_shortest_path(stop, false, true) == RunEnd::finished ? Status::ok
+                                                                            : Status::interrupted;
+    }
+  };
   const auto search = [&]() -> Status {
     bool repairing = !s.fresh;
     if (s.fresh) {
       s.initialise();
     } else {
       s.sync_start();
+      s.run_expansions = 0;
     }
     for (int attempt = 0; attempt < 3; ++attempt) {
       if (attempt > 0)
         ++s.stats.repairs;
-      if (attempt == 2) {
+      if (attempt == 2)
         s.initialise();
-        repairing = false;
-      }
-      // The safety net: D* Lite expands a vertex at most twice per call, and every expanded
-      // vertex holds a slot, so a repair past twice the slots held has gone wrong (as rounded
-      // ties once made it); it is abandoned for a fresh search, which has no stale values.
-      bool limit_hit = false;
-      Status st =
-          s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1, repairing, &limit_hit);
-      if (limit_hit) {
-        ++s.stats.safety_restarts;
-        s.initialise();
-        repairing = false;
-        st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1);
+      Status st = Status::ok;
+      if (attempt == 0 && repairing) {
+        st = race();
+      } else {
+        st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1) == Impl::RunEnd::finished
+                 ? Status::ok
+                 : Status::interrupted;
       }
       if (st != Status::ok)
         return st;
@@ -1377,7 +1499,8 @@ std::size_t Planner::memory_bytes() const {
   return s.code.capacity() * sizeof(std::uint16_t) + s.code_cost.capacity() * sizeof(double) +
          (s.free_code.capacity() + s.unknown_code.capacity()) * sizeof(std::uint16_t) +
          s.search.memory_bytes() + s.scratch.capacity() * sizeof(std::int32_t) +
-         s.crossing.memory_bytes();
+         s.crossing.memory_bytes() + s.spare.search.memory_bytes() +
+         s.spare.crossing.memory_bytes();
 }
 
 }  // namespace dsp

@@ -43,6 +43,9 @@ struct SearchStats {
   /// the vertices the search holds, which D* Lite (each vertex at most twice per call) never
   /// does in exact arithmetic. 0 unless something is wrong; the stress tests assert it.
   std::uint32_t safety_restarts = 0;
+  /// Replans in which a fresh search, raced against the repair (after the repair's first 256
+  /// expansions, turn about), finished first and replaced it. `expansions` counts both.
+  std::uint32_t fresh_wins = 0;
   /// Cells visited by the search of the heuristic's crossing bound (a breadth-first search from
   /// the goal, built once a search has expanded 4096 vertices; 0 when not built by this call).
   std::uint64_t crossing_visits = 0;

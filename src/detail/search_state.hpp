@@ -109,6 +109,15 @@ class SearchState {
     chunk_ = 0;
     used_in_chunk_ = 0;
   }
+  /// Every vertex back to untouched and every page and the queue released; the page table (an
+  /// eighth of a byte per vertex) is kept.
+  void release_pages() {
+    clear();
+    heap_.shrink_to_fit();
+    used_.shrink_to_fit();
+    chunks_.clear();
+    chunk_bytes_ = 0;
+  }
   /// Every vertex back to untouched and the queue emptied, in time proportional to the pages in
   /// use; the pages stay allocated for the next search.
   void clear() {
@@ -198,6 +207,8 @@ class SearchState {
   }
   /// Vertex slots held (64 per allocated page): at least the number of touched vertices, hence
   /// of the vertices any search since clear() has expanded.
+  /// The number of vertices this state has room for (reset()'s n, rounded up to a page).
+  [[nodiscard]] std::size_t capacity() const { return table_.size() << kPageBits; }
   [[nodiscard]] std::size_t slots() const { return used_.size() * std::size_t{kPageSize}; }
   [[nodiscard]] bool empty() const { return heap_.empty(); }
   [[nodiscard]] std::size_t size() const { return heap_.size(); }

@@ -42,6 +42,7 @@ std::string to_json_line(const PlanResult& result, const QueryInfo& query) {
   j["points"] = std::move(points);
   j["expansions"] = result.stats.expansions;
   j["safety_restarts"] = result.stats.safety_restarts;
+  j["fresh_wins"] = result.stats.fresh_wins;
   j["time_s"] = result.stats.elapsed_s;
   if (query.optimal_length)
     j["optimal"] = *query.optimal_length;

@@ -50,7 +50,8 @@ TEST(ReplanRegression, Geb079StagesStayWithinTwiceTheFreshSearch) {
       continue;
     EXPECT_NEAR(inc.cost, fresh.cost, 1e-9 * fresh.cost);
     EXPECT_EQ(inc.stats.safety_restarts, 0u);
-    EXPECT_LE(inc.stats.expansions, 2 * fresh.stats.expansions + 64)
+    // A repair races a fresh search after its first 256 expansions, turn about in turns of 256.
+    EXPECT_LE(inc.stats.expansions, 2 * fresh.stats.expansions + 512)
         << "incremental " << inc.stats.expansions << ", fresh " << fresh.stats.expansions;
     total_incremental += inc.stats.expansions;
     total_fresh += fresh.stats.expansions;

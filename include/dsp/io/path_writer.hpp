@@ -23,7 +23,9 @@ struct QueryInfo {
 
 /// One JSON object on one line (no trailing newline):
 /// {"query", "start", "goal", "status", "cost", "length", "length_m", "cells", "points",
-///  "expansions", "safety_restarts", "time_s"[, "optimal"][, "stage"][, "update_time_s"]}.
+///  "expansions", "safety_restarts", "fresh_wins", "time_s"[, "optimal"][, "stage"][,
+///  "update_time_s"]}. `fresh_wins` counts replans a fresh search raced against the repair won
+/// (SearchStats).
 /// `safety_restarts` counts repairs abandoned for a fresh search (SearchStats; 0 unless the
 /// planner's safety net caught a runaway repair). `time_s` is the plan's
 /// (or replan's) search time; `update_time_s` the time the stage's map change took. `cost`,
