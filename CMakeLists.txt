@@ -40,6 +40,9 @@ add_library(dsp_core
   src/geometry.cpp
   src/grid.cpp
   src/planner.cpp
+  src/detail/cost_layer.cpp
+  src/detail/dstar_lite.cpp
+  src/detail/heuristic.cpp
   src/status.cpp
 )
 add_library(dsp::core ALIAS dsp_core)
@@ -47,6 +50,8 @@ target_compile_features(dsp_core PUBLIC cxx_std_20)
 target_include_directories(dsp_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+# The planner's parts (src/detail/*.hpp) include each other as "detail/...".
+target_include_directories(dsp_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(dsp_core PRIVATE ${DSP_WARNINGS})
 set_target_properties(dsp_core PROPERTIES EXPORT_NAME core OUTPUT_NAME dsp_core
   POSITION_INDEPENDENT_CODE ON)

@@ -1,4 +1,13 @@
-// D* Lite (Koenig & Likhachev 2002, the optimized version of Fig. 4) on the D*+ cost model.
+// The planner: D* Lite (Koenig & Likhachev 2002, the optimized version of Fig. 4) on the D*+
+// cost model, wired from three parts:
+//  - detail/cost_layer.hpp: C(v) as 16-bit codes in a padded box around the grid, the vertex
+//    indexing and the moves;
+//  - detail/heuristic.hpp: h (the start region and the crossing bound) and by how much it drops
+//    when the start moves or costs near it change;
+//  - detail/dstar_lite.hpp: the search itself (g, rhs, the queue, k_m), its repair after cost
+//    changes and the path walk.
+// This file owns the grid, the start and goal, the orchestration of map updates and growth, and
+// plan() with its attempts and the safety-net restart.
 //
 // Layout: the grid is a window in a padded box (the capacity), with at least one cell of padding
 // on each side (x and y; z too in 3D), so that neighbours are found by adding a constant offset
@@ -25,11 +34,11 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <map>
 #include <new>
 #include <utility>
 
-#include "detail/crossing_bound.hpp"
+#include "detail/cost_layer.hpp"
+#include "detail/dstar_lite.hpp"
 #include "detail/obstacle_distance.hpp"
 #include "detail/search_state.hpp"
 
@@ -37,22 +46,6 @@ namespace dsp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-/// One of the 8 (2D) or 26 (3D) moves, in padded linear offsets.
-struct Move {
-  std::int32_t dx = 0, dy = 0, dz = 0;
-  std::ptrdiff_t offset = 0;  ///< from u to v
-  double step = 1.0;          ///< |step| in cell units
-  int hood = 0;               ///< index of v in u's neighbourhood (see Hood)
-  std::uint32_t mask = 0;     ///< neighbourhood bits of v and of the other cells of the box
-};
-
-/// The costs of the 3x3 (2D) or 3x3x3 (3D) cells around a vertex, loaded once per expansion:
-/// every move's legality is then one mask test, since a move's box lies in this neighbourhood.
-struct Hood {
-  double c[27];
-  std::uint32_t blocked;  ///< bit k set when cell k has cost +infinity
-};
 
 /// A CellState holds one of its three values (bindings or casts could store any byte).
 bool valid_state(CellState s) {
@@ -67,752 +60,29 @@ bool all_states_valid(const OccupancyGrid& grid) {
 }  // namespace
 
 struct Planner::Impl {
-  // ---- map and cost layer ----
   bool has_map = false;
   OccupancyGrid grid;
-  CostParams params;
-  std::int32_t px = 0, py = 0, pz = 0;  // sizes of the padded box
-  std::int32_t ox = 1, oy = 1, oz = 0;  // padded coordinates of cell (0, 0, 0)
-  std::int32_t pad_z = 0;               // 1 in 3D, 0 in 2D
-  std::vector<Move> moves;
-  std::vector<std::ptrdiff_t> hood_offsets;  // 9 or 27, cell k = (dx+1) + 3 (dy+1) + 9 (dz+1)
-  int hood_centre = 4;
-  // C(v) = code_cost[code[v]]. A cell's cost is a function of its state and of its squared
-  // obstacle distance d2 (in [1, 3 r^2], or none), so the planner stores a 16-bit code of that
-  // pair; pairs with equal costs share a code, so a code changes exactly when the cost does.
-  // Code 0 is +infinity: occupied and padding cells.
-  std::vector<std::uint16_t> code;
-  std::vector<double> code_cost;
-  std::vector<std::uint16_t> free_code, unknown_code;  // by d2, the last entry for "none"
-  std::vector<std::uint8_t> heavy_code;  // 1 for codes costing at least C_u (see CrossingBound)
-  std::vector<std::int32_t> scratch;
-
-  // ---- search state ----
-  detail::SearchState search;  // g, rhs and the queue U, for the touched vertices only
+  detail::CostLayer layer;  // C(v) of `grid`, in the padded box
+  detail::DStarLite dstar;  // the search, its heuristic and k_m
   std::optional<Cell> start, goal;
-  std::uint32_t start_v = 0, goal_v = 0;
-  std::int32_t start_px = 0, start_py = 0, start_pz = 0;  // padded coordinates of the start
-  std::int32_t last_px = 0, last_py = 0, last_pz = 0;     // the start at the last k_m update
-  /// The heuristic's start region (see heuristic_at): exact costs from the start to the cells a
-  /// small Dijkstra settled in a box around it, and the least extra cost E of leaving them.
-  struct Escape {
-    bool active = false;                  // false: no table, E = (C(start) - C_f) / 2
-    std::int32_t cx = 0, cy = 0, cz = 0;  // padded coordinates of the start it belongs to
-    std::int32_t side = 0, layers = 1;    // the box: side x side x layers cells around (cx, cy, cz)
-    std::vector<double> dist;             // exact cost from the start, +infinity if not settled
-    /// Index in `dist` of box coordinates (lx, ly, lz), each from 0.
-    [[nodiscard]] std::size_t index(std::int32_t lx, std::int32_t ly, std::int32_t lz) const {
-      return static_cast<std::size_t>(lx + static_cast<std::int64_t>(side) *
-                                               (ly + static_cast<std::int64_t>(side) * lz));
-    }
-    double extra = 0.0;  // E
-  };
-  Escape escape;
-  bool escape_dirty = false;  // costs changed within the start region since `escape` was made
-  /// The heuristic's crossing bound (see heuristic_at and detail/crossing_bound.hpp), built
-  /// during a search that has expanded kCrossingTrigger vertices, for the search's goal.
-  detail::CrossingBound crossing;
-  std::uint32_t crossing_k = 0;  // K of the current start, in half units
-  bool crossing_tried = false;   // built (or found useless) since the last change weakened it
-  std::uint64_t crossing_next = kCrossingTrigger;  // expansions of a call at which to build it
-  bool use_crossing = false;                       // Planner::set_crossing_bound
-  std::uint64_t crossing_trigger = kCrossingTrigger;
-  bool crossing_weakened = false;  // a cell lost its block or its weight since it was built
-  double km = 0.0;
-  bool fresh = true;                    // the search must be initialised by the next plan()
-  std::size_t search_memory_limit = 0;  // for plan() only; 0: none
-  SearchStats stats;
+  detail::SearchOptions options;  // kept across the reset after an allocation failure
 
-  // ---- indexing ----
-  [[nodiscard]] std::uint32_t vertex(const Cell& c) const {
-    return static_cast<std::uint32_t>(
-        (c.x + ox) +
-        static_cast<std::int64_t>(px) * ((c.y + oy) + static_cast<std::int64_t>(py) * (c.z + oz)));
-  }
-  void decode(std::uint32_t v, std::int32_t& x, std::int32_t& y, std::int32_t& z) const {
-    const auto upx = static_cast<std::uint32_t>(px);
-    const auto upy = static_cast<std::uint32_t>(py);
-    x = static_cast<std::int32_t>(v % upx);
-    const std::uint32_t t = v / upx;
-    y = static_cast<std::int32_t>(t % upy);
-    z = static_cast<std::int32_t>(t / upy);
-  }
-  [[nodiscard]] Cell cell_of(std::uint32_t v) const {
-    std::int32_t x, y, z;
-    decode(v, x, y, z);
-    return Cell{x - ox, y - oy, z - oz};
-  }
-  [[nodiscard]] bool interior(std::uint32_t v) const {
-    std::int32_t x, y, z;
-    decode(v, x, y, z);
-    const GridGeometry& g = grid.geometry();
-    return x >= ox && y >= oy && z >= oz && x < ox + g.size_x && y < oy + g.size_y &&
-           z < oz + g.size_z;
-  }
-
-  // ---- cost model ----
-  [[nodiscard]] double cost_at(std::uint32_t v) const { return code_cost[code[v]]; }
-  [[nodiscard]] std::uint16_t code_for(CellState s, std::int32_t d2) const {
-    if (s == CellState::occupied)
-      return 0;
-    const std::size_t i = d2 == kNoObstacle ? free_code.size() - 1 : static_cast<std::size_t>(d2);
-    return s == CellState::free ? free_code[i] : unknown_code[i];
-  }
-  /// The code tables of the current parameters.
-  void make_codes() {
-    const std::int32_t r = params.risk_radius_cells;
-    const std::size_t entries = static_cast<std::size_t>(3 * r * r) + 2;  // d2 in [0, 3 r^2], none
-    static_assert(1 + 2 * (3 * CostParams::kMaxRiskRadius * CostParams::kMaxRiskRadius + 2) <=
-                  std::numeric_limits<std::uint16_t>::max());
-    code_cost.assign(1, kInf);
-    std::map<double, std::uint16_t> by_cost;
-    const auto code_of = [&](CellState s, std::int32_t d2) -> std::uint16_t {
-      const double c = dsp::cell_cost(s, d2, params);
-      if (c == kInf)
-        return 0;
-      const auto [it, added] = by_cost.emplace(c, static_cast<std::uint16_t>(code_cost.size()));
-      if (added)
-        code_cost.push_back(c);
-      return it->second;
-    };
-    free_code.resize(entries);
-    unknown_code.resize(entries);
-    for (std::size_t i = 0; i < entries; ++i) {
-      const std::int32_t d2 = i + 1 == entries ? kNoObstacle : static_cast<std::int32_t>(i);
-      free_code[i] = code_of(CellState::free, d2);
-      unknown_code[i] = code_of(CellState::unknown, d2);
-    }
-    heavy_code.assign(code_cost.size(), 0);
-    for (std::size_t c = 1; c < code_cost.size(); ++c)
-      heavy_code[c] = code_cost[c] >= params.unknown_cost ? 1 : 0;
-  }
-  void gather(std::uint32_t u, Hood& h) const {
-    const std::uint16_t* c = code.data() + u;
-    h.blocked = 0;
-    for (std::size_t k = 0; k < hood_offsets.size(); ++k) {
-      const std::uint16_t ck = c[hood_offsets[k]];
-      h.c[k] = code_cost[ck];
-      if (ck == 0)
-        h.blocked |= 1u << k;
-    }
-  }
-  /// c(u, v) for the move m from the vertex whose neighbourhood is h.
-  [[nodiscard]] double edge(const Hood& h, const Move& m) const {
-    if (h.blocked & m.mask)
-      return kInf;
-    return m.step * (h.c[hood_centre] + h.c[m.hood]) * 0.5;
-  }
-  [[nodiscard]] std::uint32_t neighbour(std::uint32_t u, const Move& m) const {
-    return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(u) + m.offset);
-  }
-
-  // ---- D* Lite ----
-  /// The heuristic h(v): a lower bound on the cost from the start to padded coordinates
-  /// (x, y, z). Far from the start it is f(v) = C_f octile(start, v) + E; near a start in a risk
-  /// or unknown region it is min(d(v), f(v)) on the cells d is known for; h(start) = 0.
-  ///
-  /// Why: D* Lite searches from the goal, and every key of it carries the cost of leaving the
-  /// start. A start deep in a risk region (every cell near it costs hundreds or thousands) makes
-  /// every path dear by a constant that C_f octile does not see, and the search floods everything
-  /// cheaper than that constant. So before searching, a small Dijkstra from the start (a box of
-  /// radius kEscapeRadius, at most kEscapePops cells) settles a set S of cells with exact costs
-  /// d, and E = min over the unsettled neighbours v of S of (tentative d(v) - C_f octile(v)).
-  ///  - Admissible: a path to v outside S leaves S by some move u -> w, so it costs at least
-  ///    d(u) + c(u, w) + C_f octile(w, v) >= C_f octile(w) + E + C_f octile(w, v) >=
-  ///    C_f octile(v) + E, since moves cost at least C_f |step|.
-  ///  - Consistent: f and d are each consistent (d is an exact distance, and f moves by at most
-  ///    C_f |step| per move), min keeps that, and across the border of S f(w) <= d(u) + c(u, w)
-  ///    by the choice of E.
-  /// Without the region (a start with cost C_f, or no way out of the box) E is
-  /// (C(start) - C_f)/2: every path leaves the start by a move costing
-  /// |step| (C(start) + C(next)) / 2 >= |step| C_f + (C(start) - C_f) / 2.
-  [[nodiscard]] double heuristic_at(std::int32_t x, std::int32_t y, std::int32_t z) const {
-    if (x == start_px && y == start_py && z == start_pz)
-      return 0.0;
-    const double f =
-        params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz) + escape.extra;
-    double h = f;
-    if (escape.active) {
-      const std::int32_t r = escape.side / 2;
-      const std::int32_t lx = x - escape.cx + r, ly = y - escape.cy + r,
-                         lz = z - escape.cz + (escape.layers / 2);
-      if (lx >= 0 && ly >= 0 && lz >= 0 && lx < escape.side && ly < escape.side &&
-          lz < escape.layers) {
-        h = std::min(escape.dist[escape.index(lx, ly, lz)], f);
-      }
-    }
-    if (crossing.active()) {
-      // max(h, h_U): both are admissible and consistent, so their maximum is (crossing_bound.hpp).
-      const auto v = static_cast<std::uint32_t>(x + static_cast<std::int64_t>(px) *
-                                                        (y + static_cast<std::int64_t>(py) * z));
-      const std::uint32_t deficit = crossing.deficit(crossing_k, v);
-      if (deficit > 0) {
-        h = std::max(h,
-                     params.free_cost * octile_distance(x - start_px, y - start_py, z - start_pz) +
-                         crossing_weight() * deficit);
-      }
-    }
-    return h;
-  }
-  /// (C_u - C_f) / 2: the least extra cost of a half unit of the crossing bound.
-  [[nodiscard]] double crossing_weight() const {
-    return 0.5 * (params.unknown_cost - params.free_cost);
-  }
-  /// A search that has expanded this many vertices in one call builds the crossing bound: below
-  /// it the bound's own search would cost more than it can save.
-  static constexpr std::uint64_t kCrossingTrigger = 4096;
-  /// Builds the crossing bound from the goal (when switched on), `expanded` expansions into a
-  /// search. Raising h keeps every queued key a lower bound, so the search goes on with it at
-  /// once (stale keys are fixed when they reach the top).
-  void build_crossing(std::uint64_t expanded) {
-    (void)expanded;
-    crossing_weakened = false;
-    crossing_tried = true;
-    if (!use_crossing || !(params.unknown_cost > params.free_cost))
-      return;
-    const std::size_t n = box_size();
-    if (search_memory_limit != 0 && n > search_memory_limit / 4)
-      return;  // its byte per cell would crowd out the search
-    const std::size_t budget = n;
-    crossing.build(
-        n, goal_v, start_v, budget,
-        [&](std::uint32_t u, auto&& f) {
-          Hood h;
-          gather(u, h);
-          for (const Move& m : moves) {
-            if (!(h.blocked & m.mask))
-              f(neighbour(u, m));
-          }
-        },
-        [&](std::uint32_t v) { return heavy_code[code[v]] != 0; });
-    stats.crossing_visits += crossing.visits();
-    crossing_k = crossing.active() ? crossing.k_for(start_v) : 0;
-  }
-  /// Switches the crossing bound off (a change made it invalid): h drops by at most
-  /// crossing_weight() * K anywhere, which k_m absorbs.
-  void drop_crossing() {
-    if (crossing.active() && !fresh)
-      km += crossing_weight() * crossing_k;
-    crossing.deactivate();
-    crossing_k = 0;
-    crossing_tried = false;
-    crossing_weakened = false;
-  }
-  // The start region's box and how many cells its Dijkstra settles at most. Measured with
-  // dsp_scenarios (BENCHMARKS.md): 512 to 4096 pops gave the same tails; the 3D radius took the
-  // Warframe Simple p95 from 537 ms (no region) to 30 ms (10) and 26 ms (12); in 2D the radius
-  // made no measurable difference between 2 and 16 on random512.
-  static constexpr std::int32_t kEscapeRadius2d = 16;
-  static constexpr std::int32_t kEscapeRadius3d = 12;
-  static constexpr std::size_t kEscapePops = 1024;
-  [[nodiscard]] std::int32_t escape_radius() const {
-    return pad_z == 0 ? kEscapeRadius2d : kEscapeRadius3d;
-  }
-  /// The start region for the current start and costs (see heuristic_at).
-  [[nodiscard]] Escape make_escape() const {
-    Escape e;
-    e.cx = start_px;
-    e.cy = start_py;
-    e.cz = start_pz;
-    const double cs = cost_at(start_v);
-    e.extra = cs == kInf ? 0.0 : 0.5 * (cs - params.free_cost);
-    if (cs == kInf || !(cs > params.free_cost))
-      return e;
-    const std::int32_t r = escape_radius();
-    const std::int32_t rz = pad_z == 0 ? 0 : r;
-    e.side = 2 * r + 1;
-    e.layers = 2 * rz + 1;
-    const std::size_t n = static_cast<std::size_t>(e.side) * static_cast<std::size_t>(e.side) *
-                          static_cast<std::size_t>(e.layers);
-    std::vector<double> tentative(n, kInf);
-    e.dist.assign(n, kInf);
-    using Item = std::pair<double, std::uint32_t>;
-    std::vector<Item> heap;
-    const auto later = [](const Item& a, const Item& b) { return a.first > b.first; };
-    const std::size_t centre = e.index(r, r, rz);
-    tentative[centre] = 0.0;
-    heap.emplace_back(0.0, static_cast<std::uint32_t>(centre));
-    std::size_t pops = 0;
-    while (!heap.empty() && pops < kEscapePops) {
-      std::pop_heap(heap.begin(), heap.end(), later);
-      const auto [t, i] = heap.back();
-      heap.pop_back();
-      if (e.dist[i] != kInf || t > tentative[i])
-        continue;
-      const std::int32_t lx = static_cast<std::int32_t>(i % static_cast<std::uint32_t>(e.side));
-      const std::int32_t ly = static_cast<std::int32_t>(i / static_cast<std::uint32_t>(e.side) %
-                                                        static_cast<std::uint32_t>(e.side));
-      const std::int32_t lz = static_cast<std::int32_t>(
-          i / (static_cast<std::uint32_t>(e.side) * static_cast<std::uint32_t>(e.side)));
-      // A cell on the border of the box stays unsettled (its neighbours may lie outside): every
-      // settled cell then has its exact cost, as in a Dijkstra over the whole map.
-      if (lx == 0 || ly == 0 || lx == e.side - 1 || ly == e.side - 1 ||
-          (rz > 0 && (lz == 0 || lz == e.layers - 1)))
-        break;
-      e.dist[i] = t;
-      ++pops;
-      const std::uint32_t u = static_cast<std::uint32_t>(
-          static_cast<std::int64_t>(start_v) + (lx - r) +
-          static_cast<std::int64_t>(px) * ((ly - r) + static_cast<std::int64_t>(py) * (lz - rz)));
-      Hood h;
-      gather(u, h);
-      for (const Move& m : moves) {
-        const double c = edge(h, m);
-        if (c == kInf)
-          continue;
-        const std::size_t j = e.index(lx + m.dx, ly + m.dy, lz + m.dz);
-        if (e.dist[j] == kInf && t + c < tentative[j]) {
-          tentative[j] = t + c;
-          heap.emplace_back(t + c, static_cast<std::uint32_t>(j));
-          std::push_heap(heap.begin(), heap.end(), later);
-        }
-      }
-    }
-    double extra = kInf;
-    for (std::int32_t lz = 0; lz < e.layers; ++lz) {
-      for (std::int32_t ly = 0; ly < e.side; ++ly) {
-        for (std::int32_t lx = 0; lx < e.side; ++lx) {
-          const std::size_t i = e.index(lx, ly, lz);
-          if (e.dist[i] == kInf && tentative[i] != kInf) {
-            extra = std::min(
-                extra, tentative[i] - params.free_cost * octile_distance(lx - r, ly - r, lz - rz));
-          }
-        }
-      }
-    }
-    if (extra == kInf)
-      return e;  // no way out of the settled cells: only the one-move bound holds beyond them
-    e.active = true;
-    e.extra = std::max(e.extra, extra);
-    return e;
-  }
-  /// By how much h can drop anywhere from `a` to `b`, two start regions of the same start.
-  [[nodiscard]] double max_drop(const Escape& a, const Escape& b) const {
-    double drop = a.extra - b.extra;  // far from the start
-    const Escape& box = a.active ? a : b;
-    if (!box.active)
-      return drop;
-    const std::int32_t r = box.side / 2, rz = box.layers / 2;
-    for (std::int32_t lz = 0; lz < box.layers; ++lz) {
-      for (std::int32_t ly = 0; ly < box.side; ++ly) {
-        for (std::int32_t lx = 0; lx < box.side; ++lx) {
-          if (lx == r && ly == r && lz == rz)
-            continue;  // h(start) = 0 in both
-          const std::size_t i = box.index(lx, ly, lz);
-          const double oct = params.free_cost * octile_distance(lx - r, ly - r, lz - rz);
-          const double ha = std::min(a.active ? a.dist[i] : kInf, oct + a.extra);
-          const double hb = std::min(b.active ? b.dist[i] : kInf, oct + b.extra);
-          if (ha != kInf)
-            drop = std::max(drop, ha - hb);
-        }
-      }
-    }
-    return drop;
-  }
-  [[nodiscard]] detail::Key calculate_key_at(const detail::Values& n, std::int32_t x,
-                                             std::int32_t y, std::int32_t z) const {
-    const double m = std::min(n.g, n.rhs);
-    return detail::Key{detail::coarse_k1(m + heuristic_at(x, y, z) + km), detail::tie_key(n)};
-  }
-  [[nodiscard]] detail::Key calculate_key_at(std::uint32_t v, std::int32_t x, std::int32_t y,
-                                             std::int32_t z) const {
-    return calculate_key_at(search.values(v), x, y, z);
-  }
-  [[nodiscard]] detail::Key calculate_key(std::uint32_t v) const {
-    std::int32_t x, y, z;
-    decode(v, x, y, z);
-    return calculate_key_at(v, x, y, z);
-  }
-  [[nodiscard]] double min_successor(std::uint32_t u) const {
-    Hood h;
-    gather(u, h);
-    double best = kInf;
-    for (const Move& m : moves) {
-      const double c = edge(h, m);
-      if (c == kInf)
-        continue;
-      best = std::min(best, c + search.g(neighbour(u, m)));
-    }
-    return best;
-  }
-  void update_vertex(std::uint32_t u, const detail::Values& x) {
-    std::int32_t px_, py_, pz_;
-    decode(u, px_, py_, pz_);
-    update_vertex_at(u, x, px_, py_, pz_);
-  }
-  /// UpdateVertex(u) with u's new values x (g and rhs) and padded coordinates: queued with its
-  /// key when inconsistent, out of the queue (storing g = rhs) when consistent.
-  void update_vertex_at(std::uint32_t u, const detail::Values& x, std::int32_t px_,
-                        std::int32_t py_, std::int32_t pz_) {
-    if (x.g != x.rhs) {
-      search.set_queued(u, x, calculate_key_at(x, px_, py_, pz_));
-      ++stats.queue_updates;
-    } else if (search.queued(u)) {
-      search.set_consistent(u, x.g);
-      ++stats.queue_updates;
-    }
-  }
-  void reset_search() { search.clear(); }
-  /// A fresh search: every g and rhs forgotten, k_m = 0, the start region made anew.
-  void initialise() {
-    reset_search();
-    crossing.deactivate();
-    crossing_k = 0;
-    crossing_tried = false;
-    crossing_weakened = false;
-    km = 0.0;
-    last_px = start_px;
-    last_py = start_py;
-    last_pz = start_pz;
-    escape = make_escape();
-    escape_dirty = false;
-    update_vertex(goal_v, detail::Values{kInf, 0.0});
-    fresh = false;
-  }
-  /// k_m absorbs the changes of the heuristic since keys were last computed, keeping every queued
-  /// key a lower bound: by how much h(s) can drop for any s. When the start moved from a to b that
-  /// is at most C_f octile(a, b) + E(a) (h_a <= C_f octile(a, s) + E(a) and h_b >= C_f
-  /// octile(b, s)); when only costs near the start changed, the largest drop between the two
-  /// start regions, computed cell by cell.
-  void sync_start() {
-    if (last_px != start_px || last_py != start_py || last_pz != start_pz) {
-      // With the crossing bound, h_U drops by at most C_f octile(a, b) + w (K(a) - K(b))^+, and
-      // the maximum of two heuristics by at most the larger of their drops.
-      double extra = escape.extra;
-      if (crossing.active()) {
-        const std::uint32_t k_new = crossing.k_for(start_v);
-        if (crossing_k > k_new)
-          extra = std::max(extra, crossing_weight() * (crossing_k - k_new));
-        crossing_k = k_new;
-      }
-      km += params.free_cost *
-                octile_distance(last_px - start_px, last_py - start_py, last_pz - start_pz) +
-            extra;
-      last_px = start_px;
-      last_py = start_py;
-      last_pz = start_pz;
-      escape = make_escape();
-    } else if (escape_dirty) {
-      Escape next = make_escape();
-      km += std::max(0.0, max_drop(escape, next));
-      escape = std::move(next);
-    }
-    escape_dirty = false;
-  }
-  /// Marks the start region stale when a changed cost lies in it (or next to it).
-  void note_changes_near_start(const std::vector<std::uint32_t>& changed) {
-    if (!start)
-      return;
-    const std::int32_t r = escape_radius() + 1;
-    for (const std::uint32_t v : changed) {
-      std::int32_t x, y, z;
-      decode(v, x, y, z);
-      if (std::abs(x - start_px) <= r && std::abs(y - start_py) <= r &&
-          std::abs(z - start_pz) <= r) {
-        escape_dirty = true;
-        return;
-      }
-    }
-  }
-  /// D* Lite's main loop. It runs until the start is consistent and no queued key is below the
-  /// start's (the basic version's condition: the start's g is then final, not only its rhs). With
-  /// `expand_ties` it also expands every vertex whose k1 equals the start's up to rounding.
-  /// With `safety_net`, a call that expands more than twice the vertex slots the search holds
-  /// (plus 1024) stops with Status::interrupted and `limit_hit` set: every expanded vertex holds
-  /// a slot, and D* Lite expands a vertex at most twice per call.
-  Status compute_shortest_path(const StopCondition& stop, bool expand_ties = false,
-                               bool safety_net = false, bool* limit_hit = nullptr) {
-    std::uint64_t iterations = 0;
-    const std::uint64_t first_expansion = stats.expansions;
-    crossing_next = crossing_trigger;
-    while (!search.empty()) {
-      const detail::Key top = search.top_key();
-      const detail::Values sv = search.values(start_v);
-      const detail::Key ks = calculate_key_at(sv, start_px, start_py, start_pz);
-      const bool below = expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1))
-                                     : search.before(top, ks);
-      if (!below && sv.rhs == sv.g)
-        break;
-      if (stop && (iterations++ & 255u) == 0 && stop())
-        return Status::interrupted;
-      if (safety_net && stats.expansions - first_expansion > 2 * search.slots() + 1024) {
-        *limit_hit = true;
-        return Status::interrupted;
-      }
-      if (!crossing_tried && stats.expansions - first_expansion >= crossing_next)
-        build_crossing(stats.expansions - first_expansion);
-      const std::uint32_t u = search.top();
-      const detail::Values ux = search.values(u);
-      std::int32_t ux_, uy_, uz_;
-      decode(u, ux_, uy_, uz_);
-      const detail::Key k_new = calculate_key_at(ux, ux_, uy_, uz_);
-      Hood h;
-      if (search.before(top, k_new)) {
-        search.set_queued(u, ux, k_new);
-        ++stats.queue_updates;
-      } else if (ux.g > ux.rhs) {
-        const double gu = ux.rhs;
-        search.set_consistent(u, gu);
-        ++stats.queue_updates;
-        ++stats.expansions;
-        // Only neighbours whose rhs drops change; start and k_m are fixed within this loop, so
-        // the others' queue entries stay valid.
-        gather(u, h);
-        for (const Move& m : moves) {
-          const double c = edge(h, m);
-          if (c == kInf)
-            continue;
-          const std::uint32_t s = neighbour(u, m);
-          if (s == goal_v)
-            continue;
-          detail::Values sx = search.values(s);
-          if (c + gu < sx.rhs) {
-            sx.rhs = c + gu;
-            update_vertex_at(s, sx, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
-          }
-        }
-      } else {
-        const double g_old = ux.g;
-        search.set_values(u, detail::Values{kInf, ux.rhs});  // still queued; key fixed below
-        ++stats.expansions;
-        gather(u, h);
-        for (const Move& m : moves) {
-          const double c = edge(h, m);
-          if (c == kInf)
-            continue;
-          const std::uint32_t s = neighbour(u, m);
-          if (s == goal_v)
-            continue;
-          detail::Values sx = search.values(s);
-          if (sx.rhs == c + g_old) {
-            const double recomputed = min_successor(s);
-            if (recomputed != sx.rhs) {
-              sx.rhs = recomputed;
-              update_vertex_at(s, sx, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
-            }
-          }
-        }
-        double rhs_u = ux.rhs;
-        if (u != goal_v && rhs_u == g_old)
-          rhs_u = min_successor(u);
-        update_vertex_at(u, detail::Values{kInf, rhs_u}, ux_, uy_, uz_);
-      }
-    }
-    return Status::ok;
-  }
-  /// Follows the g values from the start to the goal: from each vertex, the move minimising
-  /// c(s, s') + g(s'). After compute_shortest_path() this is a shortest path (D* Lite's theorem);
-  /// the walk also checks it, so that rounding ties between a vertex on the path and a stale one
-  /// can never yield a wrong path or a cycle: every step must keep c + g(s') == g(s) (up to
-  /// rounding), so g strictly decreases. Returns false, with `out` emptied, when the check fails.
-  [[nodiscard]] bool extract_path(PlanResult& out) const {
-    out.cells.clear();
-    out.cost = out.length_cells = 0.0;
-    std::uint32_t v = start_v;
-    out.cells.push_back(cell_of(v));
-    while (v != goal_v) {
-      double best = kInf, best_cost = kInf, best_step = 0.0;
-      std::uint32_t next = v;
-      Hood h;
-      gather(v, h);
-      for (const Move& m : moves) {
-        const double c = edge(h, m);
-        if (c == kInf)
-          continue;
-        const std::uint32_t s = neighbour(v, m);
-        const double value = c + search.g(s);
-        if (value < best) {
-          best = value;
-          best_cost = c;
-          best_step = m.step;
-          next = s;
-        }
-      }
-      const double here = search.g(v);
-      if (best == kInf || !(search.g(next) < here) ||
-          std::abs(best - here) > 1e-9 * std::max(1.0, here)) {
-        out.cells.clear();
-        out.cost = out.length_cells = 0.0;
-        return false;
-      }
-      out.cost += best_cost;
-      out.length_cells += best_step;
-      v = next;
-      out.cells.push_back(cell_of(v));
-    }
-    const GridGeometry& geo = grid.geometry();
-    out.length_m = out.length_cells * geo.resolution_m;
-    out.points.reserve(out.cells.size());
-    for (const Cell& c : out.cells)
-      out.points.push_back(geo.to_world(c));
-    return true;
-  }
-
-  // ---- map ----
   void build(OccupancyGrid new_grid, const CostParams& new_params) {
     grid = std::move(new_grid);
-    params = new_params;
-    const GridGeometry& geo = grid.geometry();
-    pad_z = geo.is_2d() ? 0 : 1;
-    px = geo.size_x + 2;
-    py = geo.size_y + 2;
-    pz = geo.size_z + 2 * pad_z;
-    ox = 1;
-    oy = 1;
-    oz = pad_z;
-    const std::size_t n = box_size();
-    make_moves();
-    make_codes();
-    code.assign(n, 0);
-    // The cost layer in slabs of layers (rows in 2D), so that the scratch space of the risk
-    // passes stays a small fraction of the grid.
-    std::vector<std::uint32_t> unused;
-    recompute_costs_in_slabs({Cell{0, 0, 0}, Cell{geo.size_x - 1, geo.size_y - 1, geo.size_z - 1}},
-                             unused,
-                             /*record=*/false);
-    scratch = std::vector<std::int32_t>();
-    search.reset(n);
+    if (layer.build(grid, new_params))
+      dstar.note_weakened();
+    dstar.reset(layer.box_size());
     start.reset();
     goal.reset();
-    km = 0.0;
-    fresh = true;
     has_map = true;
   }
 
-  [[nodiscard]] std::size_t box_size() const {
-    return static_cast<std::size_t>(px) * static_cast<std::size_t>(py) *
-           static_cast<std::size_t>(pz);
-  }
-
-  /// The moves and neighbourhood offsets of the current box sizes.
-  void make_moves() {
-    auto off = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-      return static_cast<std::ptrdiff_t>(x) +
-             static_cast<std::ptrdiff_t>(px) *
-                 (static_cast<std::ptrdiff_t>(y) + static_cast<std::ptrdiff_t>(py) * z);
-    };
-    auto hood_index = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-      return (x + 1) + 3 * (y + 1) + 9 * (z + pad_z);
-    };
-    hood_offsets.clear();
-    for (std::int32_t dz = -pad_z; dz <= pad_z; ++dz) {
-      for (std::int32_t dy = -1; dy <= 1; ++dy) {
-        for (std::int32_t dx = -1; dx <= 1; ++dx)
-          hood_offsets.push_back(off(dx, dy, dz));
-      }
-    }
-    hood_centre = hood_index(0, 0, 0);
-    moves.clear();
-    for (std::int32_t dz = -pad_z; dz <= pad_z; ++dz) {
-      for (std::int32_t dy = -1; dy <= 1; ++dy) {
-        for (std::int32_t dx = -1; dx <= 1; ++dx) {
-          if (dx == 0 && dy == 0 && dz == 0)
-            continue;
-          Move m;
-          m.dx = dx;
-          m.dy = dy;
-          m.dz = dz;
-          m.offset = off(dx, dy, dz);
-          m.step = std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
-          m.hood = hood_index(dx, dy, dz);
-          // The box spanned by the move: every cell u + (ax, ay, az), a_i in {0, d_i}, but u.
-          for (std::int32_t az : {0, dz}) {
-            for (std::int32_t ay : {0, dy}) {
-              for (std::int32_t ax : {0, dx})
-                m.mask |= 1u << hood_index(ax, ay, az);
-            }
-          }
-          m.mask &= ~(1u << hood_centre);
-          moves.push_back(m);
-        }
-      }
-    }
-  }
-
-  /// recompute_costs over `region` cut into slabs of 16 layers (rows in 2D), so that the scratch
-  /// space of the risk passes stays small for large regions.
-  void recompute_costs_in_slabs(const detail::CellBox& region, std::vector<std::uint32_t>& changed,
-                                bool record = true) {
-    const std::int32_t slab = 16;
-    if (region.lo.z == region.hi.z) {
-      for (std::int32_t y0 = region.lo.y; y0 <= region.hi.y; y0 += slab) {
-        detail::CellBox b = region;
-        b.lo.y = y0;
-        b.hi.y = std::min(y0 + slab - 1, region.hi.y);
-        recompute_costs(b, changed, record);
-      }
-    } else {
-      for (std::int32_t z0 = region.lo.z; z0 <= region.hi.z; z0 += slab) {
-        detail::CellBox b = region;
-        b.lo.z = z0;
-        b.hi.z = std::min(z0 + slab - 1, region.hi.z);
-        recompute_costs(b, changed, record);
-      }
-    }
-  }
-
-  // ---- updates ----
-  /// A box of changed cells and how far around it costs may change.
-  struct Region {
-    detail::CellBox box;
-    std::int32_t margin;
-  };
-  /// A change of occupancy moves the risk of the cells around it; a change between free and
-  /// unknown only the cell's own cost.
-  [[nodiscard]] Region region_of_change(const Cell& c, CellState before, CellState after) const {
-    const bool occupancy = (before == CellState::occupied) != (after == CellState::occupied);
-    return Region{detail::CellBox{c, c}, occupancy ? params.risk_radius_cells : 0};
-  }
-  /// Recomputes C(v) around every region (one bounding box when the regions are dense, else box
-  /// by box); appends the vertices whose cost changed.
-  void recompute_regions(const std::vector<Region>& regions, std::vector<std::uint32_t>& changed) {
-    if (regions.empty())
-      return;
-    const GridGeometry& geo = grid.geometry();
-    detail::CellBox bounds =
-        detail::grow_and_clip(regions.front().box, regions.front().margin, geo);
-    std::size_t separate_volume = 0;
-    for (const Region& r : regions) {
-      const detail::CellBox b = detail::grow_and_clip(r.box, r.margin, geo);
-      separate_volume += detail::volume(b);
-      bounds.lo = Cell{std::min(bounds.lo.x, b.lo.x), std::min(bounds.lo.y, b.lo.y),
-                       std::min(bounds.lo.z, b.lo.z)};
-      bounds.hi = Cell{std::max(bounds.hi.x, b.hi.x), std::max(bounds.hi.y, b.hi.y),
-                       std::max(bounds.hi.z, b.hi.z)};
-    }
-    if (detail::volume(bounds) <= 4 * separate_volume) {
-      recompute_costs_in_slabs(bounds, changed);
-    } else {
-      for (const Region& r : regions)
-        recompute_costs_in_slabs(detail::grow_and_clip(r.box, r.margin, geo), changed);
-    }
-  }
-  /// After cost changes: every move whose cost or legality changed has both ends within one cell
-  /// of a changed cell, so those vertices (and the `seeds`) get their rhs recomputed and their
-  /// queue entries updated. Nothing to do before the first search.
-  void repair(const std::vector<std::uint32_t>& changed, const std::vector<std::uint32_t>& seeds) {
-    if (fresh || (changed.empty() && seeds.empty()))
-      return;
-    note_changes_near_start(changed);
-    sync_start();
-    if (crossing_weakened)
-      drop_crossing();
-    std::vector<std::uint32_t> affected = seeds;
-    affected.reserve(seeds.size() + changed.size() * (moves.size() + 1));
-    for (const std::uint32_t v : changed) {
-      affected.push_back(v);
-      for (const Move& m : moves)
-        affected.push_back(neighbour(v, m));
-    }
-    std::sort(affected.begin(), affected.end());
-    affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
-    for (const std::uint32_t v : affected) {
-      if (!interior(v))
-        continue;
-      detail::Values x = search.values(v);
-      x.rhs = v == goal_v ? 0.0 : min_successor(v);  // the goal's rhs is 0 by definition
-      update_vertex(v, x);  // also re-keys a queued vertex for the current k_m
-    }
+  /// The search's start at cell c of the current layout.
+  void place_start(const Cell& c) {
+    const std::uint32_t v = layer.vertex(c);
+    std::int32_t x, y, z;
+    layer.decode(v, x, y, z);
+    dstar.set_start(v, x, y, z);
   }
 
   /// The shift, in whole cells, from `from`'s cells to `to`'s (to's cell c is from's cell
@@ -850,36 +120,35 @@ struct Planner::Impl {
     const std::optional<detail::CellBox> overlap = intersect(new_win, old_win);
     if (!overlap) {
       // Nothing of the old map remains: a new map, with start and goal cleared.
+      const CostParams params = layer.params();
       build(std::move(new_grid), params);
       return;
     }
-    if (!fresh && start)
-      sync_start();   // k_m is brought up to date while the start's coordinates are valid
-    drop_crossing();  // its vertex numbering and its cells change
+    if (!dstar.fresh() && start)
+      dstar.sync_start(layer);  // k_m is brought up to date while the start's coordinates are valid
+    dstar.drop_crossing(layer);  // its vertex numbering and its cells change
 
     // 1. Cells that leave the map lose their values (still in the old layout).
     for (const detail::CellBox& b : difference(old_win, new_win)) {
       for_each_cell(b, [&](const Cell& c) {
-        const std::uint32_t v = vertex(Cell{c.x + shift.x, c.y + shift.y, c.z + shift.z});
-        search.forget(v);
-        code[v] = 0;
+        const std::uint32_t v = layer.vertex(Cell{c.x + shift.x, c.y + shift.y, c.z + shift.z});
+        dstar.forget(v);
+        layer.clear_code(v);
       });
     }
 
     // 2. Place the new window in the box, reallocating it when it does not fit. `t` is how far
     //    the padded coordinates of the kept cells move.
     const std::int32_t new_size[3] = {ng.size_x, ng.size_y, ng.size_z};
-    std::int32_t box[3] = {px, py, pz};
-    std::int32_t org[3] = {ox + shift.x, oy + shift.y, oz + shift.z};  // in the current box
-    const int axes = pad_z == 0 ? 2 : 3;
+    std::int32_t box[3] = {layer.px(), layer.py(), layer.pz()};
+    std::int32_t org[3] = {layer.ox() + shift.x, layer.oy() + shift.y,
+                           layer.oz() + shift.z};  // in the current box
+    const int axes = layer.pad_z() == 0 ? 2 : 3;
     bool fits = true;
     for (int a = 0; a < axes; ++a)
       fits = fits && org[a] >= 1 && org[a] + new_size[a] + 1 <= box[a];
-    Cell t{};
     if (fits) {
-      ox = org[0];
-      oy = org[1];
-      oz = org[2];
+      layer.place_window(org[0], org[1], org[2], ng);
     } else {
       std::int32_t new_box[3] = {1, 1, 1}, new_org[3] = {0, 0, 0};
       for (int with_slack = 1; with_slack >= 0; --with_slack) {
@@ -896,50 +165,49 @@ struct Planner::Impl {
         if (cells < static_cast<double>(std::numeric_limits<std::uint32_t>::max()))
           break;
       }
-      t = Cell{new_org[0] - org[0], new_org[1] - org[1], axes == 3 ? new_org[2] - org[2] : 0};
-      relayout(new_box, t, *overlap, shift);
-      ox = new_org[0];
-      oy = new_org[1];
-      oz = axes == 3 ? new_org[2] : 0;
+      const Cell t{new_org[0] - org[0], new_org[1] - org[1], axes == 3 ? new_org[2] - org[2] : 0};
+      // Kept cells keep their costs, g, rhs and queue entries; the search relabels its vertices
+      // while the layer still has the old layout.
+      const detail::Relayout to{new_box[0], new_box[1], new_box[2], t};
+      dstar.relayout(layer, to, layer.padded_box(*overlap, shift));
+      layer.relayout(to, *overlap, shift);
+      layer.place_window(new_org[0], new_org[1], axes == 3 ? new_org[2] : 0, ng);
     }
 
     // 3. The new grid; start and goal in its cell coordinates.
     const OccupancyGrid old_grid = std::exchange(grid, std::move(new_grid));
-    last_px += t.x;
-    last_py += t.y;
-    last_pz += t.z;
     if (goal) {
       const Cell g{goal->x - shift.x, goal->y - shift.y, goal->z - shift.z};
       if (ng.contains(g)) {
         goal = g;
-        goal_v = vertex(g);
+        dstar.set_goal(layer.vertex(g));
       } else {
         goal.reset();
-        fresh = true;
+        dstar.invalidate();
       }
     }
     if (start) {
       const Cell c{start->x - shift.x, start->y - shift.y, start->z - shift.z};
       if (ng.contains(c)) {
         start = c;
-        start_v = vertex(c);
-        decode(start_v, start_px, start_py, start_pz);
+        place_start(c);
       } else {
         start.reset();
-        fresh = true;  // k_m cannot follow a start that left the map
+        dstar.clear_start();
+        dstar.invalidate();  // k_m cannot follow a start that left the map
       }
     }
 
     // 4. Costs: the new cells and the old ones within the risk radius of them, the strips along
     //    the sides that shrank (their risk from cells that left), and changed states.
-    std::vector<Region> regions;
-    const std::int32_t r = params.risk_radius_cells;
+    std::vector<detail::Region> regions;
+    const std::int32_t r = layer.params().risk_radius_cells;
     for (const detail::CellBox& b : difference(new_win, old_win))
-      regions.push_back(Region{b, r});
+      regions.push_back(detail::Region{b, r});
     std::vector<std::uint32_t> seeds;
     for (const detail::CellBox& b : sides_that_shrank(new_win, old_win)) {
-      regions.push_back(Region{b, r});
-      for_each_cell(b, [&](const Cell& c) { seeds.push_back(vertex(c)); });
+      regions.push_back(detail::Region{b, r});
+      for_each_cell(b, [&](const Cell& c) { seeds.push_back(layer.vertex(c)); });
     }
     // Changed states of the kept cells: whole rows compared at once, cells only in rows that
     // differ, so that an unchanged map costs little more than a memory scan.
@@ -954,92 +222,30 @@ struct Planner::Impl {
         for (std::size_t i = 0; i < run; ++i) {
           if (after[i] != before[i]) {
             const Cell c{overlap->lo.x + static_cast<std::int32_t>(i), y, z};
-            regions.push_back(region_of_change(c, before[i], after[i]));
+            regions.push_back(layer.region_of_change(c, before[i], after[i]));
           }
         }
       }
     }
     std::vector<std::uint32_t> changed;
-    recompute_regions(regions, changed);
+    if (layer.recompute_regions(grid, regions, changed))
+      dstar.note_weakened();
     // A new cell more than one cell away from the old map has only new neighbours, all with
     // g = rhs = infinity: it stays consistent, and repairing it would cost time in proportion
     // to the new area for nothing. Only the seam between old and new cells is repaired.
+    const std::int32_t pad_z = layer.pad_z();
     const detail::CellBox seam{Cell{old_win.lo.x - 1, old_win.lo.y - 1, old_win.lo.z - pad_z},
                                Cell{old_win.hi.x + 1, old_win.hi.y + 1, old_win.hi.z + pad_z}};
-    changed.erase(std::remove_if(changed.begin(), changed.end(),
-                                 [&](std::uint32_t v) { return !contains(seam, cell_of(v)); }),
-                  changed.end());
-    repair(changed, seeds);
+    changed.erase(
+        std::remove_if(changed.begin(), changed.end(),
+                       [&](std::uint32_t v) { return !contains(seam, layer.cell_of(v)); }),
+        changed.end());
+    dstar.repair(layer, changed, seeds);
   }
 
   static bool contains(const detail::CellBox& b, const Cell& c) {
     return c.x >= b.lo.x && c.y >= b.lo.y && c.z >= b.lo.z && c.x <= b.hi.x && c.y <= b.hi.y &&
            c.z <= b.hi.z;
-  }
-
-  /// Reallocates the box with sizes `new_box`; kept cells (`overlap`, new cell coordinates) move
-  /// by `t` in padded coordinates, keeping their costs, g, rhs and queue entries.
-  void relayout(const std::int32_t new_box[3], const Cell& t, const detail::CellBox& overlap,
-                const Cell& shift) {
-    const std::int32_t opx = px, opy = py;
-    const auto old_index = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-      return static_cast<std::size_t>(x) +
-             static_cast<std::size_t>(opx) *
-                 (static_cast<std::size_t>(y) + static_cast<std::size_t>(opy) * z);
-    };
-    const std::int32_t npx = new_box[0], npy = new_box[1], npz = new_box[2];
-    const std::size_t n = static_cast<std::size_t>(npx) * static_cast<std::size_t>(npy) *
-                          static_cast<std::size_t>(npz);
-    const auto new_index = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-      return static_cast<std::uint32_t>(
-          static_cast<std::size_t>(x + t.x) +
-          static_cast<std::size_t>(npx) *
-              (static_cast<std::size_t>(y + t.y) + static_cast<std::size_t>(npy) * (z + t.z)));
-    };
-    std::vector<std::uint16_t> new_code(n, 0);
-    // The kept cells, row by row, in the old box's padded coordinates.
-    const std::int32_t run = overlap.hi.x - overlap.lo.x + 1;
-    for (std::int32_t z = overlap.lo.z; z <= overlap.hi.z; ++z) {
-      for (std::int32_t y = overlap.lo.y; y <= overlap.hi.y; ++y) {
-        const std::int32_t x0 = overlap.lo.x + shift.x + ox;
-        const std::int32_t y0 = y + shift.y + oy;
-        const std::int32_t z0 = z + shift.z + oz;
-        const std::size_t from = old_index(x0, y0, z0);
-        const std::size_t to = new_index(x0, y0, z0);
-        std::copy_n(code.begin() + static_cast<std::ptrdiff_t>(from), run,
-                    new_code.begin() + static_cast<std::ptrdiff_t>(to));
-      }
-    }
-    const auto map = [&](std::uint32_t v) {
-      std::int32_t x, y, z;
-      decode(v, x, y, z);  // still the old box
-      return new_index(x, y, z);
-    };
-    // Touched vertices that are kept keep their values and queue entries; the others were reset
-    // in resize().
-    const detail::CellBox kept{
-        Cell{overlap.lo.x + shift.x + ox, overlap.lo.y + shift.y + oy, overlap.lo.z + shift.z + oz},
-        Cell{overlap.hi.x + shift.x + ox, overlap.hi.y + shift.y + oy,
-             overlap.hi.z + shift.z + oz}};
-    const auto keep = [&](std::uint32_t v) {
-      std::int32_t x, y, z;
-      decode(v, x, y, z);  // still the old box
-      return x >= kept.lo.x && x <= kept.hi.x && y >= kept.lo.y && y <= kept.hi.y &&
-             z >= kept.lo.z && z <= kept.hi.z;
-    };
-    detail::SearchState moved = search.relabelled(n, keep, map);
-    start_px += t.x;
-    start_py += t.y;
-    start_pz += t.z;
-    escape.cx += t.x;  // the start region's table is relative to its centre
-    escape.cy += t.y;
-    escape.cz += t.z;
-    code = std::move(new_code);
-    search = std::move(moved);
-    px = npx;
-    py = npy;
-    pz = npz;
-    make_moves();
   }
 
   static std::optional<detail::CellBox> intersect(const detail::CellBox& a,
@@ -1103,25 +309,6 @@ struct Planner::Impl {
       }
     }
   }
-
-  /// Recomputes C(v) over `region`; appends the vertices whose cost changed.
-  void recompute_costs(const detail::CellBox& region, std::vector<std::uint32_t>& changed,
-                       bool record = true) {
-    detail::for_each_obstacle_distance_sq(
-        grid, params.risk_radius_cells, region, scratch, [&](const Cell& c, std::int32_t d2) {
-          const std::uint32_t v = vertex(c);
-          const std::uint16_t nc = code_for(grid.at(c), d2);
-          if (nc != code[v]) {
-            // A block or a weight lost: the crossing bound
-            // may now overestimate.
-            if ((code[v] == 0 && nc != 0) || (heavy_code[code[v]] && !heavy_code[nc]))
-              crossing_weakened = true;
-            code[v] = nc;
-            if (record)
-              changed.push_back(v);
-          }
-        });
-  }
 };
 
 Planner::Planner() : impl_(std::make_unique<Impl>()) {}
@@ -1148,13 +335,9 @@ Status Planner::guarded(const std::function<void()>& change) {
     change();
     return Status::ok;
   } catch (const std::bad_alloc&) {
-    const std::size_t limit = impl_->search_memory_limit;
-    const bool use_crossing = impl_->use_crossing;
-    const std::uint64_t trigger = impl_->crossing_trigger;
+    const detail::SearchOptions options = impl_->options;
     *impl_ = Impl{};  // releases everything: no half-built map is left behind
-    impl_->search_memory_limit = limit;
-    impl_->use_crossing = use_crossing;
-    impl_->crossing_trigger = trigger;
+    impl_->options = options;
     return Status::out_of_memory;
   }
 }
@@ -1180,8 +363,8 @@ Status Planner::set_goal(const Cell& goal) {
   if (!s.grid.geometry().contains(goal))
     return Status::goal_out_of_map;
   s.goal = goal;
-  s.goal_v = s.vertex(goal);
-  s.fresh = true;
+  s.dstar.set_goal(s.layer.vertex(goal));
+  s.dstar.invalidate();
   return Status::ok;
 }
 
@@ -1192,8 +375,7 @@ Status Planner::set_start(const Cell& start) {
   if (!s.grid.geometry().contains(start))
     return Status::start_out_of_map;
   s.start = start;
-  s.start_v = s.vertex(start);
-  s.decode(s.start_v, s.start_px, s.start_py, s.start_pz);
+  s.place_start(start);
   return Status::ok;
 }
 
@@ -1209,17 +391,18 @@ Status Planner::update_cells(std::span<const CellUpdate> updates) {
       return Status::invalid_parameters;
   }
   return guarded([&] {
-    std::vector<Impl::Region> regions;
+    std::vector<detail::Region> regions;
     for (const CellUpdate& u : updates) {
       const CellState old = s.grid.at(u.cell);
       if (old == u.state)
         continue;
       s.grid.set(u.cell, u.state);
-      regions.push_back(s.region_of_change(u.cell, old, u.state));
+      regions.push_back(s.layer.region_of_change(u.cell, old, u.state));
     }
     std::vector<std::uint32_t> changed;
-    s.recompute_regions(regions, changed);
-    s.repair(changed, {});
+    if (s.layer.recompute_regions(s.grid, regions, changed))
+      s.dstar.note_weakened();
+    s.dstar.repair(s.layer, changed, {});
   });
 }
 
@@ -1240,10 +423,10 @@ PlanResult Planner::plan(const StopCondition& stop) {
   const auto t0 = std::chrono::steady_clock::now();
   Impl& s = *impl_;
   PlanResult out;
-  s.stats = SearchStats{};
+  s.dstar.stats() = SearchStats{};
   auto finish = [&](Status st) {
     out.status = st;
-    out.stats = s.stats;
+    out.stats = s.dstar.stats();
     out.stats.elapsed_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
@@ -1254,25 +437,25 @@ PlanResult Planner::plan(const StopCondition& stop) {
     return finish(Status::no_goal);
   if (!s.start)
     return finish(Status::no_start);
-  if (s.code[s.start_v] == 0)
+  if (s.layer.code(s.dstar.start_v()) == 0)
     return finish(Status::start_occupied);
-  if (s.code[s.goal_v] == 0)
+  if (s.layer.code(s.dstar.goal_v()) == 0)
     return finish(Status::goal_occupied);
   // One pass normally. If the path check fails (rounding left a tie between the start's key and
   // a stale vertex on the greedy walk), expand the ties; as a last resort search afresh (a fresh
   // search has no stale values).
   const auto search = [&]() -> Status {
-    bool repairing = !s.fresh;
-    if (s.fresh) {
-      s.initialise();
+    bool repairing = !s.dstar.fresh();
+    if (s.dstar.fresh()) {
+      s.dstar.initialise(s.layer);
     } else {
-      s.sync_start();
+      s.dstar.sync_start(s.layer);
     }
     for (int attempt = 0; attempt < 3; ++attempt) {
       if (attempt > 0)
-        ++s.stats.repairs;
+        ++s.dstar.stats().repairs;
       if (attempt == 2) {
-        s.initialise();
+        s.dstar.initialise(s.layer);
         repairing = false;
       }
       // The safety net: D* Lite expands a vertex at most twice per call, and every expanded
@@ -1280,18 +463,19 @@ PlanResult Planner::plan(const StopCondition& stop) {
       // ties once made it); it is abandoned for a fresh search, which has no stale values.
       bool limit_hit = false;
       Status st =
-          s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1, repairing, &limit_hit);
+          s.dstar.compute_shortest_path(s.layer, s.options, stop,
+                                        /*expand_ties=*/attempt == 1, repairing, &limit_hit);
       if (limit_hit) {
-        ++s.stats.safety_restarts;
-        s.initialise();
+        ++s.dstar.stats().safety_restarts;
+        s.dstar.initialise(s.layer);
         repairing = false;
-        st = s.compute_shortest_path(stop, /*expand_ties=*/attempt == 1);
+        st = s.dstar.compute_shortest_path(s.layer, s.options, stop, /*expand_ties=*/attempt == 1);
       }
       if (st != Status::ok)
         return st;
-      if (s.search.g(s.start_v) == kInf)
+      if (s.dstar.search().g(s.dstar.start_v()) == kInf)
         return Status::no_path;
-      if (s.extract_path(out))
+      if (s.dstar.extract_path(s.layer, s.grid.geometry(), out))
         return Status::ok;
     }
     return Status::no_path;
@@ -1300,14 +484,14 @@ PlanResult Planner::plan(const StopCondition& stop) {
   struct Bound {
     detail::SearchState& state;
     ~Bound() { state.set_memory_limit(0); }
-  } bound{s.search};
-  s.search.set_memory_limit(s.search_memory_limit);
+  } bound{s.dstar.search()};
+  s.dstar.search().set_memory_limit(s.options.search_memory_limit);
   try {
     return finish(search());
   } catch (const std::bad_alloc&) {
     // The queue or the path could not grow: the search state may be half updated, so the next
     // plan() starts afresh. The map is kept.
-    s.fresh = true;
+    s.dstar.invalidate();
     out = PlanResult{};
     return finish(Status::out_of_memory);
   }
@@ -1336,7 +520,7 @@ const OccupancyGrid& Planner::grid() const {
   return impl_->grid;
 }
 const CostParams& Planner::params() const {
-  return impl_->params;
+  return impl_->layer.params();
 }
 std::optional<Cell> Planner::start() const {
   return impl_->start;
@@ -1346,30 +530,27 @@ std::optional<Cell> Planner::goal() const {
 }
 
 double Planner::cell_cost(const Cell& c) const {
-  return impl_->cost_at(impl_->vertex(c));
+  return impl_->layer.cost_at(impl_->layer.vertex(c));
 }
 
 void Planner::set_crossing_bound(bool on, std::uint64_t after_expansions) {
-  impl_->use_crossing = on;
-  impl_->crossing_trigger = after_expansions;
+  impl_->options.use_crossing = on;
+  impl_->options.crossing_trigger = after_expansions;
 }
 bool Planner::crossing_bound() const {
-  return impl_->use_crossing;
+  return impl_->options.use_crossing;
 }
 
 void Planner::set_search_memory_limit(std::size_t bytes) {
-  impl_->search_memory_limit = bytes;
+  impl_->options.search_memory_limit = bytes;
 }
 std::size_t Planner::search_memory_limit() const {
-  return impl_->search_memory_limit;
+  return impl_->options.search_memory_limit;
 }
 
 std::size_t Planner::memory_bytes() const {
   const Impl& s = *impl_;
-  return s.code.capacity() * sizeof(std::uint16_t) + s.code_cost.capacity() * sizeof(double) +
-         (s.free_code.capacity() + s.unknown_code.capacity()) * sizeof(std::uint16_t) +
-         s.search.memory_bytes() + s.scratch.capacity() * sizeof(std::int32_t) +
-         s.crossing.memory_bytes();
+  return s.layer.memory_bytes() + s.dstar.memory_bytes();
 }
 
 }  // namespace dsp

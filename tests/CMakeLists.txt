@@ -21,7 +21,12 @@ dsp_add_test(dsp_core_tests "unit"
   core/geometry_test.cpp
   core/cost_model_test.cpp
   core/planner_test.cpp
+  core/cost_layer_test.cpp
+  core/heuristic_test.cpp
+  core/dstar_lite_test.cpp
 )
+# The planner's parts (src/detail) are tested directly.
+target_include_directories(dsp_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Allocation failures: replaces the global operator new, so it is an executable of its own.
 dsp_add_test(dsp_oom_tests "unit" core/out_of_memory_test.cpp)
 dsp_add_test(dsp_property_tests "property"

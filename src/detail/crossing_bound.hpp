@@ -1,6 +1,6 @@
 // A lower bound on how much "heavy" space (cells costing at least C_u: unknown cells, and free
 // cells whose risk lifts them that high) any path between the start and a vertex must cross,
-// for the planner's heuristic (see Planner::Impl::heuristic_at).
+// for the planner's heuristic (see StartHeuristic::heuristic_at in detail/heuristic.hpp).
 //
 // The graph: the planner's legal moves (8 or 26 neighbours, no corner cutting). A
 // move u -> v weighs x(u) + x(v) half units, x = 1 for a heavy cell and 0 otherwise. D(v) is the

@@ -1,5 +1,6 @@
 // Windowed squared distance to the nearest occupied cell, over a sub-box of the grid.
-// Shared by the full risk layer (cost_model.cpp) and the planner's local updates (planner.cpp).
+// Shared by the full risk layer (cost_model.cpp) and the planner's local updates
+// (detail/cost_layer.cpp).
 #pragma once
 
 #include <algorithm>

@@ -1,0 +1,233 @@
+// The planner's cost layer: C(v) for every vertex of a padded box around the grid, as 16-bit
+// codes, with the vertex indexing and the moves of the 8- or 26-neighbourhood.
+//
+// Owns: the padded box (sizes, the origin offset of the grid window in it, pad_z), the
+// neighbourhood (Move, Hood, gather/edge/neighbour), the code tables of the cost parameters, the
+// codes, their recomputation over regions of changed cells, and the code array's part of a
+// relayout for map growth. It does not own the grid: the functions that read cell states take it.
+//
+// Invariant: code(v) is the code of C(v) for the current grid and parameters, for every vertex of
+// the window; every other vertex of the box (the padding, at least one cell on each side along x
+// and y, and z in 3D) has code 0, cost +infinity, which makes every move into or across it
+// illegal, so that neighbours are found by adding a constant offset to a 32-bit vertex index,
+// with no bounds checks.
+//
+// Memory: per cell of the box a 16-bit cost code (C(v) is a function of the cell's state and its
+// squared distance to the nearest obstacle, a small set of values looked up in a table).
+//
+// The graph is undirected (c(u, v) == c(v, u), bit for bit), so Pred(u) == Succ(u).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "detail/obstacle_distance.hpp"
+#include "dsp/cost_model.hpp"
+#include "dsp/grid.hpp"
+
+namespace dsp::detail {
+
+/// One of the 8 (2D) or 26 (3D) moves, in padded linear offsets.
+struct Move {
+  std::int32_t dx = 0, dy = 0, dz = 0;
+  std::ptrdiff_t offset = 0;  ///< from u to v
+  double step = 1.0;          ///< |step| in cell units
+  int hood = 0;               ///< index of v in u's neighbourhood (see Hood)
+  std::uint32_t mask = 0;     ///< neighbourhood bits of v and of the other cells of the box
+};
+
+/// The costs of the 3x3 (2D) or 3x3x3 (3D) cells around a vertex, loaded once per expansion:
+/// every move's legality is then one mask test, since a move's box lies in this neighbourhood.
+struct Hood {
+  double c[27];
+  std::uint32_t blocked;  ///< bit k set when cell k has cost +infinity
+};
+
+/// A box of changed cells and how far around it costs may change.
+struct Region {
+  CellBox box;
+  std::int32_t margin;
+};
+
+/// A new padded box for map growth: its sizes and how far the kept cells move in padded
+/// coordinates (`t`).
+struct Relayout {
+  std::int32_t px = 0, py = 0, pz = 0;
+  Cell t{};
+  [[nodiscard]] std::size_t size() const {
+    return static_cast<std::size_t>(px) * static_cast<std::size_t>(py) *
+           static_cast<std::size_t>(pz);
+  }
+  /// The new vertex of the old padded coordinates (x, y, z).
+  [[nodiscard]] std::uint32_t index(std::int32_t x, std::int32_t y, std::int32_t z) const {
+    return static_cast<std::uint32_t>(
+        static_cast<std::size_t>(x + t.x) +
+        static_cast<std::size_t>(px) *
+            (static_cast<std::size_t>(y + t.y) + static_cast<std::size_t>(py) * (z + t.z)));
+  }
+};
+
+class CostLayer {
+ public:
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+
+  // ---- building ----
+  /// The layer of `grid` and `params`: a box with one cell of padding on each side. Returns
+  /// whether a cell lost its block or its weight (see recompute_costs).
+  bool build(const OccupancyGrid& grid, const CostParams& params);
+  [[nodiscard]] const CostParams& params() const { return params_; }
+
+  // ---- the box and its indexing ----
+  [[nodiscard]] std::int32_t px() const { return px_; }
+  [[nodiscard]] std::int32_t py() const { return py_; }
+  [[nodiscard]] std::int32_t pz() const { return pz_; }
+  [[nodiscard]] std::int32_t pad_z() const { return pad_z_; }  ///< 1 in 3D, 0 in 2D
+  [[nodiscard]] std::size_t box_size() const {
+    return static_cast<std::size_t>(px_) * static_cast<std::size_t>(py_) *
+           static_cast<std::size_t>(pz_);
+  }
+  [[nodiscard]] std::uint32_t vertex(const Cell& c) const {
+    return static_cast<std::uint32_t>(
+        (c.x + ox_) + static_cast<std::int64_t>(px_) *
+                          ((c.y + oy_) + static_cast<std::int64_t>(py_) * (c.z + oz_)));
+  }
+  /// The padded coordinates of v.
+  void decode(std::uint32_t v, std::int32_t& x, std::int32_t& y, std::int32_t& z) const {
+    const auto upx = static_cast<std::uint32_t>(px_);
+    const auto upy = static_cast<std::uint32_t>(py_);
+    x = static_cast<std::int32_t>(v % upx);
+    const std::uint32_t t = v / upx;
+    y = static_cast<std::int32_t>(t % upy);
+    z = static_cast<std::int32_t>(t / upy);
+  }
+  [[nodiscard]] Cell cell_of(std::uint32_t v) const {
+    std::int32_t x, y, z;
+    decode(v, x, y, z);
+    return Cell{x - ox_, y - oy_, z - oz_};
+  }
+  /// Whether v is a cell of the window (not padding).
+  [[nodiscard]] bool interior(std::uint32_t v) const {
+    std::int32_t x, y, z;
+    decode(v, x, y, z);
+    return x >= ox_ && y >= oy_ && z >= oz_ && x < ox_ + size_x_ && y < oy_ + size_y_ &&
+           z < oz_ + size_z_;
+  }
+
+  // ---- moves ----
+  [[nodiscard]] const std::vector<Move>& moves() const { return moves_; }
+  void gather(std::uint32_t u, Hood& h) const {
+    const std::uint16_t* c = code_.data() + u;
+    h.blocked = 0;
+    for (std::size_t k = 0; k < hood_offsets_.size(); ++k) {
+      const std::uint16_t ck = c[hood_offsets_[k]];
+      h.c[k] = code_cost_[ck];
+      if (ck == 0)
+        h.blocked |= 1u << k;
+    }
+  }
+  /// c(u, v) for the move m from the vertex whose neighbourhood is h.
+  [[nodiscard]] double edge(const Hood& h, const Move& m) const {
+    if (h.blocked & m.mask)
+      return kInf;
+    return m.step * (h.c[hood_centre_] + h.c[m.hood]) * 0.5;
+  }
+  [[nodiscard]] static std::uint32_t neighbour(std::uint32_t u, const Move& m) {
+    return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(u) + m.offset);
+  }
+
+  // ---- costs ----
+  [[nodiscard]] double cost_at(std::uint32_t v) const { return code_cost_[code_[v]]; }
+  [[nodiscard]] std::uint16_t code(std::uint32_t v) const { return code_[v]; }
+  /// Whether C(v) >= C_u (see CrossingBound).
+  [[nodiscard]] bool heavy(std::uint32_t v) const { return heavy_code_[code_[v]] != 0; }
+  [[nodiscard]] std::uint16_t code_for(CellState s, std::int32_t d2) const {
+    if (s == CellState::occupied)
+      return 0;
+    const std::size_t i = d2 == kNoObstacle ? free_code_.size() - 1 : static_cast<std::size_t>(d2);
+    return s == CellState::free ? free_code_[i] : unknown_code_[i];
+  }
+
+  // ---- updates ----
+  // Each of these appends the vertices whose cost changed to `changed` (when `record`) and
+  // returns whether a cell lost its block or its weight, after which the crossing bound may
+  // overestimate.
+  /// A change of occupancy moves the risk of the cells around it; a change between free and
+  /// unknown only the cell's own cost.
+  [[nodiscard]] Region region_of_change(const Cell& c, CellState before, CellState after) const {
+    const bool occupancy = (before == CellState::occupied) != (after == CellState::occupied);
+    return Region{CellBox{c, c}, occupancy ? params_.risk_radius_cells : 0};
+  }
+  /// Recomputes C(v) around every region (one bounding box when the regions are dense, else box
+  /// by box).
+  bool recompute_regions(const OccupancyGrid& grid, const std::vector<Region>& regions,
+                         std::vector<std::uint32_t>& changed);
+  /// recompute_costs over `region` cut into slabs of 16 layers (rows in 2D), so that the scratch
+  /// space of the risk passes stays small for large regions.
+  bool recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBox& region,
+                                std::vector<std::uint32_t>& changed, bool record = true);
+  /// Recomputes C(v) over `region`.
+  bool recompute_costs(const OccupancyGrid& grid, const CellBox& region,
+                       std::vector<std::uint32_t>& changed, bool record = true);
+
+  // ---- map growth ----
+  /// Blocks v (a cell that leaves the map).
+  void clear_code(std::uint32_t v) { code_[v] = 0; }
+  /// The padded box, in the current layout, of `overlap` (cells of a new map whose cell c is
+  /// the current map's cell c + shift).
+  [[nodiscard]] CellBox padded_box(const CellBox& overlap, const Cell& shift) const {
+    return CellBox{Cell{overlap.lo.x + shift.x + ox_, overlap.lo.y + shift.y + oy_,
+                        overlap.lo.z + shift.z + oz_},
+                   Cell{overlap.hi.x + shift.x + ox_, overlap.hi.y + shift.y + oy_,
+                        overlap.hi.z + shift.z + oz_}};
+  }
+  /// Reallocates the box as `to`; the codes of the kept cells (`overlap`, new cell coordinates)
+  /// move by to.t in padded coordinates. The window's origin is set by place_window.
+  void relayout(const Relayout& to, const CellBox& overlap, const Cell& shift);
+  /// Puts the window (a grid of geometry `g`) at padded coordinates (x, y, z) of the box.
+  void place_window(std::int32_t x, std::int32_t y, std::int32_t z, const GridGeometry& g) {
+    ox_ = x;
+    oy_ = y;
+    oz_ = z;
+    size_x_ = g.size_x;
+    size_y_ = g.size_y;
+    size_z_ = g.size_z;
+  }
+  /// The padded coordinates of the window's cell (0, 0, 0).
+  [[nodiscard]] std::int32_t ox() const { return ox_; }
+  [[nodiscard]] std::int32_t oy() const { return oy_; }
+  [[nodiscard]] std::int32_t oz() const { return oz_; }
+
+  [[nodiscard]] std::size_t memory_bytes() const {
+    return code_.capacity() * sizeof(std::uint16_t) + code_cost_.capacity() * sizeof(double) +
+           (free_code_.capacity() + unknown_code_.capacity()) * sizeof(std::uint16_t) +
+           scratch_.capacity() * sizeof(std::int32_t);
+  }
+
+ private:
+  /// The code tables of the current parameters.
+  void make_codes();
+  /// The moves and neighbourhood offsets of the current box sizes.
+  void make_moves();
+
+  CostParams params_;
+  std::int32_t px_ = 0, py_ = 0, pz_ = 0;              // sizes of the padded box
+  std::int32_t ox_ = 1, oy_ = 1, oz_ = 0;              // padded coordinates of cell (0, 0, 0)
+  std::int32_t size_x_ = 0, size_y_ = 0, size_z_ = 0;  // the window (the grid's sizes)
+  std::int32_t pad_z_ = 0;                             // 1 in 3D, 0 in 2D
+  std::vector<Move> moves_;
+  std::vector<std::ptrdiff_t> hood_offsets_;  // 9 or 27, cell k = (dx+1) + 3 (dy+1) + 9 (dz+1)
+  int hood_centre_ = 4;
+  // C(v) = code_cost_[code_[v]]. A cell's cost is a function of its state and of its squared
+  // obstacle distance d2 (in [1, 3 r^2], or none), so the layer stores a 16-bit code of that
+  // pair; pairs with equal costs share a code, so a code changes exactly when the cost does.
+  // Code 0 is +infinity: occupied and padding cells.
+  std::vector<std::uint16_t> code_;
+  std::vector<double> code_cost_;
+  std::vector<std::uint16_t> free_code_, unknown_code_;  // by d2, the last entry for "none"
+  std::vector<std::uint8_t> heavy_code_;  // 1 for codes costing at least C_u (see CrossingBound)
+  std::vector<std::int32_t> scratch_;
+};
+
+}  // namespace dsp::detail

@@ -1,0 +1,194 @@
+// D* Lite's loop, its repair after cost changes and the path walk (see dstar_lite.hpp for what
+// the search owns and its invariant). The inner loop's gather, edge and neighbour are inline in
+// cost_layer.hpp and the heuristic in heuristic.hpp, so that they inline here.
+#include "detail/dstar_lite.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dsp::detail {
+
+void DStarLite::initialise(const CostLayer& layer) {
+  search_.clear();
+  km_ = 0.0;
+  h_.restart(layer);
+  update_vertex(layer, goal_v_, Values{kInf, 0.0});
+  fresh_ = false;
+}
+
+Status DStarLite::compute_shortest_path(const CostLayer& layer, const SearchOptions& options,
+                                        const StopCondition& stop, bool expand_ties,
+                                        bool safety_net, bool* limit_hit) {
+  std::uint64_t iterations = 0;
+  const std::uint64_t first_expansion = stats_.expansions;
+  const std::uint64_t crossing_next = options.crossing_trigger;  // expansions before building it
+  const std::uint32_t start_v = h_.start_v();
+  const std::vector<Move>& moves = layer.moves();
+  while (!search_.empty()) {
+    const Key top = search_.top_key();
+    const Values sv = search_.values(start_v);
+    const Key ks = calculate_key_at(layer, sv, h_.start_x(), h_.start_y(), h_.start_z());
+    const bool below = expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1))
+                                   : search_.before(top, ks);
+    if (!below && sv.rhs == sv.g)
+      break;
+    if (stop && (iterations++ & 255u) == 0 && stop())
+      return Status::interrupted;
+    if (safety_net && stats_.expansions - first_expansion > 2 * search_.slots() + 1024) {
+      *limit_hit = true;
+      return Status::interrupted;
+    }
+    if (!h_.crossing_tried() && stats_.expansions - first_expansion >= crossing_next) {
+      stats_.crossing_visits +=
+          h_.build_crossing(layer, goal_v_, options.use_crossing, options.search_memory_limit);
+    }
+    const std::uint32_t u = search_.top();
+    const Values ux = search_.values(u);
+    std::int32_t ux_, uy_, uz_;
+    layer.decode(u, ux_, uy_, uz_);
+    const Key k_new = calculate_key_at(layer, ux, ux_, uy_, uz_);
+    Hood h;
+    if (search_.before(top, k_new)) {
+      search_.set_queued(u, ux, k_new);
+      ++stats_.queue_updates;
+    } else if (ux.g > ux.rhs) {
+      const double gu = ux.rhs;
+      search_.set_consistent(u, gu);
+      ++stats_.queue_updates;
+      ++stats_.expansions;
+      // Only neighbours whose rhs drops change; start and k_m are fixed within this loop, so
+      // the others' queue entries stay valid.
+      layer.gather(u, h);
+      for (const Move& m : moves) {
+        const double c = layer.edge(h, m);
+        if (c == kInf)
+          continue;
+        const std::uint32_t s = CostLayer::neighbour(u, m);
+        if (s == goal_v_)
+          continue;
+        Values sx = search_.values(s);
+        if (c + gu < sx.rhs) {
+          sx.rhs = c + gu;
+          update_vertex_at(layer, s, sx, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
+        }
+      }
+    } else {
+      const double g_old = ux.g;
+      search_.set_values(u, Values{kInf, ux.rhs});  // still queued; key fixed below
+      ++stats_.expansions;
+      layer.gather(u, h);
+      for (const Move& m : moves) {
+        const double c = layer.edge(h, m);
+        if (c == kInf)
+          continue;
+        const std::uint32_t s = CostLayer::neighbour(u, m);
+        if (s == goal_v_)
+          continue;
+        Values sx = search_.values(s);
+        if (sx.rhs == c + g_old) {
+          const double recomputed = min_successor(layer, s);
+          if (recomputed != sx.rhs) {
+            sx.rhs = recomputed;
+            update_vertex_at(layer, s, sx, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
+          }
+        }
+      }
+      double rhs_u = ux.rhs;
+      if (u != goal_v_ && rhs_u == g_old)
+        rhs_u = min_successor(layer, u);
+      update_vertex_at(layer, u, Values{kInf, rhs_u}, ux_, uy_, uz_);
+    }
+  }
+  return Status::ok;
+}
+
+void DStarLite::repair(const CostLayer& layer, const std::vector<std::uint32_t>& changed,
+                       const std::vector<std::uint32_t>& seeds) {
+  if (fresh_ || (changed.empty() && seeds.empty()))
+    return;
+  if (has_start_)
+    h_.note_changes_near_start(layer, changed);
+  sync_start(layer);
+  if (h_.crossing_weakened())
+    drop_crossing(layer);
+  std::vector<std::uint32_t> affected = seeds;
+  affected.reserve(seeds.size() + changed.size() * (layer.moves().size() + 1));
+  for (const std::uint32_t v : changed) {
+    affected.push_back(v);
+    for (const Move& m : layer.moves())
+      affected.push_back(CostLayer::neighbour(v, m));
+  }
+  std::sort(affected.begin(), affected.end());
+  affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+  for (const std::uint32_t v : affected) {
+    if (!layer.interior(v))
+      continue;
+    Values x = search_.values(v);
+    x.rhs = v == goal_v_ ? 0.0 : min_successor(layer, v);  // the goal's rhs is 0 by definition
+    update_vertex(layer, v, x);  // also re-keys a queued vertex for the current k_m
+  }
+}
+
+bool DStarLite::extract_path(const CostLayer& layer, const GridGeometry& geo,
+                             PlanResult& out) const {
+  out.cells.clear();
+  out.cost = out.length_cells = 0.0;
+  std::uint32_t v = h_.start_v();
+  out.cells.push_back(layer.cell_of(v));
+  while (v != goal_v_) {
+    double best = kInf, best_cost = kInf, best_step = 0.0;
+    std::uint32_t next = v;
+    Hood h;
+    layer.gather(v, h);
+    for (const Move& m : layer.moves()) {
+      const double c = layer.edge(h, m);
+      if (c == kInf)
+        continue;
+      const std::uint32_t s = CostLayer::neighbour(v, m);
+      const double value = c + search_.g(s);
+      if (value < best) {
+        best = value;
+        best_cost = c;
+        best_step = m.step;
+        next = s;
+      }
+    }
+    const double here = search_.g(v);
+    if (best == kInf || !(search_.g(next) < here) ||
+        std::abs(best - here) > 1e-9 * std::max(1.0, here)) {
+      out.cells.clear();
+      out.cost = out.length_cells = 0.0;
+      return false;
+    }
+    out.cost += best_cost;
+    out.length_cells += best_step;
+    v = next;
+    out.cells.push_back(layer.cell_of(v));
+  }
+  out.length_m = out.length_cells * geo.resolution_m;
+  out.points.reserve(out.cells.size());
+  for (const Cell& c : out.cells)
+    out.points.push_back(geo.to_world(c));
+  return true;
+}
+
+void DStarLite::relayout(const CostLayer& old_layer, const Relayout& to, const CellBox& kept) {
+  const auto map = [&](std::uint32_t v) {
+    std::int32_t x, y, z;
+    old_layer.decode(v, x, y, z);
+    return to.index(x, y, z);
+  };
+  // Touched vertices that are kept keep their values and queue entries; the others were reset
+  // by the caller (forget).
+  const auto keep = [&](std::uint32_t v) {
+    std::int32_t x, y, z;
+    old_layer.decode(v, x, y, z);
+    return x >= kept.lo.x && x <= kept.hi.x && y >= kept.lo.y && y <= kept.hi.y && z >= kept.lo.z &&
+           z <= kept.hi.z;
+  };
+  SearchState moved = search_.relabelled(to.size(), keep, map);
+  h_.shift(to.t);
+  search_ = std::move(moved);
+}
+
+}  // namespace dsp::detail

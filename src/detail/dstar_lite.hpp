@@ -1,0 +1,168 @@
+// D* Lite (Koenig & Likhachev 2002, the optimized version of Fig. 4) over a CostLayer, with a
+// StartHeuristic.
+//
+// Owns: the search state (g, rhs and the queue U, for the touched vertices only:
+// detail/search_state.hpp), the heuristic (whose start it is), the goal vertex, k_m, the counts
+// of SearchStats, and the steps of the search: calculate_key, update_vertex,
+// compute_shortest_path (with its safety-net flag and the crossing bound's trigger), the repair
+// of the vertices around changed costs, and extract_path.
+//
+// Invariant (D* Lite's): for every vertex but the goal, rhs(v) = min over successors s of
+// c(v, s) + g(s), and rhs(goal) = 0; a vertex is queued exactly when it is inconsistent
+// (g != rhs), with a key that is a lower bound on its key for the current heuristic and k_m
+// (k_m covers every drop of h since the key was computed). The cost layer is not owned: a change
+// of its costs must be followed by repair() with the vertices whose cost changed.
+//
+// The graph is undirected (c(u, v) == c(v, u), bit for bit), so Pred(u) == Succ(u).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "detail/cost_layer.hpp"
+#include "detail/heuristic.hpp"
+#include "detail/search_state.hpp"
+#include "dsp/planner.hpp"
+#include "dsp/status.hpp"
+
+namespace dsp::detail {
+
+/// The planner's settings that a search reads (kept by Planner across its resets).
+struct SearchOptions {
+  /// A search that has expanded this many vertices in one call builds the crossing bound: below
+  /// it the bound's own search would cost more than it can save.
+  static constexpr std::uint64_t kCrossingTrigger = 4096;
+  bool use_crossing = false;  // Planner::set_crossing_bound
+  std::uint64_t crossing_trigger = kCrossingTrigger;
+  std::size_t search_memory_limit = 0;  // for plan() only; 0: none
+};
+
+class DStarLite {
+ public:
+  static constexpr double kInf = CostLayer::kInf;
+
+  /// A search over a box of n vertices, with no start or goal yet: fresh.
+  void reset(std::size_t n) {
+    search_.reset(n);
+    has_start_ = false;
+    km_ = 0.0;
+    fresh_ = true;
+  }
+  /// The start: vertex v at padded coordinates (x, y, z). A moved start is absorbed by k_m at
+  /// the next sync_start().
+  void set_start(std::uint32_t v, std::int32_t x, std::int32_t y, std::int32_t z) {
+    h_.set_start(v, x, y, z);
+    has_start_ = true;
+  }
+  void clear_start() { has_start_ = false; }
+  void set_goal(std::uint32_t v) { goal_v_ = v; }
+  [[nodiscard]] std::uint32_t start_v() const { return h_.start_v(); }
+  [[nodiscard]] std::uint32_t goal_v() const { return goal_v_; }
+
+  /// Whether the next search must start afresh (initialise()).
+  [[nodiscard]] bool fresh() const { return fresh_; }
+  void invalidate() { fresh_ = true; }
+  /// A fresh search: every g and rhs forgotten, k_m = 0, the start region made anew.
+  void initialise(const CostLayer& layer);
+  /// k_m absorbs the changes of the heuristic since keys were last computed (the start moved, or
+  /// costs near it changed), keeping every queued key a lower bound.
+  void sync_start(const CostLayer& layer) { km_ += h_.sync_start(layer); }
+  /// Switches the crossing bound off (a change made it invalid): h drops by at most
+  /// crossing_weight() * K anywhere, which k_m absorbs.
+  void drop_crossing(const CostLayer& layer) {
+    const double drop = h_.drop_crossing(layer.params());
+    if (!fresh_)
+      km_ += drop;
+  }
+  /// The cost layer lost a block or a weight somewhere: the crossing bound may overestimate.
+  void note_weakened() { h_.note_weakened(); }
+
+  /// D* Lite's main loop. It runs until the start is consistent and no queued key is below the
+  /// start's (the basic version's condition: the start's g is then final, not only its rhs). With
+  /// `expand_ties` it also expands every vertex whose k1 equals the start's up to rounding.
+  /// With `safety_net`, a call that expands more than twice the vertex slots the search holds
+  /// (plus 1024) stops with Status::interrupted and `limit_hit` set: every expanded vertex holds
+  /// a slot, and D* Lite expands a vertex at most twice per call.
+  Status compute_shortest_path(const CostLayer& layer, const SearchOptions& options,
+                               const StopCondition& stop, bool expand_ties = false,
+                               bool safety_net = false, bool* limit_hit = nullptr);
+  /// After cost changes: every move whose cost or legality changed has both ends within one cell
+  /// of a changed cell, so those vertices (and the `seeds`) get their rhs recomputed and their
+  /// queue entries updated. Nothing to do before the first search.
+  void repair(const CostLayer& layer, const std::vector<std::uint32_t>& changed,
+              const std::vector<std::uint32_t>& seeds);
+  /// Follows the g values from the start to the goal: from each vertex, the move minimising
+  /// c(s, s') + g(s'). After compute_shortest_path() this is a shortest path (D* Lite's theorem);
+  /// the walk also checks it, so that rounding ties between a vertex on the path and a stale one
+  /// can never yield a wrong path or a cycle: every step must keep c + g(s') == g(s) (up to
+  /// rounding), so g strictly decreases. Returns false, with `out` emptied, when the check fails.
+  [[nodiscard]] bool extract_path(const CostLayer& layer, const GridGeometry& geo,
+                                  PlanResult& out) const;
+
+  // ---- map growth ----
+  /// A cell that leaves the map loses its values.
+  void forget(std::uint32_t v) { search_.forget(v); }
+  /// The box is reallocated as `to`: the touched vertices of `kept` (padded coordinates of
+  /// `old_layer`, the layout before the change) keep their values and queue entries, the others
+  /// must have been forgotten; the start moves with them.
+  void relayout(const CostLayer& old_layer, const Relayout& to, const CellBox& kept);
+
+  [[nodiscard]] const SearchState& search() const { return search_; }
+  [[nodiscard]] SearchState& search() { return search_; }
+  [[nodiscard]] const StartHeuristic& heuristic() const { return h_; }
+  [[nodiscard]] double km() const { return km_; }
+  [[nodiscard]] SearchStats& stats() { return stats_; }
+  [[nodiscard]] std::size_t memory_bytes() const {
+    return search_.memory_bytes() + h_.memory_bytes();
+  }
+
+ private:
+  [[nodiscard]] Key calculate_key_at(const CostLayer& layer, const Values& n, std::int32_t x,
+                                     std::int32_t y, std::int32_t z) const {
+    const double m = std::min(n.g, n.rhs);
+    return Key{coarse_k1(m + h_.heuristic_at(layer, x, y, z) + km_), tie_key(n)};
+  }
+  // The hot steps of the loop are defined here, in the class (inline), as they were in the
+  // planner's single class: the inner loop depends on their being inlined.
+  [[nodiscard]] double min_successor(const CostLayer& layer, std::uint32_t u) const {
+    Hood h;
+    layer.gather(u, h);
+    double best = kInf;
+    for (const Move& m : layer.moves()) {
+      const double c = layer.edge(h, m);
+      if (c == kInf)
+        continue;
+      best = std::min(best, c + search_.g(CostLayer::neighbour(u, m)));
+    }
+    return best;
+  }
+  void update_vertex(const CostLayer& layer, std::uint32_t u, const Values& x) {
+    std::int32_t ux, uy, uz;
+    layer.decode(u, ux, uy, uz);
+    update_vertex_at(layer, u, x, ux, uy, uz);
+  }
+  /// UpdateVertex(u) with u's new values x (g and rhs) and padded coordinates: queued with its
+  /// key when inconsistent, out of the queue (storing g = rhs) when consistent.
+  void update_vertex_at(const CostLayer& layer, std::uint32_t u, const Values& x, std::int32_t ux,
+                        std::int32_t uy, std::int32_t uz) {
+    if (x.g != x.rhs) {
+      search_.set_queued(u, x, calculate_key_at(layer, x, ux, uy, uz));
+      ++stats_.queue_updates;
+    } else if (search_.queued(u)) {
+      search_.set_consistent(u, x.g);
+      ++stats_.queue_updates;
+    }
+  }
+
+  SearchState search_;  // g, rhs and the queue U, for the touched vertices only
+  StartHeuristic h_;
+  std::uint32_t goal_v_ = 0;
+  bool has_start_ = false;
+  double km_ = 0.0;
+  bool fresh_ = true;  // the search must be initialised by the next plan()
+  SearchStats stats_;
+};
+
+}  // namespace dsp::detail

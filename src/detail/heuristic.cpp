@@ -1,0 +1,204 @@
+// The start region's Dijkstra, the drops of h that k_m absorbs, and the crossing bound's build
+// and drop (see heuristic.hpp for what the heuristic owns and its invariant).
+#include "detail/heuristic.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <utility>
+
+namespace dsp::detail {
+
+void StartHeuristic::restart(const CostLayer& layer) {
+  crossing_.deactivate();
+  crossing_k_ = 0;
+  crossing_tried_ = false;
+  crossing_weakened_ = false;
+  last_px_ = start_px_;
+  last_py_ = start_py_;
+  last_pz_ = start_pz_;
+  escape_ = make_escape(layer);
+  escape_dirty_ = false;
+}
+
+Escape StartHeuristic::make_escape(const CostLayer& layer) const {
+  const CostParams& params = layer.params();
+  Escape e;
+  e.cx = start_px_;
+  e.cy = start_py_;
+  e.cz = start_pz_;
+  const double cs = layer.cost_at(start_v_);
+  e.extra = cs == kInf ? 0.0 : 0.5 * (cs - params.free_cost);
+  if (cs == kInf || !(cs > params.free_cost))
+    return e;
+  const std::int32_t r = escape_radius(layer);
+  const std::int32_t rz = layer.pad_z() == 0 ? 0 : r;
+  e.side = 2 * r + 1;
+  e.layers = 2 * rz + 1;
+  const std::size_t n = static_cast<std::size_t>(e.side) * static_cast<std::size_t>(e.side) *
+                        static_cast<std::size_t>(e.layers);
+  std::vector<double> tentative(n, kInf);
+  e.dist.assign(n, kInf);
+  using Item = std::pair<double, std::uint32_t>;
+  std::vector<Item> heap;
+  const auto later = [](const Item& a, const Item& b) { return a.first > b.first; };
+  const std::size_t centre = e.index(r, r, rz);
+  tentative[centre] = 0.0;
+  heap.emplace_back(0.0, static_cast<std::uint32_t>(centre));
+  std::size_t pops = 0;
+  const std::int32_t px = layer.px(), py = layer.py();
+  while (!heap.empty() && pops < kEscapePops) {
+    std::pop_heap(heap.begin(), heap.end(), later);
+    const auto [t, i] = heap.back();
+    heap.pop_back();
+    if (e.dist[i] != kInf || t > tentative[i])
+      continue;
+    const std::int32_t lx = static_cast<std::int32_t>(i % static_cast<std::uint32_t>(e.side));
+    const std::int32_t ly = static_cast<std::int32_t>(i / static_cast<std::uint32_t>(e.side) %
+                                                      static_cast<std::uint32_t>(e.side));
+    const std::int32_t lz = static_cast<std::int32_t>(
+        i / (static_cast<std::uint32_t>(e.side) * static_cast<std::uint32_t>(e.side)));
+    // A cell on the border of the box stays unsettled (its neighbours may lie outside): every
+    // settled cell then has its exact cost, as in a Dijkstra over the whole map.
+    if (lx == 0 || ly == 0 || lx == e.side - 1 || ly == e.side - 1 ||
+        (rz > 0 && (lz == 0 || lz == e.layers - 1)))
+      break;
+    e.dist[i] = t;
+    ++pops;
+    const std::uint32_t u = static_cast<std::uint32_t>(
+        static_cast<std::int64_t>(start_v_) + (lx - r) +
+        static_cast<std::int64_t>(px) * ((ly - r) + static_cast<std::int64_t>(py) * (lz - rz)));
+    Hood h;
+    layer.gather(u, h);
+    for (const Move& m : layer.moves()) {
+      const double c = layer.edge(h, m);
+      if (c == kInf)
+        continue;
+      const std::size_t j = e.index(lx + m.dx, ly + m.dy, lz + m.dz);
+      if (e.dist[j] == kInf && t + c < tentative[j]) {
+        tentative[j] = t + c;
+        heap.emplace_back(t + c, static_cast<std::uint32_t>(j));
+        std::push_heap(heap.begin(), heap.end(), later);
+      }
+    }
+  }
+  double extra = kInf;
+  for (std::int32_t lz = 0; lz < e.layers; ++lz) {
+    for (std::int32_t ly = 0; ly < e.side; ++ly) {
+      for (std::int32_t lx = 0; lx < e.side; ++lx) {
+        const std::size_t i = e.index(lx, ly, lz);
+        if (e.dist[i] == kInf && tentative[i] != kInf) {
+          extra = std::min(
+              extra, tentative[i] - params.free_cost * octile_distance(lx - r, ly - r, lz - rz));
+        }
+      }
+    }
+  }
+  if (extra == kInf)
+    return e;  // no way out of the settled cells: only the one-move bound holds beyond them
+  e.active = true;
+  e.extra = std::max(e.extra, extra);
+  return e;
+}
+
+double StartHeuristic::max_drop(const CostParams& params, const Escape& a, const Escape& b) {
+  double drop = a.extra - b.extra;  // far from the start
+  const Escape& box = a.active ? a : b;
+  if (!box.active)
+    return drop;
+  const std::int32_t r = box.side / 2, rz = box.layers / 2;
+  for (std::int32_t lz = 0; lz < box.layers; ++lz) {
+    for (std::int32_t ly = 0; ly < box.side; ++ly) {
+      for (std::int32_t lx = 0; lx < box.side; ++lx) {
+        if (lx == r && ly == r && lz == rz)
+          continue;  // h(start) = 0 in both
+        const std::size_t i = box.index(lx, ly, lz);
+        const double oct = params.free_cost * octile_distance(lx - r, ly - r, lz - rz);
+        const double ha = std::min(a.active ? a.dist[i] : kInf, oct + a.extra);
+        const double hb = std::min(b.active ? b.dist[i] : kInf, oct + b.extra);
+        if (ha != kInf)
+          drop = std::max(drop, ha - hb);
+      }
+    }
+  }
+  return drop;
+}
+
+void StartHeuristic::note_changes_near_start(const CostLayer& layer,
+                                             const std::vector<std::uint32_t>& changed) {
+  const std::int32_t r = escape_radius(layer) + 1;
+  for (const std::uint32_t v : changed) {
+    std::int32_t x, y, z;
+    layer.decode(v, x, y, z);
+    if (std::abs(x - start_px_) <= r && std::abs(y - start_py_) <= r &&
+        std::abs(z - start_pz_) <= r) {
+      escape_dirty_ = true;
+      return;
+    }
+  }
+}
+
+double StartHeuristic::sync_start(const CostLayer& layer) {
+  const CostParams& params = layer.params();
+  double drop = 0.0;
+  if (last_px_ != start_px_ || last_py_ != start_py_ || last_pz_ != start_pz_) {
+    // With the crossing bound, h_U drops by at most C_f octile(a, b) + w (K(a) - K(b))^+, and
+    // the maximum of two heuristics by at most the larger of their drops.
+    double extra = escape_.extra;
+    if (crossing_.active()) {
+      const std::uint32_t k_new = crossing_.k_for(start_v_);
+      if (crossing_k_ > k_new)
+        extra = std::max(extra, crossing_weight(params) * (crossing_k_ - k_new));
+      crossing_k_ = k_new;
+    }
+    drop = params.free_cost *
+               octile_distance(last_px_ - start_px_, last_py_ - start_py_, last_pz_ - start_pz_) +
+           extra;
+    last_px_ = start_px_;
+    last_py_ = start_py_;
+    last_pz_ = start_pz_;
+    escape_ = make_escape(layer);
+  } else if (escape_dirty_) {
+    Escape next = make_escape(layer);
+    drop = std::max(0.0, max_drop(params, escape_, next));
+    escape_ = std::move(next);
+  }
+  escape_dirty_ = false;
+  return drop;
+}
+
+std::size_t StartHeuristic::build_crossing(const CostLayer& layer, std::uint32_t goal_v,
+                                           bool enabled, std::size_t search_memory_limit) {
+  crossing_weakened_ = false;
+  crossing_tried_ = true;
+  const CostParams& params = layer.params();
+  if (!enabled || !(params.unknown_cost > params.free_cost))
+    return 0;
+  const std::size_t n = layer.box_size();
+  if (search_memory_limit != 0 && n > search_memory_limit / 4)
+    return 0;  // its byte per cell would crowd out the search
+  const std::size_t budget = n;
+  crossing_.build(
+      n, goal_v, start_v_, budget,
+      [&](std::uint32_t u, auto&& f) {
+        Hood h;
+        layer.gather(u, h);
+        for (const Move& m : layer.moves()) {
+          if (!(h.blocked & m.mask))
+            f(CostLayer::neighbour(u, m));
+        }
+      },
+      [&](std::uint32_t v) { return layer.heavy(v); });
+  crossing_k_ = crossing_.active() ? crossing_.k_for(start_v_) : 0;
+  return crossing_.visits();
+}
+
+double StartHeuristic::drop_crossing(const CostParams& params) {
+  const double drop = crossing_.active() ? crossing_weight(params) * crossing_k_ : 0.0;
+  crossing_.deactivate();
+  crossing_k_ = 0;
+  crossing_tried_ = false;
+  crossing_weakened_ = false;
+  return drop;
+}
+
+}  // namespace dsp::detail

@@ -1,0 +1,189 @@
+// The heuristic of D* Lite's keys: a lower bound on the cost from the start to a vertex.
+//
+// Owns: the start (its vertex and padded coordinates), the start region (Escape: exact costs
+// near the start and the least extra cost E of leaving them), the crossing bound's use
+// (detail/crossing_bound.hpp: built for a goal, dropped when a change weakens it), h itself
+// (heuristic_at), and the bookkeeping of how much h can drop anywhere when the start moves or
+// costs near it change (sync_start, drop_crossing: what k_m must absorb).
+//
+// Invariant: h is admissible and consistent for the current costs and start (with the start
+// region made for them, or marked dirty); each call that changes h returns by how much h can
+// have dropped at any vertex, so that a caller adding it to k_m keeps every key a lower bound.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "detail/cost_layer.hpp"
+#include "detail/crossing_bound.hpp"
+#include "dsp/cost_model.hpp"
+
+namespace dsp::detail {
+
+/// The heuristic's start region (see StartHeuristic::heuristic_at): exact costs from the start to
+/// the cells a small Dijkstra settled in a box around it, and the least extra cost E of leaving
+/// them.
+struct Escape {
+  bool active = false;                  // false: no table, E = (C(start) - C_f) / 2
+  std::int32_t cx = 0, cy = 0, cz = 0;  // padded coordinates of the start it belongs to
+  std::int32_t side = 0, layers = 1;    // the box: side x side x layers cells around (cx, cy, cz)
+  std::vector<double> dist;             // exact cost from the start, +infinity if not settled
+  /// Index in `dist` of box coordinates (lx, ly, lz), each from 0.
+  [[nodiscard]] std::size_t index(std::int32_t lx, std::int32_t ly, std::int32_t lz) const {
+    return static_cast<std::size_t>(lx + static_cast<std::int64_t>(side) *
+                                             (ly + static_cast<std::int64_t>(side) * lz));
+  }
+  double extra = 0.0;  // E
+};
+
+class StartHeuristic {
+ public:
+  static constexpr double kInf = CostLayer::kInf;
+
+  // The start region's box and how many cells its Dijkstra settles at most. Measured with
+  // dsp_scenarios (BENCHMARKS.md): 512 to 4096 pops gave the same tails; the 3D radius took the
+  // Warframe Simple p95 from 537 ms (no region) to 30 ms (10) and 26 ms (12); in 2D the radius
+  // made no measurable difference between 2 and 16 on random512.
+  static constexpr std::int32_t kEscapeRadius2d = 16;
+  static constexpr std::int32_t kEscapeRadius3d = 12;
+  static constexpr std::size_t kEscapePops = 1024;
+
+  /// The start: vertex v at padded coordinates (x, y, z). h changes with it; sync_start() says
+  /// by how much.
+  void set_start(std::uint32_t v, std::int32_t x, std::int32_t y, std::int32_t z) {
+    start_v_ = v;
+    start_px_ = x;
+    start_py_ = y;
+    start_pz_ = z;
+  }
+  [[nodiscard]] std::uint32_t start_v() const { return start_v_; }
+  [[nodiscard]] std::int32_t start_x() const { return start_px_; }
+  [[nodiscard]] std::int32_t start_y() const { return start_py_; }
+  [[nodiscard]] std::int32_t start_z() const { return start_pz_; }
+
+  /// The heuristic h(v): a lower bound on the cost from the start to padded coordinates
+  /// (x, y, z). Far from the start it is f(v) = C_f octile(start, v) + E; near a start in a risk
+  /// or unknown region it is min(d(v), f(v)) on the cells d is known for; h(start) = 0.
+  ///
+  /// Why: D* Lite searches from the goal, and every key of it carries the cost of leaving the
+  /// start. A start deep in a risk region (every cell near it costs hundreds or thousands) makes
+  /// every path dear by a constant that C_f octile does not see, and the search floods everything
+  /// cheaper than that constant. So before searching, a small Dijkstra from the start (a box of
+  /// radius kEscapeRadius, at most kEscapePops cells) settles a set S of cells with exact costs
+  /// d, and E = min over the unsettled neighbours v of S of (tentative d(v) - C_f octile(v)).
+  ///  - Admissible: a path to v outside S leaves S by some move u -> w, so it costs at least
+  ///    d(u) + c(u, w) + C_f octile(w, v) >= C_f octile(w) + E + C_f octile(w, v) >=
+  ///    C_f octile(v) + E, since moves cost at least C_f |step|.
+  ///  - Consistent: f and d are each consistent (d is an exact distance, and f moves by at most
+  ///    C_f |step| per move), min keeps that, and across the border of S f(w) <= d(u) + c(u, w)
+  ///    by the choice of E.
+  /// Without the region (a start with cost C_f, or no way out of the box) E is
+  /// (C(start) - C_f)/2: every path leaves the start by a move costing
+  /// |step| (C(start) + C(next)) / 2 >= |step| C_f + (C(start) - C_f) / 2.
+  [[nodiscard]] double heuristic_at(const CostLayer& layer, std::int32_t x, std::int32_t y,
+                                    std::int32_t z) const {
+    if (x == start_px_ && y == start_py_ && z == start_pz_)
+      return 0.0;
+    const CostParams& params = layer.params();
+    const double f =
+        params.free_cost * octile_distance(x - start_px_, y - start_py_, z - start_pz_) +
+        escape_.extra;
+    double h = f;
+    if (escape_.active) {
+      const std::int32_t r = escape_.side / 2;
+      const std::int32_t lx = x - escape_.cx + r, ly = y - escape_.cy + r,
+                         lz = z - escape_.cz + (escape_.layers / 2);
+      if (lx >= 0 && ly >= 0 && lz >= 0 && lx < escape_.side && ly < escape_.side &&
+          lz < escape_.layers) {
+        h = std::min(escape_.dist[escape_.index(lx, ly, lz)], f);
+      }
+    }
+    if (crossing_.active()) {
+      // max(h, h_U): both are admissible and consistent, so their maximum is (crossing_bound.hpp).
+      const auto v =
+          static_cast<std::uint32_t>(x + static_cast<std::int64_t>(layer.px()) *
+                                             (y + static_cast<std::int64_t>(layer.py()) * z));
+      const std::uint32_t deficit = crossing_.deficit(crossing_k_, v);
+      if (deficit > 0) {
+        h = std::max(
+            h, params.free_cost * octile_distance(x - start_px_, y - start_py_, z - start_pz_) +
+                   crossing_weight(params) * deficit);
+      }
+    }
+    return h;
+  }
+  /// (C_u - C_f) / 2: the least extra cost of a half unit of the crossing bound.
+  [[nodiscard]] static double crossing_weight(const CostParams& params) {
+    return 0.5 * (params.unknown_cost - params.free_cost);
+  }
+
+  // ---- the start region ----
+  /// Forgets the crossing bound and makes the start region anew for the current start and costs:
+  /// the heuristic of a fresh search, whose keys are all computed after this.
+  void restart(const CostLayer& layer);
+  /// The start region for the current start and costs (see heuristic_at).
+  [[nodiscard]] Escape make_escape(const CostLayer& layer) const;
+  /// By how much h can drop anywhere from `a` to `b`, two start regions of the same start.
+  [[nodiscard]] static double max_drop(const CostParams& params, const Escape& a, const Escape& b);
+  [[nodiscard]] static std::int32_t escape_radius(const CostLayer& layer) {
+    return layer.pad_z() == 0 ? kEscapeRadius2d : kEscapeRadius3d;
+  }
+  /// Marks the start region stale when a changed cost lies in it (or next to it).
+  void note_changes_near_start(const CostLayer& layer, const std::vector<std::uint32_t>& changed);
+  /// Brings h up to date with the start and the costs near it; returns by how much h can have
+  /// dropped at any vertex (what k_m must absorb).
+  ///
+  /// When the start moved from a to b that is at most C_f octile(a, b) + E(a)
+  /// (h_a <= C_f octile(a, s) + E(a) and h_b >= C_f octile(b, s)); when only costs near the start
+  /// changed, the largest drop between the two start regions, computed cell by cell.
+  [[nodiscard]] double sync_start(const CostLayer& layer);
+  [[nodiscard]] const Escape& escape() const { return escape_; }
+
+  // ---- the crossing bound ----
+  /// Builds the crossing bound from `goal_v` (when `enabled`; not when its byte per cell would
+  /// crowd out a search memory limit). Raising h keeps every queued key a lower bound, so a
+  /// search can go on with it at once (stale keys are fixed when they reach the top). Returns the
+  /// vertices the bound's search visited.
+  std::size_t build_crossing(const CostLayer& layer, std::uint32_t goal_v, bool enabled,
+                             std::size_t search_memory_limit);
+  /// Switches the crossing bound off (a change made it invalid); returns by how much h can have
+  /// dropped anywhere: at most crossing_weight() * K.
+  [[nodiscard]] double drop_crossing(const CostParams& params);
+  /// A cell lost its block or its weight since the bound was built.
+  void note_weakened() { crossing_weakened_ = true; }
+  [[nodiscard]] bool crossing_weakened() const { return crossing_weakened_; }
+  /// Built (or found useless) since the last change weakened it.
+  [[nodiscard]] bool crossing_tried() const { return crossing_tried_; }
+  [[nodiscard]] const CrossingBound& crossing() const { return crossing_; }
+
+  /// The box was reallocated: padded coordinates move by t.
+  void shift(const Cell& t) {
+    start_px_ += t.x;
+    start_py_ += t.y;
+    start_pz_ += t.z;
+    escape_.cx += t.x;  // the start region's table is relative to its centre
+    escape_.cy += t.y;
+    escape_.cz += t.z;
+    last_px_ += t.x;
+    last_py_ += t.y;
+    last_pz_ += t.z;
+  }
+  [[nodiscard]] std::size_t memory_bytes() const { return crossing_.memory_bytes(); }
+
+ private:
+  std::uint32_t start_v_ = 0;
+  std::int32_t start_px_ = 0, start_py_ = 0, start_pz_ = 0;  // padded coordinates of the start
+  std::int32_t last_px_ = 0, last_py_ = 0, last_pz_ = 0;     // the start at the last k_m update
+  Escape escape_;
+  bool escape_dirty_ = false;  // costs changed within the start region since `escape_` was made
+  /// The heuristic's crossing bound (see heuristic_at and detail/crossing_bound.hpp), built
+  /// during a search, for the search's goal.
+  CrossingBound crossing_;
+  std::uint32_t crossing_k_ = 0;    // K of the current start, in half units
+  bool crossing_tried_ = false;     // built (or found useless) since the last change weakened it
+  bool crossing_weakened_ = false;  // a cell lost its block or its weight since it was built
+};
+
+}  // namespace dsp::detail

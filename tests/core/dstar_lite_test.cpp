@@ -1,0 +1,184 @@
+// The D* Lite search (src/detail/dstar_lite.hpp) over a cost layer: a fresh search finds the
+// Dijkstra cost and a path of that cost, and leaves D* Lite's invariant (rhs = min over
+// successors of c + g, the goal's rhs 0; queued exactly when g != rhs); after cost changes and
+// start moves, the repair and the next search give what a fresh search gives.
+#include "detail/dstar_lite.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/planner_parts.hpp"
+
+namespace dsp {
+namespace {
+
+using namespace dsp::test;
+using detail::CostLayer;
+using detail::DStarLite;
+
+void place_start(DStarLite& d, const CostLayer& layer, const Cell& c) {
+  const Padded p = padded(layer, c);
+  d.set_start(layer.vertex(c), p.x, p.y, p.z);
+}
+
+/// D* Lite's invariant over every vertex of the window.
+void expect_invariant(const DStarLite& d, const CostLayer& layer, const OccupancyGrid& grid) {
+  for (const Cell& c : all_cells(grid.geometry())) {
+    const std::uint32_t v = layer.vertex(c);
+    const detail::Values x = d.search().values(v);
+    double rhs = 0.0;
+    if (v != d.goal_v()) {
+      rhs = kInf;
+      detail::Hood h;
+      layer.gather(v, h);
+      for (const detail::Move& m : layer.moves()) {
+        const double e = layer.edge(h, m);
+        if (e != kInf)
+          rhs = std::min(rhs, e + d.search().g(CostLayer::neighbour(v, m)));
+      }
+    }
+    ASSERT_EQ(x.rhs, rhs) << "rhs of " << describe(c);
+    ASSERT_EQ(d.search().queued(v), x.g != x.rhs) << "queued iff inconsistent: " << describe(c);
+  }
+}
+
+/// Runs the search as plan() does on its first attempt; returns the start's g.
+double run_search(DStarLite& d, const CostLayer& layer, const detail::SearchOptions& options,
+                  bool repairing) {
+  if (d.fresh())
+    d.initialise(layer);
+  else
+    d.sync_start(layer);
+  bool limit_hit = false;
+  EXPECT_EQ(d.compute_shortest_path(layer, options, {}, false, repairing, &limit_hit), Status::ok);
+  EXPECT_FALSE(limit_hit);
+  return d.search().g(d.start_v());
+}
+
+struct Case {
+  SmallWorld w;
+  Cell start, goal;
+};
+Case random_case(std::mt19937& rng, bool three_d) {
+  Case k{random_world(rng, three_d), {}, {}};
+  k.start = random_cell(rng, k.w.grid.geometry());
+  k.goal = random_cell(rng, k.w.grid.geometry());
+  k.w.grid.set(k.start, chance(rng, 0.7) ? CellState::free : CellState::unknown);
+  k.w.grid.set(k.goal, CellState::free);
+  return k;
+}
+
+TEST(DStarLite, FreshSearchEqualsDijkstraAndKeepsTheInvariant) {
+  int paths = 0;
+  for (std::uint32_t seed = 1; seed <= 80; ++seed) {
+    std::mt19937 rng(seed);
+    const Case k = random_case(rng, seed % 3 == 0);
+    SCOPED_TRACE("seed " + std::to_string(seed) + " " + describe(k.w.params));
+    CostLayer layer;
+    layer.build(k.w.grid, k.w.params);
+    detail::SearchOptions options;
+    options.use_crossing = seed % 2 == 0;
+    options.crossing_trigger = static_cast<std::uint64_t>(uniform_int(rng, 0, 10));
+    DStarLite d;
+    d.reset(layer.box_size());
+    d.set_goal(layer.vertex(k.goal));
+    place_start(d, layer, k.start);
+    const double g = run_search(d, layer, options, false);
+    const double expected =
+        dijkstra_cost(k.w.grid, expected_costs(k.w.grid, k.w.params), k.start, k.goal);
+    EXPECT_TRUE(rel_near(expected, g, 1e-9));
+    if (expected != kInf) {
+      PlanResult out;
+      ASSERT_TRUE(d.extract_path(layer, k.w.grid.geometry(), out));
+      EXPECT_EQ(out.cells.front(), k.start);
+      EXPECT_EQ(out.cells.back(), k.goal);
+      EXPECT_TRUE(rel_near(expected, out.cost, 1e-9));
+      ++paths;
+    }
+    // Only the start's key ends the loop: the invariant holds at every vertex regardless.
+    expect_invariant(d, layer, k.w.grid);
+  }
+  EXPECT_GT(paths, 40);
+}
+
+TEST(DStarLite, RepairAfterChangesEqualsAFreshSearch) {
+  int repaired = 0;
+  for (std::uint32_t seed = 1; seed <= 60; ++seed) {
+    std::mt19937 rng(seed);
+    Case k = random_case(rng, seed % 3 == 2);
+    SCOPED_TRACE("seed " + std::to_string(seed) + " " + describe(k.w.params));
+    CostLayer layer;
+    layer.build(k.w.grid, k.w.params);
+    detail::SearchOptions options;
+    options.use_crossing = seed % 2 == 1;
+    options.crossing_trigger = static_cast<std::uint64_t>(uniform_int(rng, 0, 10));
+    DStarLite d;
+    d.reset(layer.box_size());
+    d.set_goal(layer.vertex(k.goal));
+    place_start(d, layer, k.start);
+    run_search(d, layer, options, false);
+    const GridGeometry& g = k.w.grid.geometry();
+    for (int step = 0; step < 6; ++step) {
+      // Some cells change (never the start or the goal), and sometimes the start moves.
+      std::vector<detail::Region> regions;
+      for (int n = uniform_int(rng, 1, 4); n > 0; --n) {
+        const Cell c = random_cell(rng, g);
+        if (c == k.start || c == k.goal)
+          continue;
+        const CellState old = k.w.grid.at(c);
+        const CellState now = random_state(rng, 0.3, 0.3);
+        if (old == now)
+          continue;
+        k.w.grid.set(c, now);
+        regions.push_back(layer.region_of_change(c, old, now));
+      }
+      std::vector<std::uint32_t> changed;
+      if (layer.recompute_regions(k.w.grid, regions, changed))
+        d.note_weakened();
+      d.repair(layer, changed, {});
+      if (chance(rng, 0.5)) {
+        const Cell c = random_cell(rng, g);
+        if (k.w.grid.at(c) != CellState::occupied && !(c == k.goal)) {
+          k.start = c;
+          place_start(d, layer, c);
+        }
+      }
+      const double g_repaired = run_search(d, layer, options, true);
+      DStarLite fresh;
+      fresh.reset(layer.box_size());
+      fresh.set_goal(layer.vertex(k.goal));
+      place_start(fresh, layer, k.start);
+      const double g_fresh = run_search(fresh, layer, options, false);
+      EXPECT_TRUE(rel_near(g_fresh, g_repaired, 1e-9)) << "step " << step;
+      EXPECT_TRUE(
+          rel_near(dijkstra_cost(k.w.grid, expected_costs(k.w.grid, k.w.params), k.start, k.goal),
+                   g_repaired, 1e-9))
+          << "step " << step;
+      expect_invariant(d, layer, k.w.grid);
+      ++repaired;
+    }
+  }
+  EXPECT_GT(repaired, 300);
+}
+
+TEST(DStarLite, BeforeTheFirstSearchRepairDoesNothing) {
+  std::mt19937 rng(3);
+  const Case k = random_case(rng, false);
+  CostLayer layer;
+  layer.build(k.w.grid, k.w.params);
+  DStarLite d;
+  d.reset(layer.box_size());
+  d.set_goal(layer.vertex(k.goal));
+  place_start(d, layer, k.start);
+  ASSERT_TRUE(d.fresh());
+  d.repair(layer, {layer.vertex(k.start)}, {});
+  EXPECT_TRUE(d.fresh());
+  EXPECT_EQ(d.search().size(), 0u);
+  EXPECT_EQ(d.stats().queue_updates, 0u);
+}
+
+}  // namespace
+}  // namespace dsp
