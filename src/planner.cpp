@@ -446,9 +446,10 @@ PlanResult Planner::plan(const StopCondition& stop) {
     return finish(Status::goal_occupied);
   using RunEnd = detail::DStarLite::RunEnd;
   // A repair races a fresh search: the repair runs alone for its first kRaceChunk expansions
-  // (most repairs end there), then the two take turns of kRaceChunk expansions each until one
-  // is done, and a fresh search that finishes first replaces the repair. A replan then costs at
-  // most about twice what the cheaper of the two would alone: D* Lite searches from the goal, so
+  // (most repairs end there), then the two take turns of kRaceChunk expansions, the one that has
+  // done less work so far (DStarLite::work()) going next, until one is done; a fresh search that
+  // finishes first replaces the repair. A replan then costs at most about twice the work the
+  // cheaper of the two would alone: D* Lite searches from the goal, so
   // a change near the goal can invalidate most of its tree while a fresh search stays small.
   // The safety net (a repair past twice the vertex slots it holds, which D* Lite never needs)
   // abandons the repair to the fresh search.
@@ -496,6 +497,20 @@ PlanResult Planner::plan(const StopCondition& stop) {
     try {
       s.spare.initialise(s.layer);
       while (true) {
+        // The repair's next turn, when it has done less work than the fresh search so far (both
+        // have a turn of kRaceChunk expansions; see DStarLite::work()).
+        while (repair_alive && s.dstar.work() < s.spare.work()) {
+          const RunEnd r =
+              s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, kRaceChunk);
+          if (r == RunEnd::finished)
+            return Status::ok;
+          if (r == RunEnd::stopped)
+            return Status::interrupted;
+          if (r == RunEnd::safety_net) {
+            ++s.dstar.stats().safety_restarts;
+            repair_alive = false;
+          }
+        }
         const RunEnd f = s.spare.compute_shortest_path(s.layer, s.options, stop, false, false,
                                                        repair_alive ? kRaceChunk : 0);
         if (f == RunEnd::finished) {
@@ -510,16 +525,6 @@ PlanResult Planner::plan(const StopCondition& stop) {
           if (!repair_alive)
             s.dstar.invalidate();  // the repair ran away: start afresh next time
           return Status::interrupted;
-        }
-        const RunEnd r =
-            s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, kRaceChunk);
-        if (r == RunEnd::finished)
-          return Status::ok;
-        if (r == RunEnd::stopped)
-          return Status::interrupted;
-        if (r == RunEnd::safety_net) {
-          ++s.dstar.stats().safety_restarts;
-          repair_alive = false;
         }
       }
     } catch (const std::bad_alloc&) {

@@ -11,6 +11,7 @@ namespace dsp::detail {
 void DStarLite::initialise(const CostLayer& layer) {
   search_.clear();
   run_expansions_ = 0;
+  run_work_ = 0;
   km_ = 0.0;
   h_.restart(layer);
   update_vertex(layer, goal_v_, Values{kInf, 0.0});
@@ -59,6 +60,7 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
       ++stats_.queue_updates;
       ++stats_.expansions;
       ++run_expansions_;
+      ++run_work_;
       // Only neighbours whose rhs drops change; start and k_m are fixed within this loop, so
       // the others' queue entries stay valid.
       layer.gather(u, h);
@@ -85,6 +87,7 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
       search_.set_values(u, Values{kInf, ux.rhs});  // still queued; key fixed below
       ++stats_.expansions;
       ++run_expansions_;
+      ++run_work_;
       layer.gather(u, h);
       for (const Move& m : moves) {
         const double c = layer.edge(h, m);
@@ -99,6 +102,7 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
         const double via_u = c + g_old;
         if (sx.rhs >= via_u && sx.rhs - via_u <= 0x1p-40 * sx.rhs) {
           const double recomputed = min_successor(layer, s);
+          ++run_work_;
           if (recomputed != sx.rhs) {
             sx.rhs = recomputed;
             update_vertex_at(layer, s, sx, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);

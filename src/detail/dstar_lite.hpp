@@ -101,7 +101,15 @@ class DStarLite {
                                const StopCondition& stop, bool expand_ties = false,
                                bool safety_net = false, std::uint64_t budget = 0);
   /// The expansions counted for the safety net and the crossing bound's trigger start again.
-  void begin_plan() { run_expansions_ = 0; }
+  void begin_plan() {
+    run_expansions_ = 0;
+    run_work_ = 0;
+  }
+  /// Work since begin_plan() or initialise(), in neighbourhood scans: an expansion scans its
+  /// neighbourhood once, and a raise scans again the neighbourhood of every neighbour that
+  /// rested on the raised vertex. A raise can thus cost many times a lowering expansion, so plan()
+  /// balances a race by this count, not by expansions.
+  [[nodiscard]] std::uint64_t work() const { return run_work_; }
   /// After cost changes: every move whose cost or legality changed has both ends within one cell
   /// of a changed cell, so those vertices (and the `seeds`) get their rhs recomputed and their
   /// queue entries updated. Nothing to do before the first search.
@@ -176,6 +184,7 @@ class DStarLite {
   bool has_start_ = false;
   double km_ = 0.0;
   std::uint64_t run_expansions_ = 0;  // since begin_plan() or initialise()
+  std::uint64_t run_work_ = 0;        // see work()
   bool fresh_ = true;                 // the search must be initialised by the next plan()
   SearchStats stats_;
 };
