@@ -120,3 +120,37 @@ TEST(CrossingBound, GoalBehindUnknownBandNeedsFewExpansions) {
 
 }  // namespace
 }  // namespace dsp
+
+namespace dsp {
+namespace {
+
+using namespace dsp::test;
+
+// The same in 3D: a slab of unknown cells 3 thick across a 120 x 120 x 16 box.
+TEST(CrossingBound, GoalBehindUnknownSlab3dNeedsFewExpansions) {
+  GridGeometry g;
+  g.size_x = g.size_y = 120;
+  g.size_z = 16;
+  OccupancyGrid grid(g, CellState::free);
+  for (std::int32_t z = 0; z < g.size_z; ++z) {
+    for (std::int32_t y = 0; y < g.size_y; ++y) {
+      for (std::int32_t x = 58; x < 61; ++x)
+        grid.set(Cell{x, y, z}, CellState::unknown);
+    }
+  }
+  const Cell start{20, 60, 8}, goal{100, 40, 8};
+  Planner plain, bounded;
+  bounded.set_crossing_bound(true);
+  ASSERT_EQ(plain.set_map(grid), Status::ok);
+  ASSERT_EQ(bounded.set_map(grid), Status::ok);
+  const PlanResult a = plain.plan(start, goal);
+  const PlanResult b = bounded.plan(start, goal);
+  ASSERT_TRUE(a.ok());
+  ASSERT_TRUE(b.ok());
+  EXPECT_TRUE(rel_near(a.cost, b.cost, 1e-9));
+  EXPECT_LE(10 * b.stats.expansions, a.stats.expansions)
+      << "with the bound " << b.stats.expansions << ", without " << a.stats.expansions;
+}
+
+}  // namespace
+}  // namespace dsp
