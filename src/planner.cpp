@@ -67,6 +67,7 @@ struct Planner::Impl {
   /// The fresh search that plan() races against a repair; between plans it holds only its page
   /// table (an eighth of a byte per cell).
   detail::DStarLite spare;
+  std::uint64_t last_fresh_work = 0;  // DStarLite::work() of the last fresh search that finished
   std::optional<Cell> start, goal;
   detail::SearchOptions options;  // kept across the reset after an allocation failure
 
@@ -445,18 +446,24 @@ PlanResult Planner::plan(const StopCondition& stop) {
   if (s.layer.code(s.dstar.goal_v()) == 0)
     return finish(Status::goal_occupied);
   using RunEnd = detail::DStarLite::RunEnd;
-  // A repair races a fresh search: the repair runs alone for its first kRaceChunk expansions
-  // (most repairs end there), then the two take turns of kRaceChunk expansions, the one that has
-  // done less work so far (DStarLite::work()) going next, until one is done; a fresh search that
-  // finishes first replaces the repair. A replan then costs at most about twice the work the
-  // cheaper of the two would alone: D* Lite searches from the goal, so
-  // a change near the goal can invalidate most of its tree while a fresh search stays small.
-  // The safety net (a repair past twice the vertex slots it holds, which D* Lite never needs)
-  // abandons the repair to the fresh search.
+  // A repair races a fresh search: the repair runs alone until it has done the work W of the
+  // last fresh search of this planner (most repairs end there and pay nothing), then a fresh
+  // search starts and the two take turns of kRaceChunk expansions, the one that has done less
+  // work so far (DStarLite::work()) going next; the first to finish wins, and a fresh search
+  // that wins replaces the repair. A replan thus costs at most about W plus twice the work of
+  // the cheaper of the two: D* Lite searches from the goal, so a change near the goal can
+  // invalidate most of its tree while a fresh search stays small. The safety net (a repair past
+  // twice the vertex slots it holds, which D* Lite never needs) abandons the repair to the
+  // fresh search.
   constexpr std::uint64_t kRaceChunk = 256;
   const auto race = [&]() -> Status {
-    const RunEnd e =
-        s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, kRaceChunk);
+    // The repair runs alone until it has done the work of the last fresh search of this planner
+    // (at least one turn): most repairs end before that and pay nothing for the race.
+    const std::uint64_t alone = std::max<std::uint64_t>(kRaceChunk, s.last_fresh_work);
+    RunEnd e = RunEnd::budget;
+    do {
+      e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, kRaceChunk);
+    } while (e == RunEnd::budget && s.dstar.work() < alone);
     if (e == RunEnd::finished || e == RunEnd::stopped)
       return e == RunEnd::finished ? Status::ok : Status::interrupted;
     bool repair_alive = e == RunEnd::budget;
@@ -515,6 +522,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
                                                        repair_alive ? kRaceChunk : 0);
         if (f == RunEnd::finished) {
           std::swap(s.dstar, s.spare);  // the fresh search wins; the repair is released
+          s.last_fresh_work = s.dstar.work();
           if (repair_alive)
             ++s.dstar.stats().fresh_wins;
           s.dstar.stats().safety_restarts += s.spare.stats().safety_restarts;
@@ -565,6 +573,8 @@ PlanResult Planner::plan(const StopCondition& stop) {
       }
       if (st != Status::ok)
         return st;
+      if (!repairing || attempt == 2)
+        s.last_fresh_work = s.dstar.work();
       if (s.dstar.search().g(s.dstar.start_v()) == kInf)
         return Status::no_path;
       if (s.dstar.extract_path(s.layer, s.grid.geometry(), out))
