@@ -446,20 +446,26 @@ PlanResult Planner::plan(const StopCondition& stop) {
   if (s.layer.code(s.dstar.goal_v()) == 0)
     return finish(Status::goal_occupied);
   using RunEnd = detail::DStarLite::RunEnd;
-  // A repair races a fresh search: the repair runs alone until it has done the work W of the
-  // last fresh search of this planner (most repairs end there and pay nothing), then a fresh
-  // search starts and the two take turns of kRaceChunk expansions, the one that has done less
-  // work so far (DStarLite::work()) going next; the first to finish wins, and a fresh search
-  // that wins replaces the repair. A replan thus costs at most about W plus twice the work of
-  // the cheaper of the two: D* Lite searches from the goal, so a change near the goal can
+  // A repair races a fresh search: the repair runs alone until it has done kAloneFactor times
+  // the work W of the last fresh search of this planner (most repairs end there and pay nothing),
+  // then a fresh search starts and the two take turns of kRaceChunk expansions, the one that has
+  // done less work so far (DStarLite::work()) going next; the first to finish wins, and a fresh
+  // search that wins replaces the repair. A replan thus costs at most about 4 W plus twice the work
+  // of the cheaper of the two: D* Lite searches from the goal, so a change near the goal can
   // invalidate most of its tree while a fresh search stays small. The safety net (a repair past
   // twice the vertex slots it holds, which D* Lite never needs) abandons the repair to the
   // fresh search.
   constexpr std::uint64_t kRaceChunk = 256;
+  // How much more work than the last fresh search a repair may do before a fresh search races
+  // it. Measured (BENCHMARKS.md): 1x and 2x doubled the median replan near the robot on geb079
+  // and Warframe Simple (repairs of about a fresh search's work that the race then doubled);
+  // 4x kept those medians and cut geb079's raise-heavy stage 8 from 461 ms alone to 183 ms.
+  constexpr std::uint64_t kAloneFactor = 4;
   const auto race = [&]() -> Status {
     // The repair runs alone until it has done the work of the last fresh search of this planner
     // (at least one turn): most repairs end before that and pay nothing for the race.
-    const std::uint64_t alone = std::max<std::uint64_t>(kRaceChunk, s.last_fresh_work);
+    const std::uint64_t alone =
+        std::max<std::uint64_t>(kRaceChunk, kAloneFactor * s.last_fresh_work);
     RunEnd e = RunEnd::budget;
     do {
       e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, kRaceChunk);
