@@ -459,7 +459,8 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // How much more work than the last fresh search a repair may do before a fresh search races
   // it. Measured (BENCHMARKS.md): 1x and 2x doubled the median replan near the robot on geb079
   // and Warframe Simple (repairs of about a fresh search's work that the race then doubled);
-  // 4x kept those medians and cut geb079's raise-heavy stage 8 from 461 ms alone to 183 ms.
+  // 4x kept those medians and cut geb079's raise-heavy stage 8 from about 0.35 s for the repair
+  // alone to 0.18 s (the fresh search: 0.07 to 0.1 s).
   constexpr std::uint64_t kAloneFactor = 4;
   const auto race = [&]() -> Status {
     // The repair runs alone until it has done the work of the last fresh search of this planner
