@@ -29,9 +29,12 @@
 #include "dsp/dsp.hpp"
 #include "dsp/io/map_reader.hpp"
 #include "dsp/io/scenario.hpp"
+#include "quantile.hpp"
 #include "textbook_astar.hpp"
 
 namespace {
+
+using dsp::bench::quantile;
 
 using Clock = std::chrono::steady_clock;
 
@@ -90,16 +93,6 @@ std::vector<dsp::io::Query> random_queries(const dsp::OccupancyGrid& grid, std::
     out.push_back(q);
   }
   return out;
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty())
-    return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(pos);
-  const double frac = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - frac) + v[i + 1] * frac : v[i];
 }
 
 /// Where along the path an update batch lands: "near" is where a robot's sensor sees changes, a

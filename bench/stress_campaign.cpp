@@ -40,8 +40,11 @@
 
 #include "dsp/dsp.hpp"
 #include "dsp/io/map_reader.hpp"
+#include "quantile.hpp"
 
 namespace {
+
+using dsp::bench::quantile;
 
 using Clock = std::chrono::steady_clock;
 using Rng = std::mt19937_64;
@@ -176,16 +179,6 @@ dsp::OccupancyGrid random_world(std::uint64_t seed, std::int32_t sx, std::int32_
 }
 
 // ---- statistics ------------------------------------------------------------------------------
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty())
-    return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(pos);
-  const double frac = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - frac) + v[i + 1] * frac : v[i];
-}
 
 /// Figures of one (world, place) cell of the table.
 struct Tally {

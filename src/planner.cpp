@@ -462,9 +462,16 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // 4x kept those medians and cut geb079's raise-heavy stage 8 from about 0.35 s for the repair
   // alone to 0.18 s (the fresh search: 0.07 to 0.1 s).
   constexpr std::uint64_t kAloneFactor = 4;
+  const auto as_status = [](RunEnd e) {
+    return e == RunEnd::finished ? Status::ok : Status::interrupted;
+  };
+  // The repair to its end, with the safety net (no fresh search beside it).
+  const auto repair_alone = [&] {
+    return as_status(s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true));
+  };
   const auto race = [&]() -> Status {
-    // The repair runs alone until it has done the work of the last fresh search of this planner
-    // (at least one turn): most repairs end before that and pay nothing for the race.
+    // The repair runs alone until it has done kAloneFactor times the work of the last fresh
+    // search of this planner (at least one turn): most repairs end before that.
     const std::uint64_t alone =
         std::max<std::uint64_t>(kRaceChunk, kAloneFactor * s.last_fresh_work);
     RunEnd e = RunEnd::budget;
@@ -472,7 +479,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
       e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, kRaceChunk);
     } while (e == RunEnd::budget && s.dstar.work() < alone);
     if (e == RunEnd::finished || e == RunEnd::stopped)
-      return e == RunEnd::finished ? Status::ok : Status::interrupted;
+      return as_status(e);
     bool repair_alive = e == RunEnd::budget;
     if (!repair_alive)
       ++s.dstar.stats().safety_restarts;
@@ -480,12 +487,8 @@ PlanResult Planner::plan(const StopCondition& stop) {
     std::size_t spare_limit = 0;
     if (s.options.search_memory_limit != 0) {
       const std::size_t used = s.dstar.search().memory_bytes();
-      if (repair_alive && used + (std::size_t{1} << 20) > s.options.search_memory_limit) {
-        return s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true) ==
-                       RunEnd::finished
-                   ? Status::ok
-                   : Status::interrupted;
-      }
+      if (repair_alive && used + (std::size_t{1} << 20) > s.options.search_memory_limit)
+        return repair_alone();
       spare_limit = used < s.options.search_memory_limit ? s.options.search_memory_limit - used : 1;
     }
     // Whoever loses is released; its counts join the winner's.
@@ -497,6 +500,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
         w.expansions += l.expansions;
         w.queue_updates += l.queue_updates;
         w.crossing_visits += l.crossing_visits;
+        w.safety_restarts += l.safety_restarts;
         s.spare.stats() = SearchStats{};
         s.spare.release();
       }
@@ -532,8 +536,6 @@ PlanResult Planner::plan(const StopCondition& stop) {
           s.last_fresh_work = s.dstar.work();
           if (repair_alive)
             ++s.dstar.stats().fresh_wins;
-          s.dstar.stats().safety_restarts += s.spare.stats().safety_restarts;
-          s.spare.stats().safety_restarts = 0;
           return Status::ok;
         }
         if (f == RunEnd::stopped) {
@@ -547,10 +549,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
       // error reaches plan(), which searches afresh next time).
       if (!repair_alive)
         throw;
-      return s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true) ==
-                     RunEnd::finished
-                 ? Status::ok
-                 : Status::interrupted;
+      return repair_alone();
     }
   };
   // One pass normally. If the path check fails (rounding left a tie between the start's key and
@@ -573,10 +572,8 @@ PlanResult Planner::plan(const StopCondition& stop) {
       if (attempt == 0 && repairing) {
         st = race();
       } else {
-        st = s.dstar.compute_shortest_path(s.layer, s.options, stop,
-                                           /*expand_ties=*/attempt == 1) == RunEnd::finished
-                 ? Status::ok
-                 : Status::interrupted;
+        st = as_status(
+            s.dstar.compute_shortest_path(s.layer, s.options, stop, /*expand_ties=*/attempt == 1));
       }
       if (st != Status::ok)
         return st;

@@ -133,22 +133,13 @@ bool CostLayer::recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBo
                                          std::vector<std::uint32_t>& changed, bool record) {
   const std::int32_t slab = 16;
   bool weakened = false;
-  if (region.lo.z == region.hi.z) {
-    for (std::int32_t y0 = region.lo.y; y0 <= region.hi.y; y0 += slab) {
-      CellBox b = region;
-      b.lo.y = y0;
-      b.hi.y = std::min(y0 + slab - 1, region.hi.y);
-      if (recompute_costs(grid, b, changed, record))
-        weakened = true;
-    }
-  } else {
-    for (std::int32_t z0 = region.lo.z; z0 <= region.hi.z; z0 += slab) {
-      CellBox b = region;
-      b.lo.z = z0;
-      b.hi.z = std::min(z0 + slab - 1, region.hi.z);
-      if (recompute_costs(grid, b, changed, record))
-        weakened = true;
-    }
+  std::int32_t Cell::*const axis = region.lo.z == region.hi.z ? &Cell::y : &Cell::z;
+  for (std::int32_t a0 = region.lo.*axis; a0 <= region.hi.*axis; a0 += slab) {
+    CellBox b = region;
+    b.lo.*axis = a0;
+    b.hi.*axis = std::min(a0 + slab - 1, region.hi.*axis);
+    if (recompute_costs(grid, b, changed, record))
+      weakened = true;
   }
   return weakened;
 }

@@ -31,14 +31,12 @@ class CrossingBound {
   static constexpr std::uint8_t kMaxLevel = 254;
 
   /// The search from `goal` over a box of `n` vertices. `neighbours(u, f)` calls f(v) for every
-  /// legal move u -> v of the planner; `heavy(v)` is x(v). It stops when `start` is reached, at
-  /// level kMaxLevel, or after visiting about `max_visits` vertices (then L is the level reached).
-  /// Returns false, leaving the bound inactive, when it would be useless (K == 0). A new build
-  /// never lowers the bound of an earlier one for the same goal and map (more visits give a
-  /// larger L and exact levels below it), so the heuristic only rises.
+  /// legal move u -> v of the planner; `heavy(v)` is x(v). It stops when `start` is reached (then
+  /// L = D(start)), at level kMaxLevel, or when everything reachable is stored. Returns false,
+  /// leaving the bound inactive, when it would be useless (K == 0).
   template <class Neighbours, class Heavy>
-  bool build(std::size_t n, std::uint32_t goal, std::uint32_t start, std::size_t max_visits,
-             Neighbours&& neighbours, Heavy&& heavy) {
+  bool build(std::size_t n, std::uint32_t goal, std::uint32_t start, Neighbours&& neighbours,
+             Heavy&& heavy) {
     deactivate();
     level_.assign(n, kNone);
     visits_ = 0;
@@ -53,7 +51,7 @@ class CrossingBound {
       std::vector<std::uint32_t>& bucket = buckets_[d % 3];
       if (bucket.empty() && buckets_[(d + 1) % 3].empty() && buckets_[(d + 2) % 3].empty())
         break;  // everything reachable is stored
-      if (d >= kMaxLevel || level_[start] < d || visits_ >= max_visits) {
+      if (d >= kMaxLevel) {
         stopped_early = true;
         break;
       }
@@ -62,8 +60,8 @@ class CrossingBound {
         const std::uint32_t u = bucket[i];
         if (level_[u] != d)
           continue;  // reached at a lower level since it was queued
-        if (u == start || visits_ >= max_visits) {
-          stopped_early = true;  // level d is incomplete: L = d (and D(start) = d)
+        if (u == start) {
+          stopped_early = true;  // level d is incomplete: L = d = D(start)
           break;
         }
         ++visits_;
@@ -91,24 +89,17 @@ class CrossingBound {
       b.clear();
       b.shrink_to_fit();
     }
-    reached_start_ = level_[start] < limit_;
     active_ = true;
     if (cap(start) == 0)
       deactivate();
     return active_;
   }
-  /// Whether the last build() reached the start (else it ran out of visits: L < D(start), and a
-  /// build with more visits would give a larger bound).
-  [[nodiscard]] bool reached_start() const { return reached_start_; }
-
   [[nodiscard]] bool active() const { return active_; }
-  /// min(D(v), L), in half units.
+  /// min(D(v), L), in half units; for the start vertex it is K.
   [[nodiscard]] std::uint32_t cap(std::uint32_t v) const {
     const std::uint32_t l = level_[v];
     return l < limit_ ? l : limit_;
   }
-  /// K for a start vertex: min(D(start), L).
-  [[nodiscard]] std::uint32_t k_for(std::uint32_t start) const { return cap(start); }
   /// max(0, K - min(D(v), L)) in half units, for the K given.
   [[nodiscard]] std::uint32_t deficit(std::uint32_t k, std::uint32_t v) const {
     const std::uint32_t c = cap(v);
@@ -116,7 +107,6 @@ class CrossingBound {
   }
   /// Vertices the last build() expanded.
   [[nodiscard]] std::size_t visits() const { return visits_; }
-  [[nodiscard]] std::uint32_t limit() const { return limit_; }
   void deactivate() {
     active_ = false;
     level_.clear();
@@ -129,7 +119,6 @@ class CrossingBound {
   std::vector<std::uint8_t> level_;
   std::vector<std::uint32_t> buckets_[3];
   std::uint32_t limit_ = 0;  // L
-  bool reached_start_ = false;
   std::size_t visits_ = 0;
 };
 

@@ -77,7 +77,7 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
         // vertex and everything resting on it (the stress campaign saw repairs expand 2.3 times
         // the vertices they touched on depot.yaml). rhs then stays within 2^-40 of the least
         // successor value, the cost within far less than the 1e-9 checked.
-        if (c + gu < sx.rhs && (sx.rhs == kInf || sx.rhs - (c + gu) > 0x1p-40 * sx.rhs)) {
+        if (c + gu < sx.rhs && (sx.rhs == kInf || sx.rhs - (c + gu) > kLowerTolerance * sx.rhs)) {
           sx.rhs = c + gu;
           update_vertex_at(layer, s, sx, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
         }
@@ -100,7 +100,7 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
         // s rested on u: its rhs is c + g_old, or up to 2^-40 above it when u was lowered by
         // less than that without lowering s (see the overconsistent case).
         const double via_u = c + g_old;
-        if (sx.rhs >= via_u && sx.rhs - via_u <= 0x1p-40 * sx.rhs) {
+        if (sx.rhs >= via_u && sx.rhs - via_u <= kLowerTolerance * sx.rhs) {
           const double recomputed = min_successor(layer, s);
           ++run_work_;
           if (recomputed != sx.rhs) {

@@ -43,6 +43,9 @@ struct SearchOptions {
 class DStarLite {
  public:
   static constexpr double kInf = CostLayer::kInf;
+  /// A neighbour's rhs is lowered only by more than this fraction of it (rounding of equal-cost
+  /// paths; see compute_shortest_path), and a raise recomputes every rhs that lies within it.
+  static constexpr double kLowerTolerance = 0x1p-40;
 
   /// A search over a box of n vertices, with no start or goal yet: fresh.
   void reset(std::size_t n) {

@@ -145,7 +145,7 @@ double StartHeuristic::sync_start(const CostLayer& layer) {
     // the maximum of two heuristics by at most the larger of their drops.
     double extra = escape_.extra;
     if (crossing_.active()) {
-      const std::uint32_t k_new = crossing_.k_for(start_v_);
+      const std::uint32_t k_new = crossing_.cap(start_v_);
       if (crossing_k_ > k_new)
         extra = std::max(extra, crossing_weight(params) * (crossing_k_ - k_new));
       crossing_k_ = k_new;
@@ -176,9 +176,8 @@ std::size_t StartHeuristic::build_crossing(const CostLayer& layer, std::uint32_t
   const std::size_t n = layer.box_size();
   if (search_memory_limit != 0 && n > search_memory_limit / 4)
     return 0;  // its byte per cell would crowd out the search
-  const std::size_t budget = n;
   crossing_.build(
-      n, goal_v, start_v_, budget,
+      n, goal_v, start_v_,
       [&](std::uint32_t u, auto&& f) {
         Hood h;
         layer.gather(u, h);
@@ -188,7 +187,7 @@ std::size_t StartHeuristic::build_crossing(const CostLayer& layer, std::uint32_t
         }
       },
       [&](std::uint32_t v) { return layer.heavy(v); });
-  crossing_k_ = crossing_.active() ? crossing_.k_for(start_v_) : 0;
+  crossing_k_ = crossing_.active() ? crossing_.cap(start_v_) : 0;
   return crossing_.visits();
 }
 

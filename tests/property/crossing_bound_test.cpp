@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <utility>
 
 #include "dsp/planner.hpp"
 #include "property/oracle.hpp"
@@ -92,6 +93,24 @@ TEST(CrossingBound, PlansAndReplansEqualDijkstra3d) {
   EXPECT_EQ(failing, 0);
 }
 
+/// Plans start -> goal on `grid` without and with the crossing bound; both must find a path of
+/// the same cost, and the bound must save at least 9 expansions in 10. Returns both results.
+std::pair<PlanResult, PlanResult> plan_without_and_with_bound(const OccupancyGrid& grid,
+                                                              const Cell& start, const Cell& goal) {
+  Planner plain, bounded;
+  bounded.set_crossing_bound(true);
+  EXPECT_EQ(plain.set_map(grid), Status::ok);
+  EXPECT_EQ(bounded.set_map(grid), Status::ok);
+  PlanResult a = plain.plan(start, goal);
+  PlanResult b = bounded.plan(start, goal);
+  EXPECT_TRUE(a.ok());
+  EXPECT_TRUE(b.ok());
+  EXPECT_TRUE(rel_near(a.cost, b.cost, 1e-9));
+  EXPECT_LE(10 * b.stats.expansions, a.stats.expansions)
+      << "with the bound " << b.stats.expansions << ", without " << a.stats.expansions;
+  return {std::move(a), std::move(b)};
+}
+
 // A goal behind a band of unknown cells (a poorly mapped wall): without the bound the search
 // from the goal expands every free cell on its side cheaper than the crossing.
 TEST(CrossingBound, GoalBehindUnknownBandNeedsFewExpansions) {
@@ -103,28 +122,11 @@ TEST(CrossingBound, GoalBehindUnknownBandNeedsFewExpansions) {
       grid.set(Cell{x, y, 0}, CellState::unknown);
   }
   const Cell start{100, 200, 0}, goal{300, 150, 0};
-  Planner plain, bounded;
-  bounded.set_crossing_bound(true);
-  ASSERT_EQ(plain.set_map(grid), Status::ok);
-  ASSERT_EQ(bounded.set_map(grid), Status::ok);
-  const PlanResult a = plain.plan(start, goal);
-  const PlanResult b = bounded.plan(start, goal);
-  ASSERT_TRUE(a.ok());
+  const auto [a, b] = plan_without_and_with_bound(grid, start, goal);
   ASSERT_TRUE(b.ok());
   EXPECT_TRUE(rel_near(dijkstra_cost(grid, CostParams{}, start, goal), b.cost, 1e-9));
-  EXPECT_TRUE(rel_near(a.cost, b.cost, 1e-9));
   EXPECT_GT(b.stats.crossing_visits, 0u);
-  EXPECT_LE(10 * b.stats.expansions, a.stats.expansions)
-      << "with the bound " << b.stats.expansions << ", without " << a.stats.expansions;
 }
-
-}  // namespace
-}  // namespace dsp
-
-namespace dsp {
-namespace {
-
-using namespace dsp::test;
 
 // The same in 3D: a slab of unknown cells 3 thick across a 120 x 120 x 16 box.
 TEST(CrossingBound, GoalBehindUnknownSlab3dNeedsFewExpansions) {
@@ -138,18 +140,7 @@ TEST(CrossingBound, GoalBehindUnknownSlab3dNeedsFewExpansions) {
         grid.set(Cell{x, y, z}, CellState::unknown);
     }
   }
-  const Cell start{20, 60, 8}, goal{100, 40, 8};
-  Planner plain, bounded;
-  bounded.set_crossing_bound(true);
-  ASSERT_EQ(plain.set_map(grid), Status::ok);
-  ASSERT_EQ(bounded.set_map(grid), Status::ok);
-  const PlanResult a = plain.plan(start, goal);
-  const PlanResult b = bounded.plan(start, goal);
-  ASSERT_TRUE(a.ok());
-  ASSERT_TRUE(b.ok());
-  EXPECT_TRUE(rel_near(a.cost, b.cost, 1e-9));
-  EXPECT_LE(10 * b.stats.expansions, a.stats.expansions)
-      << "with the bound " << b.stats.expansions << ", without " << a.stats.expansions;
+  plan_without_and_with_bound(grid, Cell{20, 60, 8}, Cell{100, 40, 8});
 }
 
 }  // namespace
