@@ -20,6 +20,9 @@ class OccupancyGrid {
   OccupancyGrid() = default;
   /// Throws std::invalid_argument when !geometry.valid() (a programmer error).
   explicit OccupancyGrid(const GridGeometry& geometry, CellState fill = CellState::free);
+  /// Takes `cells` (linear order, see GridGeometry::index) without copying. Throws
+  /// std::invalid_argument when !geometry.valid() or cells.size() != geometry.cell_count().
+  OccupancyGrid(const GridGeometry& geometry, std::vector<CellState> cells);
 
   [[nodiscard]] const GridGeometry& geometry() const { return geometry_; }
   [[nodiscard]] std::size_t size() const { return cells_.size(); }

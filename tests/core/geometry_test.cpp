@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "dsp/grid.hpp"
 
@@ -85,6 +87,20 @@ TEST(OccupancyGrid, IsAValueWithContiguousStorage) {
   EXPECT_NE(a, b);
   EXPECT_EQ(b.count(CellState::free), 1u);
   EXPECT_THROW(OccupancyGrid(make(0, 1, 1, 1.0, {})), std::invalid_argument);
+}
+
+TEST(OccupancyGrid, AdoptsCellsOfTheRightCount) {
+  const GridGeometry g = make(3, 2, 1, 1.0, {});
+  std::vector<CellState> cells(6, CellState::free);
+  cells[4] = CellState::occupied;
+  const CellState* storage = cells.data();
+  const OccupancyGrid grid(g, std::move(cells));
+  EXPECT_EQ(grid.cells().data(), storage);  // moved in, not copied
+  EXPECT_EQ(grid.at(Cell{1, 1, 0}), CellState::occupied);
+  EXPECT_EQ(grid.count(CellState::free), 5u);
+  EXPECT_THROW(OccupancyGrid(g, std::vector<CellState>(5)), std::invalid_argument);
+  EXPECT_THROW(OccupancyGrid(make(0, 1, 1, 1.0, {}), std::vector<CellState>{}),
+               std::invalid_argument);
 }
 
 }  // namespace
