@@ -75,6 +75,8 @@ if(DSP_BUILD_IO)
   add_library(dsp_io
     src/io/map_reader.cpp
     src/io/movingai.cpp
+    src/io/octomap_format.cpp
+    src/io/octomap_oracle.cpp
     src/io/octomap_reader.cpp
     src/io/path_reader.cpp
     src/io/path_writer.cpp

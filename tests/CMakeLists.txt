@@ -43,6 +43,7 @@ dsp_add_test(dsp_io_tests "unit"
   io/map_reader_test.cpp
   io/movingai_test.cpp
   io/octomap_reader_test.cpp
+  io/octomap_decoder_test.cpp
   io/ros_map_test.cpp
   io/scenario_test.cpp
   io/updates_test.cpp

@@ -1,32 +1,29 @@
-// OctoMap `.bt` (binary) and `.ot` (full) files, decoded by liboctomap.
+// OctoMap node streams decoded straight into the grid: `.bt` (binary) and `.ot` (full) files and
+// the bodies of octomap_msgs/Octomap messages. No pointer tree and no per-node allocation: one
+// walk of the stream finds the leaves' bounding box (and checks the stream), the grid is
+// allocated, and a second walk fills each leaf's box of cells.
 //
-// liboctomap trusts its input: a truncated or corrupt node stream makes it read uninitialised
-// bytes and recurse without bound, and some of its messages go straight to stderr through
-// fprintf. So the bytes are checked here first (header parsed the way liboctomap parses it, node
-// stream walked without building anything), and liboctomap only ever sees a file it reads
-// cleanly. What it still prints to std::cerr (debug chatter, warnings) is captured and, when the
-// read fails, quoted in the error.
-#include <octomap/ColorOcTree.h>
-#include <octomap/OcTree.h>
-#include <octomap/OcTreeStamped.h>
-
+// The result is the grid liboctomap 1.9 gives for the same bytes (src/io/octomap_oracle.cpp keeps
+// that path, and the tests and the fuzz target compare the two), including its handling of odd
+// streams: a node without children is a leaf (the root of a binary stream then is occupied, as
+// readBinaryNode() leaves it; an inner node of a binary stream is free, its children's maximum
+// log-odds being -FLT_MAX); a full stream's leaf is occupied when its log-odds are >= 0 (the
+// default threshold 0.5; NaN is free).
 #include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <iostream>
 #include <limits>
-#include <memory>
-#include <mutex>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "dsp/io/map_reader.hpp"
+#include "dsp/io/octomap_message.hpp"
+#include "octomap_format.hpp"
 #include "parse.hpp"
 #include "text_util.hpp"
 
@@ -34,408 +31,322 @@ namespace dsp::io {
 
 namespace {
 
+namespace format = detail::octomap_format;
 using detail::file_error;
 using detail::quote;
+using format::Encoding;
+using format::kTreeDepth;
 
-/// Depth of every liboctomap 1.9 tree: 16 levels below the root, 2^16 voxels per axis.
-constexpr unsigned kTreeDepth = 16;
-
-constexpr std::string_view kBinaryFirstLine = "# Octomap OcTree binary file";
-constexpr std::string_view kFullFirstLine = "# Octomap OcTree file";
-
-/// Serialises read_octomap() calls: std::cerr is global, and two overlapping captures restored in
-/// the wrong order would leave std::cerr pointing at a destroyed buffer.
-std::mutex g_cerr_mutex;
-
-/// Sends std::cerr into a local buffer for its lifetime (liboctomap reports there).
-class CerrCapture {
- public:
-  CerrCapture() : previous_(std::cerr.rdbuf(buffer_.rdbuf())) {}
-  ~CerrCapture() { std::cerr.rdbuf(previous_); }
-  CerrCapture(const CerrCapture&) = delete;
-  CerrCapture& operator=(const CerrCapture&) = delete;
-
-  /// The captured text on one line: lines trimmed and joined by "; ", at most ~300 characters.
-  [[nodiscard]] std::string one_line() const {
-    std::string out;
-    detail::LineCursor lines(buffer_.view());
-    std::string_view line;
-    while (lines.next(line)) {
-      line = detail::trim(line);
-      if (line.empty()) {
-        continue;
-      }
-      if (!out.empty()) {
-        out += "; ";
-      }
-      out += line;
-    }
-    constexpr std::size_t kMaxLength = 300;
-    if (out.size() > kMaxLength) {
-      out = out.substr(0, kMaxLength) + "...";
-    }
-    return detail::single_line(out);
-  }
-
- private:
-  std::ostringstream buffer_;  // declared first: constructed before previous_ is initialised
-  std::streambuf* previous_;
-};
-
-/// How the node stream after the header is encoded.
-enum class Encoding {
-  binary,  ///< `.bt`: 2 bits per child (free leaf, occupied leaf, inner node), max-likelihood
-  full,    ///< `.ot`: each node's payload, then one byte flagging which children exist
-};
-
-struct Header {
+/// How to read one node stream.
+struct StreamLayout {
   Encoding encoding = Encoding::binary;
-  std::string id;     ///< tree type named by the header (empty for a pre-1.0 binary file)
-  unsigned size = 0;  ///< number of nodes announced
-  double resolution = 0.0;
-  std::size_t data_offset = 0;  ///< first byte of the node stream
+  std::size_t payload_bytes = 0;  ///< full streams: bytes before each node's child mask
 };
 
-/// Skips to just after the next '\n', as liboctomap does.
-void skip_line(std::istream& in) {
-  int c = 0;
-  do {
-    c = in.get();
-  } while (in.good() && c != '\n');
+/// A node whose children are still to be read, in a walk's stack.
+struct Frame {
+  std::uint32_t x = 0;  ///< key of the node's minimum corner
+  std::uint32_t y = 0;
+  std::uint32_t z = 0;
+  unsigned depth = 0;
+  unsigned pending = 0;  ///< bit i: child i's node follows in the stream, not yet read
+};
+
+/// At most one frame per depth 0..15 is pending at any time.
+using Stack = std::array<Frame, kTreeDepth + 1>;
+
+std::string truncated(std::size_t pos, std::size_t size) {
+  return "the node data ends early at byte " + std::to_string(pos) + " of " + std::to_string(size) +
+         " (truncated?)";
 }
 
-/// Parses the keyword lines after the first line exactly as liboctomap's
-/// AbstractOcTree::readHeader does (same stream operations on the same bytes), so a header
-/// accepted here is accepted there, with the same values.
-std::optional<std::string> parse_keywords(std::istringstream& in, Header& header) {
-  bool data_seen = false;
-  std::string token;
-  while (in.good() && !data_seen) {
-    in >> token;
-    if (token == "data") {
-      data_seen = true;
-      skip_line(in);
-    } else if (token.starts_with('#')) {
-      skip_line(in);
-    } else if (token == "id") {
-      in >> header.id;
-    } else if (token == "res") {
-      in >> header.resolution;
-    } else if (token == "size") {
-      in >> header.size;
-    } else {
-      skip_line(in);  // liboctomap warns and skips unknown keywords
-    }
-  }
-  if (!data_seen) {
-    return "the header has no 'data' line (truncated or corrupt header)";
-  }
-  if (header.id.empty()) {
-    return "the header has no 'id' line naming the tree type";
-  }
-  const std::streampos pos = in.good() ? in.tellg() : std::streampos(-1);
-  header.data_offset = pos < 0 ? in.view().size() : static_cast<std::size_t>(pos);
-  return std::nullopt;
+std::string too_deep() {
+  return "corrupt node data: nodes below the tree's " + std::to_string(kTreeDepth) + " levels";
 }
 
-/// Reads the header of `in` (whose buffer holds the whole file).
-std::optional<std::string> parse_header(std::istringstream& in, Header& header) {
-  const std::string_view bytes = in.view();
-  std::string first_line;
-  std::getline(in, first_line);
-  if (first_line.starts_with(kBinaryFirstLine)) {
-    header.encoding = Encoding::binary;
-    if (auto error = parse_keywords(in, header)) {
-      return error;
-    }
-  } else if (first_line.starts_with(kFullFirstLine)) {
-    header.encoding = Encoding::full;
-    if (auto error = parse_keywords(in, header)) {
-      return error;
-    }
-  } else {
-    // liboctomap's readBinary() falls back to the binary layout of OctoMap < 1.0.
-    std::int32_t tree_type = 0;
-    constexpr std::size_t kLegacyHeaderBytes = sizeof(std::int32_t) + sizeof(double) + 4;
-    if (bytes.size() >= kLegacyHeaderBytes) {
-      std::memcpy(&tree_type, bytes.data(), 4);
-    }
-    if (tree_type != 3) {
-      if (bytes.empty()) {
-        return "empty file (not an OctoMap file)";
-      }
-      return "not an OctoMap file (the first line is " + quote(detail::strip_cr(first_line)) +
-             ", expected '" + std::string(kBinaryFirstLine) + "' or '" +
-             std::string(kFullFirstLine) + "')";
-    }
-    std::uint32_t size = 0;
-    std::memcpy(&header.resolution, bytes.data() + 4, sizeof(double));
-    std::memcpy(&size, bytes.data() + 4 + sizeof(double), 4);
-    header.encoding = Encoding::binary;
-    header.size = size;
-    header.data_offset = kLegacyHeaderBytes;
+/// Moves (x, y, z, depth) to the next node the stream holds: the first pending child of the
+/// deepest frame that has one. False when the tree is complete.
+inline bool next_node(Stack& stack, std::size_t& top, std::uint32_t& x, std::uint32_t& y,
+                      std::uint32_t& z, unsigned& depth) {
+  while (top > 0 && stack[top - 1].pending == 0) {
+    --top;
   }
-  if (!(std::isfinite(header.resolution) && header.resolution > 0.0)) {
-    return "invalid resolution in the header (must be a positive number)";
+  if (top == 0) {
+    return false;
   }
-  return std::nullopt;
+  Frame& parent = stack[top - 1];
+  const auto child = static_cast<unsigned>(std::countr_zero(parent.pending));
+  parent.pending &= parent.pending - 1;
+  depth = parent.depth + 1;
+  const std::uint32_t half = std::uint32_t{1} << (kTreeDepth - depth);
+  x = parent.x + (child & 1u) * half;
+  y = parent.y + ((child >> 1) & 1u) * half;
+  z = parent.z + ((child >> 2) & 1u) * half;
+  return true;
 }
 
-/// Bytes of one node's payload in a `.ot` stream, by tree type; nullopt for the types this reader
-/// cannot turn into a grid.
-std::optional<std::size_t> full_payload_bytes(const std::string& id) {
-  if (id == "OcTree" || id == "OcTreeStamped") {
-    return sizeof(float);  // log-odds only
-  }
-  if (id == "ColorOcTree") {
-    return sizeof(float) + sizeof(octomap::ColorOcTreeNode::Color);
-  }
-  return std::nullopt;
-}
-
-/// Walks a node stream the way liboctomap reads it (depth first, children in index order)
-/// without building a tree, and counts its nodes. Fails when the stream ends early or describes
-/// nodes below the tree's 16 levels.
-std::optional<std::string> check_nodes(std::string_view data, Encoding encoding,
-                                       std::size_t payload_bytes, std::uint64_t& node_count) {
-  struct Pending {
-    unsigned depth;  ///< depth of the nodes still to read
-    unsigned count;  ///< how many nodes at that depth the parent announced
-  };
-  std::vector<Pending> stack{{0, 1}};  // the root
+/// Walks a binary stream in liboctomap's order (a node's 8 two-bit child codes, then the nodes of
+/// its inner children in index order) and calls on_leaf(x, y, z, depth, occupied) for every leaf,
+/// (x, y, z) being the key of its minimum corner. Counts the nodes; returns why the stream is
+/// bad, or nullopt.
+template <class OnLeaf>
+std::optional<std::string> walk_binary(std::string_view data, std::uint64_t& node_count,
+                                       OnLeaf&& on_leaf) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
+  const std::size_t size = data.size();
+  Stack stack;
+  std::size_t top = 0;
   std::size_t pos = 0;
   node_count = 1;
-  const std::size_t node_bytes = encoding == Encoding::binary ? 2 : payload_bytes + 1;
-  while (!stack.empty()) {
-    if (stack.back().count == 0) {
-      stack.pop_back();
+  std::uint32_t x = 0;
+  std::uint32_t y = 0;
+  std::uint32_t z = 0;
+  unsigned depth = 0;
+  do {
+    if (size - pos < 2) {
+      return truncated(pos, size);
+    }
+    const unsigned codes = bytes[pos] | (static_cast<unsigned>(bytes[pos + 1]) << 8);
+    pos += 2;
+    if (codes == 0) {
+      on_leaf(x, y, z, depth, depth == 0);
       continue;
     }
-    --stack.back().count;
-    const unsigned depth = stack.back().depth;
-    if (data.size() - pos < node_bytes) {
-      return "the node data ends early at byte " + std::to_string(pos) + " of " +
-             std::to_string(data.size()) + " (truncated file?)";
-    }
-    unsigned children = 0;  // children that exist
-    unsigned inner = 0;     // children whose own nodes follow in the stream
-    if (encoding == Encoding::binary) {
-      const unsigned codes =
-          static_cast<unsigned char>(data[pos]) |
-          (static_cast<unsigned>(static_cast<unsigned char>(data[pos + 1])) << 8);
-      for (unsigned child = 0; child < 8; ++child) {
-        const unsigned code = (codes >> (2 * child)) & 3u;  // 1 free, 2 occupied, 3 inner
-        if (code != 0) {
-          ++children;
-        }
-        if (code == 3) {
-          ++inner;
-        }
+    const unsigned child_depth = depth + 1;
+    const std::uint32_t half = std::uint32_t{1} << (kTreeDepth - child_depth);
+    unsigned inner = 0;
+    for (unsigned child = 0; child < 8; ++child) {
+      const unsigned code = (codes >> (2 * child)) & 3u;  // 1 free, 2 occupied, 3 inner
+      if (code == 0) {
+        continue;
       }
-      if (inner > 0 && depth + 1 >= kTreeDepth) {
-        return "corrupt node data: nodes below the tree's " + std::to_string(kTreeDepth) +
-               " levels";
+      ++node_count;
+      if (code == 3) {
+        inner |= 1u << child;
+        continue;
       }
-    } else {
-      const auto mask = static_cast<unsigned char>(data[pos + payload_bytes]);
-      children = static_cast<unsigned>(std::popcount(mask));
-      inner = children;
-      if (inner > 0 && depth >= kTreeDepth) {
-        return "corrupt node data: nodes below the tree's " + std::to_string(kTreeDepth) +
-               " levels";
+      on_leaf(x + (child & 1u) * half, y + ((child >> 1) & 1u) * half,
+              z + ((child >> 2) & 1u) * half, child_depth, code == 2);
+    }
+    if (inner != 0) {
+      if (child_depth >= kTreeDepth) {
+        return too_deep();
       }
+      stack[top++] = Frame{x, y, z, depth, inner};
     }
-    pos += node_bytes;
-    node_count += children;
-    if (inner > 0) {
-      stack.push_back({depth + 1, inner});
-    }
-  }
+  } while (next_node(stack, top, x, y, z, depth));
   return std::nullopt;
 }
 
-/// A copy of the file with its header rewritten to name the tree "OcTree": liboctomap accepts
-/// the deprecated id "1" but warns about it through fprintf(stderr), which cannot be captured.
-std::string with_canonical_header(const Header& header, std::string_view data) {
-  std::ostringstream out;
-  out.precision(std::numeric_limits<double>::max_digits10);
-  out << (header.encoding == Encoding::binary ? kBinaryFirstLine : kFullFirstLine)
-      << "\nid OcTree\nsize " << header.size << "\nres " << header.resolution << "\ndata\n"
-      << data;
-  return std::move(out).str();
+/// walk_binary() for a full stream: each node is `payload_bytes` (its log-odds first, as a
+/// float) and a byte flagging its children, whose nodes follow in index order.
+template <class OnLeaf>
+std::optional<std::string> walk_full(std::string_view data, std::size_t payload_bytes,
+                                     std::uint64_t& node_count, OnLeaf&& on_leaf) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
+  const std::size_t size = data.size();
+  const std::size_t node_bytes = payload_bytes + 1;
+  Stack stack;
+  std::size_t top = 0;
+  std::size_t pos = 0;
+  node_count = 0;
+  std::uint32_t x = 0;
+  std::uint32_t y = 0;
+  std::uint32_t z = 0;
+  unsigned depth = 0;
+  do {
+    if (size - pos < node_bytes) {
+      return truncated(pos, size);
+    }
+    const unsigned children = bytes[pos + payload_bytes];
+    ++node_count;
+    if (children == 0) {
+      float log_odds = 0.0f;
+      std::memcpy(&log_odds, bytes + pos, sizeof log_odds);
+      on_leaf(x, y, z, depth, log_odds >= 0.0f);
+    } else {
+      if (depth >= kTreeDepth) {
+        return too_deep();
+      }
+      stack[top++] = Frame{x, y, z, depth, children};
+    }
+    pos += node_bytes;
+  } while (next_node(stack, top, x, y, z, depth));
+  return std::nullopt;
 }
 
-/// The grid of a tree's leaves: bounding box of the leaves' voxels, unknown elsewhere.
-template <class Node>
-Result<OccupancyGrid> tree_to_grid(const octomap::OccupancyOcTreeBase<Node>& tree,
-                                   const std::string& path, const ReadOptions& options) {
-  if (tree.getTreeDepth() != kTreeDepth) {
-    return Result<OccupancyGrid>::failure(
-        file_error(path, "unsupported tree depth " + std::to_string(tree.getTreeDepth())));
+template <class OnLeaf>
+std::optional<std::string> walk(std::string_view data, const StreamLayout& layout,
+                                std::uint64_t& node_count, OnLeaf&& on_leaf) {
+  if (layout.encoding == Encoding::binary) {
+    return walk_binary(data, node_count, on_leaf);
   }
+  return walk_full(data, layout.payload_bytes, node_count, on_leaf);
+}
+
+/// The grid of a node stream, whose nodes must number `expected_nodes` when given.
+Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& layout,
+                                    double resolution, std::optional<std::uint64_t> expected_nodes,
+                                    const std::string& name, const ReadOptions& options) {
+  const auto failure = [&](std::string_view what) {
+    return Result<OccupancyGrid>::failure(file_error(name, what));
+  };
+
+  // Pass 1: check the stream, count its nodes, bound its leaves.
   std::array<std::uint32_t, 3> lo{};
   std::array<std::uint32_t, 3> hi{};
   lo.fill(std::numeric_limits<std::uint32_t>::max());
-  std::size_t leaves = 0;
-  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
-    const octomap::OcTreeKey key = it.getIndexKey();  // minimum corner of the leaf's voxels
-    const std::uint32_t side = std::uint32_t{1} << (kTreeDepth - it.getDepth());
-    for (unsigned a = 0; a < 3; ++a) {
-      lo[a] = std::min<std::uint32_t>(lo[a], key[a]);
-      hi[a] = std::max<std::uint32_t>(hi[a], key[a] + side - 1);
-    }
-    ++leaves;
+  std::uint64_t node_count = 0;
+  const auto bound = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
+                         bool /*occupied*/) {
+    const std::uint32_t last = (std::uint32_t{1} << (kTreeDepth - depth)) - 1;
+    lo[0] = std::min(lo[0], x);
+    lo[1] = std::min(lo[1], y);
+    lo[2] = std::min(lo[2], z);
+    hi[0] = std::max(hi[0], x + last);
+    hi[1] = std::max(hi[1], y + last);
+    hi[2] = std::max(hi[2], z + last);
+  };
+  if (auto error = walk(data, layout, node_count, bound)) {
+    return failure(*error);
   }
-  if (leaves == 0) {
-    return Result<OccupancyGrid>::failure(file_error(path, "the tree is empty (no leaves)"));
+  if (expected_nodes && node_count != *expected_nodes) {
+    return failure("corrupt file: the header announces " + std::to_string(*expected_nodes) +
+                   " nodes, the data holds " + std::to_string(node_count));
   }
+  // A walk that succeeds has met at least one leaf (a node without children is one).
   const std::array<std::int64_t, 3> size{std::int64_t{hi[0]} - lo[0] + 1,
                                          std::int64_t{hi[1]} - lo[1] + 1,
                                          std::int64_t{hi[2]} - lo[2] + 1};
   if (const auto problem = detail::grid_size_problem("the tree's bounding box is", "voxels",
                                                      size[0], size[1], size[2], true, options)) {
-    return Result<OccupancyGrid>::failure(file_error(path, *problem));
+    return failure(*problem);
   }
-  const std::string size_text =
-      std::to_string(size[0]) + " x " + std::to_string(size[1]) + " x " + std::to_string(size[2]);
-  const double res = tree.getResolution();
   GridGeometry geometry;
   geometry.size_x = static_cast<std::int32_t>(size[0]);
   geometry.size_y = static_cast<std::int32_t>(size[1]);
   geometry.size_z = static_cast<std::int32_t>(size[2]);
-  geometry.resolution_m = res;
-  // keyToCoord gives a voxel's centre; the grid's origin is the minimum corner of voxel `lo`.
-  geometry.origin_m = Point{tree.keyToCoord(static_cast<octomap::key_type>(lo[0])) - 0.5 * res,
-                            tree.keyToCoord(static_cast<octomap::key_type>(lo[1])) - 0.5 * res,
-                            tree.keyToCoord(static_cast<octomap::key_type>(lo[2])) - 0.5 * res};
+  geometry.resolution_m = resolution;
+  // liboctomap's keyToCoord(key) = (key - 32768 + 0.5) * resolution is a voxel's centre; the
+  // origin is the minimum corner of voxel `lo`, computed as the liboctomap path computed it.
+  const auto corner = [&](std::uint32_t key) {
+    return (static_cast<double>(static_cast<int>(key) - format::kKeyOffset) + 0.5) * resolution -
+           0.5 * resolution;
+  };
+  geometry.origin_m = Point{corner(lo[0]), corner(lo[1]), corner(lo[2])};
   if (!geometry.valid()) {
-    return Result<OccupancyGrid>::failure(file_error(path, "cannot make a grid of " + size_text +
-                                                               " cells at resolution " +
-                                                               std::to_string(res) + " m"));
+    return failure("cannot make a grid of " + size_string(geometry) + " cells at resolution " +
+                   std::to_string(resolution) + " m");
   }
 
-  OccupancyGrid grid(geometry, CellState::unknown);
-  CellState* cells = &grid[0];
-  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
-    const CellState state = tree.isNodeOccupied(*it) ? CellState::occupied : CellState::free;
-    const octomap::OcTreeKey key = it.getIndexKey();
-    const auto side = static_cast<std::int32_t>(std::uint32_t{1} << (kTreeDepth - it.getDepth()));
-    const Cell corner{static_cast<std::int32_t>(key[0] - lo[0]),
-                      static_cast<std::int32_t>(key[1] - lo[1]),
-                      static_cast<std::int32_t>(key[2] - lo[2])};
-    for (std::int32_t dz = 0; dz < side; ++dz) {
-      for (std::int32_t dy = 0; dy < side; ++dy) {
-        const std::size_t row = geometry.index(Cell{corner.x, corner.y + dy, corner.z + dz});
-        std::fill_n(cells + row, side, state);
+  // Pass 2: fill each leaf's box.
+  std::vector<CellState> cells(geometry.cell_count(), CellState::unknown);
+  CellState* const base = cells.data();
+  const auto stride_y = static_cast<std::size_t>(geometry.size_x);
+  const std::size_t stride_z = stride_y * static_cast<std::size_t>(geometry.size_y);
+  const auto fill = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
+                        bool occupied) {
+    const CellState state = occupied ? CellState::occupied : CellState::free;
+    CellState* const first = base + (x - lo[0]) + stride_y * (y - lo[1]) + stride_z * (z - lo[2]);
+    if (depth == kTreeDepth) {
+      *first = state;
+      return;
+    }
+    const std::size_t side = std::size_t{1} << (kTreeDepth - depth);
+    for (std::size_t dz = 0; dz < side; ++dz) {
+      for (std::size_t dy = 0; dy < side; ++dy) {
+        std::fill_n(first + dz * stride_z + dy * stride_y, side, state);
       }
     }
+  };
+  std::uint64_t filled_nodes = 0;
+  if (auto error = walk(data, layout, filled_nodes, fill)) {
+    return failure(*error);  // unreachable: the same walk succeeded above
   }
-  return grid;
+  return OccupancyGrid(geometry, std::move(cells));
 }
 
-Result<OccupancyGrid> parse_octomap_unguarded(std::string bytes, const std::string& path,
-                                              const ReadOptions& options,
-                                              const CerrCapture& capture) {
+std::string unsupported_type(std::string_view id) {
+  return "unsupported OctoMap tree type " + quote(id) +
+         " in a full stream (supported: " + std::string(format::kFullTreeTypes) + ")";
+}
+
+Result<OccupancyGrid> parse_unguarded(std::string_view bytes, const std::string& name,
+                                      const ReadOptions& options) {
   const auto failure = [&](std::string_view what) {
-    std::string message = file_error(path, what);
-    const std::string captured = capture.one_line();
-    if (!captured.empty()) {
-      message += " (liboctomap: " + captured + ")";
-    }
-    return Result<OccupancyGrid>::failure(std::move(message));
+    return Result<OccupancyGrid>::failure(file_error(name, what));
   };
-
-  auto stream = std::make_unique<std::istringstream>(std::move(bytes));
-
-  Header header;
-  if (auto error = parse_header(*stream, header)) {
+  format::Header header;
+  if (auto error = format::parse_header(bytes, header)) {
     return failure(*error);
   }
-  const std::string_view data = stream->view().substr(header.data_offset);
-
-  std::size_t payload_bytes = 0;
+  StreamLayout layout;
+  layout.encoding = header.encoding;
   if (header.encoding == Encoding::full) {
-    const std::optional<std::size_t> payload =
-        full_payload_bytes(header.id == "1" ? std::string("OcTree") : header.id);
+    const std::optional<std::size_t> payload = format::full_payload_bytes(header.id);
     if (!payload) {
-      return failure("unsupported OctoMap tree type " + quote(header.id) +
-                     " (supported: OcTree, ColorOcTree, OcTreeStamped)");
+      return failure(unsupported_type(header.id));
     }
-    payload_bytes = *payload;
+    layout.payload_bytes = *payload;
   }
-  // liboctomap's readBinary() reads nothing when the header announces no nodes; a `.ot` file of
-  // an empty tree has no node data at all.
-  if ((header.encoding == Encoding::binary && header.size == 0) ||
-      (header.encoding == Encoding::full && header.size == 0 && data.empty())) {
+  // liboctomap reads no node when the header announces none.
+  if (header.size == 0) {
     return failure("the tree is empty (no nodes)");
   }
-  std::uint64_t node_count = 0;
-  if (auto error = check_nodes(data, header.encoding, payload_bytes, node_count)) {
-    return failure(*error);
-  }
-  // liboctomap rejects a `.bt` whose node count differs from the header (printing through
-  // fprintf); it ignores the count of a `.ot`.
-  if (header.encoding == Encoding::binary && node_count != header.size) {
-    return failure("corrupt file: the header announces " + std::to_string(header.size) +
-                   " nodes, the data holds " + std::to_string(node_count));
-  }
-  if (header.id == "1") {
-    stream = std::make_unique<std::istringstream>(with_canonical_header(header, data));
-  } else {
-    stream->clear();
-    stream->seekg(0);
-  }
-
+  // liboctomap rejects a `.bt` whose node count differs from the header; it ignores the count
+  // of a `.ot`.
+  std::optional<std::uint64_t> expected_nodes;
   if (header.encoding == Encoding::binary) {
-    // The binary layout stores occupancy only, whatever tree type the header names.
-    octomap::OcTree tree(header.resolution);
-    if (!tree.readBinary(*stream)) {
-      return failure("liboctomap could not read the binary tree");
-    }
-    return tree_to_grid(tree, path, options);
+    expected_nodes = header.size;
   }
-  const std::unique_ptr<octomap::AbstractOcTree> tree(octomap::AbstractOcTree::read(*stream));
-  if (!tree) {
-    return failure("liboctomap could not read the tree");
-  }
-  if (tree->size() != node_count) {
-    return failure("liboctomap read " + std::to_string(tree->size()) + " nodes, expected " +
-                   std::to_string(node_count));
-  }
-  if (const auto* t = dynamic_cast<const octomap::OcTree*>(tree.get())) {
-    return tree_to_grid(*t, path, options);
-  }
-  if (const auto* t = dynamic_cast<const octomap::ColorOcTree*>(tree.get())) {
-    return tree_to_grid(*t, path, options);
-  }
-  if (const auto* t = dynamic_cast<const octomap::OcTreeStamped*>(tree.get())) {
-    return tree_to_grid(*t, path, options);
-  }
-  return failure("unsupported OctoMap tree type " + quote(tree->getTreeType()));
+  return decode_stream(bytes.substr(header.data_offset), layout, header.resolution, expected_nodes,
+                       name, options);
 }
 
 }  // namespace
 
 namespace detail {
 
-Result<OccupancyGrid> parse_octomap(std::string bytes, const std::string& name,
+Result<OccupancyGrid> parse_octomap(std::string_view bytes, const std::string& name,
                                     const ReadOptions& options) {
-  return guarded<OccupancyGrid>(name, [&]() -> Result<OccupancyGrid> {
-    const std::lock_guard<std::mutex> lock(g_cerr_mutex);
-    const CerrCapture capture;
-    return parse_octomap_unguarded(std::move(bytes), name, options, capture);
-  });
+  return guarded<OccupancyGrid>(name, [&] { return parse_unguarded(bytes, name, options); });
 }
 
 }  // namespace detail
 
 Result<OccupancyGrid> read_octomap(const std::string& path, const ReadOptions& options) {
   return detail::guarded<OccupancyGrid>(path, [&]() -> Result<OccupancyGrid> {
-    Result<std::string> bytes = detail::read_file(path);
+    const Result<std::string> bytes = detail::read_file(path);
     if (!bytes) {
       return Result<OccupancyGrid>::failure(bytes.error());
     }
-    return detail::parse_octomap(std::move(bytes.value()), path, options);
+    return detail::parse_octomap(bytes.value(), path, options);
+  });
+}
+
+Result<OccupancyGrid> decode_octomap_message(const OctomapMessage& message, const std::string& name,
+                                             const ReadOptions& options) {
+  return detail::guarded<OccupancyGrid>(name, [&]() -> Result<OccupancyGrid> {
+    const auto failure = [&](std::string_view what) {
+      return Result<OccupancyGrid>::failure(file_error(name, what));
+    };
+    if (!(std::isfinite(message.resolution) && message.resolution > 0.0)) {
+      return failure("invalid resolution " + std::to_string(message.resolution) +
+                     " (must be a positive number)");
+    }
+    StreamLayout layout;
+    if (!message.binary) {
+      const std::optional<std::size_t> payload = format::full_payload_bytes(message.id);
+      if (!payload) {
+        return failure(unsupported_type(message.id));
+      }
+      layout.encoding = Encoding::full;
+      layout.payload_bytes = *payload;
+    }
+    if (message.data.empty()) {
+      return failure("the tree is empty (no nodes)");
+    }
+    return decode_stream(message.data, layout, message.resolution, std::nullopt, name, options);
   });
 }
 
