@@ -21,6 +21,10 @@
 #include <string_view>
 #include <vector>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include "dsp/io/map_reader.hpp"
 #include "dsp/io/octomap_message.hpp"
 #include "octomap_format.hpp"
@@ -85,13 +89,48 @@ inline bool next_node(Stack& stack, std::size_t& top, std::uint32_t& x, std::uin
   return true;
 }
 
+/// Per byte of a binary node (the 2-bit codes of 4 children: 0 absent, 1 free leaf, 2 occupied
+/// leaf, 3 inner node), 4-bit masks of the children that exist, are inner, are occupied leaves.
+struct CodeMasks {
+  std::array<std::uint8_t, 256> exist{};
+  std::array<std::uint8_t, 256> inner{};
+  std::array<std::uint8_t, 256> occupied{};
+};
+
+constexpr CodeMasks make_code_masks() {
+  CodeMasks m;
+  for (unsigned byte = 0; byte < 256; ++byte) {
+    for (unsigned child = 0; child < 4; ++child) {
+      const unsigned code = (byte >> (2 * child)) & 3u;
+      m.exist[byte] |= static_cast<std::uint8_t>((code != 0 ? 1u : 0u) << child);
+      m.inner[byte] |= static_cast<std::uint8_t>((code == 3 ? 1u : 0u) << child);
+      m.occupied[byte] |= static_cast<std::uint8_t>((code == 2 ? 1u : 0u) << child);
+    }
+  }
+  return m;
+}
+
+constexpr CodeMasks kCodeMasks = make_code_masks();
+
+/// Set bits of each byte (std::popcount may be a library call on the baseline x86-64).
+constexpr std::array<std::uint8_t, 256> kBitCount = [] {
+  std::array<std::uint8_t, 256> count{};
+  for (unsigned byte = 0; byte < 256; ++byte) {
+    count[byte] = static_cast<std::uint8_t>(std::popcount(byte));
+  }
+  return count;
+}();
+
 /// Walks a binary stream in liboctomap's order (a node's 8 two-bit child codes, then the nodes of
-/// its inner children in index order) and calls on_leaf(x, y, z, depth, occupied) for every leaf,
-/// (x, y, z) being the key of its minimum corner. Counts the nodes; returns why the stream is
-/// bad, or nullopt.
-template <class OnLeaf>
+/// its inner children in index order). Tells `visitor`, with (x, y, z) the key of a node's
+/// minimum corner:
+///   leaf_node(x, y, z, depth, occupied)  a node without children (a leaf itself)
+///   leaf_children(x, y, z, depth, leaves, occupied)  the children of a node that are leaves
+///       (bit i of `leaves`: child i, at depth + 1; of `occupied`: that leaf is occupied)
+/// Counts the nodes; returns why the stream is bad, or nullopt.
+template <class Visitor>
 std::optional<std::string> walk_binary(std::string_view data, std::uint64_t& node_count,
-                                       OnLeaf&& on_leaf) {
+                                       Visitor& visitor) {
   const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
   const std::size_t size = data.size();
   Stack stack;
@@ -106,30 +145,25 @@ std::optional<std::string> walk_binary(std::string_view data, std::uint64_t& nod
     if (size - pos < 2) {
       return truncated(pos, size);
     }
-    const unsigned codes = bytes[pos] | (static_cast<unsigned>(bytes[pos + 1]) << 8);
+    const unsigned low = bytes[pos];
+    const unsigned high = bytes[pos + 1];
     pos += 2;
-    if (codes == 0) {
-      on_leaf(x, y, z, depth, depth == 0);
+    const unsigned exist = kCodeMasks.exist[low] | (unsigned{kCodeMasks.exist[high]} << 4);
+    if (exist == 0) {
+      // liboctomap leaves the root occupied; an inner node gets its children's maximum log-odds,
+      // -FLT_MAX without children: free.
+      visitor.leaf_node(x, y, z, depth, depth == 0);
       continue;
     }
-    const unsigned child_depth = depth + 1;
-    const std::uint32_t half = std::uint32_t{1} << (kTreeDepth - child_depth);
-    unsigned inner = 0;
-    for (unsigned child = 0; child < 8; ++child) {
-      const unsigned code = (codes >> (2 * child)) & 3u;  // 1 free, 2 occupied, 3 inner
-      if (code == 0) {
-        continue;
-      }
-      ++node_count;
-      if (code == 3) {
-        inner |= 1u << child;
-        continue;
-      }
-      on_leaf(x + (child & 1u) * half, y + ((child >> 1) & 1u) * half,
-              z + ((child >> 2) & 1u) * half, child_depth, code == 2);
+    node_count += kBitCount[exist];
+    const unsigned inner = kCodeMasks.inner[low] | (unsigned{kCodeMasks.inner[high]} << 4);
+    if (const unsigned leaves = exist & ~inner; leaves != 0) {
+      const unsigned occupied =
+          kCodeMasks.occupied[low] | (unsigned{kCodeMasks.occupied[high]} << 4);
+      visitor.leaf_children(x, y, z, depth, leaves, occupied);
     }
     if (inner != 0) {
-      if (child_depth >= kTreeDepth) {
+      if (depth + 1 >= kTreeDepth) {
         return too_deep();
       }
       stack[top++] = Frame{x, y, z, depth, inner};
@@ -139,13 +173,20 @@ std::optional<std::string> walk_binary(std::string_view data, std::uint64_t& nod
 }
 
 /// walk_binary() for a full stream: each node is `payload_bytes` (its log-odds first, as a
-/// float) and a byte flagging its children, whose nodes follow in index order.
-template <class OnLeaf>
+/// float; occupied when >= 0, liboctomap's default threshold) and a byte flagging its children,
+/// whose nodes follow in index order. The children of a node at depth 15 are voxels, all leaves:
+/// they are read with their parent and passed to leaf_children().
+template <class Visitor>
 std::optional<std::string> walk_full(std::string_view data, std::size_t payload_bytes,
-                                     std::uint64_t& node_count, OnLeaf&& on_leaf) {
+                                     std::uint64_t& node_count, Visitor& visitor) {
   const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
   const std::size_t size = data.size();
   const std::size_t node_bytes = payload_bytes + 1;
+  const auto occupied_at = [&](std::size_t at) {
+    float log_odds = 0.0f;
+    std::memcpy(&log_odds, bytes + at, sizeof log_odds);
+    return log_odds >= 0.0f;  // NaN: free
+  };
   Stack stack;
   std::size_t top = 0;
   std::size_t pos = 0;
@@ -161,27 +202,216 @@ std::optional<std::string> walk_full(std::string_view data, std::size_t payload_
     const unsigned children = bytes[pos + payload_bytes];
     ++node_count;
     if (children == 0) {
-      float log_odds = 0.0f;
-      std::memcpy(&log_odds, bytes + pos, sizeof log_odds);
-      on_leaf(x, y, z, depth, log_odds >= 0.0f);
-    } else {
-      if (depth >= kTreeDepth) {
-        return too_deep();
-      }
-      stack[top++] = Frame{x, y, z, depth, children};
+      visitor.leaf_node(x, y, z, depth, occupied_at(pos));
+      pos += node_bytes;
+      continue;
     }
     pos += node_bytes;
+    if (depth + 1 < kTreeDepth) {
+      stack[top++] = Frame{x, y, z, depth, children};
+      continue;
+    }
+    // Depth 15 (a deeper node with children was refused below): the voxels follow.
+    const unsigned count = kBitCount[children];
+    if ((size - pos) / node_bytes < count) {
+      return truncated(size - (size - pos) % node_bytes, size);
+    }
+    unsigned occupied = 0;
+    for (unsigned rest = children; rest != 0; rest &= rest - 1) {
+      if (bytes[pos + payload_bytes] != 0) {
+        return too_deep();
+      }
+      occupied |= (occupied_at(pos) ? 1u : 0u) << std::countr_zero(rest);
+      pos += node_bytes;
+    }
+    node_count += count;
+    visitor.leaf_children(x, y, z, depth, children, occupied);
   } while (next_node(stack, top, x, y, z, depth));
   return std::nullopt;
 }
 
-template <class OnLeaf>
+template <class Visitor>
 std::optional<std::string> walk(std::string_view data, const StreamLayout& layout,
-                                std::uint64_t& node_count, OnLeaf&& on_leaf) {
+                                std::uint64_t& node_count, Visitor& visitor) {
   if (layout.encoding == Encoding::binary) {
-    return walk_binary(data, node_count, on_leaf);
+    return walk_binary(data, node_count, visitor);
   }
-  return walk_full(data, layout.payload_bytes, node_count, on_leaf);
+  return walk_full(data, layout.payload_bytes, node_count, visitor);
+}
+
+/// Per 8-bit set of children, per axis a (bit a of each entry): no child of the set lies on the
+/// low side of the axis (`high_only`), or one lies on its high side (`reaches_high`).
+struct ChildExtents {
+  std::array<std::uint8_t, 256> high_only{};
+  std::array<std::uint8_t, 256> reaches_high{};
+};
+
+constexpr ChildExtents make_child_extents() {
+  ChildExtents e;
+  for (unsigned set = 1; set < 256; ++set) {
+    for (unsigned axis = 0; axis < 3; ++axis) {
+      bool low = false;
+      bool high = false;
+      for (unsigned child = 0; child < 8; ++child) {
+        if ((set >> child) & 1u) {
+          ((child >> axis) & 1u ? high : low) = true;
+        }
+      }
+      e.high_only[set] |= static_cast<std::uint8_t>((low ? 0u : 1u) << axis);
+      e.reaches_high[set] |= static_cast<std::uint8_t>((high ? 1u : 0u) << axis);
+    }
+  }
+  return e;
+}
+
+constexpr ChildExtents kChildExtents = make_child_extents();
+
+/// Pass 1: the keys of the bounding box of the leaves' voxels.
+struct BoundsVisitor {
+  std::array<std::uint32_t, 3> lo{std::numeric_limits<std::uint32_t>::max(),
+                                  std::numeric_limits<std::uint32_t>::max(),
+                                  std::numeric_limits<std::uint32_t>::max()};
+  std::array<std::uint32_t, 3> hi{};
+
+  void leaf_node(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth, bool) {
+    const std::uint32_t last = (std::uint32_t{1} << (kTreeDepth - depth)) - 1;
+    include(x, y, z, x + last, y + last, z + last);
+  }
+  void leaf_children(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
+                     unsigned leaves, unsigned) {
+    const std::uint32_t half = std::uint32_t{1} << (kTreeDepth - depth - 1);
+    const unsigned high_only = kChildExtents.high_only[leaves];
+    const unsigned reaches = kChildExtents.reaches_high[leaves];
+    const auto lo_of = [&](std::uint32_t key, unsigned axis) {
+      return key + ((high_only >> axis) & 1u) * half;
+    };
+    const auto hi_of = [&](std::uint32_t key, unsigned axis) {
+      return key + half + ((reaches >> axis) & 1u) * half - 1;
+    };
+    include(lo_of(x, 0), lo_of(y, 1), lo_of(z, 2), hi_of(x, 0), hi_of(y, 1), hi_of(z, 2));
+  }
+
+ private:
+  void include(std::uint32_t x0, std::uint32_t y0, std::uint32_t z0, std::uint32_t x1,
+               std::uint32_t y1, std::uint32_t z1) {
+    lo[0] = std::min(lo[0], x0);
+    lo[1] = std::min(lo[1], y0);
+    lo[2] = std::min(lo[2], z0);
+    hi[0] = std::max(hi[0], x1);
+    hi[1] = std::max(hi[1], y1);
+    hi[2] = std::max(hi[2], z1);
+  }
+};
+
+static_assert(static_cast<unsigned>(CellState::free) == 0 &&
+              static_cast<unsigned>(CellState::occupied) == 2);
+
+/// Pass 2: writes every leaf's box of cells into a grid of the bounds' size, whose cells are
+/// unknown to start with.
+struct FillVisitor {
+  CellState* cells;
+  std::array<std::uint32_t, 3> lo;
+  std::size_t stride_y;
+  std::size_t stride_z;
+
+  /// The linear index of key (x, y, z). A node's corner may lie outside the grid (only its
+  /// leaves are inside), so the index is computed modulo 2^64: a corner's index plus a child's
+  /// offset is the child's index whenever the child is inside.
+  [[nodiscard]] std::size_t index(std::uint32_t x, std::uint32_t y, std::uint32_t z) const {
+    return (std::size_t{x} - lo[0]) + stride_y * (std::size_t{y} - lo[1]) +
+           stride_z * (std::size_t{z} - lo[2]);
+  }
+  /// The offset of child `child` of a node whose children have `side` voxels per axis.
+  [[nodiscard]] std::size_t child_offset(unsigned child, std::size_t side) const {
+    return ((child & 1u) + ((child >> 1) & 1u) * stride_y + ((child >> 2) & 1u) * stride_z) * side;
+  }
+  void fill_box(std::size_t first, std::size_t side, CellState state) const {
+    // Rows of a box are short (2 to 64 cells, mostly): stored 8 bytes at a time rather than
+    // with a memset call each.
+    const std::uint64_t pattern = std::uint64_t{0x0101010101010101} * static_cast<unsigned>(state);
+    switch (side) {
+      case 1:
+        cells[first] = state;
+        return;
+      case 2:
+        return fill_rows<2>(first, pattern);
+      case 4:
+        return fill_rows<4>(first, pattern);
+      case 8:
+        return fill_rows<8>(first, pattern);
+      case 16:
+        return fill_rows<16>(first, pattern);
+      case 32:
+        return fill_rows<32>(first, pattern);
+      case 64:
+        return fill_rows<64>(first, pattern);
+      default:
+        break;
+    }
+    for (std::size_t dz = 0; dz < side; ++dz) {
+      for (std::size_t dy = 0; dy < side; ++dy) {
+        std::fill_n(cells + first + dz * stride_z + dy * stride_y, side, state);
+      }
+    }
+  }
+  template <std::size_t kSide>
+  void fill_rows(std::size_t first, std::uint64_t pattern) const {
+    constexpr std::size_t kChunk = kSide < 8 ? kSide : 8;
+    for (std::size_t dz = 0; dz < kSide; ++dz) {
+      for (std::size_t dy = 0; dy < kSide; ++dy) {
+        CellState* const row = cells + first + dz * stride_z + dy * stride_y;
+        for (std::size_t dx = 0; dx < kSide; dx += kChunk) {
+          std::memcpy(row + dx, &pattern, kChunk);
+        }
+      }
+    }
+  }
+  void leaf_node(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
+                 bool occupied) const {
+    fill_box(index(x, y, z), std::size_t{1} << (kTreeDepth - depth),
+             occupied ? CellState::occupied : CellState::free);
+  }
+  void leaf_children(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
+                     unsigned leaves, unsigned occupied) const {
+    const std::size_t first = index(x, y, z);
+    if (depth + 1 == kTreeDepth) {
+      // Voxels: one cell each, free 0 or occupied 2.
+      for (unsigned rest = leaves; rest != 0; rest &= rest - 1) {
+        const auto child = static_cast<unsigned>(std::countr_zero(rest));
+        cells[first + child_offset(child, 1)] =
+            static_cast<CellState>(((occupied >> child) & 1u) * 2u);
+      }
+      return;
+    }
+    const std::size_t side = std::size_t{1} << (kTreeDepth - depth - 1);
+    for (unsigned rest = leaves; rest != 0; rest &= rest - 1) {
+      const auto child = static_cast<unsigned>(std::countr_zero(rest));
+      fill_box(first + child_offset(child, side), side,
+               (occupied >> child) & 1u ? CellState::occupied : CellState::free);
+    }
+  }
+};
+
+/// `count` unknown cells. Large grids are backed by transparent huge pages where the system offers
+/// them on request (Linux, THP "madvise"): filling a fresh 33 MB grid otherwise costs a page fault
+/// per 4 KiB, which is most of a read's time.
+std::vector<CellState> unknown_cells(std::size_t count) {
+  std::vector<CellState> cells;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::size_t kHugePage = std::size_t{2} << 20;
+  if (count >= 4 * kHugePage) {
+    cells.reserve(count);  // allocated, not yet touched
+    const auto begin = reinterpret_cast<std::uintptr_t>(cells.data());
+    const std::uintptr_t first = (begin + kHugePage - 1) & ~(kHugePage - 1);
+    const std::uintptr_t last = (begin + count) & ~(kHugePage - 1);
+    if (last > first) {
+      // Only a hint: nothing changes when it is refused.
+      (void)madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+    }
+  }
+#endif
+  cells.resize(count, CellState::unknown);
+  return cells;
 }
 
 /// The grid of a node stream, whose nodes must number `expected_nodes` when given.
@@ -193,21 +423,9 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
   };
 
   // Pass 1: check the stream, count its nodes, bound its leaves.
-  std::array<std::uint32_t, 3> lo{};
-  std::array<std::uint32_t, 3> hi{};
-  lo.fill(std::numeric_limits<std::uint32_t>::max());
+  BoundsVisitor bounds;
   std::uint64_t node_count = 0;
-  const auto bound = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
-                         bool /*occupied*/) {
-    const std::uint32_t last = (std::uint32_t{1} << (kTreeDepth - depth)) - 1;
-    lo[0] = std::min(lo[0], x);
-    lo[1] = std::min(lo[1], y);
-    lo[2] = std::min(lo[2], z);
-    hi[0] = std::max(hi[0], x + last);
-    hi[1] = std::max(hi[1], y + last);
-    hi[2] = std::max(hi[2], z + last);
-  };
-  if (auto error = walk(data, layout, node_count, bound)) {
+  if (auto error = walk(data, layout, node_count, bounds)) {
     return failure(*error);
   }
   if (expected_nodes && node_count != *expected_nodes) {
@@ -215,6 +433,8 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
                    " nodes, the data holds " + std::to_string(node_count));
   }
   // A walk that succeeds has met at least one leaf (a node without children is one).
+  const std::array<std::uint32_t, 3>& lo = bounds.lo;
+  const std::array<std::uint32_t, 3>& hi = bounds.hi;
   const std::array<std::int64_t, 3> size{std::int64_t{hi[0]} - lo[0] + 1,
                                          std::int64_t{hi[1]} - lo[1] + 1,
                                          std::int64_t{hi[2]} - lo[2] + 1};
@@ -240,25 +460,10 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
   }
 
   // Pass 2: fill each leaf's box.
-  std::vector<CellState> cells(geometry.cell_count(), CellState::unknown);
-  CellState* const base = cells.data();
+  std::vector<CellState> cells = unknown_cells(geometry.cell_count());
   const auto stride_y = static_cast<std::size_t>(geometry.size_x);
-  const std::size_t stride_z = stride_y * static_cast<std::size_t>(geometry.size_y);
-  const auto fill = [&](std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
-                        bool occupied) {
-    const CellState state = occupied ? CellState::occupied : CellState::free;
-    CellState* const first = base + (x - lo[0]) + stride_y * (y - lo[1]) + stride_z * (z - lo[2]);
-    if (depth == kTreeDepth) {
-      *first = state;
-      return;
-    }
-    const std::size_t side = std::size_t{1} << (kTreeDepth - depth);
-    for (std::size_t dz = 0; dz < side; ++dz) {
-      for (std::size_t dy = 0; dy < side; ++dy) {
-        std::fill_n(first + dz * stride_z + dy * stride_y, side, state);
-      }
-    }
-  };
+  FillVisitor fill{cells.data(), lo, stride_y,
+                   stride_y * static_cast<std::size_t>(geometry.size_y)};
   std::uint64_t filled_nodes = 0;
   if (auto error = walk(data, layout, filled_nodes, fill)) {
     return failure(*error);  // unreachable: the same walk succeeded above
