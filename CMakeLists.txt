@@ -7,7 +7,7 @@ else()
   set(DSP_IS_TOP_LEVEL OFF)
 endif()
 
-option(DSP_BUILD_IO "Build dsp::io (map readers; needs liboctomap-dev)" ON)
+option(DSP_BUILD_IO "Build dsp::io (map readers and writers; needs libpng-dev, nlohmann-json3-dev)" ON)
 option(DSP_BUILD_APP "Build the dsp command-line program" ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_TESTS "Build the tests" ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_BENCH "Build the benchmarks" ${DSP_IS_TOP_LEVEL})
@@ -69,14 +69,12 @@ set_target_properties(dsp_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME dsp_sim
 
 # ---- dsp::io: readers and writers ------------------------------------------------------------
 if(DSP_BUILD_IO)
-  find_package(octomap REQUIRED)
   find_package(nlohmann_json 3 REQUIRED)
   find_package(PNG REQUIRED)
   add_library(dsp_io
     src/io/map_reader.cpp
     src/io/movingai.cpp
     src/io/octomap_format.cpp
-    src/io/octomap_oracle.cpp
     src/io/octomap_reader.cpp
     src/io/path_reader.cpp
     src/io/path_writer.cpp
@@ -89,12 +87,23 @@ if(DSP_BUILD_IO)
   )
   add_library(dsp::io ALIAS dsp_io)
   target_link_libraries(dsp_io PUBLIC dsp::core PRIVATE nlohmann_json::nlohmann_json)
-  # Debian's octomap-config.cmake exports plain variables, not targets.
-  target_include_directories(dsp_io SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-  target_link_libraries(dsp_io PRIVATE ${OCTOMAP_LIBRARIES} PNG::PNG)
+  target_link_libraries(dsp_io PRIVATE PNG::PNG)
   target_compile_options(dsp_io PRIVATE ${DSP_WARNINGS})
   set_target_properties(dsp_io PROPERTIES EXPORT_NAME io OUTPUT_NAME dsp_io
     POSITION_INDEPENDENT_CODE ON)
+
+  # The OctoMap reader dsp had before its own decoder, on liboctomap: the decoder's oracle in the
+  # tests, the fuzz targets and the benchmarks. Not part of dsp::io, not installed.
+  if(DSP_BUILD_TESTS OR DSP_BUILD_BENCH OR DSP_BUILD_FUZZ)
+    find_package(octomap REQUIRED)
+    add_library(dsp_octomap_oracle STATIC src/io/octomap_oracle.cpp)
+    target_link_libraries(dsp_octomap_oracle PUBLIC dsp::io)
+    # Debian's octomap-config.cmake exports plain variables, not targets. Public: the tests and
+    # benchmarks that use the oracle build trees with liboctomap themselves.
+    target_include_directories(dsp_octomap_oracle SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
+    target_link_libraries(dsp_octomap_oracle PUBLIC ${OCTOMAP_LIBRARIES})
+    target_compile_options(dsp_octomap_oracle PRIVATE ${DSP_WARNINGS})
+  endif()
 endif()
 
 # ---- the command-line program ----------------------------------------------------------------

@@ -31,7 +31,6 @@ endif()
 # Reading OctoMaps: dsp's decoder against liboctomap's readBinary()/read() on the same files, in
 # one run (BENCHMARKS.md, "Reading OctoMaps").
 add_executable(dsp_octomap_read octomap_read_bench.cpp)
-target_link_libraries(dsp_octomap_read PRIVATE dsp::core dsp::io ${OCTOMAP_LIBRARIES})
-target_include_directories(dsp_octomap_read SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(dsp_octomap_read PRIVATE dsp::core dsp::io dsp_octomap_oracle)
 target_compile_definitions(dsp_octomap_read PRIVATE DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 target_compile_options(dsp_octomap_read PRIVATE ${DSP_WARNINGS})

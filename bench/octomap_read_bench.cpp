@@ -10,8 +10,9 @@
 //   message      decode_octomap_message() on the node stream held in memory (what a ROS node
 //                does with a message), `.bt` stream only
 //
-// and the peak heap each needed above what was allocated before it (operator new is counted), next
-// to the grid's and the file's bytes.
+// and the peak heap each needed (operator new counted in one extra, untimed run: memory allocated
+// during the read and not yet freed, the result included), next to the grid's and the file's
+// bytes.
 //
 //   dsp_octomap_read [--rounds N] [FILE.bt ...]     (default: the shipped tests/data/octomap/*.bt)
 #include <malloc.h>
@@ -21,6 +22,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -34,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "../src/io/octomap_oracle.hpp"
 #include "../src/io/parse.hpp"
 #include "dsp/io/map_reader.hpp"
 #include "dsp/io/octomap_message.hpp"
@@ -42,16 +45,23 @@
 // ---- heap accounting: every operator new / delete of the process ------------------------------
 
 namespace {
-std::atomic<std::size_t> g_live{0};
-std::atomic<std::size_t> g_peak{0};
+// Signed: a block allocated before a counted window and freed inside it takes g_live below 0.
+std::atomic<std::int64_t> g_live{0};
+std::atomic<std::int64_t> g_peak{0};
+/// Off during the timed rounds: the accounting would slow down liboctomap's many small
+/// allocations more than dsp's few large ones.
+std::atomic<bool> g_counting{false};
 
 void* counted_alloc(std::size_t n) {
   void* p = std::malloc(n == 0 ? 1 : n);
   if (p == nullptr) {
     throw std::bad_alloc();
   }
-  const std::size_t live = g_live += malloc_usable_size(p);
-  std::size_t peak = g_peak.load();
+  if (!g_counting.load(std::memory_order_relaxed)) {
+    return p;
+  }
+  const std::int64_t live = g_live += static_cast<std::int64_t>(malloc_usable_size(p));
+  std::int64_t peak = g_peak.load();
   while (live > peak && !g_peak.compare_exchange_weak(peak, live)) {
   }
   return p;
@@ -59,7 +69,9 @@ void* counted_alloc(std::size_t n) {
 
 void counted_free(void* p) {
   if (p != nullptr) {
-    g_live -= malloc_usable_size(p);
+    if (g_counting.load(std::memory_order_relaxed)) {
+      g_live -= static_cast<std::int64_t>(malloc_usable_size(p));
+    }
     std::free(p);
   }
 }
@@ -115,6 +127,7 @@ Stream split(const std::string& bytes) {
 }
 
 struct Measure {
+  Measure(std::string n, std::function<bool()> r) : name(std::move(n)), run(std::move(r)) {}
   std::string name;
   std::function<bool()> run;  ///< false: the read failed
   std::vector<double> seconds;
@@ -138,22 +151,32 @@ class Quiet {
   std::streambuf* out_;
 };
 
-/// Runs every measure once per round, in order; the first round also records peak heaps.
+/// First one untimed round per measure with the heap counted (peak above what was live before),
+/// then `rounds` timed rounds without counting, every measure once per round, in order.
 bool run_rounds(std::vector<Measure>& measures, int rounds) {
+  for (Measure& m : measures) {
+    g_live = 0;
+    g_peak = 0;
+    g_counting = true;
+    bool ok = false;
+    {
+      const Quiet quiet;
+      ok = m.run();
+    }
+    g_counting = false;
+    m.peak_bytes = static_cast<std::size_t>(std::max<std::int64_t>(0, g_peak.load()));
+    if (!ok) {
+      std::fprintf(stderr, "%s failed\n", m.name.c_str());
+      return false;
+    }
+  }
   for (int r = 0; r < rounds; ++r) {
     for (Measure& m : measures) {
-      const std::size_t before = g_live.load();
-      g_peak = before;
+      const Quiet quiet;
       const auto t0 = Clock::now();
-      bool ok = false;
-      {
-        const Quiet quiet;
-        ok = m.run();
-      }
+      const bool ok = m.run();
       m.seconds.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-      m.peak_bytes = std::max(m.peak_bytes, g_peak.load() - before);
       if (!ok) {
-        std::fprintf(stderr, "%s failed\n", m.name.c_str());
         return false;
       }
     }

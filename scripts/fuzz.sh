@@ -4,7 +4,8 @@
 # Usage: scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]
 #   SECONDS_PER_TARGET  how long each target runs (-max_total_time), default 60
 #   TARGET              movingai_map movingai_3dmap ros_yaml ros_pgm ros_map octomap
-#                       queries movingai_scen movingai_3dscen updates path_lines (default: all of them)
+#                       octomap_message queries movingai_scen movingai_3dscen updates path_lines
+#                       (default: all of them)
 #
 # Configures and builds ./build-fuzz, then runs the targets one after the other (one fuzzer
 # process at a time). Each target's corpus starts from the shipped files of tests/data, the small
@@ -20,11 +21,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-all_targets=(movingai_map movingai_3dmap ros_yaml ros_pgm ros_map octomap queries movingai_scen
-  movingai_3dscen updates path_lines)
+all_targets=(movingai_map movingai_3dmap ros_yaml ros_pgm ros_map octomap octomap_message queries
+  movingai_scen movingai_3dscen updates path_lines)
 
 usage() {
-  sed -n '4,8p' "$0" | sed 's/^# \{0,1\}//' >&2
+  sed -n '4,9p' "$0" | sed 's/^# \{0,1\}//' >&2
   exit 2
 }
 
@@ -58,7 +59,7 @@ seed_globs() {
 # format, small enough to keep thousands of runs per second.
 max_len() {
   case $1 in
-    octomap) echo 16384 ;;
+    octomap | octomap_message) echo 16384 ;;
     ros_pgm | ros_map) echo 8192 ;;
     *) echo 4096 ;;
   esac

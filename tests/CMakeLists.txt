@@ -75,9 +75,10 @@ if(DSP_BUILD_APP)
   add_dependencies(dsp_cli_tests dsp)
 endif()
 
-# The OctoMap reader's tests compare against liboctomap directly.
-target_include_directories(dsp_io_tests SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-target_link_libraries(dsp_io_tests PRIVATE ${OCTOMAP_LIBRARIES})
+# The OctoMap reader's tests compare against liboctomap directly and against the
+# liboctomap-based reader (dsp_octomap_oracle, which brings liboctomap's headers and libraries);
+# the fuzz regressions replay the OctoMap targets, which use it too.
+target_link_libraries(dsp_io_tests PRIVATE dsp_octomap_oracle)
 # The fuzz targets' seeds and kept crash inputs, replayed by io/fuzz_regression_test.cpp.
 target_compile_definitions(dsp_io_tests PRIVATE DSP_FUZZ_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz")
 # The render tests decode the PNGs they write with libpng.

@@ -30,6 +30,7 @@
 
 #include "dsp/io/map_reader.hpp"
 #include "octomap_format.hpp"
+#include "octomap_oracle.hpp"
 #include "parse.hpp"
 #include "text_util.hpp"
 

@@ -58,14 +58,6 @@ struct RosMapDescription {
 [[nodiscard]] Result<OccupancyGrid> parse_octomap(std::string_view bytes, const std::string& name,
                                                   const ReadOptions& options = {});
 
-/// The same file decoded by liboctomap, as dsp read OctoMaps before its own decoder: the oracle of
-/// the decoder's tests, fuzz target and benchmarks (src/io/octomap_oracle.cpp). The same contract
-/// (the stream is checked before liboctomap sees it); calls are serialised (liboctomap's
-/// std::cerr output is captured while it reads); costs a copy of the bytes and a pointer tree.
-[[nodiscard]] Result<OccupancyGrid> parse_octomap_with_liboctomap(std::string_view bytes,
-                                                                  const std::string& name,
-                                                                  const ReadOptions& options = {});
-
 /// A plain query list (see read_queries()).
 [[nodiscard]] Result<std::vector<Query>> parse_queries(std::string_view text,
                                                        const std::string& name);

@@ -8,6 +8,7 @@ set(DSP_FUZZ_TARGETS
   ros_pgm
   ros_map
   octomap
+  octomap_message
   queries
   movingai_scen
   movingai_3dscen
@@ -16,7 +17,8 @@ set(DSP_FUZZ_TARGETS
 )
 foreach(target IN LISTS DSP_FUZZ_TARGETS)
   add_executable(${target}_fuzz ${target}_fuzz.cpp)
-  target_link_libraries(${target}_fuzz PRIVATE dsp::io)
+  # dsp_octomap_oracle: the OctoMap targets check the decoder against it (fuzz_targets.hpp).
+  target_link_libraries(${target}_fuzz PRIVATE dsp::io dsp_octomap_oracle)
   target_compile_options(${target}_fuzz PRIVATE ${DSP_WARNINGS})
   target_link_options(${target}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()

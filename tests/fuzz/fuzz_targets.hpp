@@ -14,14 +14,18 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
+#include "../../src/io/octomap_oracle.hpp"
 #include "../../src/io/parse.hpp"
 #include "dsp/geometry.hpp"
 #include "dsp/grid.hpp"
 #include "dsp/io/map_reader.hpp"
+#include "dsp/io/octomap_message.hpp"
 #include "dsp/io/result.hpp"
 #include "dsp/io/updates.hpp"
 
@@ -230,12 +234,108 @@ inline std::string ros_map(std::string_view input) {
   return "";
 }
 
+/// Where the decoder's outcome differs from its oracle's (the liboctomap-based reader) on the
+/// same input: both must fail, or both give the same grid (geometry and cells). "" when they agree.
+inline std::string oracle_difference(const io::Result<OccupancyGrid>& decoded,
+                                     const io::Result<OccupancyGrid>& oracle) {
+  if (decoded.ok() != oracle.ok()) {
+    return decoded.ok() ? "the decoder reads a grid where liboctomap fails: " + oracle.error()
+                        : "the decoder fails where liboctomap reads a grid: " + decoded.error();
+  }
+  if (decoded.ok() && !(decoded.value() == oracle.value())) {
+    return decoded.value().geometry() == oracle.value().geometry()
+               ? "the decoder's cells differ from liboctomap's"
+               : "the decoder's geometry differs from liboctomap's (" +
+                     size_string(decoded.value().geometry()) + " vs " +
+                     size_string(oracle.value().geometry()) + ")";
+  }
+  return "";
+}
+
+/// A `.bt` / `.ot` file through the decoder, checked against the liboctomap-based reader.
 inline std::string octomap(std::string_view input) {
   const std::string name = "fuzz.bt";
   std::string violation;
   const std::string printed = printed_by([&] {
-    violation =
-        grid_violation(io::detail::parse_octomap(std::string(input), name, options()), name);
+    const auto decoded = io::detail::parse_octomap(input, name, options());
+    violation = grid_violation(decoded, name);
+    if (violation.empty()) {
+      violation = oracle_difference(
+          decoded, io::detail::parse_octomap_with_liboctomap(input, name, options()));
+    }
+  });
+  if (violation.empty() && !printed.empty()) {
+    violation = "printed to stdout/stderr: " + printed;
+  }
+  return violation;
+}
+
+/// The nodes of a binary OctoMap stream (what a `.bt` header must announce), or 0 when the
+/// stream ends early or goes below the 16 levels. The harness's own count, kept simple.
+inline std::uint64_t binary_node_count(std::string_view data) {
+  std::vector<std::pair<unsigned, unsigned>> pending{{0u, 1u}};  // (depth, nodes still to read)
+  std::uint64_t count = 1;
+  std::size_t pos = 0;
+  while (!pending.empty()) {
+    if (pending.back().second == 0) {
+      pending.pop_back();
+      continue;
+    }
+    --pending.back().second;
+    const unsigned depth = pending.back().first;
+    if (data.size() - pos < 2) {
+      return 0;
+    }
+    unsigned inner = 0;
+    for (unsigned child = 0; child < 8; ++child) {
+      const unsigned code =
+          (static_cast<unsigned char>(data[pos + child / 4]) >> (2 * (child % 4))) & 3u;
+      count += code != 0 ? 1 : 0;
+      inner += code == 3 ? 1 : 0;
+    }
+    pos += 2;
+    if (inner > 0) {
+      if (depth + 1 >= 16) {
+        return 0;
+      }
+      pending.emplace_back(depth + 1, inner);
+    }
+  }
+  return count;
+}
+
+/// An octomap_msgs/Octomap body: the first byte chooses the encoding (bit 0: binary), the tree
+/// type (bits 1-2) and the resolution (bits 3-5); the rest is the node stream. Besides the
+/// contract, the grid must be the one the liboctomap-based reader gives for the file holding the
+/// same stream (with the node count it needs for a `.bt`).
+inline std::string octomap_message(std::string_view input) {
+  if (input.empty()) {
+    return "";
+  }
+  const auto head = static_cast<unsigned char>(input[0]);
+  constexpr std::string_view kIds[] = {"OcTree", "ColorOcTree", "OcTreeStamped", "FooTree"};
+  constexpr double kResolutions[] = {0.05, 0.1, 0.2, 1.0 / 3.0, 1.0, 0.0, -0.1, 1e300};
+  io::OctomapMessage message;
+  message.binary = (head & 1u) != 0;
+  message.id = kIds[(head >> 1) & 3u];
+  message.resolution = kResolutions[(head >> 3) & 7u];
+  message.data = input.substr(1);
+  const std::string name = "/octomap";
+  std::string violation;
+  const std::string printed = printed_by([&] {
+    const auto decoded = io::decode_octomap_message(message, name, options());
+    violation = grid_violation(decoded, name);
+    if (!violation.empty()) {
+      return;
+    }
+    std::ostringstream file;
+    file.precision(17);
+    file << (message.binary ? "# Octomap OcTree binary file\n" : "# Octomap OcTree file\n") << "id "
+         << message.id << "\nsize " << (message.binary ? binary_node_count(message.data) : 1)
+         << "\nres " << message.resolution << "\ndata\n"
+         << message.data;
+    const auto oracle = io::detail::parse_octomap_with_liboctomap(file.str(), name, options());
+    violation = oracle_difference(decoded, oracle);
   });
   if (violation.empty() && !printed.empty()) {
     violation = "printed to stdout/stderr: " + printed;
@@ -348,6 +448,7 @@ inline constexpr Target kTargets[] = {
     {"ros_pgm", ros_pgm},
     {"ros_map", ros_map},
     {"octomap", octomap},
+    {"octomap_message", octomap_message},
     {"queries", queries},
     {"movingai_scen", movingai_scen},
     {"movingai_3dscen", movingai_3dscen},

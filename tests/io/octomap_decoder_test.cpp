@@ -24,6 +24,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "../../src/io/octomap_oracle.hpp"
 #include "../../src/io/parse.hpp"
 #include "dsp/io/map_reader.hpp"
 #include "dsp/io/octomap_message.hpp"
