@@ -14,7 +14,11 @@
 // during the read and not yet freed, the result included), next to the grid's and the file's
 // bytes.
 //
-//   dsp_octomap_read [--rounds N] [FILE.bt ...]     (default: the shipped tests/data/octomap/*.bt)
+// Each is timed twice: repeated in this process (`--rounds`, interleaved; the heap is warm) and as
+// the first read of a fresh process (`--fresh` processes per measure, this program re-run with
+// `--once`): what `dsp info` or a node's first message pays, page faults of fresh memory included.
+//
+//   dsp_octomap_read [--rounds N] [--fresh N] [FILE.bt ...]  (default: tests/data/octomap/*.bt)
 #include <malloc.h>
 #include <octomap/ColorOcTree.h>
 #include <octomap/OcTree.h>
@@ -184,15 +188,83 @@ bool run_rounds(std::vector<Measure>& measures, int rounds) {
   return true;
 }
 
-double median_ms(const Measure& m) {
-  return 1e3 * dsp::bench::quantile(m.seconds, 0.5);
+double median_ms(const std::vector<double>& seconds) {
+  return 1e3 * dsp::bench::quantile(seconds, 0.5);
 }
 
-bool bench_file(const std::string& bt, int rounds) {
+/// The files one benchmark reads: a `.bt`, its node stream, and the `.ot` copy.
+struct Inputs {
+  std::string bt;
+  Stream stream;
+  std::string ot;
+};
+
+/// The measures, in table order (the first 4 on the `.bt`, the others on the `.ot`).
+std::vector<Measure> make_measures(const Inputs& in) {
+  const auto oracle_from_file = [](const std::string& path) {
+    const std::string b = read_bytes(path);
+    return dsp::io::detail::parse_octomap_with_liboctomap(b, path).ok();
+  };
+  std::vector<Measure> measures;
+  measures.emplace_back(".bt liboctomap readBinary()", [&in] {
+    octomap::OcTree tree(0.1);
+    return tree.readBinary(in.bt);
+  });
+  measures.emplace_back(".bt before (liboctomap + leaves)",
+                        [&in, oracle_from_file] { return oracle_from_file(in.bt); });
+  measures.emplace_back(".bt dsp read_octomap()",
+                        [&in] { return dsp::io::read_octomap(in.bt).ok(); });
+  measures.emplace_back(".bt dsp decode_octomap_message()", [&in] {
+    const dsp::io::OctomapMessage m{in.stream.id, in.stream.resolution, true, in.stream.data};
+    return dsp::io::decode_octomap_message(m, "message").ok();
+  });
+  measures.emplace_back(".ot liboctomap read()", [&in] {
+    const std::unique_ptr<octomap::AbstractOcTree> tree(octomap::AbstractOcTree::read(in.ot));
+    return tree != nullptr;
+  });
+  measures.emplace_back(".ot before (liboctomap + leaves)",
+                        [&in, oracle_from_file] { return oracle_from_file(in.ot); });
+  measures.emplace_back(".ot dsp read_octomap()",
+                        [&in] { return dsp::io::read_octomap(in.ot).ok(); });
+  return measures;
+}
+
+/// `--once I BT OT`: runs measure I once in this (fresh) process and prints its seconds.
+int run_once(std::size_t index, const std::string& bt, const std::string& ot) {
+  Inputs in{bt, split(read_bytes(bt)), ot};
+  std::vector<Measure> measures = make_measures(in);
+  if (index >= measures.size()) {
+    return 2;
+  }
+  const Quiet quiet;
+  const auto t0 = Clock::now();
+  const bool ok = measures[index].run();
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::fprintf(stdout, "%.9f\n", seconds);
+  return ok ? 0 : 1;
+}
+
+/// The seconds of measure `index` in a process of its own (the first read of a process: fresh
+/// heap, the file in the page cache), or a negative number on failure.
+double fresh_process_seconds(const std::string& self, std::size_t index, const Inputs& in) {
+  const std::string command =
+      "'" + self + "' --once " + std::to_string(index) + " '" + in.bt + "' '" + in.ot + "'";
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    return -1.0;
+  }
+  double seconds = -1.0;
+  if (std::fscanf(pipe, "%lf", &seconds) != 1) {
+    seconds = -1.0;
+  }
+  return pclose(pipe) == 0 ? seconds : -1.0;
+}
+
+bool bench_file(const std::string& self, const std::string& bt, int rounds, int fresh_rounds) {
   const std::string bytes = read_bytes(bt);
-  const Stream stream = split(bytes);
+  Inputs in{bt, split(bytes), ""};
   const auto grid = dsp::io::read_octomap(bt);
-  if (!grid.ok() || stream.data.empty()) {
+  if (!grid.ok() || in.stream.data.empty()) {
     std::fprintf(stderr, "%s: %s\n", bt.c_str(),
                  grid.ok() ? "no node stream" : grid.error().c_str());
     return false;
@@ -200,23 +272,24 @@ bool bench_file(const std::string& bt, int rounds) {
   const std::size_t grid_bytes = grid.value().size();
 
   // The `.ot` copy, of the type the header names (a ColorOcTree keeps its colours).
-  const std::filesystem::path ot = std::filesystem::temp_directory_path() /
-                                   (std::filesystem::path(bt).stem().string() + ".dsp_bench.ot");
+  in.ot = (std::filesystem::temp_directory_path() /
+           (std::filesystem::path(bt).stem().string() + ".dsp_bench.ot"))
+              .string();
   {
     const Quiet quiet;
-    if (stream.id == "ColorOcTree") {
+    if (in.stream.id == "ColorOcTree") {
       octomap::ColorOcTree tree(0.1);
-      if (!tree.readBinary(bt) || !tree.write(ot.string())) {
+      if (!tree.readBinary(bt) || !tree.write(in.ot)) {
         return false;
       }
     } else {
       octomap::OcTree tree(0.1);
-      if (!tree.readBinary(bt) || !tree.write(ot.string())) {
+      if (!tree.readBinary(bt) || !tree.write(in.ot)) {
         return false;
       }
     }
   }
-  const std::size_t ot_bytes = std::filesystem::file_size(ot);
+  const std::size_t ot_bytes = std::filesystem::file_size(in.ot);
 
   std::size_t leaves = 0;
   {
@@ -227,63 +300,64 @@ bool bench_file(const std::string& bt, int rounds) {
   }
   const dsp::GridGeometry& g = grid.value().geometry();
   std::printf("\n%s: %zu bytes (.ot copy %zu bytes, %s), %zu leaves, grid %s = %zu cells\n",
-              bt.c_str(), bytes.size(), ot_bytes, stream.id.c_str(), leaves, size_string(g).c_str(),
-              grid_bytes);
+              bt.c_str(), bytes.size(), ot_bytes, in.stream.id.c_str(), leaves,
+              size_string(g).c_str(), grid_bytes);
 
-  const auto oracle_from_file = [](const std::string& path) {
-    const std::string b = read_bytes(path);
-    return dsp::io::detail::parse_octomap_with_liboctomap(b, path).ok();
-  };
-  std::vector<Measure> measures;
-  measures.push_back({".bt liboctomap readBinary()", [&] {
-                        octomap::OcTree tree(0.1);
-                        return tree.readBinary(bt);
-                      }});
-  measures.push_back({".bt before (liboctomap + leaves)", [&] { return oracle_from_file(bt); }});
-  measures.push_back({".bt dsp read_octomap()", [&] { return dsp::io::read_octomap(bt).ok(); }});
-  measures.push_back(
-      {".bt dsp decode_octomap_message()", [&] {
-         const dsp::io::OctomapMessage m{stream.id, stream.resolution, true, stream.data};
-         return dsp::io::decode_octomap_message(m, "message").ok();
-       }});
-  measures.push_back({".ot liboctomap read()", [&] {
-                        const std::unique_ptr<octomap::AbstractOcTree> tree(
-                            octomap::AbstractOcTree::read(ot.string()));
-                        return tree != nullptr;
-                      }});
-  measures.push_back({".ot before (liboctomap + leaves)", [&] { return oracle_from_file(ot); }});
-  measures.push_back(
-      {".ot dsp read_octomap()", [&] { return dsp::io::read_octomap(ot.string()).ok(); }});
-  const bool ok = run_rounds(measures, rounds);
-  std::filesystem::remove(ot);
+  std::vector<Measure> measures = make_measures(in);
+  bool ok = run_rounds(measures, rounds);
+  // Fresh processes, interleaved like the rounds.
+  std::vector<std::vector<double>> fresh(measures.size());
+  for (int r = 0; ok && r < fresh_rounds; ++r) {
+    for (std::size_t i = 0; ok && i < measures.size(); ++i) {
+      const double seconds = fresh_process_seconds(self, i, in);
+      ok = seconds >= 0.0;
+      fresh[i].push_back(seconds);
+    }
+  }
+  std::filesystem::remove(in.ot);
   if (!ok) {
+    std::fprintf(stderr, "%s: a measure failed\n", bt.c_str());
     return false;
   }
 
-  std::printf("| what | median ms | / liboctomap | peak heap MB |\n|---|---:|---:|---:|\n");
+  std::printf(
+      "| what | median ms, repeated | / liboctomap | median ms, fresh process | / liboctomap | "
+      "peak heap MB |\n|---|---:|---:|---:|---:|---:|\n");
   for (std::size_t i = 0; i < measures.size(); ++i) {
-    const Measure& m = measures[i];
-    const Measure& base = measures[i < 4 ? 0 : 4];
-    std::printf("| %s | %.2f | %.3f | %.1f |\n", m.name.c_str(), median_ms(m),
-                median_ms(m) / median_ms(base), static_cast<double>(m.peak_bytes) / 1e6);
+    const std::size_t base = i < 4 ? 0 : 4;
+    const double repeated = median_ms(measures[i].seconds);
+    const double first = fresh_rounds > 0 ? median_ms(fresh[i]) : 0.0;
+    const double first_base = fresh_rounds > 0 ? median_ms(fresh[base]) : 1.0;
+    std::printf("| %s | %.2f | %.3f | %.2f | %.3f | %.1f |\n", measures[i].name.c_str(), repeated,
+                repeated / median_ms(measures[base].seconds), first, first / first_base,
+                static_cast<double>(measures[i].peak_bytes) / 1e6);
   }
-  std::printf("(grid %.1f MB, .bt %.2f MB, .ot %.2f MB; %d rounds)\n",
-              static_cast<double>(grid_bytes) / 1e6, static_cast<double>(bytes.size()) / 1e6,
-              static_cast<double>(ot_bytes) / 1e6, rounds);
+  std::printf(
+      "(grid %.1f MB, .bt %.2f MB, .ot %.2f MB; medians of %d rounds in this process and of %d "
+      "fresh processes per measure)\n",
+      static_cast<double>(grid_bytes) / 1e6, static_cast<double>(bytes.size()) / 1e6,
+      static_cast<double>(ot_bytes) / 1e6, rounds, fresh_rounds);
   return true;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 5 && std::string(argv[1]) == "--once") {
+    return run_once(static_cast<std::size_t>(std::atoi(argv[2])), argv[3], argv[4]);
+  }
+  const std::string self = std::filesystem::canonical("/proc/self/exe").string();
   int rounds = 15;
+  int fresh_rounds = 5;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--rounds" && i + 1 < argc) {
       rounds = std::max(1, std::atoi(argv[++i]));
+    } else if (arg == "--fresh" && i + 1 < argc) {
+      fresh_rounds = std::max(0, std::atoi(argv[++i]));
     } else if (arg == "--help" || arg == "-h") {
-      std::printf("usage: dsp_octomap_read [--rounds N] [FILE.bt ...]\n");
+      std::printf("usage: dsp_octomap_read [--rounds N] [--fresh N] [FILE.bt ...]\n");
       return 0;
     } else {
       files.push_back(arg);
@@ -300,7 +374,7 @@ int main(int argc, char** argv) {
   }
   bool ok = true;
   for (const std::string& f : files) {
-    ok = bench_file(f, rounds) && ok;
+    ok = bench_file(self, f, rounds, fresh_rounds) && ok;
   }
   return ok ? 0 : 1;
 }

@@ -1,4 +1,5 @@
-// `dsp info`: a map's size, resolution and cell counts.
+// `dsp info`: a map's size, resolution and cell counts, and how long reading it took.
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -10,13 +11,16 @@ namespace dsp::cli {
 namespace {
 
 int run_info(const std::string& path, const MemoryOptions& memory) {
+  const auto start = std::chrono::steady_clock::now();
   const OccupancyGrid grid = load_map(path, memory);
+  const std::chrono::duration<double> read_time = std::chrono::steady_clock::now() - start;
   const GridGeometry& g = grid.geometry();
   std::printf("%s: %s grid %d x %d x %d cells, resolution %g m, origin (%g, %g, %g) m\n",
               path.c_str(), g.is_2d() ? "2D" : "3D", g.size_x, g.size_y, g.size_z, g.resolution_m,
               g.origin_m.x, g.origin_m.y, g.origin_m.z);
   std::printf("cells: %zu free, %zu unknown, %zu occupied\n", grid.count(CellState::free),
               grid.count(CellState::unknown), grid.count(CellState::occupied));
+  std::printf("read in %.1f ms (file to grid)\n", read_time.count() * 1e3);
   std::printf(
       "planning on it takes about %.1f MB (the grid and its cost layer), plus about 8 "
       "bytes for every cell a search touches\n",
@@ -32,7 +36,8 @@ Command add_info_command(CLI::App& parent) {
     MemoryOptions memory;
   };
   auto o = std::make_shared<InfoOptions>();
-  CLI::App* info = parent.add_subcommand("info", "Print a map's size, resolution and cell counts");
+  CLI::App* info =
+      parent.add_subcommand("info", "Print a map's size, resolution, cell counts and read time");
   info->add_option("--map", o->map, "Map file")->required();
   add_memory_option(*info, o->memory);
   return Command{info, [o] { return run_info(o->map, o->memory); }};

@@ -177,6 +177,19 @@ TEST(Cli, InfoDescribesTheMap) {
   const Output r = run("info --map " + kData + "/movingai/2d/arena.map");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("2D grid 49 x 49 x 1 cells"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("read in "), std::string::npos) << r.out;
+}
+
+TEST(Cli, InfoReadsAnOctomapAndSaysHowLongItTook) {
+  const Output r = run("info --map " + kData + "/octomap/geb079.bt");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("3D grid"), std::string::npos) << r.out;
+  // "read in <milliseconds> ms (file to grid)": a number, whatever it is.
+  const std::size_t at = r.out.find("read in ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  double ms = -1.0;
+  EXPECT_EQ(std::sscanf(r.out.c_str() + at, "read in %lf ms", &ms), 1) << r.out;
+  EXPECT_GE(ms, 0.0);
 }
 
 // --max-memory bounds the search too: the grid fits, but a query that floods the map (its start
