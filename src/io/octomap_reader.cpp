@@ -395,19 +395,23 @@ struct FillVisitor {
 /// `count` unknown cells. Grids of a huge page or more are backed by transparent huge pages where
 /// the system grants them on request (Linux, THP mode "madvise"): filling fresh memory otherwise
 /// costs a page fault per 4 KiB, which on the project's virtual machine is most of a first read's
-/// time (33 MB: about 400 ms in 4 KiB pages, 20 ms in huge pages). The vector then reserves one
-/// huge page more than it needs, so that the last huge page lies inside it; that address space is
-/// never touched.
+/// time (33 MB: about 400 ms in 4 KiB pages, 20 ms in huge pages). A grid below 16 MiB reserves
+/// one huge page more than it needs, so that its last huge page lies inside the allocation (that
+/// address space is never touched); a larger one does not, its last partial huge page being a
+/// small share of it, and the extra reservation would push grids just below glibc's 32 MiB mmap
+/// threshold over it, where every read gets fresh pages instead of reusing the heap.
 std::vector<CellState> unknown_cells(std::size_t count) {
   std::vector<CellState> cells;
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   constexpr std::size_t kHugePage = std::size_t{2} << 20;
   if (count >= kHugePage) {
-    cells.reserve(count + kHugePage);  // allocated, not yet touched
+    const bool pad = count < 8 * kHugePage;
+    cells.reserve(pad ? count + kHugePage : count);  // allocated, not yet touched
     const auto begin = reinterpret_cast<std::uintptr_t>(cells.data());
     const std::uintptr_t first = (begin + kHugePage - 1) & ~(kHugePage - 1);
-    const std::uintptr_t last = (begin + count + kHugePage - 1) & ~(kHugePage - 1);
-    if (last > first && last <= begin + cells.capacity()) {
+    const std::uintptr_t last =
+        (begin + count + (pad ? kHugePage - 1 : 0)) & ~(kHugePage - 1);  // inside the capacity
+    if (last > first) {
       // Only a hint: nothing changes when it is refused.
       (void)madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
     }
