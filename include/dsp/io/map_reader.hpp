@@ -41,10 +41,13 @@ struct ReadOptions {
 [[nodiscard]] Result<OccupancyGrid> read_ros_map(const std::string& yaml_path,
                                                  const ReadOptions& options = {});
 
-/// OctoMap `.bt` (binary) or `.ot` (full) file through liboctomap: occupied leaves occupied, other
-/// known leaves free, everything absent unknown; pruned inner leaves cover all their voxels. The
-/// grid spans the tree's metric bounding box at the tree's resolution; cell (i, j, k) is the voxel
-/// whose OcTreeKey is key(bounding-box minimum) + (i, j, k).
+/// OctoMap `.bt` (binary) or `.ot` (full: OcTree, ColorOcTree, OcTreeStamped) file, decoded by
+/// dsp (no liboctomap; the grid liboctomap 1.9 would give): occupied leaves occupied, other known
+/// leaves free, everything absent unknown; pruned inner leaves cover all their voxels. The grid
+/// spans the tree's metric bounding box at the tree's resolution; cell (i, j, k) is the voxel
+/// whose OcTreeKey is key(bounding-box minimum) + (i, j, k). Costs the file's bytes and the grid,
+/// two passes over the node stream. decode_octomap_message() (dsp/io/octomap_message.hpp) reads
+/// the same streams from memory.
 [[nodiscard]] Result<OccupancyGrid> read_octomap(const std::string& path,
                                                  const ReadOptions& options = {});
 
