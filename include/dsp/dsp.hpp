@@ -5,4 +5,5 @@
 #include "dsp/geometry.hpp"
 #include "dsp/grid.hpp"
 #include "dsp/planner.hpp"
+#include "dsp/smooth.hpp"
 #include "dsp/status.hpp"
