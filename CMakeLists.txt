@@ -40,6 +40,7 @@ add_library(dsp_core
   src/geometry.cpp
   src/grid.cpp
   src/planner.cpp
+  src/smooth.cpp
   src/detail/cost_layer.cpp
   src/detail/dstar_lite.cpp
   src/detail/heuristic.cpp

@@ -24,6 +24,7 @@ dsp_add_test(dsp_core_tests "unit"
   core/cost_layer_test.cpp
   core/heuristic_test.cpp
   core/dstar_lite_test.cpp
+  core/smooth_test.cpp
 )
 # The planner's parts (src/detail) are tested directly.
 target_include_directories(dsp_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -35,6 +36,7 @@ dsp_add_test(dsp_property_tests "property"
   property/incremental_test.cpp
   property/map_update_test.cpp
   property/crossing_bound_test.cpp
+  property/smooth_property_test.cpp
 )
 
 # Readers, benchmark data and the command-line program.
