@@ -27,3 +27,14 @@ if(DSP_BUILD_TESTS)
   add_test(NAME StressCampaign.Quick COMMAND dsp_stress --quick)
   set_tests_properties(StressCampaign.Quick PROPERTIES LABELS "stress" TIMEOUT 900)
 endif()
+
+# The smoother (issue 12) over the shipped maps' scenarios: cost violations, length gain,
+# waypoints, time against the plan, Theta* as the any-angle yardstick. `--quick` is CI's smoke.
+add_executable(dsp_smooth_bench smooth_bench.cpp)
+target_link_libraries(dsp_smooth_bench PRIVATE dsp::core dsp::io)
+target_compile_definitions(dsp_smooth_bench PRIVATE DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+target_compile_options(dsp_smooth_bench PRIVATE ${DSP_WARNINGS})
+if(DSP_BUILD_TESTS)
+  add_test(NAME SmoothBench.Quick COMMAND dsp_smooth_bench --quick)
+  set_tests_properties(SmoothBench.Quick PROPERTIES LABELS "integration")
+endif()

@@ -59,9 +59,9 @@ namespace {
 constexpr std::int64_t kUnit = 1024;
 /// "Not above" allows this relative rounding (see the header).
 constexpr double kCostTolerance = 1e-12;
-/// Greedy: after this many consecutive shortcuts refused for their cost (not for an obstacle),
-/// the scan from an anchor stops.
-constexpr int kMaxCostMisses = 64;
+/// Vertex sliding: candidate positions tried per vertex and pass (shortest first), and passes.
+constexpr int kSlideTries = 6;
+constexpr int kSlidePasses = 3;
 /// Curve samples closer than this (cells) are refused as options (invalid_options).
 constexpr double kMinSpacingCells = 1.0 / 64.0;
 
@@ -116,17 +116,17 @@ class Tracer {
     std::array<std::int64_t, 3> hi{};
     double cmax = 0.0;
     // Both end points first: afterwards every coordinate lies inside the grid, which bounds
-    // the products below by 2^61.
-    point_box(a, lo, hi);
-    if (!visit(lo, hi, cmax))
-      return blocked(out);
-    point_box(b, lo, hi);
-    if (!visit(lo, hi, cmax))
-      return blocked(out);
+    // the products below by 2^61. An end point inside one cell (off every plane) needs only the
+    // range check: the piece of the segment next to it visits that cell.
+    out.length = distance(a, b);
+    for (const Lattice* e : {&a, &b}) {
+      point_box(*e, lo, hi);
+      if (!(lo == hi && out.length > 0.0 ? inside(lo) : visit(lo, hi, cmax)))
+        return blocked(out);
+    }
     std::array<std::int64_t, 3> d{};
     for (int k = 0; k < 3; ++k)
       d[k] = b[k] - a[k];
-    out.length = distance(a, b);
     if (out.length == 0.0)
       return out;
 
@@ -190,6 +190,7 @@ class Tracer {
       std::array<std::int64_t, 3> elo = plo;
       std::array<std::int64_t, 3> ehi = phi;
       std::array<bool, 3> crossing{};
+      int crossings = 0;
       for (int k = 0; k < 3; ++k) {
         if (d[k] == 0)
           continue;
@@ -197,11 +198,14 @@ class Tracer {
         const std::int64_t den = std::abs(d[k]);
         crossing[k] = num * best_den == best_num * den;
         if (crossing[k]) {
+          ++crossings;
           elo[k] = std::min(cell[k], cell[k] + step[k]);
           ehi[k] = std::max(cell[k], cell[k] + step[k]);
         }
       }
-      if (!visit(elo, ehi, cmax))
+      // Crossing one plane, the event's cells are those of the pieces before and after it;
+      // through an edge or a corner, it touches cells that neither piece is in.
+      if (crossings > 1 && !visit(elo, ehi, cmax))
         return blocked(out);
       for (int k = 0; k < 3; ++k) {
         if (crossing[k]) {
@@ -228,6 +232,11 @@ class Tracer {
     }
   }
 
+  [[nodiscard]] bool inside(const std::array<std::int64_t, 3>& c) const {
+    return c[0] >= 0 && c[1] >= 0 && c[2] >= 0 && c[0] < size_[0] && c[1] < size_[1] &&
+           c[2] < size_[2];
+  }
+
   /// Visits the box [lo, hi] of cells: false when one is outside the grid or occupied;
   /// otherwise raises cmax to the highest C among them.
   bool visit(const std::array<std::int64_t, 3>& lo, const std::array<std::int64_t, 3>& hi,
@@ -235,6 +244,15 @@ class Tracer {
     for (int k = 0; k < 3; ++k) {
       if (lo[k] < 0 || hi[k] >= size_[k])
         return false;
+    }
+    if (lo == hi) {  // one cell: the open pieces of a segment off the planes
+      const double c =
+          cost_(Cell{static_cast<std::int32_t>(lo[0]), static_cast<std::int32_t>(lo[1]),
+                     static_cast<std::int32_t>(lo[2])});
+      if (!(c < std::numeric_limits<double>::infinity()))
+        return false;
+      cmax = std::max(cmax, c);
+      return true;
     }
     for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
       for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
@@ -336,14 +354,13 @@ class Smoother {
     }
     r.input_cost = prefix_[n - 1];
 
-    std::vector<std::size_t> all(n);
-    std::iota(all.begin(), all.end(), std::size_t{0});
-    std::vector<std::size_t> idx = greedy(all);
-    slide(idx);
+    std::vector<std::size_t> idx = greedy(n, [](std::size_t i) { return i; });
+    if (options_.refine)
+      slide(idx);
     // Fixed point: greedy over the polyline's own vertices until nothing more can be dropped
     // (re-smoothing the result therefore returns it unchanged).
-    for (;;) {
-      std::vector<std::size_t> again = greedy(idx);
+    while (options_.refine) {
+      std::vector<std::size_t> again = greedy(idx.size(), [&idx](std::size_t i) { return idx[i]; });
       if (again.size() == idx.size())
         break;
       idx = std::move(again);
@@ -387,37 +404,50 @@ class Smoother {
     return t.free && t.within;
   }
 
-  /// Farthest-visible shortcuts over the candidate vertices `cand` (increasing path indices):
-  /// from each anchor, the farthest candidate reachable by a free segment within budget, the
-  /// scan stopping at the first blocked segment (or after kMaxCostMisses refused for cost).
-  std::vector<std::size_t> greedy(const std::vector<std::size_t>& cand) const {
-    std::vector<std::size_t> out{cand.front()};
+  /// Farthest-visible shortcuts over the candidate vertices cand(0..count-1) (increasing path
+  /// indices):
+  /// from each anchor a, the shortcut a -> a+2 is tried, then ever farther ones at doubling
+  /// distances (a+3, a+5, a+9, ...) until one fails (blocked or over budget); a bisection
+  /// between the last that passed and the first that failed then finds the farthest passing
+  /// one on that stretch. Only checked shortcuts are taken, so the result is always valid;
+  /// O(log span) traces per anchor where a linear scan would need O(span).
+  template <class Cand>
+  std::vector<std::size_t> greedy(std::size_t count, Cand cand) const {
+    std::vector<std::size_t> out{cand(0)};
+    const std::size_t last = count - 1;
     std::size_t a = 0;
-    while (a + 1 < cand.size()) {
-      std::size_t best = a + 1;
-      int misses = 0;
-      for (std::size_t b = a + 2; b < cand.size(); ++b) {
-        const Trace t = segment(cand[a], cand[b]);
-        if (!t.free)
-          break;
-        if (t.within) {
-          best = b;
-          misses = 0;
-        } else if (++misses > kMaxCostMisses) {
+    while (a < last) {
+      std::size_t good = a + 1;  // a neighbour step of the input always passes
+      std::size_t bad = last + 1;
+      for (std::size_t step = 1; good < last;) {
+        const std::size_t b = std::min(a + 1 + step, last);
+        if (shortcut_ok(cand(a), cand(b))) {
+          good = b;
+          step *= 2;
+        } else {
+          bad = b;
           break;
         }
       }
-      out.push_back(cand[best]);
-      a = best;
+      while (bad <= last && bad - good > 1) {
+        const std::size_t mid = good + (bad - good) / 2;
+        if (shortcut_ok(cand(a), cand(mid)))
+          good = mid;
+        else
+          bad = mid;
+      }
+      out.push_back(cand(good));
+      a = good;
     }
     return out;
   }
 
   /// Moves each interior vertex to the path cell between its neighbours that makes the two
-  /// segments shortest while both stay free and within budget; repeats while it gains.
+  /// segments shortest while both stay free and within budget (the kSlideTries shortest
+  /// candidates are tried); repeats while it gains, at most kSlidePasses times.
   void slide(std::vector<std::size_t>& idx) const {
     std::vector<std::pair<double, std::size_t>> order;
-    for (int pass = 0; pass < 8; ++pass) {
+    for (int pass = 0; pass < kSlidePasses; ++pass) {
       bool changed = false;
       for (std::size_t k = 1; k + 1 < idx.size(); ++k) {
         const std::size_t prev = idx[k - 1];
@@ -430,12 +460,15 @@ class Smoother {
             order.emplace_back(len, q);
         }
         std::sort(order.begin(), order.end());
+        int tries = 0;
         for (const auto& [len, q] : order) {
           if (shortcut_ok(prev, q) && shortcut_ok(q, next)) {
             idx[k] = q;
             changed = true;
             break;
           }
+          if (++tries == kSlideTries)
+            break;
         }
       }
       if (!changed)

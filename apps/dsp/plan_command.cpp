@@ -32,7 +32,31 @@ struct PlanOptions {
   std::string updates;
   bool from_scratch = false;
   bool crossing_bound = false;
+  std::string smooth;  ///< "", "polyline" or "curve"
+  double smooth_spacing_m = 0.0;
 };
+
+/// --smooth / --smooth-spacing as options of dsp::smooth, or nullopt without --smooth.
+std::optional<SmoothOptions> smooth_options(const std::string& kind, double spacing_m) {
+  if (kind.empty()) {
+    if (spacing_m != 0.0)
+      throw UsageError{"--smooth-spacing needs --smooth curve"};
+    return std::nullopt;
+  }
+  SmoothOptions s;
+  if (kind == "polyline")
+    s.kind = SmoothKind::polyline;
+  else if (kind == "curve")
+    s.kind = SmoothKind::curve;
+  else
+    throw UsageError{"--smooth: expected 'polyline' or 'curve', got '" + kind + "'"};
+  if (spacing_m != 0.0 && s.kind != SmoothKind::curve)
+    throw UsageError{"--smooth-spacing needs --smooth curve"};
+  s.spacing_m = spacing_m;
+  if (!s.valid())
+    throw UsageError{"--smooth-spacing: expected a finite number of metres >= 0 (0: one cell)"};
+  return s;
+}
 
 /// Sums over the queries of one stage.
 struct StageTotals {
@@ -53,7 +77,7 @@ struct StageTotals {
 /// One query's result as a JSON line or a line of text, newline included.
 std::string format_result(const dsp::io::Query& q, std::size_t index, const PlanResult& r,
                           bool three_d, bool json, std::optional<std::size_t> stage,
-                          double update_s) {
+                          double update_s, const SmoothResult* smoothed) {
   if (json) {
     dsp::io::QueryInfo info;
     info.index = index;
@@ -64,6 +88,7 @@ std::string format_result(const dsp::io::Query& q, std::size_t index, const Plan
     info.stage = stage;
     if (stage && *stage > 0)
       info.update_time_s = update_s;
+    info.smoothed = smoothed;
     return dsp::io::to_json_line(r, info) + "\n";
   }
   std::ostringstream os;
@@ -87,6 +112,21 @@ std::string format_result(const dsp::io::Query& q, std::size_t index, const Plan
   os << buf;
   if (r.stats.safety_restarts > 0)
     os << ", " << r.stats.safety_restarts << " safety-net restart(s) of a runaway repair";
+  if (smoothed != nullptr && r.ok()) {
+    if (smoothed->ok()) {
+      std::snprintf(buf, sizeof buf,
+                    "; smoothed %s: cost %.6f, length %.6f cells (%.3f m), %zu vertices "
+                    "(grid: cost %.6f, length %.3f m)",
+                    std::string(to_string(smoothed->kind)).c_str(), smoothed->cost,
+                    smoothed->length_cells, smoothed->length_m, smoothed->vertices.size(), r.cost,
+                    r.length_m);
+      os << buf;
+      if (smoothed->kind == SmoothKind::curve && smoothed->curve_fallbacks > 0)
+        os << ", " << smoothed->curve_fallbacks << " segment(s) kept straight";
+    } else {
+      os << "; smoothing failed: " << to_string(smoothed->status);
+    }
+  }
   os << '\n';
   return os.str();
 }
@@ -114,6 +154,7 @@ int run_plan(const PlanOptions& o) {
     throw UsageError{"--output: expected 'text' or 'json', got '" + o.output + "'"};
   }
   const CostParams params = to_params(o.cost);
+  const std::optional<SmoothOptions> smoothing = smooth_options(o.smooth, o.smooth_spacing_m);
 
   OccupancyGrid map = load_map(o.map, o.memory);
   const GridGeometry geo = map.geometry();
@@ -178,11 +219,15 @@ int run_plan(const PlanOptions& o) {
   std::vector<StageTotals> totals(stages);
   // The lines of every stage: printed stage by stage, each query in input order.
   std::vector<std::vector<std::string>> lines(stages, std::vector<std::string>(queries.size()));
-  const auto record = [&](std::size_t stage, std::size_t i, const PlanResult& r, double update_s) {
+  const auto record = [&](std::size_t stage, std::size_t i, const PlanResult& r, double update_s,
+                          const Planner& p) {
     totals[stage].add(r, update_s, queries[i].optimal_length);
-    lines[stage][i] =
-        format_result(queries[i], i, r, three_d, json,
-                      staged ? std::optional<std::size_t>(stage) : std::nullopt, update_s);
+    std::optional<SmoothResult> smoothed;
+    if (smoothing && r.ok())
+      smoothed = smooth(p, r.cells, *smoothing);
+    lines[stage][i] = format_result(queries[i], i, r, three_d, json,
+                                    staged ? std::optional<std::size_t>(stage) : std::nullopt,
+                                    update_s, smoothing ? &*smoothed : nullptr);
     if (!staged) {  // a single stage streams
       std::fputs(lines[stage][i].c_str(), stdout);
       lines[stage][i].clear();
@@ -205,17 +250,20 @@ int run_plan(const PlanOptions& o) {
     for (std::size_t i = 0; i < queries.size(); ++i) {
       const dsp::io::Query& q = queries[i];
       if (!staged) {  // consecutive queries to one goal share its search tree
-        record(0, i, planner.plan(q.start, q.goal, make_stop()), 0.0);
+        const PlanResult r = planner.plan(q.start, q.goal, make_stop());
+        record(0, i, r, 0.0, planner);
         continue;
       }
       Planner p = planner;
-      record(0, i, p.plan(q.start, q.goal, make_stop()), 0.0);
+      const PlanResult r0 = p.plan(q.start, q.goal, make_stop());
+      record(0, i, r0, 0.0, p);
       for (std::size_t k = 0; k < batches.size(); ++k) {
         const auto t0 = std::chrono::steady_clock::now();
         if (p.update_cells(batches[k]) != Status::ok)
           throw UsageError{o.updates + ": batch " + std::to_string(k + 1) + " was refused"};
         const double update_s = seconds_since(t0);
-        record(k + 1, i, p.plan(make_stop()), update_s);
+        const PlanResult rk = p.plan(make_stop());
+        record(k + 1, i, rk, update_s, p);
       }
     }
   } else {
@@ -237,7 +285,8 @@ int run_plan(const PlanOptions& o) {
       for (std::size_t i = 0; i < queries.size(); ++i) {
         const dsp::io::Query& q = queries[i];
         (void)planner.set_goal(q.goal);  // a fresh search even when the goal repeats
-        record(stage, i, planner.plan(q.start, q.goal, make_stop()), update_s);
+        const PlanResult r = planner.plan(q.start, q.goal, make_stop());
+        record(stage, i, r, update_s, planner);
       }
     }
   }
@@ -300,6 +349,14 @@ Command add_plan_command(CLI::App& parent) {
                  "Count in the heuristic the unknown cells a path must cross (a breadth-first "
                  "search from the goal, a byte per cell): for goals behind unknown space, whose "
                  "searches otherwise expand every free cell on the goal's side");
+  plan->add_option("--smooth", o->smooth,
+                   "Also smooth every path: polyline (any-angle shortcuts through the path's cell "
+                   "centres) or curve (a centripetal Catmull-Rom spline through them); both never "
+                   "touch an occupied cell and never cost more than the grid path (JSON key "
+                   "\"smoothed\")");
+  plan->add_option("--smooth-spacing", o->smooth_spacing_m,
+                   "With --smooth curve: distance between curve samples, metres (0: one cell)")
+      ->capture_default_str();
   plan->add_flag("--from-scratch", o->from_scratch,
                  "With --updates: plan every stage with a new planner and a fresh search (the "
                  "baseline for the incremental replanning)");

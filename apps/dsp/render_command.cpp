@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 #include <new>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -26,7 +27,13 @@ struct RenderCliOptions {
   PictureOptions picture;
   CostOptions cost;
   MemoryOptions memory;
+  std::string smooth;  ///< "", "polyline" or "curve": also draw the planned path smoothed
+  double smooth_spacing_m = 0.0;
 };
+
+/// The colour of smoothed paths: drawn over their grid path, in a colour no grid path gets
+/// first.
+constexpr dsp::io::Rgb kSmoothedRgb{20, 170, 60};
 
 /// The successful paths of a `dsp plan --output json` file, checked against the map.
 std::vector<dsp::io::RenderPath> read_paths(const std::string& file, const std::string& map,
@@ -51,6 +58,17 @@ std::vector<dsp::io::RenderPath> read_paths(const std::string& file, const std::
     p.colour = dsp::io::path_colour(first_colour + paths.size());
     p.label = where;
     paths.push_back(std::move(p));
+    if (!line.smoothed.empty()) {
+      dsp::io::RenderPath q;
+      q.line = line.smoothed;
+      if (!three_d) {
+        for (GridPoint& v : q.line)
+          v.z = 0.5;  // [x, y] vertices of a 2D grid
+      }
+      q.colour = kSmoothedRgb;
+      q.label = where + " smoothed " + line.smoothed_kind;
+      paths.push_back(std::move(q));
+    }
   }
   return paths;
 }
@@ -67,6 +85,26 @@ int run_render(const RenderCliOptions& o) {
                                : "--start is missing (--goal needs it)"};
   check_picture_options(o.picture);
   const CostParams params = to_params(o.cost);
+  std::optional<SmoothOptions> smoothing;
+  if (!o.smooth.empty()) {
+    if (!has_start)
+      throw UsageError{
+          "--smooth smooths the path planned from --start to --goal: give them "
+          "(paths read with --paths are drawn with their own \"smoothed\" object)"};
+    SmoothOptions so;
+    if (o.smooth == "polyline")
+      so.kind = SmoothKind::polyline;
+    else if (o.smooth == "curve")
+      so.kind = SmoothKind::curve;
+    else
+      throw UsageError{"--smooth: expected 'polyline' or 'curve', got '" + o.smooth + "'"};
+    so.spacing_m = o.smooth_spacing_m;
+    if (!so.valid())
+      throw UsageError{"--smooth-spacing: expected a finite number of metres >= 0 (0: one cell)"};
+    smoothing = so;
+  } else if (o.smooth_spacing_m != 0.0) {
+    throw UsageError{"--smooth-spacing needs --smooth curve"};
+  }
 
   OccupancyGrid map = load_map(o.map, o.memory);
   const GridGeometry geo = map.geometry();
@@ -102,6 +140,16 @@ int run_render(const RenderCliOptions& o) {
                 << " (start and goal marked, no path drawn)\n";
     }
     paths.insert(paths.begin(), std::move(p));
+    if (smoothing && r.ok()) {
+      const SmoothResult sm = smooth(planner, r.cells, *smoothing);
+      if (!sm.ok())
+        throw UsageError{"smoothing the planned path failed: " + std::string(to_string(sm.status))};
+      dsp::io::RenderPath q;
+      q.line = sm.vertices;
+      q.colour = kSmoothedRgb;
+      q.label = "smoothed " + std::string(to_string(sm.kind));
+      paths.insert(paths.begin() + 1, std::move(q));
+    }
   }
 
   const std::string said = write_pictures(*grid, paths, o.out, o.picture, o.map, params);
@@ -114,7 +162,9 @@ int run_render(const RenderCliOptions& o) {
 Command add_render_command(CLI::App& parent) {
   auto o = std::make_shared<RenderCliOptions>();
   CLI::App* app = parent.add_subcommand(
-      "render", "Draw a map (2D, or a top-down view of a 3D map) and paths into a PNG image");
+      "render",
+      "Draw a map (2D, or a top-down view of a 3D map) and paths into a PNG image; smoothed paths "
+      "(dsp plan --smooth) are drawn in green over their grid path");
   app->add_option("--map", o->map,
                   "Map file: .map, .3dmap (Moving AI), .yaml (ROS map_server), .bt/.ot (OctoMap)")
       ->required();
@@ -125,6 +175,11 @@ Command add_render_command(CLI::App& parent) {
   app->add_option("--goal", o->goal, "... to this cell X,Y or X,Y,Z");
   app->add_option("--start-world", o->start_world, "Start position x,y[,z] in metres");
   app->add_option("--goal-world", o->goal_world, "Goal position x,y[,z] in metres");
+  app->add_option("--smooth", o->smooth,
+                  "With --start/--goal: also draw the path smoothed, polyline or curve (green)");
+  app->add_option("--smooth-spacing", o->smooth_spacing_m,
+                  "With --smooth curve: distance between curve samples, metres (0: one cell)")
+      ->capture_default_str();
   add_picture_options(*app, o->picture);
   add_cost_options(*app, o->cost);
   add_memory_option(*app, o->memory);

@@ -31,6 +31,8 @@ struct SimulateOptions {
   std::string output = "text";
   std::string render;  ///< PNG of the robot's final map with the travelled and planned paths
   PictureOptions picture;
+  std::string smooth;  ///< "", "polyline" or "curve": smooth the travelled path
+  double smooth_spacing_m = 0.0;
 };
 
 nlohmann::ordered_json cell_json(const Cell& c, bool three_d) {
@@ -63,6 +65,22 @@ int run_simulate(const SimulateOptions& o) {
   check_endpoint_flags(o.goal, o.goal_world, "goal", true);
   const CostParams params = to_params(o.cost);
   check_picture_options(o.picture);
+  std::optional<SmoothOptions> smoothing;
+  if (!o.smooth.empty()) {
+    SmoothOptions so;
+    if (o.smooth == "polyline")
+      so.kind = SmoothKind::polyline;
+    else if (o.smooth == "curve")
+      so.kind = SmoothKind::curve;
+    else
+      throw UsageError{"--smooth: expected 'polyline' or 'curve', got '" + o.smooth + "'"};
+    so.spacing_m = o.smooth_spacing_m;
+    if (!so.valid())
+      throw UsageError{"--smooth-spacing: expected a finite number of metres >= 0 (0: one cell)"};
+    smoothing = so;
+  } else if (o.smooth_spacing_m != 0.0) {
+    throw UsageError{"--smooth-spacing needs --smooth curve"};
+  }
 
   const OccupancyGrid truth = load_map(o.truth, o.memory);
   const GridGeometry& geo = truth.geometry();
@@ -130,6 +148,13 @@ int run_simulate(const SimulateOptions& o) {
     throw UsageError{r.message};
 
   const Cell end = r.trajectory.back();
+  // --smooth: the travelled cells smoothed over the robot's final map with the mission's cost
+  // parameters (what a robot following shortcuts of the same cells would travel).
+  std::optional<SmoothResult> smoothed;
+  if (smoothing) {
+    const std::vector<double> costs = cell_costs(r.final_map, r.params);
+    smoothed = smooth(CostView{geo, costs}, r.trajectory, *smoothing);
+  }
   std::string pictures;
   if (!o.render.empty() || !o.picture.ply.empty()) {
     // The robot's final map; the first plan, the last plan when the robot did not arrive, and
@@ -137,10 +162,17 @@ int run_simulate(const SimulateOptions& o) {
     // Drawn in this order, so the travelled path lies on top.
     std::vector<dsp::io::RenderPath> paths;
     if (r.first_path.size() > 1)
-      paths.push_back({r.first_path, dsp::io::path_colour(1), "first plan", true});
+      paths.push_back({r.first_path, dsp::io::path_colour(1), "first plan", true, {}});
     if (r.status != sim::MissionStatus::reached && r.last_path.size() > 1)
-      paths.push_back({r.last_path, dsp::io::path_colour(2), "last plan", true});
-    paths.push_back({r.trajectory, dsp::io::path_colour(0), "travelled", true});
+      paths.push_back({r.last_path, dsp::io::path_colour(2), "last plan", true, {}});
+    paths.push_back({r.trajectory, dsp::io::path_colour(0), "travelled", true, {}});
+    if (smoothed && smoothed->ok()) {
+      dsp::io::RenderPath q;
+      q.line = smoothed->vertices;
+      q.colour = dsp::io::Rgb{20, 170, 60};
+      q.label = "travelled, smoothed";
+      paths.push_back(std::move(q));
+    }
     pictures = write_pictures(r.final_map, paths, o.render, o.picture, o.truth, r.params);
   }
   if (json) {
@@ -169,6 +201,16 @@ int run_simulate(const SimulateOptions& o) {
         {"plans_through_obstacles", r.plans_through_obstacles},
         {"max_obstacle_cells_on_plan", r.max_obstacle_cells_on_plan},
     };
+    if (smoothed) {
+      summary["smoothed_status"] = std::string(to_string(smoothed->status));
+      summary["smoothed_kind"] = std::string(to_string(smoothed->kind));
+      summary["smoothed_travelled"] = smoothed->ok()
+                                          ? nlohmann::ordered_json(smoothed->length_cells)
+                                          : nlohmann::ordered_json(nullptr);
+      summary["smoothed_travelled_m"] = smoothed->ok() ? nlohmann::ordered_json(smoothed->length_m)
+                                                       : nlohmann::ordered_json(nullptr);
+      summary["smoothed_vertices"] = smoothed->vertices.size();
+    }
     if (!o.render.empty())
       summary["render"] = o.render;
     if (!o.picture.ply.empty())
@@ -184,6 +226,16 @@ int run_simulate(const SimulateOptions& o) {
       std::string(to_string(r.status)).c_str(), cell_text(end, three_d).c_str(),
       static_cast<long long>(r.steps), r.travelled, r.travelled * geo.resolution_m,
       static_cast<long long>(r.collisions));
+  if (smoothed && smoothed->ok()) {
+    std::printf(
+        "smoothed (%s) travelled %.3f cells (%.3f m), %zu vertices, cost %.6f (cells: "
+        "%.6f)\n",
+        std::string(to_string(smoothed->kind)).c_str(), smoothed->length_cells, smoothed->length_m,
+        smoothed->vertices.size(), smoothed->cost, smoothed->input_cost);
+  } else if (smoothed) {
+    std::printf("smoothing the travelled path failed: %s\n",
+                std::string(to_string(smoothed->status)).c_str());
+  }
   std::printf("%zu replans: median %.3f ms, max %.3f ms, %llu expansions in all\n", r.replans,
               r.replan_time_median_s * 1e3, r.replan_time_max_s * 1e3,
               static_cast<unsigned long long>(r.expansions));
@@ -238,6 +290,12 @@ Command add_simulate_command(CLI::App& parent) {
                   "Write a PNG of the robot's final map (2D; a top-down view of 3D maps) with the "
                   "travelled path, the first plan and, unless the goal was reached, the last one");
   add_picture_options(*app, o->picture);
+  app->add_option("--smooth", o->smooth,
+                  "Also report the travelled path smoothed over the robot's final map: polyline "
+                  "or curve (and draw it with --render)");
+  app->add_option("--smooth-spacing", o->smooth_spacing_m,
+                  "With --smooth curve: distance between curve samples, metres (0: one cell)")
+      ->capture_default_str();
   return Command{app, [o] { return run_simulate(*o); }};
 }
 

@@ -64,6 +64,10 @@ struct SmoothOptions {
   /// Curve only: distance between consecutive samples along each curve piece, metres; 0 means
   /// one cell (the grid's resolution). Must be finite and >= 0.
   double spacing_m = 0.0;
+  /// false: greedy farthest-visible shortcuts only, without the vertex sliding and the fixed
+  /// point that follow (the benchmark measures what they gain; re-smoothing such a polyline may
+  /// shorten it further).
+  bool refine = true;
 
   /// true when spacing_m is finite and >= 0.
   [[nodiscard]] bool valid() const;

@@ -1,5 +1,6 @@
 #include "dsp/io/path_reader.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -33,6 +34,35 @@ bool to_cell(const nlohmann::json& j, Cell& c, std::size_t& arity) {
   c = Cell{v[0], v[1], v[2]};
   arity = j.size();
   return true;
+}
+
+/// The "smoothed" object of a line into p; an error message, or empty.
+std::string read_smoothed(const nlohmann::json& j, std::size_t arity, PathLine& p) {
+  if (j.is_null())
+    return {};
+  if (!j.is_object())
+    return "\"smoothed\" is not an object";
+  const auto kind = j.find("kind");
+  if (kind == j.end() || !kind->is_string())
+    return "\"smoothed\" without a string \"kind\"";
+  const auto cells = j.find("cells_xyz");
+  if (cells == j.end() || !cells->is_array())
+    return "\"smoothed\" without a \"cells_xyz\" array";
+  p.smoothed_kind = kind->get<std::string>();
+  for (std::size_t k = 0; k < cells->size(); ++k) {
+    const nlohmann::json& v = (*cells)[k];
+    if (!v.is_array() || v.size() != (arity == 0 ? v.size() : arity) ||
+        (v.size() != 2 && v.size() != 3))
+      return "smoothed vertex " + std::to_string(k) + " is not [x, y] or [x, y, z] like the cells";
+    double x[3] = {0.0, 0.0, 0.5};
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
+        return "smoothed vertex " + std::to_string(k) + " has a coordinate that is not a number";
+      x[i] = v[i].get<double>();
+    }
+    p.smoothed.push_back({x[0], x[1], x[2]});
+  }
+  return {};
 }
 
 Result<std::vector<PathLine>> parse_unguarded(std::string_view text, const std::string& path) {
@@ -75,6 +105,10 @@ Result<std::vector<PathLine>> parse_unguarded(std::string_view text, const std::
       p.cells.push_back(c);
     }
     p.three_d = arity == 3;
+    if (const auto sm = j.find("smoothed"); sm != j.end()) {
+      if (std::string why = read_smoothed(*sm, arity, p); !why.empty())
+        return R::failure(detail::line_error(path, n, why));
+    }
     paths.push_back(std::move(p));
   }
   return paths;

@@ -15,6 +15,26 @@ nlohmann::ordered_json point_json(const Point& p, bool three_d) {
                  : nlohmann::ordered_json::array({p.x, p.y});
 }
 
+nlohmann::ordered_json smoothed_json(const SmoothResult& r, bool three_d) {
+  if (!r.ok())
+    return nullptr;
+  nlohmann::ordered_json j;
+  j["kind"] = std::string(to_string(r.kind));
+  nlohmann::ordered_json points = nlohmann::ordered_json::array();
+  for (const Point& p : r.points)
+    points.push_back(point_json(p, three_d));
+  nlohmann::ordered_json cells = nlohmann::ordered_json::array();
+  for (const GridPoint& v : r.vertices) {
+    cells.push_back(three_d ? nlohmann::ordered_json::array({v.x, v.y, v.z})
+                            : nlohmann::ordered_json::array({v.x, v.y}));
+  }
+  j["points"] = std::move(points);
+  j["cells_xyz"] = std::move(cells);
+  j["cost"] = r.cost;
+  j["length_m"] = r.length_m;
+  return j;
+}
+
 }  // namespace
 
 std::string to_json_line(const PlanResult& result, const QueryInfo& query) {
@@ -50,6 +70,9 @@ std::string to_json_line(const PlanResult& result, const QueryInfo& query) {
     j["stage"] = *query.stage;
   if (query.update_time_s)
     j["update_time_s"] = *query.update_time_s;
+  if (query.smoothed != nullptr)
+    j["smoothed"] = result.ok() ? smoothed_json(*query.smoothed, query.three_d)
+                                : nlohmann::ordered_json(nullptr);
   return j.dump();
 }
 

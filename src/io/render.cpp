@@ -62,6 +62,15 @@ std::string check_paths(const GridGeometry& g, const std::vector<RenderPath>& pa
       return who + ": cell " + cell_text(c, !g.is_2d() || c.z != 0) + " is outside the grid of " +
              size_text(g);
     }
+    for (const GridPoint& v : paths[i].line) {
+      if (v.x >= 0.0 && v.y >= 0.0 && v.z >= 0.0 && v.x <= g.size_x && v.y <= g.size_y &&
+          v.z <= g.size_z)
+        continue;
+      std::string who = "path " + std::to_string(i);
+      if (!paths[i].label.empty())
+        who += " (" + detail::single_line(paths[i].label) + ")";
+      return who + ": a smoothed vertex lies outside the grid of " + size_text(g);
+    }
   }
   return {};
 }
@@ -272,8 +281,22 @@ Result<RgbImage> render_map(const OccupancyGrid& grid, const std::vector<RenderP
       return (o.flip_y ? g.size_y - 1 - c.y : c.y) * s + s / 2;
     };
     const std::int32_t half_width = line_width_px(s) / 2;
+    // Pixel of a continuous point (cell units): a cell centre maps to centre_x / centre_y.
+    const auto clamp_px = [](double v, std::int32_t n) {
+      return static_cast<std::int32_t>(std::clamp(std::floor(v), 0.0, static_cast<double>(n - 1)));
+    };
+    const auto point_x = [&](const GridPoint& v) { return clamp_px(v.x * s, g.size_x * s); };
+    const auto point_y = [&](const GridPoint& v) {
+      return clamp_px((o.flip_y ? g.size_y - v.y : v.y) * s, g.size_y * s);
+    };
     for (const RenderPath& path : paths) {
       if (!path.draw_line)
+        continue;
+      for (std::size_t i = 0; i + 1 < path.line.size(); ++i) {
+        draw_line(img, point_x(path.line[i]), point_y(path.line[i]), point_x(path.line[i + 1]),
+                  point_y(path.line[i + 1]), half_width, path.colour);
+      }
+      if (!path.line.empty())
         continue;
       for (std::size_t i = 0; i < path.cells.size(); ++i) {
         const Cell& a = path.cells[i];
@@ -314,7 +337,7 @@ Result<std::size_t> write_ply(const std::string& path, const OccupancyGrid& grid
   if (options.include_unknown)
     count += grid.count(CellState::unknown);
   for (const RenderPath& p : paths)
-    count += p.cells.size();
+    count += p.cells.size() + p.line.size();
   if (count > kMaxPlyVertices) {
     return R::failure(detail::file_error(path, std::to_string(count) +
                                                    " points are too many (at most " +
@@ -346,7 +369,11 @@ Result<std::size_t> write_ply(const std::string& path, const OccupancyGrid& grid
     for (std::size_t i = 0; i < paths.size(); ++i) {
       const Rgb& c = paths[i].colour;
       buf += "comment path " + std::to_string(i) + ": " + std::to_string(paths[i].cells.size()) +
-             " cells, colour " + std::to_string(c.r) + " " + std::to_string(c.g) + " " +
+             " cells" +
+             (paths[i].line.empty()
+                  ? std::string()
+                  : " and " + std::to_string(paths[i].line.size()) + " smoothed vertices") +
+             ", colour " + std::to_string(c.r) + " " + std::to_string(c.g) + " " +
              std::to_string(c.b);
       if (!paths[i].label.empty())
         buf += ", " + detail::single_line(paths[i].label);
@@ -373,6 +400,13 @@ Result<std::size_t> write_ply(const std::string& path, const OccupancyGrid& grid
     for (const RenderPath& p : paths) {
       for (const Cell& c : p.cells) {
         append_vertex(buf, g.to_world(c), p.colour);
+        if (buf.size() >= kChunk)
+          flush();
+      }
+      for (const GridPoint& v : p.line) {
+        const Point w{g.origin_m.x + v.x * g.resolution_m, g.origin_m.y + v.y * g.resolution_m,
+                      g.origin_m.z + v.z * g.resolution_m};
+        append_vertex(buf, w, p.colour);
         if (buf.size() >= kChunk)
           flush();
       }

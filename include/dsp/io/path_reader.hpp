@@ -7,6 +7,7 @@
 
 #include "dsp/geometry.hpp"
 #include "dsp/io/result.hpp"
+#include "dsp/smooth.hpp"
 
 namespace dsp::io {
 
@@ -15,6 +16,10 @@ struct PathLine {
   std::size_t line = 0;  ///< 1-based line number in the file
   std::vector<Cell> cells;
   bool three_d = false;  ///< the cells were written as [x, y, z] (else [x, y], z = 0)
+  /// The line's "smoothed" object (dsp plan --smooth): its "kind" and "cells_xyz" vertices in
+  /// continuous cell units (z = 0.5 when written as [x, y]); empty without one (or null).
+  std::string smoothed_kind;
+  std::vector<GridPoint> smoothed;
 };
 
 /// The paths of a JSON-lines file, in file order. Each non-blank line must be a JSON object.
@@ -22,6 +27,8 @@ struct PathLine {
 /// object with "cells" needs a string "status", and only those with status "ok" are returned.
 /// Their "cells" must be an array of [x, y] or [x, y, z] integer arrays (32-bit, one arity per
 /// line); an empty array gives a PathLine without cells. Cells are not checked against any map.
+/// An optional "smoothed" object needs a string "kind" and "cells_xyz", an array of finite
+/// [x, y] or [x, y, z] numbers of the cells' arity.
 /// Fails with "path: line N: ..." on the first bad line, or "path: ..." when the file cannot be
 /// read.
 [[nodiscard]] Result<std::vector<PathLine>> read_path_lines(const std::string& path);

@@ -42,6 +42,7 @@
 #include "dsp/grid.hpp"
 #include "dsp/io/image.hpp"
 #include "dsp/io/result.hpp"
+#include "dsp/smooth.hpp"
 
 namespace dsp::io {
 
@@ -64,6 +65,10 @@ struct RenderPath {
   Rgb colour{0, 114, 255};
   std::string label;      ///< optional; written as a comment by write_ply, not drawn
   bool draw_line = true;  ///< false: only the start and goal markers (e.g. a failed plan)
+  /// A smoothed path (dsp::smooth): when not empty, the line joins these points (continuous
+  /// cell units, each within [0, size] on every axis) instead of the cells' centres, and a PLY
+  /// gets one point per vertex. `cells` may then be empty (no markers).
+  std::vector<GridPoint> line;
 };
 
 struct RenderOptions {
