@@ -70,7 +70,7 @@ dsp_add_test(dsp_benchmark_data_tests "slow"
 
 if(DSP_BUILD_APP)
   dsp_add_test(dsp_cli_tests "integration" integration/cli_test.cpp integration/updates_cli_test.cpp integration/bad_input_test.cpp
-  integration/render_cli_test.cpp integration/simulate_cli_test.cpp)
+  integration/render_cli_test.cpp integration/simulate_cli_test.cpp integration/smooth_cli_test.cpp)
   target_link_libraries(dsp_cli_tests PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(dsp_cli_tests PRIVATE DSP_BINARY="$<TARGET_FILE:dsp>")
   add_dependencies(dsp_cli_tests dsp)
