@@ -285,7 +285,8 @@ int main(int argc, char** argv) {
       "| map | plans | cost violations | length gain greedy / refined / curve | cost gain | "
       "cells / vertices (mean of ratios; ratio of sums) | smoothing / plan time, median "
       "(polyline; curve) | plan, smoothing median ms | curve pieces kept | vs Theta* (polyline; "
-      "grid), n |\n|---|---|---|---|---|---|---|---|---|---|\n");
+      "grid), n | greedy only / plan time, median "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::size_t total_violations = 0;
   std::size_t total_failures = 0;
   for (const Entry& e : entries(quick)) {

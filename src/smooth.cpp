@@ -151,28 +151,35 @@ class Tracer {
         step[k] = -1;
       }
     }
+    // The moving axes, and for each the distance (lattice units) from a to its next plane
+    // along the axis: the crossing parameter is t = num / den.
+    std::array<int, 3> axes{};
+    int moving = 0;
+    std::array<std::int64_t, 3> num{};
+    std::array<std::int64_t, 3> den{};
+    for (int k = 0; k < 3; ++k) {
+      if (d[k] == 0)
+        continue;
+      axes[moving++] = k;
+      num[k] = std::abs(next[k] * kUnit - a[k]);
+      den[k] = std::abs(d[k]);
+    }
+    std::array<std::int64_t, 3> plo = lo;  // the open piece's cells: moving axes one cell
+    std::array<std::int64_t, 3> phi = hi;
     double t_prev = 0.0;
     for (;;) {
-      // The next event: the least crossing parameter t = num / den over moving axes, or 1.
+      // The next event: the least crossing parameter over moving axes, or 1.
       std::int64_t best_num = 1;
       std::int64_t best_den = 1;
-      for (int k = 0; k < 3; ++k) {
-        if (d[k] == 0)
-          continue;
-        const std::int64_t num = std::abs(next[k] * kUnit - a[k]);
-        const std::int64_t den = std::abs(d[k]);
-        if (num * best_den < best_num * den) {
-          best_num = num;
-          best_den = den;
+      for (int i = 0; i < moving; ++i) {
+        const int k = axes[i];
+        if (num[k] * best_den < best_num * den[k]) {
+          best_num = num[k];
+          best_den = den[k];
         }
       }
-      // The open piece before the event.
-      std::array<std::int64_t, 3> plo = lo;
-      std::array<std::int64_t, 3> phi = hi;
-      for (int k = 0; k < 3; ++k) {
-        if (d[k] != 0)
-          plo[k] = phi[k] = cell[k];
-      }
+      for (int i = 0; i < moving; ++i)
+        plo[axes[i]] = phi[axes[i]] = cell[axes[i]];
       cmax = 0.0;
       if (!visit(plo, phi, cmax))
         return blocked(out);
@@ -187,30 +194,32 @@ class Tracer {
       if (best_num == best_den)
         return out;  // the end point's box was visited first
       // The event point: crossing axes touch the cells on both sides of their plane.
-      std::array<std::int64_t, 3> elo = plo;
-      std::array<std::int64_t, 3> ehi = phi;
       std::array<bool, 3> crossing{};
       int crossings = 0;
-      for (int k = 0; k < 3; ++k) {
-        if (d[k] == 0)
-          continue;
-        const std::int64_t num = std::abs(next[k] * kUnit - a[k]);
-        const std::int64_t den = std::abs(d[k]);
-        crossing[k] = num * best_den == best_num * den;
-        if (crossing[k]) {
-          ++crossings;
-          elo[k] = std::min(cell[k], cell[k] + step[k]);
-          ehi[k] = std::max(cell[k], cell[k] + step[k]);
-        }
+      for (int i = 0; i < moving; ++i) {
+        const int k = axes[i];
+        crossing[k] = num[k] * best_den == best_num * den[k];
+        crossings += crossing[k] ? 1 : 0;
       }
       // Crossing one plane, the event's cells are those of the pieces before and after it;
       // through an edge or a corner, it touches cells that neither piece is in.
-      if (crossings > 1 && !visit(elo, ehi, cmax))
-        return blocked(out);
+      if (crossings > 1) {
+        std::array<std::int64_t, 3> elo = plo;
+        std::array<std::int64_t, 3> ehi = phi;
+        for (int k = 0; k < 3; ++k) {
+          if (crossing[k]) {
+            elo[k] = std::min(cell[k], cell[k] + step[k]);
+            ehi[k] = std::max(cell[k], cell[k] + step[k]);
+          }
+        }
+        if (!visit(elo, ehi, cmax))
+          return blocked(out);
+      }
       for (int k = 0; k < 3; ++k) {
         if (crossing[k]) {
           cell[k] += step[k];
           next[k] += step[k];
+          num[k] += kUnit;
         }
       }
       t_prev = t;
@@ -346,7 +355,7 @@ class Smoother {
       p_[i] = centre(path_[i]);
     prefix_.assign(n, 0.0);
     for (std::size_t i = 1; i < n; ++i) {
-      const Trace t = tracer_.trace(p_[i - 1], p_[i], std::numeric_limits<double>::infinity());
+      const Trace t = input_step(path_[i - 1], path_[i]);
       if (!t.free)
         return fail(r, SmoothStatus::blocked_segment);
       prefix_[i] = prefix_[i - 1] + t.cost;
@@ -394,6 +403,31 @@ class Smoother {
   static SmoothResult fail(SmoothResult r, SmoothStatus s) {
     r.status = s;
     return r;
+  }
+
+  /// One step of the input. A neighbour step is checked and costed directly: its supercover is
+  /// the box it spans, and its line integral |step| (C(u) + C(v)) / 2 (the plan's move cost);
+  /// a longer one is traced.
+  Trace input_step(const Cell& u, const Cell& v) const {
+    const std::int32_t dx = std::abs(v.x - u.x);
+    const std::int32_t dy = std::abs(v.y - u.y);
+    const std::int32_t dz = std::abs(v.z - u.z);
+    if (std::max({dx, dy, dz}) > 1)
+      return tracer_.trace(centre(u), centre(v), std::numeric_limits<double>::infinity());
+    Trace t;
+    for (std::int32_t z = std::min(u.z, v.z); z <= std::max(u.z, v.z); ++z) {
+      for (std::int32_t y = std::min(u.y, v.y); y <= std::max(u.y, v.y); ++y) {
+        for (std::int32_t x = std::min(u.x, v.x); x <= std::max(u.x, v.x); ++x) {
+          if (!(cost_(Cell{x, y, z}) < std::numeric_limits<double>::infinity())) {
+            t.free = false;
+            return t;
+          }
+        }
+      }
+    }
+    t.length = std::sqrt(static_cast<double>(dx + dy + dz));  // 1, sqrt 2 or sqrt 3
+    t.cost = t.length * (cost_(u) + cost_(v)) / 2.0;
+    return t;
   }
 
   Trace segment(std::size_t i, std::size_t j) const {
