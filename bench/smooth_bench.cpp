@@ -289,6 +289,10 @@ int main(int argc, char** argv) {
       "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::size_t total_violations = 0;
   std::size_t total_failures = 0;
+  // Pooled over every query of every map, and over the 2D Moving AI maps with r = 0.
+  double all_plans = 0.0, all_ratio = 0.0, all_cells = 0.0, all_vertices = 0.0;
+  std::vector<double> all_time;
+  double mai_plans = 0.0, mai_gain = 0.0, mai_greedy = 0.0, mai_curve = 0.0;
   for (const Entry& e : entries(quick)) {
     if (!only.empty() && e.name.find(only) == std::string::npos)
       continue;
@@ -296,6 +300,17 @@ int main(int argc, char** argv) {
     const Row r = run_entry(e, data, quick ? 0 : theta_every);
     total_violations += r.violations;
     total_failures += r.failures;
+    all_plans += static_cast<double>(r.plans);
+    all_ratio += r.ratio_sum;
+    all_cells += r.cells;
+    all_vertices += r.vertices;
+    all_time.insert(all_time.end(), r.time_ratio.begin(), r.time_ratio.end());
+    if (e.map.rfind("movingai/2d/", 0) == 0 && e.risk_radius == 0) {
+      mai_plans += static_cast<double>(r.plans);
+      mai_gain += r.gain_poly;
+      mai_greedy += r.gain_greedy;
+      mai_curve += r.gain_curve;
+    }
     const double n = static_cast<double>(std::max<std::size_t>(r.plans, 1));
     char theta[96] = "-";
     if (r.theta_n > 0) {
@@ -319,5 +334,15 @@ int main(int argc, char** argv) {
   }
   std::printf("\ncost violations in all: %zu; smoothing failures: %zu\n", total_violations,
               total_failures);
+  std::printf(
+      "pooled over %.0f plans: cells / vertices %.1fx (mean of ratios), %.1fx (ratio of "
+      "sums); polyline smoothing / plan time median %.3f\n",
+      all_plans, all_ratio / std::max(all_plans, 1.0), all_cells / std::max(all_vertices, 1.0),
+      quantile(all_time, 0.5));
+  std::printf(
+      "2D Moving AI maps, r = 0, %.0f plans: mean length gain greedy %.2f%%, refined "
+      "%.2f%%, curve %.2f%%\n",
+      mai_plans, 100.0 * mai_greedy / std::max(mai_plans, 1.0),
+      100.0 * mai_gain / std::max(mai_plans, 1.0), 100.0 * mai_curve / std::max(mai_plans, 1.0));
   return total_violations == 0 && total_failures == 0 ? 0 : 1;
 }

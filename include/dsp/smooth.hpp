@@ -123,7 +123,8 @@ struct CostView {
 [[nodiscard]] SmoothResult smooth(const Planner& planner, std::span<const Cell> path,
                                   const SmoothOptions& options = {});
 
-/// The same on an explicit cost view.
+/// The same on an explicit cost view. Every cost is checked first (O(cells): invalid_costs for a
+/// NaN or negative one); the Planner overload reads only the cells it visits.
 [[nodiscard]] SmoothResult smooth(const CostView& view, std::span<const Cell> path,
                                   const SmoothOptions& options = {});
 
