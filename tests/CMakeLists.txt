@@ -24,6 +24,7 @@ dsp_add_test(dsp_core_tests "unit"
   core/cost_layer_test.cpp
   core/heuristic_test.cpp
   core/dstar_lite_test.cpp
+  core/smooth_test.cpp
 )
 # The planner's parts (src/detail) are tested directly.
 target_include_directories(dsp_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -35,6 +36,7 @@ dsp_add_test(dsp_property_tests "property"
   property/incremental_test.cpp
   property/map_update_test.cpp
   property/crossing_bound_test.cpp
+  property/smooth_property_test.cpp
 )
 
 # Readers, benchmark data and the command-line program.
@@ -69,7 +71,7 @@ dsp_add_test(dsp_benchmark_data_tests "slow"
 
 if(DSP_BUILD_APP)
   dsp_add_test(dsp_cli_tests "integration" integration/cli_test.cpp integration/updates_cli_test.cpp integration/bad_input_test.cpp
-  integration/render_cli_test.cpp integration/simulate_cli_test.cpp)
+  integration/render_cli_test.cpp integration/simulate_cli_test.cpp integration/smooth_cli_test.cpp)
   target_link_libraries(dsp_cli_tests PRIVATE nlohmann_json::nlohmann_json)
   target_compile_definitions(dsp_cli_tests PRIVATE DSP_BINARY="$<TARGET_FILE:dsp>")
   add_dependencies(dsp_cli_tests dsp)
