@@ -12,6 +12,8 @@ option(DSP_BUILD_APP "Build the dsp command-line program" ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_TESTS "Build the tests" ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_BENCH "Build the benchmarks" ${DSP_IS_TOP_LEVEL})
 option(DSP_INSTALL "Generate the install target" ${DSP_IS_TOP_LEVEL})
+option(DSP_BUILD_PYTHON "Build the Python module dsp (bindings/python; needs pybind11-dev, python3-dev)"
+  ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments everything)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -101,6 +103,14 @@ if(DSP_BUILD_APP)
     message(FATAL_ERROR "DSP_BUILD_APP needs DSP_BUILD_IO")
   endif()
   add_subdirectory(apps/dsp)
+endif()
+
+# ---- the Python bindings: skipped with a message when pybind11 or Python is missing ----------
+if(DSP_BUILD_PYTHON AND NOT DSP_BUILD_FUZZ)
+  if(NOT DSP_BUILD_IO)
+    message(FATAL_ERROR "DSP_BUILD_PYTHON needs DSP_BUILD_IO (dsp.read_map)")
+  endif()
+  add_subdirectory(bindings/python)
 endif()
 
 if(DSP_BUILD_TESTS)

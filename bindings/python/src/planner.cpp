@@ -1,0 +1,566 @@
+// dsp.Planner and dsp.Result.
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "bindings.hpp"
+#include "dsp/planner.hpp"
+
+namespace dsp::python {
+namespace {
+
+/// dsp.Result: a plan's outcome as Python values. New fields (the smoothed path, once it lands)
+/// are a member here, a line in make_result() and a def_readonly in bind_planner().
+struct Result {
+  std::string status;  ///< to_string(Status): the CLI's JSON "status"
+  bool ok = false;
+  double cost = 0.0;
+  double length_cells = 0.0;
+  double length_m = 0.0;
+  py::array_t<std::int32_t> cells;  ///< (N, 2|3), start first
+  py::array_t<double> points;       ///< (N, 2|3), metres
+  std::uint64_t expansions = 0;
+  std::uint32_t safety_restarts = 0;
+  std::uint32_t fresh_wins = 0;
+  double time_s = 0.0;
+};
+
+Result make_result(const PlanResult& r, bool three_d) {
+  Result out;
+  out.status = std::string(to_string(r.status));
+  out.ok = r.ok();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  out.cost = r.ok() ? r.cost : kInf;
+  out.length_cells = r.ok() ? r.length_cells : kInf;
+  out.length_m = r.ok() ? r.length_m : kInf;
+  const auto n = static_cast<py::ssize_t>(r.cells.size());
+  const py::ssize_t d = three_d ? 3 : 2;
+  out.cells = py::array_t<std::int32_t>({n, d});
+  out.points = py::array_t<double>({n, d});
+  auto c = out.cells.mutable_unchecked<2>();
+  auto p = out.points.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const Cell& cell = r.cells[static_cast<std::size_t>(i)];
+    const Point& point = r.points[static_cast<std::size_t>(i)];
+    c(i, 0) = cell.x;
+    c(i, 1) = cell.y;
+    p(i, 0) = point.x;
+    p(i, 1) = point.y;
+    if (three_d) {
+      c(i, 2) = cell.z;
+      p(i, 2) = point.z;
+    }
+  }
+  out.expansions = r.stats.expansions;
+  out.safety_restarts = r.stats.safety_restarts;
+  out.fresh_wins = r.stats.fresh_wins;
+  out.time_s = r.stats.elapsed_s;
+  return out;
+}
+
+std::string number_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+/// Integer coordinates of a cell argument (a sequence of 2 or 3 integers); ValueError otherwise.
+std::vector<std::int64_t> coordinates(py::handle obj, const std::string& name) {
+  if (!py::isinstance<py::sequence>(obj) || py::isinstance<py::str>(obj))
+    throw py::type_error(name + ": expected a cell (x, y) or (x, y, z), got " +
+                         std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
+  std::vector<std::int64_t> v;
+  for (py::handle item : py::reinterpret_borrow<py::sequence>(obj)) {
+    PyObject* index = PyNumber_Index(item.ptr());
+    if (index == nullptr) {
+      PyErr_Clear();
+      throw py::value_error(name + ": cell indices must be integers, got " +
+                            std::string(py::repr(obj)));
+    }
+    const long long x = PyLong_AsLongLong(index);
+    Py_DECREF(index);
+    if (x == -1 && PyErr_Occurred()) {
+      PyErr_Clear();
+      throw py::value_error(name + ": cell index out of range in " + std::string(py::repr(obj)));
+    }
+    v.push_back(x);
+  }
+  if (v.size() != 2 && v.size() != 3)
+    throw py::value_error(name + ": expected (x, y) or (x, y, z), got " +
+                          std::string(py::repr(obj)));
+  return v;
+}
+
+/// The cell, or the CLI's message for a cell that is not in the map (no Python calls: runs
+/// without the GIL).
+std::variant<Cell, std::string> checked_cell(const std::vector<std::int64_t>& v,
+                                             const std::string& name, const GridGeometry& g) {
+  const bool three_d = !g.is_2d();
+  if (three_d && v.size() != 3)
+    return name + ": the map is 3D, give (x, y, z)";
+  if (!three_d && v.size() != 2)
+    return name + ": the map is 2D, give (x, y)";
+  const auto fits = [](std::int64_t x) { return x >= INT32_MIN && x <= INT32_MAX; };
+  Cell c;
+  if (fits(v[0]) && fits(v[1]) && (v.size() == 2 || fits(v[2]))) {
+    c = Cell{static_cast<std::int32_t>(v[0]), static_cast<std::int32_t>(v[1]),
+             v.size() == 3 ? static_cast<std::int32_t>(v[2]) : 0};
+    if (g.contains(c))
+      return c;
+  }
+  std::ostringstream os;
+  os << name << ": cell (" << v[0] << ',' << v[1];
+  if (v.size() == 3)
+    os << ',' << v[2];
+  os << ") is outside the map, which has " << size_string(g) << " cells";
+  return os.str();
+}
+
+/// World coordinates (2 or 3 finite numbers); ValueError otherwise.
+std::vector<double> world_point(py::handle obj, const std::string& name) {
+  std::vector<double> v;
+  try {
+    v = obj.cast<std::vector<double>>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(name + ": expected a point (x, y) or (x, y, z) in metres, got " +
+                         std::string(py::repr(obj)));
+  }
+  if (v.size() != 2 && v.size() != 3)
+    throw py::value_error(name + ": expected (x, y) or (x, y, z), got " +
+                          std::string(py::repr(obj)));
+  for (const double x : v) {
+    if (!std::isfinite(x))
+      throw py::value_error(name + ": " + number_text(x) + " is not a finite number");
+  }
+  return v;
+}
+
+/// The cell containing a world point, or the CLI's message naming the map's extent.
+std::variant<Cell, std::string> checked_world(const std::vector<double>& v, const std::string& name,
+                                              const GridGeometry& g) {
+  if (!g.is_2d() && v.size() != 3)
+    return name + ": the map is 3D, give (x, y, z)";
+  if (g.is_2d() && v.size() != 2)
+    return name + ": the map is 2D, give (x, y)";
+  const Point p{v[0], v[1], v.size() == 3 ? v[2] : g.to_world(Cell{}).z};
+  if (const std::optional<Cell> c = g.to_cell(p))
+    return *c;
+  std::ostringstream os;
+  const double r = g.resolution_m;
+  os << name << ": (" << v[0] << ", " << v[1];
+  if (v.size() == 3)
+    os << ", " << v[2];
+  os << ") is outside the map, which spans x [" << g.origin_m.x << ", "
+     << g.origin_m.x + g.size_x * r << ") y [" << g.origin_m.y << ", "
+     << g.origin_m.y + g.size_y * r << ")";
+  if (!g.is_2d())
+    os << " z [" << g.origin_m.z << ", " << g.origin_m.z + g.size_z * r << ")";
+  return os.str();
+}
+
+std::string megabytes(std::uint64_t bytes) {
+  std::ostringstream os;
+  os.precision(1);
+  os << std::fixed << static_cast<double>(bytes) / 1e6 << " MB";
+  return os.str();
+}
+
+StopCondition deadline_after(const py::object& max_time) {
+  if (max_time.is_none())
+    return {};
+  const double s = max_time.cast<double>();
+  if (!std::isfinite(s) || s <= 0.0)
+    throw py::value_error("max_time: expected a finite number of seconds > 0, got " +
+                          number_text(s));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(s);
+  return [deadline] { return std::chrono::steady_clock::now() > deadline; };
+}
+
+py::object cell_tuple(const std::optional<Cell>& c, bool three_d) {
+  if (!c)
+    return py::none();
+  return three_d ? py::make_tuple(c->x, c->y, c->z) : py::make_tuple(c->x, c->y);
+}
+
+/// dsp.Planner. Every call releases the GIL and then takes the planner's mutex (never the
+/// reverse, and the GIL is never taken while the mutex is held), so two planners run in parallel
+/// and one planner used from two threads serialises its calls instead of racing.
+class PyPlanner {
+  /// Runs f without the GIL and with the planner's mutex.
+  template <class F>
+  auto locked(F&& f) {
+    py::gil_scoped_release release;
+    std::lock_guard<std::mutex> lock(mutex_);
+    return f();
+  }
+
+  /// Runs `body` (which plans, or sets `error` and returns nullopt) without the GIL; converts.
+  template <class F>
+  Result run(F&& body) {
+    std::string error;
+    std::optional<PlanResult> r;
+    bool three_d = false;
+    locked([&] {
+      three_d = !planner_.grid().geometry().is_2d();
+      r = body(error);
+      return 0;
+    });
+    if (!r)
+      throw py::value_error(error);
+    return make_result(*r, three_d);
+  }
+
+ public:
+  PyPlanner(const Grid& grid, double free_cost, double unknown_cost, std::int64_t risk_radius,
+            const std::string& risk_formula, bool crossing_bound) {
+    CostParams params;
+    params.free_cost = free_cost;
+    params.unknown_cost = unknown_cost;
+    params.risk_radius_cells = static_cast<std::int32_t>(
+        std::clamp<std::int64_t>(risk_radius, -1, CostParams::kMaxRiskRadius + 1));
+    if (risk_formula == "released") {
+      params.risk_formula = RiskFormula::released;
+    } else if (risk_formula == "paper") {
+      params.risk_formula = RiskFormula::paper;
+    } else {
+      throw py::value_error("risk_formula: expected 'released' or 'paper', got '" + risk_formula +
+                            "'");
+    }
+    if (params.validate() != Status::ok) {
+      std::ostringstream os;
+      os << "invalid cost parameters: need 0 < free_cost <= unknown_cost (finite) and "
+         << "0 <= risk_radius <= " << CostParams::kMaxRiskRadius << "; got free " << free_cost
+         << ", unknown " << unknown_cost << ", radius " << risk_radius;
+      throw py::value_error(os.str());
+    }
+    OccupancyGrid copy = copy_for_planner(grid, "grid");
+    const GridGeometry geo = copy.geometry();
+    Status st;
+    {
+      py::gil_scoped_release release;
+      planner_.set_crossing_bound(crossing_bound);
+      st = planner_.set_map(std::move(copy), params);
+    }
+    if (st == Status::out_of_memory) {
+      raise_memory_error("not enough memory to plan on " + std::to_string(geo.cell_count()) +
+                         " cells (about " + megabytes(Planner::memory_estimate(geo)) + ")");
+    }
+    if (st != Status::ok)
+      throw py::value_error("grid: the planner refused the map (" + std::string(to_string(st)) +
+                            ")");
+  }
+
+  Result plan(const py::object& start, const py::object& goal, const py::object& max_time) {
+    std::optional<std::vector<std::int64_t>> s, g;
+    if (!start.is_none())
+      s = coordinates(start, "start");
+    if (!goal.is_none())
+      g = coordinates(goal, "goal");
+    StopCondition stop = deadline_after(max_time);
+    return run([&](std::string& error) -> std::optional<PlanResult> {
+      const GridGeometry& geo = planner_.grid().geometry();
+      std::optional<Cell> sc, gc;
+      for (auto [v, name, out] : {std::tuple{&s, "start", &sc}, std::tuple{&g, "goal", &gc}}) {
+        if (!*v)
+          continue;
+        auto c = checked_cell(**v, name, geo);
+        if (auto* e = std::get_if<std::string>(&c)) {
+          error = *e;
+          return std::nullopt;
+        }
+        *out = std::get<Cell>(c);
+      }
+      return plan_locked(sc, gc, stop);
+    });
+  }
+
+  Result plan_world(const py::object& start_m, const py::object& goal_m,
+                    const py::object& max_time) {
+    const std::vector<double> s = world_point(start_m, "start_m");
+    const std::vector<double> g = world_point(goal_m, "goal_m");
+    StopCondition stop = deadline_after(max_time);
+    return run([&](std::string& error) -> std::optional<PlanResult> {
+      const GridGeometry& geo = planner_.grid().geometry();
+      auto sc = checked_world(s, "start_m", geo);
+      auto gc = checked_world(g, "goal_m", geo);
+      for (auto* c : {&sc, &gc}) {
+        if (auto* e = std::get_if<std::string>(c)) {
+          error = *e;
+          return std::nullopt;
+        }
+      }
+      return plan_locked(std::get<Cell>(sc), std::get<Cell>(gc), stop);
+    });
+  }
+
+  void set_endpoint(const py::object& cell, bool is_start) {
+    const std::vector<std::int64_t> v = coordinates(cell, is_start ? "start" : "goal");
+    const std::string error = locked([&]() -> std::string {
+      auto c = checked_cell(v, is_start ? "start" : "goal", planner_.grid().geometry());
+      if (auto* e = std::get_if<std::string>(&c))
+        return *e;
+      const Cell x = std::get<Cell>(c);
+      if (is_start ? planner_.start() != x : planner_.goal() != x)
+        (void)(is_start ? planner_.set_start(x) : planner_.set_goal(x));
+      return {};
+    });
+    if (!error.empty())
+      throw py::value_error(error);
+  }
+
+  void update_cells(const py::object& cells_obj, const py::object& states_obj) {
+    py::array cells = py::array::ensure(cells_obj);
+    py::array states = py::array::ensure(states_obj);
+    if (!cells || !states) {
+      PyErr_Clear();
+      throw py::type_error(
+          "update_cells: expected an (N, 2|3) integer array and an (N,) uint8 array");
+    }
+    const auto integral = [](const py::array& a) {
+      return a.dtype().kind() == 'i' || a.dtype().kind() == 'u';
+    };
+    if (!integral(cells))
+      throw py::value_error("cells: expected integer cell indices, got dtype " +
+                            std::string(py::str(cells.dtype())));
+    if (!integral(states))
+      throw py::value_error(
+          "states: expected integer states (uint8: FREE 0, UNKNOWN 1, "
+          "OCCUPIED 2), got dtype " +
+          std::string(py::str(states.dtype())));
+    if (cells.ndim() != 2 || (cells.shape(1) != 2 && cells.shape(1) != 3))
+      throw py::value_error("cells: expected shape (N, 2) or (N, 3), got " +
+                            std::string(py::str(cells.attr("shape"))));
+    if (states.ndim() != 1 || states.shape(0) != cells.shape(0))
+      throw py::value_error("states: expected shape (" + std::to_string(cells.shape(0)) +
+                            ",) to match cells, got " + std::string(py::str(states.attr("shape"))));
+    auto c = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(cells);
+    auto s = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(states);
+    if (!c || !s)
+      throw py::error_already_set();
+    const py::ssize_t n = cells.shape(0);
+    const py::ssize_t d = cells.shape(1);
+    std::vector<std::int64_t> coords(c.data(), c.data() + n * d);
+    std::vector<std::int64_t> values(s.data(), s.data() + n);
+    for (py::ssize_t i = 0; i < n; ++i) {
+      if (values[i] < 0 || values[i] > 2) {
+        throw py::value_error("states[" + std::to_string(i) + "] is " + std::to_string(values[i]) +
+                              "; cells must be FREE (0), UNKNOWN (1) or OCCUPIED (2)");
+      }
+    }
+    Status st = Status::ok;
+    const std::string error = locked([&]() -> std::string {
+      const GridGeometry& geo = planner_.grid().geometry();
+      std::vector<CellUpdate> updates(static_cast<std::size_t>(n));
+      for (py::ssize_t i = 0; i < n; ++i) {
+        const std::vector<std::int64_t> v(coords.begin() + i * d, coords.begin() + (i + 1) * d);
+        auto cell = checked_cell(v, "cells[" + std::to_string(i) + "]", geo);
+        if (auto* e = std::get_if<std::string>(&cell))
+          return *e;
+        updates[static_cast<std::size_t>(i)] =
+            CellUpdate{std::get<Cell>(cell), static_cast<CellState>(values[i])};
+      }
+      st = planner_.update_cells(updates);
+      return {};
+    });
+    if (!error.empty())
+      throw py::value_error(error);
+    check_update(st, "update_cells");
+  }
+
+  void update_map(const Grid& grid) {
+    OccupancyGrid copy = copy_for_planner(grid, "grid");
+    const Status st = locked([&] { return planner_.update_map(std::move(copy)); });
+    if (st == Status::map_mismatch) {
+      throw py::value_error(
+          "update_map: the new grid must have the planner's resolution and dimensionality and an "
+          "origin a whole number of cells away from the planner's");
+    }
+    check_update(st, "update_map");
+  }
+
+  py::array_t<double> cost_layer() {
+    GridGeometry geo;
+    auto costs = std::make_unique<std::vector<double>>();
+    locked([&] {
+      geo = planner_.grid().geometry();
+      costs->resize(geo.cell_count());
+      std::size_t i = 0;
+      for (std::int32_t z = 0; z < geo.size_z; ++z)
+        for (std::int32_t y = 0; y < geo.size_y; ++y)
+          for (std::int32_t x = 0; x < geo.size_x; ++x)
+            (*costs)[i++] = planner_.cell_cost(Cell{x, y, z});
+      return 0;
+    });
+    std::vector<py::ssize_t> shape;
+    if (!geo.is_2d())
+      shape.push_back(geo.size_z);
+    shape.push_back(geo.size_y);
+    shape.push_back(geo.size_x);
+    double* data = costs->data();
+    py::capsule base(costs.get(), [](void* p) { delete static_cast<std::vector<double>*>(p); });
+    costs.release();
+    return py::array_t<double>(shape, data, base);
+  }
+
+  std::size_t memory_bytes() {
+    return locked([&] { return planner_.memory_bytes() + planner_.grid().size(); });
+  }
+
+  py::object endpoint(bool is_start) {
+    std::optional<Cell> c;
+    bool three_d = false;
+    locked([&] {
+      c = is_start ? planner_.start() : planner_.goal();
+      three_d = !planner_.grid().geometry().is_2d();
+      return 0;
+    });
+    return cell_tuple(c, three_d);
+  }
+
+  py::tuple shape() {
+    const GridGeometry geo = locked([&] { return planner_.grid().geometry(); });
+    return geo.is_2d() ? py::make_tuple(geo.size_y, geo.size_x)
+                       : py::make_tuple(geo.size_z, geo.size_y, geo.size_x);
+  }
+
+ private:
+  /// With the mutex held: moves start and goal when given (a new goal resets the search) and
+  /// plans.
+  PlanResult plan_locked(const std::optional<Cell>& start, const std::optional<Cell>& goal,
+                         const StopCondition& stop) {
+    if (start && planner_.start() != *start)
+      (void)planner_.set_start(*start);
+    if (goal && planner_.goal() != *goal)
+      (void)planner_.set_goal(*goal);
+    return planner_.plan(stop);
+  }
+
+  void check_update(Status st, const std::string& call) const {
+    if (st == Status::out_of_memory)
+      raise_memory_error(call + ": not enough memory (the planner was emptied)");
+    if (st != Status::ok)
+      throw py::value_error(call + ": refused (" + std::string(to_string(st)) + ")");
+  }
+
+  Planner planner_;
+  std::mutex mutex_;
+};
+
+}  // namespace
+
+void bind_planner(py::module_& m) {
+  py::class_<Result>(m, "Result", R"doc(
+The outcome of Planner.plan(). ``status`` is the CLI's JSON status: "ok" when a path was found,
+otherwise "no_path", "start_occupied", "goal_occupied", "interrupted" (max_time ran out: plan
+again to resume), "out_of_memory", "no_start" or "no_goal". Without a path, ``cost`` and the
+lengths are +inf and ``cells`` / ``points`` have no rows.
+)doc")
+      .def_readonly("status", &Result::status, "The status name, as in the CLI's JSON.")
+      .def_readonly("ok", &Result::ok, "True when status == 'ok'.")
+      .def_readonly("cost", &Result::cost, "Sum of the move costs along the path (+inf: none).")
+      .def_readonly("length_cells", &Result::length_cells,
+                    "Path length in cell units (the CLI's 'length'; +inf: none).")
+      .def_readonly("length_m", &Result::length_m, "Path length in metres (+inf: none).")
+      .def_readonly("cells", &Result::cells,
+                    "int32 array (N, 2) or (N, 3): the path's cells (x, y[, z]), start first.")
+      .def_readonly("points", &Result::points,
+                    "float64 array (N, 2) or (N, 3): the cells' centres in metres.")
+      .def_readonly("expansions", &Result::expansions, "Vertices expanded by this plan.")
+      .def_readonly("safety_restarts", &Result::safety_restarts,
+                    "Repairs abandoned for a fresh search by the safety net (0 normally).")
+      .def_readonly("fresh_wins", &Result::fresh_wins,
+                    "1 when a fresh search raced against the repair and finished first.")
+      .def_readonly("time_s", &Result::time_s, "Wall time of the C++ search, seconds.")
+      .def("__repr__", [](const Result& r) {
+        std::ostringstream os;
+        os << "Result(status='" << r.status << "', cost=" << r.cost << ", length_m=" << r.length_m
+           << ", cells=" << r.cells.shape(0) << ", expansions=" << r.expansions
+           << ", time_s=" << r.time_s << ")";
+        return os.str();
+      });
+
+  py::class_<PyPlanner>(m, "Planner", R"doc(
+The D*+ planner (D* Lite over the D*+ cost model) on a copy of a Grid.
+
+Cost model: a free cell costs free_cost (C_f), an unknown one unknown_cost (C_u), plus the risk
+of occupied cells within risk_radius cells ("released": C_u / (d^2 + 2) in the (2r+1) box;
+"paper": C_u / (d + 1) where d < r); occupied cells are impassable. Moves are 8-connected (2D)
+or 26-connected (3D); a move costs |step| * (C(u) + C(v)) / 2.
+
+Incremental use: set_start() (or a new start in plan()) keeps the search, set_goal() (or a new
+goal) starts afresh, update_cells() / update_map() change the map and the next plan() repairs
+the search around the changes. Every call releases the GIL: planners in different threads run
+in parallel; calls to one planner from several threads run one at a time.
+
+Cells are tuples (x, y) or (x, y, z) (column, row, layer: the CLI's order). Bad arguments raise
+ValueError (TypeError for a value that is not a sequence or an array) with the CLI's one-line
+message; a failed allocation raises MemoryError. Expected outcomes are statuses of the Result.
+)doc")
+      .def(py::init<const Grid&, double, double, std::int64_t, const std::string&, bool>(),
+           py::arg("grid"), py::arg("free_cost") = 1.0, py::arg("unknown_cost") = 10000.0,
+           py::arg("risk_radius") = 2, py::arg("risk_formula") = "released",
+           py::arg("crossing_bound") = false, R"doc(
+Copies the grid (the planner's one copy: later changes of grid.states do not reach it) and
+builds the cost layer. ValueError when 0 < free_cost <= unknown_cost (finite) and
+0 <= risk_radius <= 64 do not hold, or risk_formula is neither "released" nor "paper".
+crossing_bound: count the unknown cells a path must cross in the heuristic (for goals behind
+unknown space; see the README).
+)doc")
+      .def("plan", &PyPlanner::plan, py::arg("start") = py::none(), py::arg("goal") = py::none(),
+           py::arg("max_time") = py::none(), R"doc(
+Plans from start to goal (cells; either may be omitted to keep the current one). A new goal
+starts a fresh search; a new start or a map update is repaired incrementally. max_time: seconds
+after which the plan stops with status "interrupted" (the next plan() resumes it).
+ValueError for a cell outside the map or of the wrong dimension.
+)doc")
+      .def("plan_world", &PyPlanner::plan_world, py::arg("start_m"), py::arg("goal_m"),
+           py::arg("max_time") = py::none(), R"doc(
+plan() between the cells containing two world points (metres; (x, y) or (x, y, z)).
+ValueError for a point outside the map, naming the map's extent.
+)doc")
+      .def(
+          "set_start", [](PyPlanner& p, const py::object& c) { p.set_endpoint(c, true); },
+          py::arg("cell"), "Moves the start, keeping the search. ValueError outside the map.")
+      .def(
+          "set_goal", [](PyPlanner& p, const py::object& c) { p.set_endpoint(c, false); },
+          py::arg("cell"),
+          "Sets the goal; a different goal resets the search. ValueError outside the map.")
+      .def("update_cells", &PyPlanner::update_cells, py::arg("cells"), py::arg("states"), R"doc(
+Changes cell states: cells is an (N, 2) or (N, 3) integer array (rows x, y[, z]; any layout),
+states an (N,) integer array of FREE, UNKNOWN or OCCUPIED; a later row of the same cell wins.
+Costs and risk are recomputed around the changed cells only; the next plan() repairs the search.
+ValueError (and nothing applied) for a cell outside the map, a bad state, dtype or shape.
+)doc")
+      .def("update_map", &PyPlanner::update_map, py::arg("grid"), R"doc(
+Installs a newer version of the map (same resolution and dimensionality, origin a whole number
+of cells away; the bounds may grow or shrink): the planner finds the changed cells and repairs
+its search. Start and goal keep their world positions (one outside the new bounds is cleared).
+ValueError when the grids do not align.
+)doc")
+      .def("cost_layer", &PyPlanner::cost_layer, R"doc(
+C(v) of every cell under the current map (free or unknown cost plus risk), a float64 array of
+the grid's shape; +inf for occupied cells.
+)doc")
+      .def("memory_bytes", &PyPlanner::memory_bytes,
+           "Bytes held by the planner: its copy of the grid, the per-cell cost arrays and the "
+           "search state.")
+      .def_property_readonly(
+          "start", [](PyPlanner& p) { return p.endpoint(true); },
+          "The current start cell, or None.")
+      .def_property_readonly(
+          "goal", [](PyPlanner& p) { return p.endpoint(false); }, "The current goal cell, or None.")
+      .def_property_readonly("shape", &PyPlanner::shape,
+                             "Shape of the planner's current grid, (ny, nx) or (nz, ny, nx).");
+}
+
+}  // namespace dsp::python
