@@ -82,3 +82,35 @@ target_compile_definitions(dsp_io_tests PRIVATE DSP_FUZZ_DIR="${PROJECT_SOURCE_D
 # The render tests decode the PNGs they write with libpng.
 find_package(PNG REQUIRED)
 target_link_libraries(dsp_io_tests PRIVATE PNG::PNG)
+
+# The Python package (tests/python, pytest under the bindings' interpreter, /usr/bin/python3 by
+# default): one CTest test per file, run on the module built in <build>/python.
+if(TARGET dsp_python)
+  execute_process(COMMAND ${DSP_PYTHON_EXECUTABLE} -c "import numpy, pytest"
+    RESULT_VARIABLE _dsp_pytest_missing OUTPUT_QUIET ERROR_QUIET)
+  if(_dsp_pytest_missing)
+    message(STATUS "Python tests skipped: ${DSP_PYTHON_EXECUTABLE} lacks numpy or pytest "
+                   "(apt-get install python3-numpy python3-pytest)")
+  else()
+    set(_dsp_python_env
+      "PYTHONPATH=${DSP_PYTHON_PATH}"
+      "PYTHONDONTWRITEBYTECODE=1"
+      "DSP_TEST_DATA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data")
+    if(TARGET dsp)
+      list(APPEND _dsp_python_env "DSP_BINARY=$<TARGET_FILE:dsp>")
+    endif()
+    foreach(pair IN ITEMS grid:unit errors:unit threads:unit typing:unit incremental:property
+                          scenarios:integration)
+      string(REPLACE ":" ";" pair "${pair}")
+      list(GET pair 0 name)
+      list(GET pair 1 label)
+      add_test(NAME python.${name}
+        COMMAND ${DSP_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${name}.py
+        WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+      set_tests_properties(python.${name} PROPERTIES LABELS "${label};python"
+        ENVIRONMENT "${_dsp_python_env}")
+    endforeach()
+    message(STATUS "Python tests: tests/python under ${DSP_PYTHON_EXECUTABLE} (label python)")
+  endif()
+endif()

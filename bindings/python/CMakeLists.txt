@@ -4,19 +4,25 @@
 #
 # The interpreter: Debian's /usr/bin/python3 unless Python_EXECUTABLE is given (the python3 first
 # on PATH may be another build, without numpy or without its headers).
+option(DSP_PYTHON_REQUIRED "Fail instead of skipping the bindings when Python or pybind11 is missing" OFF)
+if(DSP_PYTHON_REQUIRED)
+  set(_dsp_python_missing FATAL_ERROR)
+else()
+  set(_dsp_python_missing STATUS)
+endif()
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Interpreter of the Python bindings")
 endif()
 find_package(Python 3.8 COMPONENTS Interpreter Development.Module QUIET)
 if(NOT Python_FOUND)
-  message(STATUS "Python bindings skipped: no Python interpreter with its development files "
+  message(${_dsp_python_missing} "Python bindings skipped: no Python interpreter with its development files "
                  "(apt-get install python3-dev; Python_EXECUTABLE=${Python_EXECUTABLE})")
   return()
 endif()
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.6 CONFIG QUIET)
 if(NOT pybind11_FOUND)
-  message(STATUS "Python bindings skipped: pybind11 not found (apt-get install pybind11-dev)")
+  message(${_dsp_python_missing} "Python bindings skipped: pybind11 not found (apt-get install pybind11-dev)")
   return()
 endif()
 

@@ -10,7 +10,7 @@ FREE: Final[int]
 UNKNOWN: Final[int]
 OCCUPIED: Final[int]
 
-StatusName = Literal[
+_StatusName = Literal[
     "ok",
     "no_path",
     "start_occupied",
@@ -26,11 +26,11 @@ StatusName = Literal[
     "map_mismatch",
     "out_of_memory",
 ]
-STATUSES: Final[Tuple[StatusName, ...]]
+STATUSES: Final[Tuple[_StatusName, ...]]
 __version__: Final[str]
 
-Cell = Union[Tuple[int, int], Tuple[int, int, int], Sequence[int]]
-WorldPoint = Union[Tuple[float, float], Tuple[float, float, float], Sequence[float]]
+_Cell = Union[Tuple[int, int], Tuple[int, int, int], Sequence[int]]
+_WorldPoint = Union[Tuple[float, float], Tuple[float, float, float], Sequence[float]]
 
 class Grid:
     """An occupancy grid sharing a C-contiguous uint8 array (ny, nx) or (nz, ny, nx)."""
@@ -66,7 +66,7 @@ class Result:
     """The outcome of Planner.plan()."""
 
     @property
-    def status(self) -> StatusName: ...
+    def status(self) -> _StatusName: ...
     @property
     def ok(self) -> bool: ...
     @property
@@ -102,15 +102,15 @@ class Planner:
     ) -> None: ...
     def plan(
         self,
-        start: Optional[Cell] = None,
-        goal: Optional[Cell] = None,
+        start: Optional[_Cell] = None,
+        goal: Optional[_Cell] = None,
         max_time: Optional[float] = None,
     ) -> Result: ...
     def plan_world(
-        self, start_m: WorldPoint, goal_m: WorldPoint, max_time: Optional[float] = None
+        self, start_m: _WorldPoint, goal_m: _WorldPoint, max_time: Optional[float] = None
     ) -> Result: ...
-    def set_start(self, cell: Cell) -> None: ...
-    def set_goal(self, cell: Cell) -> None: ...
+    def set_start(self, cell: _Cell) -> None: ...
+    def set_goal(self, cell: _Cell) -> None: ...
     def update_cells(
         self,
         cells: npt.ArrayLike,
