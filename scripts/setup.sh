@@ -5,7 +5,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake liboctomap-dev libgtest-dev libbenchmark-dev libcli11-dev
-          nlohmann-json3-dev libpng-dev)
+          nlohmann-json3-dev libpng-dev
+          # the Python package (bindings/python, README "From Python") and its tests
+          python3-dev python3-venv python3-pip python3-setuptools python3-wheel python3-numpy
+          pybind11-dev python3-pytest python3-mypy python3-matplotlib)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

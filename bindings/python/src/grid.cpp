@@ -219,8 +219,8 @@ OccupancyGrid copy_for_planner(const Grid& grid, const char* what) {
 }
 
 void bind_grid(py::module_& m) {
-  py::class_<Grid>(m, "Grid", R"doc(
-An occupancy grid: one state per cell, FREE (0), UNKNOWN (1) or OCCUPIED (2).
+  py::class_<Grid>(
+      m, "Grid", R"doc(An occupancy grid: one state per cell, FREE (0), UNKNOWN (1) or OCCUPIED (2).
 
 ``states`` is a C-contiguous uint8 numpy array shaped ``(ny, nx)`` (2D) or ``(nz, ny, nx)``
 (3D), so that ``states[y, x]`` (``states[z, y, x]``) is cell ``(x, y)`` (``(x, y, z)``): the
@@ -237,11 +237,11 @@ another number of dimensions than 2 or 3, an empty or non-C-contiguous array, a 
       .def(py::init(&make_grid), py::arg("states"), py::arg("resolution") = 1.0,
            py::arg("origin") = py::none(),
            "Wraps ``states`` (uint8, C order) without copying it; ``origin`` defaults to zeros.")
-      .def_static("from_occupancy", &from_occupancy, py::arg("values"),
-                  py::arg("free_thresh") = 0.196, py::arg("occupied_thresh") = 0.65,
-                  py::arg("resolution") = 1.0, py::arg("origin") = py::none(),
-                  R"doc(
-A grid from ROS-style occupancy values (nav_msgs/OccupancyGrid's ``data`` reshaped to
+      .def_static(
+          "from_occupancy", &from_occupancy, py::arg("values"), py::arg("free_thresh") = 0.196,
+          py::arg("occupied_thresh") = 0.65, py::arg("resolution") = 1.0,
+          py::arg("origin") = py::none(),
+          R"doc(A grid from ROS-style occupancy values (nav_msgs/OccupancyGrid's ``data`` reshaped to
 ``(height, width)``, so that ``values[y, x]`` is cell ``(x, y)``): -1 is unknown; a value v in
 0..100 is occupied when v / 100 > occupied_thresh, free when v / 100 < free_thresh, unknown
 otherwise (map_server's trinary rule). Any integer dtype and memory layout; the states are a new
@@ -273,9 +273,10 @@ array. ValueError for a value outside -1..100 or thresholds outside
         return os.str();
       });
 
-  m.def("read_map", &read_map, py::arg("path"),
-        py::arg("max_grid_bytes") = io::ReadOptions{}.max_grid_bytes, R"doc(
-Reads a map file, choosing the reader by extension as ``dsp plan --map`` does: ``.map`` (Moving
+  m.def(
+      "read_map", &read_map, py::arg("path"),
+      py::arg("max_grid_bytes") = io::ReadOptions{}.max_grid_bytes,
+      R"doc(Reads a map file, choosing the reader by extension as ``dsp plan --map`` does: ``.map`` (Moving
 AI 2D), ``.3dmap`` (Warframe 3D), ``.yaml``/``.yml`` (ROS map_server and its image), ``.bt``/
 ``.ot`` (OctoMap). Returns a Grid over the reader's own cells (no copy). A map declaring more
 than ``max_grid_bytes`` cells is refused before anything is allocated.

@@ -459,8 +459,9 @@ class PyPlanner {
 }  // namespace
 
 void bind_planner(py::module_& m) {
-  py::class_<Result>(m, "Result", R"doc(
-The outcome of Planner.plan(). ``status`` is the CLI's JSON status: "ok" when a path was found,
+  py::class_<Result>(
+      m, "Result",
+      R"doc(The outcome of Planner.plan(). ``status`` is the CLI's JSON status: "ok" when a path was found,
 otherwise "no_path", "start_occupied", "goal_occupied", "interrupted" (max_time ran out: plan
 again to resume), "out_of_memory", "no_start" or "no_goal". Without a path, ``cost`` and the
 lengths are +inf and ``cells`` / ``points`` have no rows.
@@ -489,8 +490,8 @@ lengths are +inf and ``cells`` / ``points`` have no rows.
         return os.str();
       });
 
-  py::class_<PyPlanner>(m, "Planner", R"doc(
-The D*+ planner (D* Lite over the D*+ cost model) on a copy of a Grid.
+  py::class_<PyPlanner>(m, "Planner",
+                        R"doc(The D*+ planner (D* Lite over the D*+ cost model) on a copy of a Grid.
 
 Cost model: a free cell costs free_cost (C_f), an unknown one unknown_cost (C_u), plus the risk
 of occupied cells within risk_radius cells ("released": C_u / (d^2 + 2) in the (2r+1) box;
@@ -506,26 +507,28 @@ Cells are tuples (x, y) or (x, y, z) (column, row, layer: the CLI's order). Bad 
 ValueError (TypeError for a value that is not a sequence or an array) with the CLI's one-line
 message; a failed allocation raises MemoryError. Expected outcomes are statuses of the Result.
 )doc")
-      .def(py::init<const Grid&, double, double, std::int64_t, const std::string&, bool>(),
-           py::arg("grid"), py::arg("free_cost") = 1.0, py::arg("unknown_cost") = 10000.0,
-           py::arg("risk_radius") = 2, py::arg("risk_formula") = "released",
-           py::arg("crossing_bound") = false, R"doc(
-Copies the grid (the planner's one copy: later changes of grid.states do not reach it) and
+      .def(
+          py::init<const Grid&, double, double, std::int64_t, const std::string&, bool>(),
+          py::arg("grid"), py::arg("free_cost") = 1.0, py::arg("unknown_cost") = 10000.0,
+          py::arg("risk_radius") = 2, py::arg("risk_formula") = "released",
+          py::arg("crossing_bound") = false,
+          R"doc(Copies the grid (the planner's one copy: later changes of grid.states do not reach it) and
 builds the cost layer. ValueError when 0 < free_cost <= unknown_cost (finite) and
 0 <= risk_radius <= 64 do not hold, or risk_formula is neither "released" nor "paper".
 crossing_bound: count the unknown cells a path must cross in the heuristic (for goals behind
 unknown space; see the README).
 )doc")
-      .def("plan", &PyPlanner::plan, py::arg("start") = py::none(), py::arg("goal") = py::none(),
-           py::arg("max_time") = py::none(), R"doc(
-Plans from start to goal (cells; either may be omitted to keep the current one). A new goal
+      .def(
+          "plan", &PyPlanner::plan, py::arg("start") = py::none(), py::arg("goal") = py::none(),
+          py::arg("max_time") = py::none(),
+          R"doc(Plans from start to goal (cells; either may be omitted to keep the current one). A new goal
 starts a fresh search; a new start or a map update is repaired incrementally. max_time: seconds
 after which the plan stops with status "interrupted" (the next plan() resumes it).
 ValueError for a cell outside the map or of the wrong dimension.
 )doc")
       .def("plan_world", &PyPlanner::plan_world, py::arg("start_m"), py::arg("goal_m"),
-           py::arg("max_time") = py::none(), R"doc(
-plan() between the cells containing two world points (metres; (x, y) or (x, y, z)).
+           py::arg("max_time") = py::none(),
+           R"doc(plan() between the cells containing two world points (metres; (x, y) or (x, y, z)).
 ValueError for a point outside the map, naming the map's extent.
 )doc")
       .def(
@@ -535,20 +538,23 @@ ValueError for a point outside the map, naming the map's extent.
           "set_goal", [](PyPlanner& p, const py::object& c) { p.set_endpoint(c, false); },
           py::arg("cell"),
           "Sets the goal; a different goal resets the search. ValueError outside the map.")
-      .def("update_cells", &PyPlanner::update_cells, py::arg("cells"), py::arg("states"), R"doc(
-Changes cell states: cells is an (N, 2) or (N, 3) integer array (rows x, y[, z]; any layout),
+      .def(
+          "update_cells", &PyPlanner::update_cells, py::arg("cells"), py::arg("states"),
+          R"doc(Changes cell states: cells is an (N, 2) or (N, 3) integer array (rows x, y[, z]; any layout),
 states an (N,) integer array of FREE, UNKNOWN or OCCUPIED; a later row of the same cell wins.
 Costs and risk are recomputed around the changed cells only; the next plan() repairs the search.
 ValueError (and nothing applied) for a cell outside the map, a bad state, dtype or shape.
 )doc")
-      .def("update_map", &PyPlanner::update_map, py::arg("grid"), R"doc(
-Installs a newer version of the map (same resolution and dimensionality, origin a whole number
+      .def(
+          "update_map", &PyPlanner::update_map, py::arg("grid"),
+          R"doc(Installs a newer version of the map (same resolution and dimensionality, origin a whole number
 of cells away; the bounds may grow or shrink): the planner finds the changed cells and repairs
 its search. Start and goal keep their world positions (one outside the new bounds is cleared).
 ValueError when the grids do not align.
 )doc")
-      .def("cost_layer", &PyPlanner::cost_layer, R"doc(
-C(v) of every cell under the current map (free or unknown cost plus risk), a float64 array of
+      .def(
+          "cost_layer", &PyPlanner::cost_layer,
+          R"doc(C(v) of every cell under the current map (free or unknown cost plus risk), a float64 array of
 the grid's shape; +inf for occupied cells.
 )doc")
       .def("memory_bytes", &PyPlanner::memory_bytes,
