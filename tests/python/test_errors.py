@@ -265,3 +265,19 @@ def test_statuses() -> None:
     q.set_start((1, 1))
     assert q.plan().ok
     assert set(dsp.STATUSES) >= {"ok", "no_path", "start_occupied", "goal_occupied", "interrupted"}
+
+
+def test_out_of_memory_is_an_exception_not_a_crash() -> None:
+    # In a child process with an address-space limit: building a planner and growing one fail
+    # with MemoryError; the planner emptied by the failed update says so instead of crashing.
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, str(Path(__file__).with_name("out_of_memory_child.py"))],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.splitlines() == [
+        "MemoryError: not enough memory to plan on 36000000 cells (about 112.6 MB)",
+        "MemoryError: update_map: not enough memory (the planner was emptied)",
+        "RuntimeError: the planner holds no map: an earlier update ran out of memory",
+    ]

@@ -1,14 +1,18 @@
 // dsp.Planner and dsp.Result.
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -175,14 +179,23 @@ std::string megabytes(std::uint64_t bytes) {
   return os.str();
 }
 
-StopCondition deadline_after(const py::object& max_time) {
+/// max_time in seconds (None: no limit); ValueError unless a finite number > 0.
+std::optional<double> max_time_s(const py::object& max_time) {
   if (max_time.is_none())
-    return {};
+    return std::nullopt;
   const double s = max_time.cast<double>();
   if (!std::isfinite(s) || s <= 0.0)
     throw py::value_error("max_time: expected a finite number of seconds > 0, got " +
                           number_text(s));
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(s);
+  return s;
+}
+
+/// A stop condition true `seconds` from now (none without a limit). Called once the planner's
+/// mutex is held, so waiting for another thread's call does not count.
+StopCondition deadline_after(const std::optional<double>& seconds) {
+  if (!seconds)
+    return {};
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(*seconds);
   return [deadline] { return std::chrono::steady_clock::now() > deadline; };
 }
 
@@ -201,6 +214,10 @@ class PyPlanner {
   auto locked(F&& f) {
     py::gil_scoped_release release;
     std::lock_guard<std::mutex> lock(mutex_);
+    // After an allocation failure during an update the C++ planner holds no map (its
+    // documented state); nothing else empties it. RuntimeError: the planner is unusable.
+    if (!planner_.has_map())
+      throw std::runtime_error("the planner holds no map: an earlier update ran out of memory");
     return f();
   }
 
@@ -266,7 +283,7 @@ class PyPlanner {
       s = coordinates(start, "start");
     if (!goal.is_none())
       g = coordinates(goal, "goal");
-    StopCondition stop = deadline_after(max_time);
+    const std::optional<double> limit = max_time_s(max_time);
     return run([&](std::string& error) -> std::optional<PlanResult> {
       const GridGeometry& geo = planner_.grid().geometry();
       std::optional<Cell> sc, gc;
@@ -280,7 +297,7 @@ class PyPlanner {
         }
         *out = std::get<Cell>(c);
       }
-      return plan_locked(sc, gc, stop);
+      return plan_locked(sc, gc, deadline_after(limit));
     });
   }
 
@@ -288,7 +305,7 @@ class PyPlanner {
                     const py::object& max_time) {
     const std::vector<double> s = world_point(start_m, "start_m");
     const std::vector<double> g = world_point(goal_m, "goal_m");
-    StopCondition stop = deadline_after(max_time);
+    const std::optional<double> limit = max_time_s(max_time);
     return run([&](std::string& error) -> std::optional<PlanResult> {
       const GridGeometry& geo = planner_.grid().geometry();
       auto sc = checked_world(s, "start_m", geo);
@@ -299,7 +316,7 @@ class PyPlanner {
           return std::nullopt;
         }
       }
-      return plan_locked(std::get<Cell>(sc), std::get<Cell>(gc), stop);
+      return plan_locked(std::get<Cell>(sc), std::get<Cell>(gc), deadline_after(limit));
     });
   }
 
