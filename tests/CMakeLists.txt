@@ -99,7 +99,7 @@ if(TARGET dsp_python)
     if(TARGET dsp)
       list(APPEND _dsp_python_env "DSP_BINARY=$<TARGET_FILE:dsp>")
     endif()
-    foreach(pair IN ITEMS grid:unit errors:unit threads:unit typing:unit docs:unit incremental:property
+    foreach(pair IN ITEMS grid:unit errors:unit threads:unit docs:unit typing:integration incremental:property
                           scenarios:integration)
       string(REPLACE ":" ";" pair "${pair}")
       list(GET pair 0 name)
