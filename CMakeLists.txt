@@ -13,6 +13,8 @@ option(DSP_BUILD_TESTS "Build the tests" ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_BENCH "Build the benchmarks" ${DSP_IS_TOP_LEVEL})
 option(DSP_INSTALL "Generate the install target" ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments everything)" OFF)
+option(DSP_BUILD_ROS "Build the ROS 1 node of ros/ (its catkin packages when ROS 1 is found)"
+  ${DSP_IS_TOP_LEVEL})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -101,6 +103,11 @@ if(DSP_BUILD_APP)
     message(FATAL_ERROR "DSP_BUILD_APP needs DSP_BUILD_IO")
   endif()
   add_subdirectory(apps/dsp)
+endif()
+
+# ---- the ROS 1 node: its ROS-free logic, and ros/'s catkin packages when ROS 1 is found -------
+if(DSP_BUILD_ROS AND DSP_BUILD_IO AND NOT DSP_BUILD_FUZZ)
+  include(cmake/dsp_ros.cmake)
 endif()
 
 if(DSP_BUILD_TESTS)

@@ -1,0 +1,25 @@
+// octomap_msgs/Octomap messages to dsp grids, without ROS types.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "dsp/grid.hpp"
+#include "dsp/io/result.hpp"
+
+namespace dsp::node {
+
+/// The fields of an octomap_msgs/Octomap that the conversion reads (views into the message).
+struct OctomapFields {
+  std::string_view id;      ///< the tree class: OcTree, ColorOcTree, ...
+  double resolution = 0.0;  ///< metres
+  bool binary = true;       ///< binary (.bt) or full (.ot) node stream
+  std::string_view data;    ///< the node stream, without a file header
+};
+
+/// The grid of the tree's bounding box (as dsp::io::read_octomap builds it from a file), or a
+/// one-line reason naming `name`.
+[[nodiscard]] io::Result<OccupancyGrid> grid_from_octomap(const OctomapFields& msg,
+                                                          const std::string& name);
+
+}  // namespace dsp::node

@@ -1,0 +1,128 @@
+#include "dsp_node/node.hpp"
+
+#include <span>
+#include <utility>
+
+#include "dsp_node/map_convert.hpp"
+#include "dsp_node/octomap_convert.hpp"
+#include "dsp_node/worker.hpp"
+
+namespace dsp::node {
+
+namespace {
+
+PathOut to_path_out(const PlanResult& r) {
+  PathOut out;
+  out.ok = r.ok();
+  out.status = std::string(dsp::to_string(r.status));
+  if (out.ok) {
+    out.cost = r.cost;
+    out.points.reserve(r.points.size());
+    for (const Point& p : r.points) {
+      out.points.push_back({p.x, p.y, p.z});
+    }
+  }
+  return out;
+}
+
+MapCells map_cells(const Planner& planner) {
+  MapCells out;
+  const OccupancyGrid& grid = planner.grid();
+  const GridGeometry& g = grid.geometry();
+  out.resolution = g.resolution_m;
+  const double free_cost = planner.params().free_cost;
+  const double unknown_cost = planner.params().unknown_cost;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const CellState s = grid[i];
+    const Cell c = g.cell(i);
+    if (s == CellState::occupied) {
+      const Point w = g.to_world(c);
+      out.occupied.push_back({w.x, w.y, w.z});
+      continue;
+    }
+    const double base = s == CellState::free ? free_cost : unknown_cost;
+    if (planner.cell_cost(c) > base) {
+      const Point w = g.to_world(c);
+      out.risk.push_back({w.x, w.y, w.z});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+struct Node::Impl {
+  Impl(const NodeParams& p, NodeCallbacks cb) : params(p), callbacks(std::move(cb)) {
+    WorkerCallbacks w;
+    w.on_path = [this](const PlanResult& r) {
+      if (callbacks.on_path) {
+        callbacks.on_path(to_path_out(r));
+      }
+    };
+    w.on_status = callbacks.on_status;
+    w.log = callbacks.log;
+    w.on_map_applied = [this](const Planner& planner) {
+      if (callbacks.on_map_cells && callbacks.wants_map_cells && callbacks.wants_map_cells()) {
+        callbacks.on_map_cells(map_cells(planner));
+      }
+    };
+    worker = std::make_unique<ReplanWorker>(p, std::move(w));
+  }
+
+  NodeParams params;
+  NodeCallbacks callbacks;
+  std::unique_ptr<ReplanWorker> worker;  // last: destroyed (joined) first
+};
+
+Node::Node(const NodeParams& params, NodeCallbacks callbacks)
+    : impl_(std::make_unique<Impl>(params, std::move(callbacks))) {}
+
+Node::~Node() = default;
+
+void Node::post_grid(std::shared_ptr<const void> owner, const GridMessage& msg, std::string name) {
+  const Thresholds t{impl_->params.lower_thresh, impl_->params.upper_thresh};
+  impl_->worker->post_map([owner = std::move(owner), msg, t, name = std::move(name)]() {
+    OccupancyGridFields f;
+    f.width = msg.width;
+    f.height = msg.height;
+    f.resolution = msg.resolution;
+    f.origin_x = msg.origin.x;
+    f.origin_y = msg.origin.y;
+    f.origin_z = msg.origin.z;
+    f.qx = msg.qx;
+    f.qy = msg.qy;
+    f.qz = msg.qz;
+    f.qw = msg.qw;
+    f.data = std::span<const std::int8_t>(msg.data, msg.data_size);
+    return grid_from_occupancy(f, t, name);
+  });
+}
+
+void Node::post_octomap(std::shared_ptr<const void> owner, const OctomapMessage& msg,
+                        std::string name) {
+  impl_->worker->post_map([owner = std::move(owner), msg, name = std::move(name)]() {
+    OctomapFields f;
+    f.id = msg.id;
+    f.resolution = msg.resolution;
+    f.binary = msg.binary;
+    f.data = std::string_view(msg.data, msg.data_size);
+    return grid_from_octomap(f, name);
+  });
+}
+
+void Node::post_start(const Vec3& p) {
+  impl_->worker->post_start({p.x, p.y, p.z});
+}
+void Node::post_goal(const Vec3& p) {
+  impl_->worker->post_goal({p.x, p.y, p.z});
+}
+void Node::post_tick() {
+  impl_->worker->post_tick();
+}
+
+PathOut Node::path_between(const Vec3& start, const Vec3& stop) {
+  return to_path_out(
+      impl_->worker->post_query({start.x, start.y, start.z}, {stop.x, stop.y, stop.z}).get());
+}
+
+}  // namespace dsp::node
