@@ -17,6 +17,11 @@ target_link_libraries(dsp_node_logic PUBLIC dsp::core dsp::io Threads::Threads)
 target_compile_options(dsp_node_logic PRIVATE ${DSP_WARNINGS})
 
 # ---- the catkin workspace ----------------------------------------------------------------------
+option(DSP_BUILD_ROS_PACKAGES "Build ros/'s catkin packages (when ROS 1 is found)" ON)
+if(NOT DSP_BUILD_ROS_PACKAGES)
+  message(STATUS "ros/ (dsp_node) not built: DSP_BUILD_ROS_PACKAGES is OFF")
+  return()
+endif()
 set(DSP_ROS_FOUND OFF)
 set(_dsp_ros_missing "")
 find_file(DSP_CATKIN_CONFIG catkinConfig.cmake

@@ -6,6 +6,12 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake liboctomap-dev libgtest-dev libbenchmark-dev libcli11-dev
           nlohmann-json3-dev libpng-dev)
+# ROS 1 (Debian's packages) for ros/'s dsp_node and its tests: the C++ headers are in lib*-dev,
+# the .msg files that message generation reads in ros-*-msgs, the Python messages for the test
+# client in python3-*-msgs.
+packages+=(ros-core libroscpp-dev catkin ros-message-generation libstd-msgs-dev
+           libgeometry-msgs-dev libnav-msgs-dev libvisualization-msgs-dev ros-std-msgs
+           ros-geometry-msgs ros-nav-msgs python3-rospy python3-nav-msgs python3-geometry-msgs)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -5,10 +5,13 @@
 # benchmark-data tests (CI runs them too).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The node's ROS-free logic is tested here; ros/'s catkin packages are not built (they would
+# need ROS 1 instrumented too).
 flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
-  -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DDSP_BUILD_BENCH=OFF -DDSP_INSTALL=OFF
+  -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DDSP_BUILD_BENCH=OFF -DDSP_INSTALL=OFF \
+  -DDSP_BUILD_ROS_PACKAGES=OFF
 cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

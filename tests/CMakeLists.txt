@@ -82,3 +82,9 @@ target_compile_definitions(dsp_io_tests PRIVATE DSP_FUZZ_DIR="${PROJECT_SOURCE_D
 # The render tests decode the PNGs they write with libpng.
 find_package(PNG REQUIRED)
 target_link_libraries(dsp_io_tests PRIVATE PNG::PNG)
+
+# The ROS node's logic, without ROS (ros/dsp/include/dsp_node; cmake/dsp_ros.cmake).
+if(TARGET dsp_node_logic)
+  set(DSP_TEST_LIBS dsp::core dsp::io dsp_node_logic)
+  dsp_add_test(dsp_node_logic_tests "unit" ros/node_logic_test.cpp)
+endif()

@@ -1,0 +1,634 @@
+// The ROS node's logic without ROS (ros/dsp/include/dsp_node): parameters, map conversion from
+// message fields, the Replanner's incremental contract and the worker thread. Oracles: a fresh
+// dsp::Planner on the same map, and the OccupancyGrid thresholds written out independently.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdint>
+#include <future>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dsp/io/map_reader.hpp"
+#include "dsp/planner.hpp"
+#include "dsp_node/map_convert.hpp"
+#include "dsp_node/node.hpp"
+#include "dsp_node/params.hpp"
+#include "dsp_node/replanner.hpp"
+#include "dsp_node/worker.hpp"
+
+namespace dsp::node {
+namespace {
+
+const std::string kDepot = std::string(DSP_TEST_DATA_DIR) + "/rosmap/depot.yaml";
+
+OccupancyGrid depot() {
+  auto r = io::read_ros_map(kDepot);
+  EXPECT_TRUE(r.ok()) << r.error();
+  return r.value();
+}
+
+/// The map as nav_msgs/OccupancyGrid values: occupied 100, free 0, unknown -1.
+std::vector<std::int8_t> message_values(const OccupancyGrid& g) {
+  std::vector<std::int8_t> v(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    v[i] = g[i] == CellState::occupied ? 100 : g[i] == CellState::free ? 0 : -1;
+  }
+  return v;
+}
+
+OccupancyGridFields fields_of(const OccupancyGrid& g, const std::vector<std::int8_t>& values) {
+  OccupancyGridFields f;
+  f.width = static_cast<std::uint32_t>(g.geometry().size_x);
+  f.height = static_cast<std::uint32_t>(g.geometry().size_y);
+  f.resolution = g.geometry().resolution_m;
+  f.origin_x = g.geometry().origin_m.x;
+  f.origin_y = g.geometry().origin_m.y;
+  f.origin_z = g.geometry().origin_m.z;
+  f.data = values;
+  return f;
+}
+
+Point centre(const OccupancyGrid& g, const Cell& c) {
+  return g.geometry().to_world(c);
+}
+
+/// The free cell nearest to `want` (by scanning outwards), whose whole risk window is free.
+Cell free_cell_near(const OccupancyGrid& g, Cell want) {
+  const GridGeometry& geo = g.geometry();
+  for (int d = 0; d < geo.size_x + geo.size_y; ++d) {
+    for (int dy = -d; dy <= d; ++dy) {
+      for (int dx = -d; dx <= d; ++dx) {
+        const Cell c{want.x + dx, want.y + dy, 0};
+        if (!geo.contains(c)) {
+          continue;
+        }
+        bool clear = true;
+        for (int ey = -3; ey <= 3 && clear; ++ey) {
+          for (int ex = -3; ex <= 3 && clear; ++ex) {
+            const Cell e{c.x + ex, c.y + ey, 0};
+            clear = geo.contains(e) && g.at(e) == CellState::free;
+          }
+        }
+        if (clear) {
+          return c;
+        }
+      }
+    }
+  }
+  ADD_FAILURE() << "no free cell";
+  return want;
+}
+
+PlanResult fresh_plan(const OccupancyGrid& g, const Cell& s, const Cell& t,
+                      const CostParams& params = {}) {
+  Planner p;
+  EXPECT_EQ(p.set_map(g, params), Status::ok);
+  return p.plan(s, t);
+}
+
+/// Sum of the move costs along `cells` under a fresh planner's cost model on `g` (independent of
+/// the path's own cost field); +infinity when a cell is occupied or a step is not a neighbour.
+double path_cost_on(const OccupancyGrid& g, const std::vector<Cell>& cells) {
+  Planner p;
+  EXPECT_EQ(p.set_map(g), Status::ok);
+  double sum = 0.0;
+  for (std::size_t i = 0; i + 1 < cells.size(); ++i) {
+    const Cell a = cells[i];
+    const Cell b = cells[i + 1];
+    const int dx = std::abs(a.x - b.x);
+    const int dy = std::abs(a.y - b.y);
+    if (dx > 1 || dy > 1 || dx + dy == 0 || g.at(a) == CellState::occupied ||
+        g.at(b) == CellState::occupied) {
+      return INFINITY;
+    }
+    if (dx + dy == 2 && (g.at({a.x, b.y, 0}) == CellState::occupied ||
+                         g.at({b.x, a.y, 0}) == CellState::occupied)) {
+      return INFINITY;
+    }
+    sum += std::sqrt(static_cast<double>(dx + dy)) * (p.cell_cost(a) + p.cell_cost(b)) / 2.0;
+  }
+  return sum;
+}
+
+void expect_same_cost(double a, double b) {
+  EXPECT_NEAR(a, b, 1e-9 * std::max(1.0, b));
+}
+
+// ---- parameters --------------------------------------------------------------------------------
+
+TEST(NodeParams, DefaultsAreTheReleasedNodes) {
+  const NodeParams p;
+  EXPECT_EQ(p.map_topic, "octomap_full");
+  EXPECT_TRUE(p.use_3d);
+  EXPECT_EQ(p.risk, 2);
+  EXPECT_EQ(p.unknown_value, 10000.0);
+  EXPECT_EQ(p.lower_thresh, 59);
+  EXPECT_EQ(p.upper_thresh, 60);
+  EXPECT_EQ(p.update_rate_s, 1.0);
+  EXPECT_FALSE(p.use_gazebo_odom);
+  EXPECT_EQ(p.odom_frame_id, "odom");
+  EXPECT_EQ(p.base_link_frame, "base_link");
+  EXPECT_FALSE(p.validate().has_value());
+  const CostParams c = cost_params(p);
+  EXPECT_EQ(c.unknown_cost, 10000.0);
+  EXPECT_EQ(c.risk_radius_cells, 2);
+  EXPECT_EQ(c.free_cost, 1.0);
+  EXPECT_EQ(c.validate(), Status::ok);
+}
+
+TEST(NodeParams, ValidateNamesTheBadParameter) {
+  struct Case {
+    void (*change)(NodeParams&);
+    const char* name;
+  };
+  const Case cases[] = {
+      {[](NodeParams& p) { p.risk = -1; }, "risk"},
+      {[](NodeParams& p) { p.risk = 65; }, "risk"},
+      {[](NodeParams& p) { p.unknown_value = 0.5; }, "unknown_value"},
+      {[](NodeParams& p) { p.free_cost = 0.0; }, "free_cost"},
+      {[](NodeParams& p) { p.free_cost = NAN; }, "free_cost"},
+      {[](NodeParams& p) { p.lower_thresh = 80; }, "lower_thresh"},
+      {[](NodeParams& p) { p.upper_thresh = 101; }, "upper_thresh"},
+      {[](NodeParams& p) { p.update_rate_s = -1.0; }, "update_rate"},
+      {[](NodeParams& p) { p.risk_formula = "other"; }, "risk_formula"},
+      {[](NodeParams& p) { p.max_memory_mb = -2.0; }, "max_memory_mb"},
+      {[](NodeParams& p) { p.map_topic.clear(); }, "map_topic"},
+  };
+  for (const Case& c : cases) {
+    NodeParams p;
+    c.change(p);
+    const auto error = p.validate();
+    ASSERT_TRUE(error.has_value()) << c.name;
+    EXPECT_NE(error->find(c.name), std::string::npos) << *error;
+    // A valid parameter set makes a valid cost model (what the Replanner relies on).
+  }
+  NodeParams paper;
+  paper.risk_formula = "paper";
+  EXPECT_FALSE(paper.validate().has_value());
+  EXPECT_EQ(cost_params(paper).risk_formula, RiskFormula::paper);
+}
+
+// ---- map conversion ----------------------------------------------------------------------------
+
+TEST(MapConvert, ClassifiesEveryValueAsTheIssueDefines) {
+  for (const Thresholds t : {Thresholds{59, 60}, Thresholds{25, 65}, Thresholds{0, 100}}) {
+    for (int v = -128; v <= 127; ++v) {
+      const CellState want = v > t.upper               ? CellState::occupied
+                             : (0 <= v && v < t.lower) ? CellState::free
+                                                       : CellState::unknown;
+      EXPECT_EQ(classify(static_cast<std::int8_t>(v), t), want) << v;
+    }
+  }
+  EXPECT_EQ(classify(-1, {}), CellState::unknown);
+  EXPECT_EQ(classify(59, {}), CellState::unknown);
+  EXPECT_EQ(classify(60, {}), CellState::unknown);
+  EXPECT_EQ(classify(61, {}), CellState::occupied);
+  EXPECT_EQ(classify(58, {}), CellState::free);
+}
+
+TEST(MapConvert, ShippedMapRoundTripsThroughMessageValues) {
+  for (const char* name : {"/rosmap/depot.yaml", "/rosmap/turtlebot3_world.yaml"}) {
+    auto read = io::read_ros_map(std::string(DSP_TEST_DATA_DIR) + name);
+    ASSERT_TRUE(read.ok()) << read.error();
+    const OccupancyGrid& g = read.value();
+    const std::vector<std::int8_t> values = message_values(g);
+    auto converted = grid_from_occupancy(fields_of(g, values), {}, "test");
+    ASSERT_TRUE(converted.ok()) << converted.error();
+    EXPECT_EQ(converted.value(), g) << name;
+  }
+}
+
+TEST(MapConvert, BadMessagesFailWithAReason) {
+  const std::vector<std::int8_t> values(12, 0);
+  OccupancyGridFields f;
+  f.width = 4;
+  f.height = 3;
+  f.resolution = 0.1;
+  f.data = values;
+  ASSERT_TRUE(grid_from_occupancy(f, {}, "m").ok());
+
+  auto expect_error = [](const OccupancyGridFields& bad, const std::string& words) {
+    auto r = grid_from_occupancy(bad, {}, "grid seq 7");
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.error().find("grid seq 7"), std::string::npos) << r.error();
+    EXPECT_NE(r.error().find(words), std::string::npos) << r.error();
+    EXPECT_EQ(r.error().find('\n'), std::string::npos);
+  };
+  OccupancyGridFields b = f;
+  b.height = 4;
+  expect_error(b, "12 values");
+  b = f;
+  b.width = 0;
+  expect_error(b, "empty");
+  b = f;
+  b.resolution = 0.0;
+  expect_error(b, "resolution");
+  b = f;
+  b.resolution = NAN;
+  expect_error(b, "resolution");
+  b = f;
+  b.qz = std::sin(0.25);
+  b.qw = std::cos(0.25);
+  expect_error(b, "rotation");
+  b = f;
+  b.origin_x = INFINITY;
+  expect_error(b, "origin");
+  auto limited = grid_from_occupancy(f, {}, "m", 11);
+  EXPECT_FALSE(limited.ok());
+}
+
+// ---- the replanner -----------------------------------------------------------------------------
+
+struct DepotQuery {
+  OccupancyGrid grid = depot();
+  Cell start = free_cell_near(grid, {20, 20, 0});
+  Cell goal = free_cell_near(grid, {580, 280, 0});
+};
+
+TEST(Replanner, PlansLikeAFreshPlannerAndRepairsAfterAnObstacle) {
+  DepotQuery q;
+  Replanner r{NodeParams{}};
+  EXPECT_EQ(r.replan().result.status, Status::no_map);
+
+  // A goal before the first map is kept and applied to it.
+  const Outcome early = r.on_goal(centre(q.grid, q.goal));
+  EXPECT_TRUE(early.accepted);
+  EXPECT_NE(early.message.find("kept"), std::string::npos);
+  ASSERT_TRUE(r.on_map(q.grid).accepted);
+  EXPECT_EQ(r.replan().result.status, Status::no_start);
+  ASSERT_TRUE(r.on_start(centre(q.grid, q.start)).accepted);
+
+  const Replan first = r.replan();
+  ASSERT_EQ(first.result.status, Status::ok) << first.status;
+  EXPECT_TRUE(first.changed);
+  const PlanResult oracle = fresh_plan(q.grid, q.start, q.goal);
+  ASSERT_TRUE(oracle.ok());
+  expect_same_cost(first.result.cost, oracle.cost);
+  expect_same_cost(path_cost_on(q.grid, first.result.cells), oracle.cost);
+  EXPECT_EQ(first.result.cells.front(), q.start);
+  EXPECT_EQ(first.result.cells.back(), q.goal);
+  EXPECT_NE(first.status.find("ok"), std::string::npos);
+
+  // Nothing changed: nothing to publish.
+  const Replan again = r.replan();
+  EXPECT_FALSE(again.changed);
+  EXPECT_EQ(again.result.cells, first.result.cells);
+
+  // A wall of 7 x 7 occupied cells around the middle of the path.
+  OccupancyGrid changed = q.grid;
+  const Cell mid = first.result.cells[first.result.cells.size() / 2];
+  for (int dy = -3; dy <= 3; ++dy) {
+    for (int dx = -3; dx <= 3; ++dx) {
+      changed.set({mid.x + dx, mid.y + dy, 0}, CellState::occupied);
+    }
+  }
+  ASSERT_TRUE(r.on_map(changed).accepted);
+  const Replan after = r.replan();
+  ASSERT_EQ(after.result.status, Status::ok);
+  EXPECT_TRUE(after.changed);
+  for (const Cell& c : after.result.cells) {
+    EXPECT_NE(changed.at(c), CellState::occupied);
+  }
+  const PlanResult oracle2 = fresh_plan(changed, q.start, q.goal);
+  ASSERT_TRUE(oracle2.ok());
+  expect_same_cost(after.result.cost, oracle2.cost);
+  expect_same_cost(path_cost_on(changed, after.result.cells), oracle2.cost);
+  EXPECT_NE(after.result.cells, first.result.cells);  // (an equal-cost detour may exist)
+  EXPECT_EQ(r.maps_applied(), 2u);
+  EXPECT_EQ(r.rebuilds(), 0u);
+  // The update was a repair, not a search from scratch.
+  EXPECT_LT(after.result.stats.expansions, first.result.stats.expansions);
+}
+
+TEST(Replanner, BadInputIsRejectedAndChangesNothing) {
+  DepotQuery q;
+  Replanner r{NodeParams{}};
+  ASSERT_TRUE(r.on_map(q.grid).accepted);
+  ASSERT_TRUE(r.on_start(centre(q.grid, q.start)).accepted);
+  ASSERT_TRUE(r.on_goal(centre(q.grid, q.goal)).accepted);
+  const Replan before = r.replan();
+  ASSERT_TRUE(before.result.ok());
+
+  const Outcome outside = r.on_goal({-50.0, 3.0, 0.0});
+  EXPECT_FALSE(outside.accepted);
+  EXPECT_NE(outside.message.find("outside"), std::string::npos) << outside.message;
+  Cell wall{};
+  for (std::size_t i = 0; i < q.grid.size(); ++i) {
+    if (q.grid[i] == CellState::occupied) {
+      wall = q.grid.geometry().cell(i);
+      break;
+    }
+  }
+  const Outcome occupied = r.on_goal(centre(q.grid, wall));
+  EXPECT_FALSE(occupied.accepted);
+  EXPECT_NE(occupied.message.find("occupied"), std::string::npos) << occupied.message;
+  const Outcome start_outside = r.on_start({1e6, 0.0, 0.0});
+  EXPECT_FALSE(start_outside.accepted);
+  EXPECT_NE(start_outside.message.find("outside"), std::string::npos);
+  EXPECT_FALSE(r.on_goal({NAN, 0.0, 0.0}).accepted);
+
+  const Replan after = r.replan();
+  ASSERT_TRUE(after.result.ok());
+  EXPECT_FALSE(after.changed);
+  EXPECT_EQ(after.result.cells, before.result.cells);
+}
+
+TEST(Replanner, AnotherResolutionRebuildsAndSaysSo) {
+  DepotQuery q;
+  Replanner r{NodeParams{}};
+  ASSERT_TRUE(r.on_map(q.grid).accepted);
+  const Point s = centre(q.grid, q.start);
+  const Point t = centre(q.grid, q.goal);
+  ASSERT_TRUE(r.on_start(s).accepted);
+  ASSERT_TRUE(r.on_goal(t).accepted);
+  ASSERT_TRUE(r.replan().result.ok());
+
+  // Half the resolution: every 2 x 2 block becomes one cell, occupied if any of its cells is.
+  const GridGeometry& g = q.grid.geometry();
+  GridGeometry coarse = g;
+  coarse.size_x = g.size_x / 2;
+  coarse.size_y = g.size_y / 2;
+  coarse.resolution_m = 2 * g.resolution_m;
+  OccupancyGrid c(coarse, CellState::free);
+  for (int y = 0; y < coarse.size_y; ++y) {
+    for (int x = 0; x < coarse.size_x; ++x) {
+      for (int k = 0; k < 4; ++k) {
+        if (q.grid.at({2 * x + k % 2, 2 * y + k / 2, 0}) == CellState::occupied) {
+          c.set({x, y, 0}, CellState::occupied);
+        }
+      }
+    }
+  }
+  const Outcome o = r.on_map(c);
+  EXPECT_TRUE(o.accepted);
+  EXPECT_NE(o.message.find("rebuilt"), std::string::npos) << o.message;
+  EXPECT_EQ(r.rebuilds(), 1u);
+  const Replan after = r.replan();
+  ASSERT_TRUE(after.result.ok()) << after.status;
+  const PlanResult oracle = fresh_plan(c, *coarse.to_cell(s), *coarse.to_cell(t));
+  expect_same_cost(after.result.cost, oracle.cost);
+}
+
+TEST(Replanner, RefusesAMapAboveMaxMemory) {
+  DepotQuery q;
+  NodeParams p;
+  p.max_memory_mb = 0.1;
+  Replanner r{p};
+  const Outcome o = r.on_map(q.grid);
+  EXPECT_FALSE(o.accepted);
+  EXPECT_NE(o.message.find("max_memory_mb"), std::string::npos) << o.message;
+  EXPECT_FALSE(r.planner().has_map());
+}
+
+TEST(Replanner, PathBetweenIsAFreshPlanAndKeepsTheNodesQuery) {
+  DepotQuery q;
+  Replanner r{NodeParams{}};
+  ASSERT_TRUE(r.on_map(q.grid).accepted);
+  EXPECT_EQ(r.path_between(centre(q.grid, q.start), {-9.0, 0.0, 0.0}).status,
+            Status::goal_out_of_map);
+  // Before the node has a goal: the query must not become the node's goal.
+  const Cell other = free_cell_near(q.grid, {300, 40, 0});
+  const PlanResult between = r.path_between(centre(q.grid, q.start), centre(q.grid, other));
+  ASSERT_TRUE(between.ok());
+  expect_same_cost(between.cost, fresh_plan(q.grid, q.start, other).cost);
+  EXPECT_EQ(r.replan().result.status, Status::no_goal);
+
+  ASSERT_TRUE(r.on_start(centre(q.grid, q.start)).accepted);
+  ASSERT_TRUE(r.on_goal(centre(q.grid, q.goal)).accepted);
+  const Replan own = r.replan();
+  ASSERT_TRUE(own.result.ok());
+  const PlanResult again = r.path_between(centre(q.grid, other), centre(q.grid, q.start));
+  ASSERT_TRUE(again.ok());
+  expect_same_cost(again.cost, fresh_plan(q.grid, other, q.start).cost);
+  const Replan after = r.replan();
+  ASSERT_TRUE(after.result.ok());
+  expect_same_cost(after.result.cost, own.result.cost);
+  EXPECT_EQ(after.result.cells.front(), q.start);
+  EXPECT_EQ(after.result.cells.back(), q.goal);
+}
+
+// ---- the worker thread -------------------------------------------------------------------------
+
+struct Recorder {
+  std::mutex mutex;
+  std::vector<PlanResult> paths;
+  std::vector<std::string> statuses;
+  std::vector<std::string> logs;
+  std::thread::id thread;
+
+  WorkerCallbacks callbacks() {
+    WorkerCallbacks cb;
+    cb.on_path = [this](const PlanResult& r) {
+      std::lock_guard lock(mutex);
+      paths.push_back(r);
+      thread = std::this_thread::get_id();
+    };
+    cb.on_status = [this](const std::string& s) {
+      std::lock_guard lock(mutex);
+      statuses.push_back(s);
+    };
+    cb.log = [this](LogLevel, const std::string& s) {
+      std::lock_guard lock(mutex);
+      logs.push_back(s);
+    };
+    return cb;
+  }
+};
+
+TEST(ReplanWorker, ANewerMapSupersedesOneWaitingAndPlansOffTheCallerThread) {
+  DepotQuery q;
+  OccupancyGrid blocked = q.grid;  // the last map: a wall across the straight line
+  const PlanResult plain = fresh_plan(q.grid, q.start, q.goal);
+  ASSERT_TRUE(plain.ok());
+  const Cell mid = plain.cells[plain.cells.size() / 2];
+  for (int dy = -4; dy <= 4; ++dy) {
+    for (int dx = -4; dx <= 4; ++dx) {
+      blocked.set({mid.x + dx, mid.y + dy, 0}, CellState::occupied);
+    }
+  }
+
+  Recorder rec;
+  std::atomic<int> decoded{0};
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  {
+    ReplanWorker w(NodeParams{}, rec.callbacks());
+    w.post_start(centre(q.grid, q.start));
+    w.post_goal(centre(q.grid, q.goal));
+    // The first map's decoder holds the worker until the others are posted.
+    std::promise<void> first_started;
+    w.post_map([&, grid = q.grid]() -> io::Result<OccupancyGrid> {
+      first_started.set_value();
+      released.wait();
+      ++decoded;
+      return grid;
+    });
+    first_started.get_future().wait();
+    for (int i = 0; i < 3; ++i) {
+      w.post_map([&, grid = q.grid]() -> io::Result<OccupancyGrid> {
+        ++decoded;
+        ADD_FAILURE() << "a superseded map was decoded";
+        return grid;
+      });
+    }
+    w.post_map([&, grid = blocked]() -> io::Result<OccupancyGrid> {
+      ++decoded;
+      return grid;
+    });
+    release.set_value();
+    ASSERT_TRUE(w.wait_idle(60.0));
+    const WorkerStats st = w.stats();
+    EXPECT_EQ(st.maps_posted, 5u);
+    EXPECT_EQ(st.maps_superseded, 3u);
+    EXPECT_EQ(st.maps_applied, 2u);
+    EXPECT_EQ(decoded.load(), 2);
+  }
+  std::lock_guard lock(rec.mutex);
+  ASSERT_FALSE(rec.paths.empty());
+  EXPECT_NE(rec.thread, std::this_thread::get_id());
+  const PlanResult oracle = fresh_plan(blocked, q.start, q.goal);
+  ASSERT_TRUE(oracle.ok());
+  expect_same_cost(rec.paths.back().cost, oracle.cost);
+  ASSERT_FALSE(rec.statuses.empty());
+  EXPECT_EQ(rec.statuses.back().rfind("ok", 0), 0u) << rec.statuses.back();
+}
+
+TEST(ReplanWorker, BadMapsAreLoggedAndChangeNothing) {
+  DepotQuery q;
+  Recorder rec;
+  ReplanWorker w(NodeParams{}, rec.callbacks());
+  w.post_map([grid = q.grid]() -> io::Result<OccupancyGrid> { return grid; });
+  w.post_start(centre(q.grid, q.start));
+  w.post_goal(centre(q.grid, q.goal));
+  ASSERT_TRUE(w.wait_idle(60.0));
+  std::size_t published = 0;
+  {
+    std::lock_guard lock(rec.mutex);
+    ASSERT_FALSE(rec.paths.empty());
+    published = rec.paths.size();
+  }
+  w.post_map([]() -> io::Result<OccupancyGrid> {
+    return io::Result<OccupancyGrid>::failure("grid seq 9: data holds 3 values");
+  });
+  w.post_map([]() -> io::Result<OccupancyGrid> { throw std::runtime_error("boom"); });
+  ASSERT_TRUE(w.wait_idle(60.0));
+  w.post_goal({1e9, 0.0, 0.0});
+  w.post_tick();
+  ASSERT_TRUE(w.wait_idle(60.0));
+  const PlanResult between = w.post_query(centre(q.grid, q.start), centre(q.grid, q.goal)).get();
+  ASSERT_TRUE(w.wait_idle(60.0));
+  EXPECT_EQ(w.stats().maps_rejected, 2u);
+  std::lock_guard lock(rec.mutex);
+  EXPECT_EQ(rec.paths.size(), published);  // nothing changed, nothing published
+  ASSERT_GE(rec.logs.size(), 3u);
+  bool seq9 = false, threw = false, outside = false;
+  for (const std::string& l : rec.logs) {
+    seq9 = seq9 || l.find("seq 9") != std::string::npos;
+    threw = threw || l.find("boom") != std::string::npos;
+    outside = outside || l.find("outside") != std::string::npos;
+  }
+  EXPECT_TRUE(seq9 && threw && outside);
+  ASSERT_TRUE(between.ok());
+  expect_same_cost(between.cost, rec.paths.back().cost);
+}
+
+TEST(ReplanWorker, ANewGoalInterruptsALongPlanWhichThenReachesIt) {
+  // A 1500 x 1500 open grid: a plan across it takes long enough to be interrupted now and then
+  // (whether it is depends on timing; the result must not).
+  const GridGeometry g{1500, 1500, 1, 1.0, {}};
+  OccupancyGrid open(g, CellState::free);
+  for (int y = 100; y < 1400; ++y) {
+    open.set({750, y, 0}, CellState::occupied);
+  }
+  Recorder rec;
+  ReplanWorker w(NodeParams{}, rec.callbacks());
+  w.post_map([open]() -> io::Result<OccupancyGrid> { return open; });
+  w.post_start({2.5, 750.5, 0.0});
+  w.post_goal({1497.5, 760.5, 0.0});
+  w.post_goal({1490.5, 700.5, 0.0});
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  w.post_goal({1495.5, 740.5, 0.0});
+  ASSERT_TRUE(w.wait_idle(120.0));
+  std::lock_guard lock(rec.mutex);
+  ASSERT_FALSE(rec.paths.empty());
+  const PlanResult& last = rec.paths.back();
+  ASSERT_TRUE(last.ok());
+  EXPECT_EQ(last.cells.back(), (Cell{1495, 740, 0}));
+  expect_same_cost(last.cost, fresh_plan(open, {2, 750, 0}, {1495, 740, 0}).cost);
+}
+
+// ---- the facade the ROS layer uses -------------------------------------------------------------
+
+TEST(Node, GridMessagesInPathsOut) {
+  DepotQuery q;
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<PathOut> paths;
+  std::vector<std::string> logs;
+  NodeCallbacks cb;
+  cb.on_path = [&](const PathOut& p) {
+    std::lock_guard lock(mutex);
+    paths.push_back(p);
+    cv.notify_all();
+  };
+  cb.log = [&](LogLevel, const std::string& s) {
+    std::lock_guard lock(mutex);
+    logs.push_back(s);
+  };
+  std::atomic<int> cells_calls{0};
+  cb.wants_map_cells = [] { return true; };
+  MapCells last_cells;
+  cb.on_map_cells = [&](const MapCells& m) {
+    std::lock_guard lock(mutex);
+    last_cells = m;
+    ++cells_calls;
+  };
+  Node node(NodeParams{}, cb);
+  auto values = std::make_shared<std::vector<std::int8_t>>(message_values(q.grid));
+  GridMessage m;
+  m.width = static_cast<std::uint32_t>(q.grid.geometry().size_x);
+  m.height = static_cast<std::uint32_t>(q.grid.geometry().size_y);
+  m.resolution = q.grid.geometry().resolution_m;
+  m.data = values->data();
+  m.data_size = values->size();
+  node.post_grid(values, m, "grid");
+  const Point s = centre(q.grid, q.start);
+  const Point t = centre(q.grid, q.goal);
+  node.post_start({s.x, s.y, 0.0});
+  node.post_goal({t.x, t.y, 0.0});
+  GridMessage bad = m;
+  bad.data_size -= 1;
+  const PathOut between = node.path_between({s.x, s.y, 0.0}, {t.x, t.y, 0.0});
+  node.post_grid(values, bad, "grid seq 2");
+  const PathOut after = node.path_between({s.x, s.y, 0.0}, {t.x, t.y, 0.0});
+  std::unique_lock lock(mutex);
+  ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(60), [&] { return !paths.empty(); }));
+  const PlanResult oracle = fresh_plan(q.grid, q.start, q.goal);
+  ASSERT_TRUE(paths.back().ok);
+  expect_same_cost(paths.back().cost, oracle.cost);
+  ASSERT_EQ(paths.back().points.size(), oracle.points.size());
+  EXPECT_DOUBLE_EQ(paths.back().points.front().x, s.x);
+  EXPECT_DOUBLE_EQ(paths.back().points.back().y, t.y);
+  ASSERT_TRUE(between.ok);
+  expect_same_cost(between.cost, oracle.cost);
+  ASSERT_TRUE(after.ok);
+  expect_same_cost(after.cost, oracle.cost);
+  bool bad_logged = false;
+  for (const std::string& l : logs) {
+    bad_logged = bad_logged || l.find("grid seq 2") != std::string::npos;
+  }
+  EXPECT_TRUE(bad_logged);
+  EXPECT_EQ(cells_calls.load(), 1);
+  EXPECT_EQ(last_cells.occupied.size(), q.grid.count(CellState::occupied));
+  EXPECT_GT(last_cells.risk.size(), 0u);
+  EXPECT_DOUBLE_EQ(last_cells.resolution, 0.05);
+}
+
+}  // namespace
+}  // namespace dsp::node
