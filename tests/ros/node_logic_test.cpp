@@ -8,8 +8,10 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdint>
+#include <fstream>
 #include <future>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -18,6 +20,7 @@
 #include "dsp/planner.hpp"
 #include "dsp_node/map_convert.hpp"
 #include "dsp_node/node.hpp"
+#include "dsp_node/octomap_convert.hpp"
 #include "dsp_node/params.hpp"
 #include "dsp_node/replanner.hpp"
 #include "dsp_node/worker.hpp"
@@ -241,6 +244,57 @@ TEST(MapConvert, BadMessagesFailWithAReason) {
   expect_error(b, "origin");
   auto limited = grid_from_occupancy(f, {}, "m", 11);
   EXPECT_FALSE(limited.ok());
+}
+
+/// A .bt file split as octomap_server would send it: id, resolution and the node stream after
+/// the header's `data` line.
+struct BtMessage {
+  std::string bytes;
+  std::string id;
+  double resolution = 0.0;
+  std::string_view data;
+};
+
+BtMessage bt_message(const std::string& path) {
+  BtMessage m;
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  m.bytes = ss.str();
+  std::istringstream header(m.bytes);
+  std::string line;
+  while (std::getline(header, line)) {
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "id") {
+      words >> m.id;
+    } else if (key == "res") {
+      words >> m.resolution;
+    } else if (key == "data") {
+      m.data = std::string_view(m.bytes).substr(static_cast<std::size_t>(header.tellg()));
+      break;
+    }
+  }
+  return m;
+}
+
+TEST(MapConvert, OctomapMessageGivesTheFilesGrid) {
+  const std::string path = std::string(DSP_TEST_DATA_DIR) + "/octomap/geb079.bt";
+  const BtMessage m = bt_message(path);
+  ASSERT_FALSE(m.data.empty());
+  auto from_file = io::read_octomap(path);
+  ASSERT_TRUE(from_file.ok()) << from_file.error();
+  auto from_message = grid_from_octomap({m.id, m.resolution, true, m.data}, "octomap_full");
+  ASSERT_TRUE(from_message.ok()) << from_message.error();
+  EXPECT_EQ(from_message.value(), from_file.value());
+
+  auto truncated =
+      grid_from_octomap({m.id, m.resolution, true, m.data.substr(0, m.data.size() / 2)}, "seq 4");
+  ASSERT_FALSE(truncated.ok());
+  EXPECT_EQ(truncated.error().rfind("seq 4", 0), 0u) << truncated.error();
+  auto too_big = grid_from_octomap({m.id, m.resolution, true, m.data}, "seq 5", 1000);
+  EXPECT_FALSE(too_big.ok());
 }
 
 // ---- the replanner -----------------------------------------------------------------------------
@@ -516,6 +570,7 @@ TEST(ReplanWorker, BadMapsAreLoggedAndChangeNothing) {
   w.post_map([]() -> io::Result<OccupancyGrid> {
     return io::Result<OccupancyGrid>::failure("grid seq 9: data holds 3 values");
   });
+  ASSERT_TRUE(w.wait_idle(60.0));  // (else the next map supersedes this one)
   w.post_map([]() -> io::Result<OccupancyGrid> { throw std::runtime_error("boom"); });
   ASSERT_TRUE(w.wait_idle(60.0));
   w.post_goal({1e9, 0.0, 0.0});

@@ -1,6 +1,7 @@
 // octomap_msgs/Octomap messages to dsp grids, without ROS types.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -17,9 +18,11 @@ struct OctomapFields {
   std::string_view data;    ///< the node stream, without a file header
 };
 
-/// The grid of the tree's bounding box (as dsp::io::read_octomap builds it from a file), or a
-/// one-line reason naming `name`.
+/// The grid of the tree's bounding box (as dsp::io::read_octomap builds it from a file, through
+/// dsp::io::decode_octomap_message), or a one-line reason naming `name`. A grid of more than
+/// `max_grid_bytes` (0: the reader's default bound) is refused before it is allocated.
 [[nodiscard]] io::Result<OccupancyGrid> grid_from_octomap(const OctomapFields& msg,
-                                                          const std::string& name);
+                                                          const std::string& name,
+                                                          std::uint64_t max_grid_bytes = 0);
 
 }  // namespace dsp::node

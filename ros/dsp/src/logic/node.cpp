@@ -100,13 +100,14 @@ void Node::post_grid(std::shared_ptr<const void> owner, const GridMessage& msg, 
 
 void Node::post_octomap(std::shared_ptr<const void> owner, const OctomapMessage& msg,
                         std::string name) {
-  impl_->worker->post_map([owner = std::move(owner), msg, name = std::move(name)]() {
+  const auto max_bytes = static_cast<std::uint64_t>(impl_->params.max_memory_mb * 1e6);
+  impl_->worker->post_map([owner = std::move(owner), msg, name = std::move(name), max_bytes]() {
     OctomapFields f;
     f.id = msg.id;
     f.resolution = msg.resolution;
     f.binary = msg.binary;
     f.data = std::string_view(msg.data, msg.data_size);
-    return grid_from_octomap(f, name);
+    return grid_from_octomap(f, name, max_bytes);
   });
 }
 
