@@ -89,3 +89,15 @@ if(TARGET dsp_node_logic)
   set(DSP_TEST_LIBS dsp::core dsp::io dsp_node_logic)
   dsp_add_test(dsp_node_logic_tests "unit" ros/node_logic_test.cpp)
 endif()
+
+# dsp_node against a real ROS master on loopback (ros/dsp/test): each class starts its own
+# master and node. Needs ROS 1 (cmake/dsp_ros.cmake) and the dsp program (the oracle's plans).
+if(DSP_ROS_FOUND AND DSP_BUILD_APP)
+  foreach(_case Messages Grid2D Octomap3D)
+    add_test(NAME ros_node.${_case}
+      COMMAND ${PROJECT_SOURCE_DIR}/ros/dsp/test/run_with_master.sh ${DSP_ROS_BINARY_DIR}/devel
+        /usr/bin/python3 ${PROJECT_SOURCE_DIR}/ros/dsp/test/node_test.py -v ${_case})
+    set_tests_properties(ros_node.${_case} PROPERTIES LABELS "integration;ros" TIMEOUT 400
+      ENVIRONMENT "DSP_CLI=$<TARGET_FILE:dsp>;DSP_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data")
+  endforeach()
+endif()

@@ -1,15 +1,21 @@
 # The catkin package `dsp`: dsp_node and the service dsp/pathCost. It needs the dsp library
-# (dsp::core, dsp::io): the project's build passes dsp_DIR (its build tree); in a catkin workspace
-# of your own, install dsp first and pass -Ddsp_DIR=<prefix>/lib/cmake/dsp.
+# (dsp::core, dsp::io): the project's build passes DSP_LIBRARY_DIR (its build tree's package); in
+# a catkin workspace of your own, install dsp first and pass
+# -DDSP_LIBRARY_DIR=<prefix>/lib/cmake/dsp.
 cmake_minimum_required(VERSION 3.16)
 project(dsp LANGUAGES C CXX)
 
-# The library's package is also called dsp; look for it before catkin_package() writes the
-# catkin package's own dspConfig.cmake into the devel space.
+# The library's CMake package is also called dsp, and catkin_package() writes this catkin
+# package's own dspConfig.cmake into the devel space and points dsp_DIR at it: look for the
+# library where DSP_LIBRARY_DIR says, on every configure.
+set(DSP_LIBRARY_DIR "" CACHE PATH "Directory of the dsp library's dspConfig.cmake")
+if(DSP_LIBRARY_DIR)
+  set(dsp_DIR "${DSP_LIBRARY_DIR}" CACHE PATH "" FORCE)
+endif()
 find_package(dsp 0.1 CONFIG REQUIRED)
 if(NOT TARGET dsp::core OR NOT TARGET dsp::io)
   message(FATAL_ERROR "dsp_DIR (${dsp_DIR}) is not the dsp library's package (no dsp::core and "
-    "dsp::io targets): pass -Ddsp_DIR=<dsp install prefix>/lib/cmake/dsp")
+    "dsp::io targets): pass -DDSP_LIBRARY_DIR=<dsp install prefix>/lib/cmake/dsp")
 endif()
 
 find_package(catkin REQUIRED COMPONENTS message_generation roscpp std_msgs geometry_msgs
