@@ -10,6 +10,7 @@ import hashlib
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -182,8 +183,13 @@ def bt_message(path):
 # ---- the node ------------------------------------------------------------------------------------
 
 class NodeUnderTest:
-    def __init__(self, params):
-        args = ["timeout", "300", NODE, "__name:=dsp"] + ["_%s:=%s" % kv for kv in params.items()]
+    def __init__(self, params, launch=None):
+        if launch:  # roslaunch dsp <file> arg:=value ...
+            args = ["timeout", "300", "/usr/bin/roslaunch", "dsp", launch]
+            args += ["%s:=%s" % kv for kv in params.items()]
+        else:
+            args = ["timeout", "300", NODE, "__name:=dsp"]
+            args += ["_%s:=%s" % kv for kv in params.items()]
         self.log = tempfile.TemporaryFile(mode="w+")
         self.proc = subprocess.Popen(args, stdout=self.log, stderr=subprocess.STDOUT)
 
@@ -196,7 +202,7 @@ class NodeUnderTest:
 
     def stop(self):
         if self.alive():
-            self.proc.terminate()
+            self.proc.send_signal(signal.SIGINT)  # roslaunch shuts its nodes down on SIGINT
             try:
                 self.proc.wait(timeout=20)
             except subprocess.TimeoutExpired:
@@ -239,11 +245,12 @@ def path_cells(grid, path):
 
 class Base(unittest.TestCase):
     params = {}
+    launch = None
 
     @classmethod
     def setUpClass(cls):
         rospy.init_node("dsp_node_test", anonymous=True, disable_signals=True)
-        cls.node = NodeUnderTest(cls.params)
+        cls.node = NodeUnderTest(cls.params, cls.launch)
         cls.paths = Inbox("dsp/path", Path)
         cls.status = Inbox("dsp/status", String)
         cls.start_pub = rospy.Publisher("dsp/set_start", Point, queue_size=10, latch=True)
@@ -352,6 +359,13 @@ class Grid2D(Base):
         out = self.node.output()
         for words in ("data holds", "outside the map", "occupied cell"):
             self.assertIn(words, out)
+
+
+class Launch2D(Grid2D):
+    """The same checks with the node started by ros/dsp/launch/dsp_2d.launch (pkg="dsp"
+    type="dsp_node", the released parameter names)."""
+    params = {"map_topic": "/map", "update_rate": "0.5"}
+    launch = "dsp_2d.launch"
 
 
 class Octomap3D(Base):

@@ -12,6 +12,9 @@ ROS_HOME=$(mktemp -d)
 export ROS_HOME ROS_LOG_DIR="$ROS_HOME/log"
 export PYTHONPATH="$devel/lib/python3/dist-packages${PYTHONPATH:+:$PYTHONPATH}"
 export DSP_NODE="$devel/lib/dsp/dsp_node"
+# roslaunch finds package dsp's launch files in the source tree and dsp_node in the devel space.
+ROS_PACKAGE_PATH="$(cd "$(dirname "$0")/../.." && pwd)"
+export ROS_PACKAGE_PATH CMAKE_PREFIX_PATH="$devel${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
 
 timeout 600 /usr/bin/rosmaster --core -p "$port" >"$ROS_HOME/master.log" 2>&1 &
 master=$!
