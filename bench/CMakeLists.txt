@@ -27,3 +27,15 @@ if(DSP_BUILD_TESTS)
   add_test(NAME StressCampaign.Quick COMMAND dsp_stress --quick)
   set_tests_properties(StressCampaign.Quick PROPERTIES LABELS "stress" TIMEOUT 900)
 endif()
+
+# The ROS node's map-to-path latency against the released node's rebuild (issue 14; ROS-free:
+# the node's logic, dsp_node_logic).
+if(TARGET dsp_node_logic)
+  add_executable(dsp_ros_node_bench ros_node_bench.cpp)
+  target_link_libraries(dsp_ros_node_bench PRIVATE dsp::core dsp::io dsp_node_logic
+    ${OCTOMAP_LIBRARIES})
+  target_include_directories(dsp_ros_node_bench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_compile_definitions(dsp_ros_node_bench PRIVATE
+    DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+  target_compile_options(dsp_ros_node_bench PRIVATE ${DSP_WARNINGS})
+endif()
