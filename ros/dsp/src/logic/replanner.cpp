@@ -39,6 +39,30 @@ std::string megabytes(std::uint64_t bytes) {
   return buf;
 }
 
+/// Whether Planner::update_map accepts a map of geometry `to` after one of `from`: the same rule
+/// as its map_mismatch (same dimensionality and resolution within 1e-9, origins whole cells
+/// apart within 1e-6 of a cell). Checked here first so that the new grid can be moved into
+/// update_map (a copy would cost a grid's bytes, 33 MB on freiburg1_360) and still go to set_map
+/// when it does not fit.
+bool aligned(const GridGeometry& from, const GridGeometry& to) {
+  if (from.is_2d() != to.is_2d()) {
+    return false;
+  }
+  const double res = from.resolution_m;
+  if (std::abs(to.resolution_m - res) > 1e-9 * res) {
+    return false;
+  }
+  const double delta[3] = {to.origin_m.x - from.origin_m.x, to.origin_m.y - from.origin_m.y,
+                           to.origin_m.z - from.origin_m.z};
+  for (int axis = 0; axis < (from.is_2d() ? 2 : 3); ++axis) {
+    const double t = delta[axis] / res;
+    if (!(std::abs(t - std::round(t)) <= 1e-6) || std::abs(std::round(t)) > 1e9) {
+      return false;
+    }
+  }
+  return true;
+}
+
 void append(std::string& out, const std::string& line) {
   if (line.empty()) {
     return;
@@ -82,15 +106,15 @@ Outcome Replanner::on_map(OccupancyGrid grid) {
   std::string message;
   if (planner_.has_map()) {
     const double old_resolution = planner_.grid().geometry().resolution_m;
-    const Status s = planner_.update_map(grid);
-    if (s == Status::ok) {
+    if (aligned(planner_.grid().geometry(), geometry)) {
+      const Status s = planner_.update_map(std::move(grid));
+      if (s != Status::ok) {
+        return {false, "map of " + size_string(geometry) +
+                           " cells ignored: " + std::string(dsp::to_string(s))};
+      }
       ++maps_applied_;
       reapply(message);
       return {true, message};
-    }
-    if (s != Status::map_mismatch) {
-      return {false, "map of " + size_string(geometry) +
-                         " cells ignored: " + std::string(dsp::to_string(s))};
     }
     message = "map resolution " + std::to_string(geometry.resolution_m) + " m differs from " +
               std::to_string(old_resolution) +
