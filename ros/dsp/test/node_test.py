@@ -368,6 +368,40 @@ class Launch2D(Grid2D):
     launch = "dsp_2d.launch"
 
 
+class Odom2D(Base):
+    """use_gazebo_odom: the start follows nav_msgs/Odometry on odom_topic (the search is kept:
+    Planner::set_start)."""
+    params = {"use_3d": "false", "map_topic": "/map", "use_gazebo_odom": "true",
+              "odom_topic": "/robot/odom", "update_rate": "0"}
+    yaml = os.path.join(DATA, "rosmap", "turtlebot3_world.yaml")
+
+    def test_start_follows_odometry(self):
+        from nav_msgs.msg import Odometry
+        grid = Grid(self.yaml)
+        map_pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=True)
+        odom_pub = rospy.Publisher("/robot/odom", Odometry, queue_size=1, latch=True)
+        self.wait_connected(map_pub)
+        self.wait_connected(odom_pub)
+        map_pub.publish(grid.message(1))
+        start, goal = (160, 190), (240, 210)
+        self.wait_connected(self.goal_pub)
+        self.goal_pub.publish(grid.centre(goal))
+        for s in (start, (170, 192)):
+            odom = Odometry()
+            odom.header.frame_id = "odom"
+            odom.pose.pose.position = grid.centre(s)
+            odom.pose.pose.orientation.w = 1.0
+            odom_pub.publish(odom)
+            path = self.paths.wait(lambda m: len(m.poses) > 0
+                                   and path_cells(grid, m)[0] == s)
+            self.assertIsNotNone(path, "no path from the odometry's position %s" % (s,))
+            cells = path_cells(grid, path)
+            self.assertEqual(cells[-1], goal)
+            oracle = cli_plan(self.yaml, s, goal)
+            self.assertAlmostEqual(grid.path_cost(cells), oracle["cost"],
+                                   delta=1e-6 * oracle["cost"])
+
+
 class Octomap3D(Base):
     params = {}  # the released defaults: use_3d true, map_topic octomap_full
     bt = os.path.join(DATA, "octomap", "geb079.bt")
