@@ -553,6 +553,43 @@ TEST(ReplanWorker, ANewerMapSupersedesOneWaitingAndPlansOffTheCallerThread) {
   EXPECT_EQ(rec.statuses.back().rfind("ok", 0), 0u) << rec.statuses.back();
 }
 
+TEST(ReplanWorker, SmoothsEachChangedPathOnItsMap) {
+  DepotQuery q;
+  for (const char* kind : {"polyline", "curve", "none"}) {
+    NodeParams p;
+    p.smooth = kind;
+    std::mutex mutex;
+    std::vector<SmoothResult> smoothed;
+    Recorder rec;
+    WorkerCallbacks cb = rec.callbacks();
+    cb.on_smoothed = [&](const SmoothResult& r) {
+      std::lock_guard lock(mutex);
+      smoothed.push_back(r);
+    };
+    ReplanWorker w(p, cb);
+    w.post_map([grid = q.grid]() -> io::Result<OccupancyGrid> { return grid; });
+    w.post_start(centre(q.grid, q.start));
+    w.post_goal(centre(q.grid, q.goal));
+    ASSERT_TRUE(w.wait_idle(60.0));
+    std::lock_guard lock(mutex);
+    if (std::string(kind) == "none") {
+      EXPECT_TRUE(smoothed.empty());
+      continue;
+    }
+    ASSERT_EQ(smoothed.size(), 1u) << kind;
+    const SmoothResult& r = smoothed.back();
+    ASSERT_TRUE(r.ok()) << to_string(r.status);
+    EXPECT_EQ(r.kind, std::string(kind) == "curve" ? SmoothKind::curve : SmoothKind::polyline);
+    EXPECT_LE(r.cost, r.input_cost * (1 + 1e-12));
+    expect_same_cost(r.input_cost, rec.paths.back().cost);
+    EXPECT_LT(r.length_cells, r.input_length_cells);
+  }
+  NodeParams bad;
+  bad.smooth = "spline";
+  ASSERT_TRUE(bad.validate().has_value());
+  EXPECT_NE(bad.validate()->find("smooth"), std::string::npos);
+}
+
 TEST(ReplanWorker, BadMapsAreLoggedAndChangeNothing) {
   DepotQuery q;
   Recorder rec;
@@ -636,6 +673,11 @@ TEST(Node, GridMessagesInPathsOut) {
     std::lock_guard lock(mutex);
     logs.push_back(s);
   };
+  std::vector<std::vector<Vec3>> smoothed;
+  cb.on_smoothed = [&](const std::vector<Vec3>& points) {
+    std::lock_guard lock(mutex);
+    smoothed.push_back(points);
+  };
   std::atomic<int> cells_calls{0};
   cb.wants_map_cells = [] { return true; };
   MapCells last_cells;
@@ -679,6 +721,19 @@ TEST(Node, GridMessagesInPathsOut) {
     bad_logged = bad_logged || l.find("grid seq 2") != std::string::npos;
   }
   EXPECT_TRUE(bad_logged);
+  // dsp/splinepath: the default smoothing (a curve) from start to goal, never through an
+  // obstacle (sampled at its points; dsp/smooth.hpp's own tests check it exactly).
+  ASSERT_EQ(smoothed.size(), paths.size());
+  ASSERT_FALSE(smoothed.back().empty());
+  EXPECT_NEAR(smoothed.back().front().x, s.x, 1e-9);
+  EXPECT_NEAR(smoothed.back().front().y, s.y, 1e-9);
+  EXPECT_NEAR(smoothed.back().back().x, t.x, 1e-9);
+  EXPECT_NEAR(smoothed.back().back().y, t.y, 1e-9);
+  for (const Vec3& v : smoothed.back()) {
+    const auto c = q.grid.geometry().to_cell({v.x, v.y, q.grid.geometry().origin_m.z + 0.01});
+    ASSERT_TRUE(c.has_value());
+    EXPECT_NE(q.grid.at(*c), CellState::occupied);
+  }
   EXPECT_EQ(cells_calls.load(), 1);
   EXPECT_EQ(last_cells.occupied.size(), q.grid.count(CellState::occupied));
   EXPECT_GT(last_cells.risk.size(), 0u);

@@ -39,16 +39,23 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   pnh.param("risk_formula", p.risk_formula, p.risk_formula);
   pnh.param("max_memory_mb", p.max_memory_mb, p.max_memory_mb);
   pnh.param("marker_period", p.marker_period_s, p.marker_period_s);
+  pnh.param("smooth", p.smooth, p.smooth);
   return p;
 }
 
 RosNode::RosNode(ros::NodeHandle& nh, const NodeParams& params) : params_(params) {
   path_pub_ = nh.advertise<nav_msgs::Path>("dsp/path", 1, /*latch=*/true);
+  if (params_.smooth != "none") {
+    splinepath_pub_ = nh.advertise<nav_msgs::Path>("dsp/splinepath", 1, /*latch=*/true);
+  }
   status_pub_ = nh.advertise<std_msgs::String>("dsp/status", 1, /*latch=*/true);
   marker_pub_ = nh.advertise<visualization_msgs::Marker>("dsp/occupancy_map", 2);
 
   NodeCallbacks cb;
-  cb.on_path = [this](const PathOut& p) { path_pub_.publish(to_path(p)); };
+  cb.on_path = [this](const PathOut& p) { path_pub_.publish(to_path(p.points)); };
+  cb.on_smoothed = [this](const std::vector<Vec3>& points) {
+    splinepath_pub_.publish(to_path(points));
+  };
   cb.on_status = [this](const std::string& line) {
     std_msgs::String msg;
     msg.data = line;
@@ -139,16 +146,16 @@ bool RosNode::on_path_cost(dsp::pathCost::Request& req, dsp::pathCost::Response&
     return false;
   }
   res.cost = p.cost;
-  res.path = to_path(p);
+  res.path = to_path(p.points);
   return true;
 }
 
-nav_msgs::Path RosNode::to_path(const PathOut& p) const {
+nav_msgs::Path RosNode::to_path(const std::vector<Vec3>& points) const {
   nav_msgs::Path path;
   path.header.frame_id = params_.odom_frame_id;
   path.header.stamp = ros::Time::now();
-  path.poses.reserve(p.points.size());
-  for (const Vec3& v : p.points) {
+  path.poses.reserve(points.size());
+  for (const Vec3& v : points) {
     geometry_msgs::PoseStamped pose;
     pose.header = path.header;
     pose.pose.position.x = v.x;

@@ -36,12 +36,13 @@ class RosNode {
   bool on_path_cost(dsp::pathCost::Request& req, dsp::pathCost::Response& res);
   void on_timer(const ros::WallTimerEvent&);
 
-  [[nodiscard]] nav_msgs::Path to_path(const PathOut& p) const;
+  [[nodiscard]] nav_msgs::Path to_path(const std::vector<Vec3>& points) const;
   [[nodiscard]] bool wants_map_cells();
   void publish_markers(const MapCells& cells);
 
   NodeParams params_;
   ros::Publisher path_pub_;
+  ros::Publisher splinepath_pub_;
   ros::Publisher status_pub_;
   ros::Publisher marker_pub_;
   ros::Subscriber map_sub_;

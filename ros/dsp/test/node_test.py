@@ -253,6 +253,7 @@ class Base(unittest.TestCase):
         cls.node = NodeUnderTest(cls.params, cls.launch)
         cls.paths = Inbox("dsp/path", Path)
         cls.status = Inbox("dsp/status", String)
+        cls.splines = Inbox("dsp/splinepath", Path)
         cls.start_pub = rospy.Publisher("dsp/set_start", Point, queue_size=10, latch=True)
         cls.goal_pub = rospy.Publisher("dsp/set_goal", Point, queue_size=10, latch=True)
         rospy.wait_for_service("dsp/path_cost", timeout=WAIT_S)
@@ -313,6 +314,19 @@ class Grid2D(Base):
         self.assertAlmostEqual(grid.path_cost(cells), oracle["cost"], delta=1e-6 * oracle["cost"])
         ok = self.status.wait(lambda m: m.data.startswith("ok"))
         self.assertIsNotNone(ok)
+        # dsp/splinepath: the smoothed path (a curve by default), start to goal, obstacle-free
+        # at its samples, shorter than the grid path.
+        spline = self.splines.wait(lambda m: len(m.poses) > 0)
+        self.assertIsNotNone(spline, "nothing on dsp/splinepath")
+        ends = [spline.poses[0].pose.position, spline.poses[-1].pose.position]
+        for p, c in zip(ends, (start, goal)):
+            want = grid.centre(c)
+            self.assertAlmostEqual(p.x, want.x, delta=1e-6)
+            self.assertAlmostEqual(p.y, want.y, delta=1e-6)
+        pts = [p.pose.position for p in spline.poses]
+        self.assertTrue(all(grid.at(grid.cell(p)) != 100 for p in pts))
+        length = lambda ps: sum(math.hypot(a.x - b.x, a.y - b.y) for a, b in zip(ps, ps[1:]))
+        self.assertLess(length(pts), length([p.pose.position for p in first.poses]))
 
         # 2. An obstacle on the path: the new path avoids it and costs what a fresh plan costs.
         mid = cells[len(cells) // 2]

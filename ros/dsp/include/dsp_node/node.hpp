@@ -61,7 +61,10 @@ struct MapCells {
 enum class LogLevel { info, warn, error };
 
 struct NodeCallbacks {
-  std::function<void(const PathOut&)> on_path;            ///< a changed path (or none any more)
+  std::function<void(const PathOut&)> on_path;  ///< a changed path (or none any more)
+  /// The smoothed path (dsp/splinepath) after each on_path, unless params.smooth is "none":
+  /// points in metres, start first; empty when there is no path.
+  std::function<void(const std::vector<Vec3>&)> on_smoothed;
   std::function<void(const std::string&)> on_status;      ///< the status line, when it changed
   std::function<void(LogLevel, const std::string&)> log;  ///< rejected input etc., once each
   /// After a map was applied: true when on_map_cells should be called for it (throttling and

@@ -30,6 +30,10 @@ struct NodeParams {
   std::string risk_formula = "released";  ///< "released" or "paper" (README, The cost model)
   double max_memory_mb = 0.0;    ///< refuse maps whose planner would need more; 0 = no bound
   double marker_period_s = 2.0;  ///< at most one dsp/occupancy_map marker pair per period
+  /// dsp/splinepath: "curve" (a checked Catmull-Rom curve), "polyline" (any-angle shortcuts) or
+  /// "none" (not published). Both never touch an obstacle nor cost more than the grid path
+  /// (dsp/smooth.hpp).
+  std::string smooth = "curve";
 
   /// nullopt, or a one-line reason naming the parameter ("risk must be in [0, 64], got -1").
   [[nodiscard]] std::optional<std::string> validate() const;

@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "dsp/io/result.hpp"
+#include "dsp/smooth.hpp"
 #include "dsp_node/node.hpp"
 #include "dsp_node/replanner.hpp"
 
@@ -31,6 +32,9 @@ namespace dsp::node {
 struct WorkerCallbacks {
   /// A changed path (status ok) or none any more (result.cells empty, status says why).
   std::function<void(const PlanResult&)> on_path;
+  /// The smoothed version of each path given to on_path (params.smooth != "none"): its points
+  /// in metres, empty when there is no path or smoothing failed (the status says why).
+  std::function<void(const SmoothResult&)> on_smoothed;
   /// The status line, when it changed.
   std::function<void(const std::string&)> on_status;
   /// Reasons for rejected input, rebuilds and the like; each said once.
@@ -84,7 +88,8 @@ class ReplanWorker {
   void say(LogLevel level, const std::string& line);
 
   WorkerCallbacks callbacks_;
-  Replanner replanner_;  // touched by the worker thread only
+  std::optional<SmoothOptions> smooth_;  // nullopt: smoothing off
+  Replanner replanner_;                  // touched by the worker thread only
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

@@ -59,6 +59,18 @@ struct Node::Impl {
         callbacks.on_path(to_path_out(r));
       }
     };
+    w.on_smoothed = [this](const SmoothResult& r) {
+      if (callbacks.on_smoothed) {
+        std::vector<Vec3> points;
+        if (r.ok()) {
+          points.reserve(r.points.size());
+          for (const Point& q : r.points) {
+            points.push_back({q.x, q.y, q.z});
+          }
+        }
+        callbacks.on_smoothed(points);
+      }
+    };
     w.on_status = callbacks.on_status;
     w.log = callbacks.log;
     w.on_map_applied = [this](const Planner& planner) {

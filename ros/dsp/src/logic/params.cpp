@@ -54,6 +54,9 @@ std::optional<std::string> NodeParams::validate() const {
   if (!(std::isfinite(marker_period_s) && marker_period_s >= 0.0)) {
     return "marker_period must be >= 0 seconds, got " + number(marker_period_s);
   }
+  if (smooth != "curve" && smooth != "polyline" && smooth != "none") {
+    return "smooth must be 'curve', 'polyline' or 'none', got '" + smooth + "'";
+  }
   if (odom_frame_id.empty()) {
     return "odom_frame_id must not be empty";
   }

@@ -7,8 +7,24 @@
 
 namespace dsp::node {
 
+namespace {
+
+std::optional<SmoothOptions> smooth_options(const NodeParams& params) {
+  if (params.smooth == "none") {
+    return std::nullopt;
+  }
+  SmoothOptions o;
+  o.kind = params.smooth == "polyline" ? SmoothKind::polyline : SmoothKind::curve;
+  return o;
+}
+
+}  // namespace
+
 ReplanWorker::ReplanWorker(const NodeParams& params, WorkerCallbacks callbacks)
-    : callbacks_(std::move(callbacks)), replanner_(params), thread_([this] { run(); }) {}
+    : callbacks_(std::move(callbacks)),
+      smooth_(smooth_options(params)),
+      replanner_(params),
+      thread_([this] { run(); }) {}
 
 ReplanWorker::~ReplanWorker() {
   {
@@ -159,6 +175,18 @@ void ReplanWorker::run() {
         if (r.changed && callbacks_.on_path) {
           callbacks_.on_path(r.result);
           published = true;
+        }
+        if (r.changed && smooth_ && callbacks_.on_smoothed) {
+          // On the planner's map of this plan (no update can come in between: this thread).
+          SmoothResult sm;
+          sm.status = SmoothStatus::empty_path;
+          if (r.result.ok()) {
+            sm = smooth(replanner_.planner(), r.result.cells, *smooth_);
+            if (!sm.ok()) {
+              say(LogLevel::warn, "smoothing failed: " + std::string(to_string(sm.status)));
+            }
+          }
+          callbacks_.on_smoothed(sm);
         }
         if (r.status != last_status_) {
           last_status_ = r.status;
