@@ -11,6 +11,7 @@
 #include <fstream>
 #include <future>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -736,8 +737,50 @@ TEST(Node, GridMessagesInPathsOut) {
   }
   EXPECT_EQ(cells_calls.load(), 1);
   EXPECT_EQ(last_cells.occupied.size(), q.grid.count(CellState::occupied));
+  EXPECT_EQ(last_cells.occupied_total, q.grid.count(CellState::occupied));
+  EXPECT_EQ(last_cells.risk.size(), last_cells.risk_total);
   EXPECT_GT(last_cells.risk.size(), 0u);
   EXPECT_DOUBLE_EQ(last_cells.resolution, 0.05);
+}
+
+}  // namespace
+}  // namespace dsp::node
+
+namespace dsp::node {
+namespace {
+
+TEST(Node, MarkersAreThinnedAboveTheirCap) {
+  // 1200 x 1000 cells, all occupied but for one free row: 1,198,800 occupied cells.
+  const std::uint32_t w = 1200, h = 1000;
+  auto values = std::make_shared<std::vector<std::int8_t>>(std::size_t{w} * h, 100);
+  for (std::uint32_t x = 0; x < w; ++x) {
+    (*values)[x + w * 500] = 0;
+  }
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::optional<MapCells> cells;
+  NodeCallbacks cb;
+  cb.wants_map_cells = [] { return true; };
+  cb.on_map_cells = [&](const MapCells& m) {
+    std::lock_guard lock(mutex);
+    cells = m;
+    cv.notify_all();
+  };
+  Node node(NodeParams{}, cb);
+  GridMessage m;
+  m.width = w;
+  m.height = h;
+  m.resolution = 0.1;
+  m.data = values->data();
+  m.data_size = values->size();
+  node.post_grid(values, m, "big");
+  std::unique_lock lock(mutex);
+  ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(60), [&] { return cells.has_value(); }));
+  EXPECT_EQ(cells->occupied_total, std::size_t{w} * (h - 1));
+  EXPECT_LE(cells->occupied.size(), kMaxMarkerCells);
+  EXPECT_EQ(cells->occupied.size(), (cells->occupied_total + 1) / 2);  // every 2nd cell
+  EXPECT_EQ(cells->risk_total, std::size_t{w});  // the free row, next to obstacles
+  EXPECT_EQ(cells->risk.size(), std::size_t{w});
 }
 
 }  // namespace

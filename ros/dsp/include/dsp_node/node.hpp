@@ -50,12 +50,19 @@ struct PathOut {
   std::vector<Vec3> points;  ///< cell centres, start first, metres in the map frame
 };
 
+/// At most this many cells per marker: a 33 M-cell OctoMap has millions of occupied and risk
+/// cells, and rviz chokes on markers of that size. Above it every k-th cell is kept.
+inline constexpr std::size_t kMaxMarkerCells = 1000000;
+
 /// The map's cells for the markers: centres of occupied cells and of free or unknown cells with
-/// a risk cost (within the risk radius of an obstacle).
+/// a risk cost (within the risk radius of an obstacle), in linear-index order, thinned to every
+/// k-th cell when there are more than kMaxMarkerCells.
 struct MapCells {
   double resolution = 0.0;
   std::vector<Vec3> occupied;
   std::vector<Vec3> risk;
+  std::size_t occupied_total = 0;  ///< before thinning
+  std::size_t risk_total = 0;
 };
 
 enum class LogLevel { info, warn, error };

@@ -1,5 +1,6 @@
 #include "dsp_node/node.hpp"
 
+#include <algorithm>
 #include <span>
 #include <utility>
 
@@ -32,19 +33,33 @@ MapCells map_cells(const Planner& planner) {
   out.resolution = g.resolution_m;
   const double free_cost = planner.params().free_cost;
   const double unknown_cost = planner.params().unknown_cost;
-  for (std::size_t i = 0; i < grid.size(); ++i) {
+  // 0: not shown, 1: occupied, 2: a risk cost (free or unknown within the risk radius).
+  auto kind = [&](std::size_t i) {
     const CellState s = grid[i];
-    const Cell c = g.cell(i);
     if (s == CellState::occupied) {
-      const Point w = g.to_world(c);
-      out.occupied.push_back({w.x, w.y, w.z});
-      continue;
+      return 1;
     }
     const double base = s == CellState::free ? free_cost : unknown_cost;
-    if (planner.cell_cost(c) > base) {
-      const Point w = g.to_world(c);
-      out.risk.push_back({w.x, w.y, w.z});
+    return planner.cell_cost(g.cell(i)) > base ? 2 : 0;
+  };
+  std::size_t count[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    ++count[kind(i)];
+  }
+  out.occupied_total = count[1];
+  out.risk_total = count[2];
+  const std::size_t stride[3] = {0, (count[1] + kMaxMarkerCells - 1) / kMaxMarkerCells,
+                                 (count[2] + kMaxMarkerCells - 1) / kMaxMarkerCells};
+  out.occupied.reserve(std::min(count[1], kMaxMarkerCells));
+  out.risk.reserve(std::min(count[2], kMaxMarkerCells));
+  std::size_t seen[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const int k = kind(i);
+    if (k == 0 || seen[k]++ % stride[k] != 0) {
+      continue;
     }
+    const Point w = g.to_world(g.cell(i));
+    (k == 1 ? out.occupied : out.risk).push_back({w.x, w.y, w.z});
   }
   return out;
 }
