@@ -15,6 +15,8 @@ option(DSP_INSTALL "Generate the install target" ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_PYTHON "Build the Python module dsp (bindings/python; needs pybind11-dev, python3-dev)"
   ${DSP_IS_TOP_LEVEL})
 option(DSP_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments everything)" OFF)
+option(DSP_BUILD_ROS "Build the ROS 1 node of ros/ (its catkin packages when ROS 1 is found)"
+  ${DSP_IS_TOP_LEVEL})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -123,6 +125,11 @@ if(DSP_BUILD_PYTHON AND NOT DSP_BUILD_FUZZ)
     message(FATAL_ERROR "DSP_BUILD_PYTHON needs DSP_BUILD_IO (dsp.read_map)")
   endif()
   add_subdirectory(bindings/python)
+endif()
+
+# ---- the ROS 1 node: its ROS-free logic, and ros/'s catkin packages when ROS 1 is found -------
+if(DSP_BUILD_ROS AND DSP_BUILD_IO AND NOT DSP_BUILD_FUZZ)
+  include(cmake/dsp_ros.cmake)
 endif()
 
 if(DSP_BUILD_TESTS)

@@ -9,6 +9,12 @@ packages=(build-essential cmake liboctomap-dev libgtest-dev libbenchmark-dev lib
           # the Python package (bindings/python, README "From Python") and its tests
           python3-dev python3-venv python3-pip python3-setuptools python3-wheel python3-numpy
           pybind11-dev python3-pytest python3-mypy python3-matplotlib)
+# ROS 1 (Debian's packages) for ros/'s dsp_node and its tests: the C++ headers are in lib*-dev,
+# the .msg files that message generation reads in ros-*-msgs, the Python messages for the test
+# client in python3-*-msgs.
+packages+=(ros-core libroscpp-dev catkin ros-message-generation libstd-msgs-dev
+           libgeometry-msgs-dev libnav-msgs-dev libvisualization-msgs-dev ros-std-msgs
+           ros-geometry-msgs ros-nav-msgs python3-rospy python3-nav-msgs python3-geometry-msgs)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
