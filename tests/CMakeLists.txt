@@ -104,6 +104,7 @@ if(TARGET dsp_python)
       list(APPEND _dsp_python_env "DSP_BINARY=$<TARGET_FILE:dsp>")
     endif()
     foreach(pair IN ITEMS grid:unit errors:unit threads:unit docs:unit typing:integration incremental:property
+                          smooth:integration
                           scenarios:integration)
       string(REPLACE ":" ";" pair "${pair}")
       list(GET pair 0 name)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Plans on a map with the dsp Python package, prints the result and saves a picture of the
-cost layer C(v) (free or unknown cost plus the risk near obstacles), the path and, when the
-package has path smoothing (Result.smoothed), the smoothed path. Headless (matplotlib's Agg).
+cost layer C(v) (free or unknown cost plus the risk near obstacles), the path and its smoothing
+(Result.smoothed: a curve that never costs more than the path). Headless (matplotlib's Agg).
 
     python3 examples/python/plan_and_plot.py                      # den201d, 4,8 -> 33,24
     python3 examples/python/plan_and_plot.py --map tests/data/rosmap/turtlebot3_world.yaml \
@@ -10,7 +10,7 @@ package has path smoothing (Result.smoothed), the smoothed path. Headless (matpl
 
 import argparse
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Optional, Sequence
 
 import matplotlib  # type: ignore[import]
 
@@ -43,17 +43,22 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         ap.error("this example draws 2D maps")
     planner = dsp.Planner(grid, risk_radius=args.risk_radius)
     if args.start_world and args.goal_world:
-        result = planner.plan_world(numbers(args.start_world), numbers(args.goal_world))
+        result = planner.plan_world(numbers(args.start_world), numbers(args.goal_world),
+                                    smooth="curve")
     else:
         start = tuple(int(v) for v in numbers(args.start))
         goal = tuple(int(v) for v in numbers(args.goal))
-        result = planner.plan(start, goal)
+        result = planner.plan(start, goal, smooth="curve")
     print(result)
     if not result.ok:
         print(f"no path: {result.status}")
         return 1
     print(f"cost {result.cost:.3f}, {len(result.cells)} cells, {result.length_m:.3f} m, "
           f"{result.expansions} expansions in {result.time_s * 1e3:.2f} ms")
+    smoothed = result.smoothed
+    if smoothed is not None and smoothed.ok:
+        print(f"smoothed ({smoothed.kind}): cost {smoothed.cost:.3f}, {smoothed.length_m:.3f} m, "
+              f"{len(smoothed.points)} points")
 
     # The picture, in metres: the cost layer (log scale; occupied cells black), then the paths.
     layer = planner.cost_layer()
@@ -72,9 +77,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     fig.colorbar(image, ax=ax, fraction=0.046, label="log10 C(v)")
     pts = result.points
     ax.plot(pts[:, 0], pts[:, 1], color="tab:red", lw=2, label="D*+ path")
-    smoothed: Any = getattr(result, "smoothed", None)  # once path smoothing has landed
-    if smoothed is not None and len(smoothed):
-        sm = np.asarray(smoothed, dtype=np.float64)
+    if smoothed is not None and smoothed.ok:
+        sm = smoothed.points
         ax.plot(sm[:, 0], sm[:, 1], color="white", lw=2, ls="--", label="smoothed")
     ax.plot(*pts[0], "o", color="tab:red")
     ax.plot(*pts[-1], "s", color="tab:red")

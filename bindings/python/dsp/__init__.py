@@ -23,6 +23,7 @@ from ._dsp import (
     Grid,
     Planner,
     Result,
+    Smoothed,
     __version__,
     read_map,
 )
@@ -35,6 +36,7 @@ __all__ = [
     "Grid",
     "Planner",
     "Result",
+    "Smoothed",
     "read_map",
     "__version__",
 ]

@@ -62,6 +62,47 @@ class Grid:
 
 def read_map(path: Union[str, os.PathLike[str]], max_grid_bytes: int = ...) -> Grid: ...
 
+_SmoothStatusName = Literal[
+    "ok",
+    "no_map",
+    "invalid_options",
+    "invalid_costs",
+    "grid_too_large",
+    "empty_path",
+    "cell_out_of_map",
+    "occupied_cell",
+    "repeated_cell",
+    "blocked_segment",
+]
+
+class Smoothed:
+    """A smoothed path: Planner.smooth(), or Result.smoothed after plan(smooth=...)."""
+
+    @property
+    def status(self) -> _SmoothStatusName: ...
+    @property
+    def ok(self) -> bool: ...
+    @property
+    def kind(self) -> Literal["polyline", "curve"]: ...
+    @property
+    def points(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def cells_xyz(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def path_index(self) -> npt.NDArray[np.int64]: ...
+    @property
+    def cost(self) -> float: ...
+    @property
+    def length_cells(self) -> float: ...
+    @property
+    def length_m(self) -> float: ...
+    @property
+    def input_cost(self) -> float: ...
+    @property
+    def improved(self) -> bool: ...
+    @property
+    def curve_fallbacks(self) -> int: ...
+
 class Result:
     """The outcome of Planner.plan()."""
 
@@ -87,6 +128,8 @@ class Result:
     def fresh_wins(self) -> int: ...
     @property
     def time_s(self) -> float: ...
+    @property
+    def smoothed(self) -> Optional[Smoothed]: ...
 
 class Planner:
     """The D*+ planner on a copy of a Grid; every call releases the GIL."""
@@ -105,10 +148,23 @@ class Planner:
         start: Optional[_Cell] = None,
         goal: Optional[_Cell] = None,
         max_time: Optional[float] = None,
+        smooth: Optional[Literal["polyline", "curve"]] = None,
+        smooth_spacing: float = 0.0,
     ) -> Result: ...
     def plan_world(
-        self, start_m: _WorldPoint, goal_m: _WorldPoint, max_time: Optional[float] = None
+        self,
+        start_m: _WorldPoint,
+        goal_m: _WorldPoint,
+        max_time: Optional[float] = None,
+        smooth: Optional[Literal["polyline", "curve"]] = None,
+        smooth_spacing: float = 0.0,
     ) -> Result: ...
+    def smooth(
+        self,
+        cells: npt.ArrayLike,
+        kind: Literal["polyline", "curve"] = "polyline",
+        spacing: float = 0.0,
+    ) -> Smoothed: ...
     def set_start(self, cell: _Cell) -> None: ...
     def set_goal(self, cell: _Cell) -> None: ...
     def update_cells(

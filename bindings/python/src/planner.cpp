@@ -19,11 +19,93 @@
 
 #include "bindings.hpp"
 #include "dsp/planner.hpp"
+#include "dsp/smooth.hpp"
 
 namespace dsp::python {
 namespace {
 
-/// dsp.Result: a plan's outcome as Python values. New fields (the smoothed path, once it lands)
+/// dsp.Smoothed: a smoothed path (dsp::smooth) as Python values; the fields of the CLI's JSON
+/// "smoothed" object plus the smoother's own status.
+struct Smoothed {
+  std::string status;  ///< to_string(SmoothStatus): "ok", "blocked_segment", ...
+  bool ok = false;
+  std::string kind;                      ///< "polyline" or "curve"
+  py::array_t<double> points;            ///< (N, 2|3), metres, start first
+  py::array_t<double> cells_xyz;         ///< (N, 2|3), continuous cell units (a centre is x + 0.5)
+  py::array_t<std::int64_t> path_index;  ///< see SmoothResult::path_index
+  double cost = 0.0;
+  double length_cells = 0.0;
+  double length_m = 0.0;
+  double input_cost = 0.0;
+  bool improved = false;
+  std::size_t curve_fallbacks = 0;
+};
+
+Smoothed make_smoothed(const SmoothResult& r, bool three_d) {
+  Smoothed out;
+  out.status = std::string(to_string(r.status));
+  out.ok = r.ok();
+  out.kind = std::string(to_string(r.kind));
+  const auto n = static_cast<py::ssize_t>(r.vertices.size());
+  const py::ssize_t d = three_d ? 3 : 2;
+  out.points = py::array_t<double>({n, d});
+  out.cells_xyz = py::array_t<double>({n, d});
+  auto p = out.points.mutable_unchecked<2>();
+  auto c = out.cells_xyz.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const GridPoint& v = r.vertices[static_cast<std::size_t>(i)];
+    const Point& w = r.points[static_cast<std::size_t>(i)];
+    c(i, 0) = v.x;
+    c(i, 1) = v.y;
+    p(i, 0) = w.x;
+    p(i, 1) = w.y;
+    if (three_d) {
+      c(i, 2) = v.z;
+      p(i, 2) = w.z;
+    }
+  }
+  out.path_index = py::array_t<std::int64_t>(static_cast<py::ssize_t>(r.path_index.size()));
+  auto q = out.path_index.mutable_unchecked<1>();
+  for (std::size_t i = 0; i < r.path_index.size(); ++i)
+    q(static_cast<py::ssize_t>(i)) = static_cast<std::int64_t>(r.path_index[i]);
+  out.cost = r.cost;
+  out.length_cells = r.length_cells;
+  out.length_m = r.length_m;
+  out.input_cost = r.input_cost;
+  out.improved = r.improved;
+  out.curve_fallbacks = r.curve_fallbacks;
+  return out;
+}
+
+/// smooth= / smooth_spacing= as options of dsp::smooth (nullopt for smooth=None), with the CLI's
+/// messages for --smooth / --smooth-spacing under the argument names.
+std::optional<SmoothOptions> smooth_options(const py::object& kind, double spacing_m,
+                                            const std::string& kind_name = "smooth",
+                                            const std::string& spacing_name = "smooth_spacing") {
+  if (kind.is_none()) {
+    if (spacing_m != 0.0)
+      throw py::value_error(spacing_name + " needs " + kind_name + "='curve'");
+    return std::nullopt;
+  }
+  if (!py::isinstance<py::str>(kind))
+    throw py::type_error(kind_name + ": expected 'polyline', 'curve' or None");
+  const std::string k = kind.cast<std::string>();
+  SmoothOptions s;
+  if (k == "polyline")
+    s.kind = SmoothKind::polyline;
+  else if (k == "curve")
+    s.kind = SmoothKind::curve;
+  else
+    throw py::value_error(kind_name + ": expected 'polyline' or 'curve', got '" + k + "'");
+  if (spacing_m != 0.0 && s.kind != SmoothKind::curve)
+    throw py::value_error(spacing_name + " needs " + kind_name + "='curve'");
+  s.spacing_m = spacing_m;
+  if (!s.valid())
+    throw py::value_error(spacing_name + ": expected a finite number of metres >= 0 (0: one cell)");
+  return s;
+}
+
+/// dsp.Result: a plan's outcome as Python values. New fields
 /// are a member here, a line in make_result() and a def_readonly in bind_planner().
 struct Result {
   std::string status;  ///< to_string(Status): the CLI's JSON "status"
@@ -37,6 +119,7 @@ struct Result {
   std::uint32_t safety_restarts = 0;
   std::uint32_t fresh_wins = 0;
   double time_s = 0.0;
+  py::object smoothed = py::none();  ///< a Smoothed when plan(smooth=...) found a path
 };
 
 Result make_result(const PlanResult& r, bool three_d) {
@@ -222,19 +305,26 @@ class PyPlanner {
   }
 
   /// Runs `body` (which plans, or sets `error` and returns nullopt) without the GIL; converts.
+  /// With `smoothing`, a found path is smoothed on the same map before the mutex is released.
   template <class F>
-  Result run(F&& body) {
+  Result run(F&& body, const std::optional<SmoothOptions>& smoothing) {
     std::string error;
     std::optional<PlanResult> r;
+    std::optional<SmoothResult> sm;
     bool three_d = false;
     locked([&] {
       three_d = !planner_.grid().geometry().is_2d();
       r = body(error);
+      if (r && r->ok() && smoothing)
+        sm = dsp::smooth(planner_, r->cells, *smoothing);
       return 0;
     });
     if (!r)
       throw py::value_error(error);
-    return make_result(*r, three_d);
+    Result out = make_result(*r, three_d);
+    if (sm)
+      out.smoothed = py::cast(make_smoothed(*sm, three_d));
+    return out;
   }
 
  public:
@@ -277,47 +367,102 @@ class PyPlanner {
                             ")");
   }
 
-  Result plan(const py::object& start, const py::object& goal, const py::object& max_time) {
+  Result plan(const py::object& start, const py::object& goal, const py::object& max_time,
+              const py::object& smooth, double smooth_spacing) {
+    const std::optional<SmoothOptions> smoothing = smooth_options(smooth, smooth_spacing);
     std::optional<std::vector<std::int64_t>> s, g;
     if (!start.is_none())
       s = coordinates(start, "start");
     if (!goal.is_none())
       g = coordinates(goal, "goal");
     const std::optional<double> limit = max_time_s(max_time);
-    return run([&](std::string& error) -> std::optional<PlanResult> {
-      const GridGeometry& geo = planner_.grid().geometry();
-      std::optional<Cell> sc, gc;
-      for (auto [v, name, out] : {std::tuple{&s, "start", &sc}, std::tuple{&g, "goal", &gc}}) {
-        if (!*v)
-          continue;
-        auto c = checked_cell(**v, name, geo);
-        if (auto* e = std::get_if<std::string>(&c)) {
-          error = *e;
-          return std::nullopt;
-        }
-        *out = std::get<Cell>(c);
-      }
-      return plan_locked(sc, gc, deadline_after(limit));
-    });
+    return run(
+        [&](std::string& error) -> std::optional<PlanResult> {
+          const GridGeometry& geo = planner_.grid().geometry();
+          std::optional<Cell> sc, gc;
+          for (auto [v, name, out] : {std::tuple{&s, "start", &sc}, std::tuple{&g, "goal", &gc}}) {
+            if (!*v)
+              continue;
+            auto c = checked_cell(**v, name, geo);
+            if (auto* e = std::get_if<std::string>(&c)) {
+              error = *e;
+              return std::nullopt;
+            }
+            *out = std::get<Cell>(c);
+          }
+          return plan_locked(sc, gc, deadline_after(limit));
+        },
+        smoothing);
   }
 
-  Result plan_world(const py::object& start_m, const py::object& goal_m,
-                    const py::object& max_time) {
+  Result plan_world(const py::object& start_m, const py::object& goal_m, const py::object& max_time,
+                    const py::object& smooth, double smooth_spacing) {
+    const std::optional<SmoothOptions> smoothing = smooth_options(smooth, smooth_spacing);
     const std::vector<double> s = world_point(start_m, "start_m");
     const std::vector<double> g = world_point(goal_m, "goal_m");
     const std::optional<double> limit = max_time_s(max_time);
-    return run([&](std::string& error) -> std::optional<PlanResult> {
+    return run(
+        [&](std::string& error) -> std::optional<PlanResult> {
+          const GridGeometry& geo = planner_.grid().geometry();
+          auto sc = checked_world(s, "start_m", geo);
+          auto gc = checked_world(g, "goal_m", geo);
+          for (auto* c : {&sc, &gc}) {
+            if (auto* e = std::get_if<std::string>(c)) {
+              error = *e;
+              return std::nullopt;
+            }
+          }
+          return plan_locked(std::get<Cell>(sc), std::get<Cell>(gc), deadline_after(limit));
+        },
+        smoothing);
+  }
+
+  /// Smooths a path given as an (N, 2|3) integer array of cells on the current map.
+  Smoothed smooth_cells(const py::object& cells_obj, const py::object& kind, double spacing_m) {
+    std::optional<SmoothOptions> options =
+        smooth_options(kind.is_none() ? py::str("polyline") : kind, spacing_m, "kind", "spacing");
+    py::array cells = py::array::ensure(cells_obj);
+    if (!cells) {
+      PyErr_Clear();
+      throw py::type_error("smooth: expected an (N, 2|3) integer array of cells");
+    }
+    if (cells.dtype().kind() != 'i' && cells.dtype().kind() != 'u')
+      throw py::value_error("cells: expected integer cell indices, got dtype " +
+                            std::string(py::str(cells.dtype())));
+    if (cells.ndim() != 2 || (cells.shape(1) != 2 && cells.shape(1) != 3))
+      throw py::value_error("cells: expected shape (N, 2) or (N, 3), got " +
+                            std::string(py::str(cells.attr("shape"))));
+    auto c = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(cells);
+    if (!c)
+      throw py::error_already_set();
+    const py::ssize_t n = cells.shape(0);
+    const py::ssize_t d = cells.shape(1);
+    std::vector<std::int64_t> coords(c.data(), c.data() + n * d);
+    std::optional<SmoothResult> sm;
+    bool three_d = false;
+    const std::string error = locked([&]() -> std::string {
       const GridGeometry& geo = planner_.grid().geometry();
-      auto sc = checked_world(s, "start_m", geo);
-      auto gc = checked_world(g, "goal_m", geo);
-      for (auto* c : {&sc, &gc}) {
-        if (auto* e = std::get_if<std::string>(c)) {
-          error = *e;
-          return std::nullopt;
-        }
+      three_d = !geo.is_2d();
+      if (d != (three_d ? 3 : 2))
+        return "cells: expected shape (N, " + std::to_string(three_d ? 3 : 2) + ") for a " +
+               (three_d ? "3D" : "2D") + " map, got (N, " + std::to_string(d) + ")";
+      std::vector<Cell> path(static_cast<std::size_t>(n));
+      constexpr std::int64_t kLo = std::numeric_limits<std::int32_t>::min();
+      constexpr std::int64_t kHi = std::numeric_limits<std::int32_t>::max();
+      for (py::ssize_t i = 0; i < n; ++i) {
+        Cell& cell = path[static_cast<std::size_t>(i)];
+        const std::int64_t* v = coords.data() + i * d;
+        // Out-of-range values become a cell outside the map (status cell_out_of_map).
+        cell.x = static_cast<std::int32_t>(std::clamp(v[0], kLo, kHi));
+        cell.y = static_cast<std::int32_t>(std::clamp(v[1], kLo, kHi));
+        cell.z = three_d ? static_cast<std::int32_t>(std::clamp(v[2], kLo, kHi)) : 0;
       }
-      return plan_locked(std::get<Cell>(sc), std::get<Cell>(gc), deadline_after(limit));
+      sm = dsp::smooth(planner_, path, *options);
+      return {};
     });
+    if (!error.empty())
+      throw py::value_error(error);
+    return make_smoothed(*sm, three_d);
   }
 
   void set_endpoint(const py::object& cell, bool is_start) {
@@ -476,6 +621,39 @@ class PyPlanner {
 }  // namespace
 
 void bind_planner(py::module_& m) {
+  py::class_<Smoothed>(
+      m, "Smoothed",
+      R"doc(A smoothed path (Planner.smooth, or Result.smoothed after plan(smooth=...)): the CLI's
+JSON "smoothed" object. ``points`` in world metres and ``cells_xyz`` in continuous cell units
+(cell (x, y) spans [x, x+1) x [y, y+1), so a centre is x + 0.5), start first; ``cost`` is the
+line integral of C(v) along it, never above ``input_cost`` (the input path's). ``status`` is
+"ok" or why the smoother refused the input (then the arrays have no rows).
+)doc")
+      .def_readonly("status", &Smoothed::status, "\"ok\", or why the input was refused.")
+      .def_readonly("ok", &Smoothed::ok, "True when status == 'ok'.")
+      .def_readonly("kind", &Smoothed::kind, "\"polyline\" or \"curve\".")
+      .def_readonly("points", &Smoothed::points, "(N, 2|3) float64 vertices in world metres.")
+      .def_readonly("cells_xyz", &Smoothed::cells_xyz,
+                    "(N, 2|3) float64 vertices in continuous cell units (a centre is x + 0.5).")
+      .def_readonly("path_index", &Smoothed::path_index,
+                    "Polyline: each vertex's index in the input path. Curve: the indices of the "
+                    "polyline vertices it passes through.")
+      .def_readonly("cost", &Smoothed::cost, "Line integral of C(v) along the vertices.")
+      .def_readonly("length_cells", &Smoothed::length_cells, "Length in cell units.")
+      .def_readonly("length_m", &Smoothed::length_m, "Length in metres.")
+      .def_readonly("input_cost", &Smoothed::input_cost,
+                    "Line integral along the input path (equal to the plan's cost for a plan).")
+      .def_readonly("improved", &Smoothed::improved,
+                    "False when the result is the input itself (nothing could be dropped).")
+      .def_readonly("curve_fallbacks", &Smoothed::curve_fallbacks,
+                    "Curve: pieces kept straight because the curve failed a check.")
+      .def("__repr__", [](const Smoothed& r) {
+        std::ostringstream os;
+        os << "Smoothed(status='" << r.status << "', kind='" << r.kind << "', cost=" << r.cost
+           << ", length_m=" << r.length_m << ", vertices=" << r.points.shape(0) << ")";
+        return os.str();
+      });
+
   py::class_<Result>(
       m, "Result",
       R"doc(The outcome of Planner.plan(). ``status`` is the CLI's JSON status: "ok" when a path was found,
@@ -499,6 +677,9 @@ lengths are +inf and ``cells`` / ``points`` have no rows.
       .def_readonly("fresh_wins", &Result::fresh_wins,
                     "1 when a fresh search raced against the repair and finished first.")
       .def_readonly("time_s", &Result::time_s, "Wall time of the C++ search, seconds.")
+      .def_readonly("smoothed", &Result::smoothed,
+                    "The smoothed path (a Smoothed) when plan() was called with smooth= and found "
+                    "a path; None otherwise.")
       .def("__repr__", [](const Result& r) {
         std::ostringstream os;
         os << "Result(status='" << r.status << "', cost=" << r.cost << ", length_m=" << r.length_m
@@ -537,14 +718,19 @@ unknown space; see the README).
 )doc")
       .def(
           "plan", &PyPlanner::plan, py::arg("start") = py::none(), py::arg("goal") = py::none(),
-          py::arg("max_time") = py::none(),
+          py::arg("max_time") = py::none(), py::arg("smooth") = py::none(),
+          py::arg("smooth_spacing") = 0.0,
           R"doc(Plans from start to goal (cells; either may be omitted to keep the current one). A new goal
 starts a fresh search; a new start or a map update is repaired incrementally. max_time: seconds
 after which the plan stops with status "interrupted" (the next plan() resumes it).
-ValueError for a cell outside the map or of the wrong dimension.
+smooth: None, "polyline" or "curve": the found path is also smoothed on the same map
+(Result.smoothed; see Planner.smooth); smooth_spacing: the curve's sample spacing in metres
+(0: one cell).
+ValueError for a cell outside the map or of the wrong dimension, or a bad smooth argument.
 )doc")
       .def("plan_world", &PyPlanner::plan_world, py::arg("start_m"), py::arg("goal_m"),
-           py::arg("max_time") = py::none(),
+           py::arg("max_time") = py::none(), py::arg("smooth") = py::none(),
+           py::arg("smooth_spacing") = 0.0,
            R"doc(plan() between the cells containing two world points (metres; (x, y) or (x, y, z)).
 ValueError for a point outside the map, naming the map's extent.
 )doc")
@@ -573,6 +759,18 @@ ValueError when the grids do not align.
           "cost_layer", &PyPlanner::cost_layer,
           R"doc(C(v) of every cell under the current map (free or unknown cost plus risk), a float64 array of
 the grid's shape; +inf for occupied cells.
+)doc")
+      .def(
+          "smooth", &PyPlanner::smooth_cells, py::arg("cells"), py::arg("kind") = "polyline",
+          py::arg("spacing") = 0.0,
+          R"doc(Smooths a path of cells (an (N, 2|3) integer array, start first: a plan's Result.cells, or
+the cells of an earlier polyline) on the current map, with dsp's guarantee: no segment's
+supercover holds an occupied cell or leaves the grid, and the line integral of C(v) along the
+result is never above the input's. kind "polyline" (shortcuts through a subset of the cells'
+centres) or "curve" (a centripetal Catmull-Rom spline through the polyline, sampled every
+`spacing` metres, 0: one cell, kept straight where a piece fails a check). A path the smoother
+refuses (a cell outside the map or occupied, a segment through an obstacle) gives a Smoothed
+whose status says why; a bad kind, spacing, dtype or shape raises ValueError.
 )doc")
       .def("memory_bytes", &PyPlanner::memory_bytes,
            "Bytes held by the planner: its copy of the grid, the per-cell cost arrays and the "
