@@ -266,6 +266,13 @@ class Base(unittest.TestCase):
         sys.stderr.write("---- dsp_node's output ----\n" + cls.node.output())
         assert alive, "dsp_node died"
 
+    def wait_logged(self, words, timeout=WAIT_S):
+        """Waits until the node's output (its warnings go to stderr, unbuffered) has `words`."""
+        deadline = time.time() + timeout
+        while words not in self.node.output() and time.time() < deadline:
+            time.sleep(0.1)
+        self.assertIn(words, self.node.output())
+
     def wait_connected(self, pub):
         deadline = time.time() + WAIT_S
         while pub.get_num_connections() == 0 and time.time() < deadline:
@@ -356,23 +363,26 @@ class Grid2D(Base):
 
         # 4. Bad messages are survived and change nothing: a data size that does not match
         # info, a goal outside the map, a goal in an obstacle, a start outside the map.
+        # Each one is sent after the node has logged the one before (the node keeps only the
+        # newest goal of those waiting, by design).
         published = self.paths.count()
         bad = changed.message(3)
         bad.data = bad.data[:-7]
         map_pub.publish(bad)
+        self.wait_logged("data holds")
         self.goal_pub.publish(Point(-100.0, 5.0, 0.0))
+        self.wait_logged("goal (-100.000, 5.000, 0.000) is outside the map")
         self.goal_pub.publish(grid.centre(block[40]))
+        self.wait_logged("occupied cell")
         self.start_pub.publish(Point(1e6, 0.0, 0.0))
-        time.sleep(2.0)  # four timer ticks
+        self.wait_logged("start (1000000.000, 0.000, 0.000) is outside the map")
+        time.sleep(1.0)  # two timer ticks
         self.assertTrue(self.node.alive())
         self.assertEqual(self.paths.count(), published, "a bad message changed the path")
         res2 = self.path_cost(grid.centre(start), grid.centre(goal))
         self.assertAlmostEqual(res2.cost, fresh["cost"], delta=1e-6 * fresh["cost"])
         with self.assertRaises(rospy.ServiceException):
             self.path_cost(Point(-100.0, 0.0, 0.0), grid.centre(goal))
-        out = self.node.output()
-        for words in ("data holds", "outside the map", "occupied cell"):
-            self.assertIn(words, out)
 
 
 class Launch2D(Grid2D):
@@ -450,10 +460,10 @@ class Octomap3D(Base):
         cut = bt_message(self.bt)
         cut.data = cut.data[: len(cut.data) // 2]
         pub.publish(cut)
+        self.wait_logged("map ignored: octomap message")
         time.sleep(1.5)
         self.assertTrue(self.node.alive())
         self.assertEqual(self.paths.count(), n)
-        self.assertIn("octomap message", self.node.output())
 
 
 if __name__ == "__main__":
