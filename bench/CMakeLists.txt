@@ -28,6 +28,13 @@ if(DSP_BUILD_TESTS)
   set_tests_properties(StressCampaign.Quick PROPERTIES LABELS "stress" TIMEOUT 900)
 endif()
 
+# Reading OctoMaps: dsp's decoder against liboctomap's readBinary()/read() on the same files, in
+# one run (BENCHMARKS.md, "Reading OctoMaps").
+add_executable(dsp_octomap_read octomap_read_bench.cpp)
+target_link_libraries(dsp_octomap_read PRIVATE dsp::core dsp::io dsp_octomap_oracle)
+target_compile_definitions(dsp_octomap_read PRIVATE DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+target_compile_options(dsp_octomap_read PRIVATE ${DSP_WARNINGS})
+
 # The smoother (issue 12) over the shipped maps' scenarios: cost violations, length gain,
 # waypoints, time against the plan, Theta* as the any-angle yardstick. `--quick` is CI's smoke.
 add_executable(dsp_smooth_bench smooth_bench.cpp)

@@ -5,7 +5,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake liboctomap-dev libgtest-dev libbenchmark-dev libcli11-dev
-          nlohmann-json3-dev libpng-dev)
+          nlohmann-json3-dev libpng-dev
+          # the Python package (bindings/python, README "From Python") and its tests
+          python3-dev python3-venv python3-pip python3-setuptools python3-wheel python3-numpy
+          pybind11-dev python3-pytest python3-mypy python3-matplotlib)
 # ROS 1 (Debian's packages) for ros/'s dsp_node and its tests: the C++ headers are in lib*-dev,
 # the .msg files that message generation reads in ros-*-msgs, the Python messages for the test
 # client in python3-*-msgs.
