@@ -50,9 +50,9 @@ endif()
 # the node's logic, dsp_node_logic).
 if(TARGET dsp_node_logic)
   add_executable(dsp_ros_node_bench ros_node_bench.cpp)
+  # liboctomap (through the oracle target) writes the changed trees.
   target_link_libraries(dsp_ros_node_bench PRIVATE dsp::core dsp::io dsp_node_logic
-    ${OCTOMAP_LIBRARIES})
-  target_include_directories(dsp_ros_node_bench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+    dsp_octomap_oracle)
   target_compile_definitions(dsp_ros_node_bench PRIVATE
     DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   target_compile_options(dsp_ros_node_bench PRIVATE ${DSP_WARNINGS})

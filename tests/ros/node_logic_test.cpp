@@ -577,7 +577,11 @@ TEST(ReplanWorker, SmoothsEachChangedPathOnItsMap) {
       EXPECT_TRUE(smoothed.empty());
       continue;
     }
-    ASSERT_EQ(smoothed.size(), 1u) << kind;
+    // One per published path: the map and start may be handled before the goal arrives, and
+    // the first replan (no goal yet) publishes "no path" too, smoothed to nothing.
+    std::lock_guard rec_lock(rec.mutex);
+    ASSERT_EQ(smoothed.size(), rec.paths.size()) << kind;
+    ASSERT_TRUE(rec.paths.back().ok());
     const SmoothResult& r = smoothed.back();
     ASSERT_TRUE(r.ok()) << to_string(r.status);
     EXPECT_EQ(r.kind, std::string(kind) == "curve" ? SmoothKind::curve : SmoothKind::polyline);
