@@ -186,7 +186,8 @@ int main(int argc, char** argv) {
       ++mismatches;
     }
     std::printf(
-        "round %d: %d voxels changed (%zu cells differ); ours %.1f ms (decode %.1f, update_map %.1f, replan %.1f, "
+        "round %d: %d voxels changed (%zu cells differ); ours %.1f ms (decode %.1f, update_map "
+        "%.1f, replan %.1f, "
         "%llu expansions); rebuild %.1f ms (decode %.1f, set_map %.1f, plan %.1f, %llu "
         "expansions); cost %.6f vs %.6f\n",
         round + 1, n, differ, 1e3 * ours.back(), 1e3 * d, 1e3 * u, 1e3 * p,

@@ -41,29 +41,30 @@ struct Smoothed {
   std::size_t curve_fallbacks = 0;
 };
 
+/// An (N, 2|3) array of the x, y (and z) of each element (Cell, Point, GridPoint).
+template <class T, class V>
+py::array_t<T> rows(const std::vector<V>& v, bool three_d) {
+  const auto n = static_cast<py::ssize_t>(v.size());
+  const py::ssize_t d = three_d ? 3 : 2;
+  py::array_t<T> out({n, d});
+  auto a = out.template mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const V& e = v[static_cast<std::size_t>(i)];
+    a(i, 0) = static_cast<T>(e.x);
+    a(i, 1) = static_cast<T>(e.y);
+    if (three_d)
+      a(i, 2) = static_cast<T>(e.z);
+  }
+  return out;
+}
+
 Smoothed make_smoothed(const SmoothResult& r, bool three_d) {
   Smoothed out;
   out.status = std::string(to_string(r.status));
   out.ok = r.ok();
   out.kind = std::string(to_string(r.kind));
-  const auto n = static_cast<py::ssize_t>(r.vertices.size());
-  const py::ssize_t d = three_d ? 3 : 2;
-  out.points = py::array_t<double>({n, d});
-  out.cells_xyz = py::array_t<double>({n, d});
-  auto p = out.points.mutable_unchecked<2>();
-  auto c = out.cells_xyz.mutable_unchecked<2>();
-  for (py::ssize_t i = 0; i < n; ++i) {
-    const GridPoint& v = r.vertices[static_cast<std::size_t>(i)];
-    const Point& w = r.points[static_cast<std::size_t>(i)];
-    c(i, 0) = v.x;
-    c(i, 1) = v.y;
-    p(i, 0) = w.x;
-    p(i, 1) = w.y;
-    if (three_d) {
-      c(i, 2) = v.z;
-      p(i, 2) = w.z;
-    }
-  }
+  out.points = rows<double>(r.points, three_d);
+  out.cells_xyz = rows<double>(r.vertices, three_d);
   out.path_index = py::array_t<std::int64_t>(static_cast<py::ssize_t>(r.path_index.size()));
   auto q = out.path_index.mutable_unchecked<1>();
   for (std::size_t i = 0; i < r.path_index.size(); ++i)
@@ -130,24 +131,8 @@ Result make_result(const PlanResult& r, bool three_d) {
   out.cost = r.ok() ? r.cost : kInf;
   out.length_cells = r.ok() ? r.length_cells : kInf;
   out.length_m = r.ok() ? r.length_m : kInf;
-  const auto n = static_cast<py::ssize_t>(r.cells.size());
-  const py::ssize_t d = three_d ? 3 : 2;
-  out.cells = py::array_t<std::int32_t>({n, d});
-  out.points = py::array_t<double>({n, d});
-  auto c = out.cells.mutable_unchecked<2>();
-  auto p = out.points.mutable_unchecked<2>();
-  for (py::ssize_t i = 0; i < n; ++i) {
-    const Cell& cell = r.cells[static_cast<std::size_t>(i)];
-    const Point& point = r.points[static_cast<std::size_t>(i)];
-    c(i, 0) = cell.x;
-    c(i, 1) = cell.y;
-    p(i, 0) = point.x;
-    p(i, 1) = point.y;
-    if (three_d) {
-      c(i, 2) = cell.z;
-      p(i, 2) = point.z;
-    }
-  }
+  out.cells = rows<std::int32_t>(r.cells, three_d);
+  out.points = rows<double>(r.points, three_d);
   out.expansions = r.stats.expansions;
   out.safety_restarts = r.stats.safety_restarts;
   out.fresh_wins = r.stats.fresh_wins;
