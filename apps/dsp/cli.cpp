@@ -212,4 +212,25 @@ CostParams to_params(const CostOptions& o) {
   return params;
 }
 
+std::optional<SmoothOptions> smooth_options(const std::string& kind, double spacing_m) {
+  if (kind.empty()) {
+    if (spacing_m != 0.0)
+      throw UsageError{"--smooth-spacing needs --smooth curve"};
+    return std::nullopt;
+  }
+  SmoothOptions s;
+  if (kind == "polyline")
+    s.kind = SmoothKind::polyline;
+  else if (kind == "curve")
+    s.kind = SmoothKind::curve;
+  else
+    throw UsageError{"--smooth: expected 'polyline' or 'curve', got '" + kind + "'"};
+  if (spacing_m != 0.0 && s.kind != SmoothKind::curve)
+    throw UsageError{"--smooth-spacing needs --smooth curve"};
+  s.spacing_m = spacing_m;
+  if (!s.valid())
+    throw UsageError{"--smooth-spacing: expected a finite number of metres >= 0 (0: one cell)"};
+  return s;
+}
+
 }  // namespace dsp::cli

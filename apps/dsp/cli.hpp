@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -105,6 +106,11 @@ void check_endpoint_flags(const std::string& cell, const std::string& world,
                                const GridGeometry& geo);
 /// Throws UsageError unless `cell` lies in the map; the message gives the map's size.
 void require_inside(const Cell& cell, const std::string& flag, const GridGeometry& geo);
+
+/// --smooth KIND / --smooth-spacing M as options of dsp::smooth, or nullopt without --smooth.
+/// Throws UsageError for a kind other than polyline or curve, a spacing without --smooth curve, or
+/// a spacing that is not a finite number >= 0.
+std::optional<SmoothOptions> smooth_options(const std::string& kind, double spacing_m);
 [[nodiscard]] RiskFormula parse_formula(const std::string& s);
 /// "(x,y)" or "(x,y,z)".
 [[nodiscard]] std::string cell_text(const Cell& c, bool three_d);

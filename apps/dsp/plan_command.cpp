@@ -36,28 +36,6 @@ struct PlanOptions {
   double smooth_spacing_m = 0.0;
 };
 
-/// --smooth / --smooth-spacing as options of dsp::smooth, or nullopt without --smooth.
-std::optional<SmoothOptions> smooth_options(const std::string& kind, double spacing_m) {
-  if (kind.empty()) {
-    if (spacing_m != 0.0)
-      throw UsageError{"--smooth-spacing needs --smooth curve"};
-    return std::nullopt;
-  }
-  SmoothOptions s;
-  if (kind == "polyline")
-    s.kind = SmoothKind::polyline;
-  else if (kind == "curve")
-    s.kind = SmoothKind::curve;
-  else
-    throw UsageError{"--smooth: expected 'polyline' or 'curve', got '" + kind + "'"};
-  if (spacing_m != 0.0 && s.kind != SmoothKind::curve)
-    throw UsageError{"--smooth-spacing needs --smooth curve"};
-  s.spacing_m = spacing_m;
-  if (!s.valid())
-    throw UsageError{"--smooth-spacing: expected a finite number of metres >= 0 (0: one cell)"};
-  return s;
-}
-
 /// Sums over the queries of one stage.
 struct StageTotals {
   std::size_t ok = 0, failed = 0, mismatched = 0;

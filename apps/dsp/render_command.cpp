@@ -85,26 +85,11 @@ int run_render(const RenderCliOptions& o) {
                                : "--start is missing (--goal needs it)"};
   check_picture_options(o.picture);
   const CostParams params = to_params(o.cost);
-  std::optional<SmoothOptions> smoothing;
-  if (!o.smooth.empty()) {
-    if (!has_start)
-      throw UsageError{
-          "--smooth smooths the path planned from --start to --goal: give them "
-          "(paths read with --paths are drawn with their own \"smoothed\" object)"};
-    SmoothOptions so;
-    if (o.smooth == "polyline")
-      so.kind = SmoothKind::polyline;
-    else if (o.smooth == "curve")
-      so.kind = SmoothKind::curve;
-    else
-      throw UsageError{"--smooth: expected 'polyline' or 'curve', got '" + o.smooth + "'"};
-    so.spacing_m = o.smooth_spacing_m;
-    if (!so.valid())
-      throw UsageError{"--smooth-spacing: expected a finite number of metres >= 0 (0: one cell)"};
-    smoothing = so;
-  } else if (o.smooth_spacing_m != 0.0) {
-    throw UsageError{"--smooth-spacing needs --smooth curve"};
-  }
+  if (!o.smooth.empty() && !has_start)
+    throw UsageError{
+        "--smooth smooths the path planned from --start to --goal: give them "
+        "(paths read with --paths are drawn with their own \"smoothed\" object)"};
+  const std::optional<SmoothOptions> smoothing = smooth_options(o.smooth, o.smooth_spacing_m);
 
   OccupancyGrid map = load_map(o.map, o.memory);
   const GridGeometry geo = map.geometry();

@@ -65,22 +65,7 @@ int run_simulate(const SimulateOptions& o) {
   check_endpoint_flags(o.goal, o.goal_world, "goal", true);
   const CostParams params = to_params(o.cost);
   check_picture_options(o.picture);
-  std::optional<SmoothOptions> smoothing;
-  if (!o.smooth.empty()) {
-    SmoothOptions so;
-    if (o.smooth == "polyline")
-      so.kind = SmoothKind::polyline;
-    else if (o.smooth == "curve")
-      so.kind = SmoothKind::curve;
-    else
-      throw UsageError{"--smooth: expected 'polyline' or 'curve', got '" + o.smooth + "'"};
-    so.spacing_m = o.smooth_spacing_m;
-    if (!so.valid())
-      throw UsageError{"--smooth-spacing: expected a finite number of metres >= 0 (0: one cell)"};
-    smoothing = so;
-  } else if (o.smooth_spacing_m != 0.0) {
-    throw UsageError{"--smooth-spacing needs --smooth curve"};
-  }
+  const std::optional<SmoothOptions> smoothing = smooth_options(o.smooth, o.smooth_spacing_m);
 
   const OccupancyGrid truth = load_map(o.truth, o.memory);
   const GridGeometry& geo = truth.geometry();

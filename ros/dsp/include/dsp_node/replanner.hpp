@@ -65,6 +65,9 @@ class Replanner {
   Outcome apply_start(const Point& p);
   /// After a new map: re-applies a start or goal the planner lost (or never had).
   void reapply(std::string& message);
+  /// The outcome of installing a map of `geometry` (set_map or update_map returned `s`): on
+  /// success counts it and re-applies start and goal (reapply), adding to `message`.
+  Outcome applied(Status s, const GridGeometry& geometry, std::string& message);
 
   NodeParams params_;
   Planner planner_;

@@ -106,27 +106,21 @@ Outcome Replanner::on_map(OccupancyGrid grid) {
   std::string message;
   if (planner_.has_map()) {
     const double old_resolution = planner_.grid().geometry().resolution_m;
-    if (aligned(planner_.grid().geometry(), geometry)) {
-      const Status s = planner_.update_map(std::move(grid));
-      if (s != Status::ok) {
-        return {false, "map of " + size_string(geometry) +
-                           " cells ignored: " + std::string(dsp::to_string(s))};
-      }
-      ++maps_applied_;
-      reapply(message);
-      return {true, message};
-    }
+    if (aligned(planner_.grid().geometry(), geometry))
+      return applied(planner_.update_map(std::move(grid)), geometry, message);
     message = "map resolution " + std::to_string(geometry.resolution_m) + " m differs from " +
               std::to_string(old_resolution) +
               " m (or its cells are not aligned with the last map's): rebuilt the planner, "
               "the search starts afresh";
     ++rebuilds_;
   }
-  const Status s = planner_.set_map(std::move(grid), cost_params(params_));
-  if (s != Status::ok) {
+  return applied(planner_.set_map(std::move(grid), cost_params(params_)), geometry, message);
+}
+
+Outcome Replanner::applied(Status s, const GridGeometry& geometry, std::string& message) {
+  if (s != Status::ok)
     return {false, "map of " + size_string(geometry) +
                        " cells ignored: " + std::string(dsp::to_string(s))};
-  }
   ++maps_applied_;
   reapply(message);
   return {true, message};
