@@ -67,6 +67,9 @@ struct Planner::Impl {
   /// The fresh search that plan() races against a repair; between plans it holds only its page
   /// table (an eighth of a byte per cell).
   detail::DStarLite spare;
+  /// The forward search that plan() races against the backward ones (from the goal: D* Lite with
+  /// start and goal swapped); released after each plan, or moved into the winner's forward bound.
+  detail::DStarLite forward;
   std::uint64_t last_fresh_work = 0;  // DStarLite::work() of the last fresh search that finished
   std::optional<Cell> start, goal;
   detail::SearchOptions options;  // kept across the reset after an allocation failure
@@ -131,6 +134,7 @@ struct Planner::Impl {
     if (!dstar.fresh() && start)
       dstar.sync_start(layer);  // k_m is brought up to date while the start's coordinates are valid
     dstar.drop_crossing(layer);  // its vertex numbering and its cells change
+    dstar.drop_forward();        // likewise (and new cells open)
 
     // 1. Cells that leave the map lose their values (still in the old layout).
     for (const detail::CellBox& b : difference(old_win, new_win)) {
@@ -234,6 +238,7 @@ struct Planner::Impl {
     std::vector<std::uint32_t> changed;
     if (layer.recompute_regions(grid, regions, changed))
       dstar.note_weakened();
+    (void)layer.take_lowered();  // the forward bound was dropped above
     // A new cell more than one cell away from the old map has only new neighbours, all with
     // g = rhs = infinity: it stays consistent, and repairing it would cost time in proportion
     // to the new area for nothing. Only the seam between old and new cells is repaired.
@@ -406,6 +411,8 @@ Status Planner::update_cells(std::span<const CellUpdate> updates) {
     std::vector<std::uint32_t> changed;
     if (s.layer.recompute_regions(s.grid, regions, changed))
       s.dstar.note_weakened();
+    if (s.layer.take_lowered())
+      s.dstar.drop_forward();  // a cost dropped: the forward bound may overestimate
     s.dstar.repair(s.layer, changed, {});
   });
 }
@@ -446,32 +453,126 @@ PlanResult Planner::plan(const StopCondition& stop) {
   if (s.layer.code(s.dstar.goal_v()) == 0)
     return finish(Status::goal_occupied);
   using RunEnd = detail::DStarLite::RunEnd;
-  // A repair races a fresh search: the repair runs alone until it has done kAloneFactor times
-  // the work W of the last fresh search of this planner (most repairs end there and pay nothing),
-  // then a fresh search starts and the two take turns of kRaceChunk expansions, the one that has
-  // done less work so far (DStarLite::work()) going next; the first to finish wins, and a fresh
-  // search that wins replaces the repair. A replan thus costs at most about 4 W plus twice the work
-  // of the cheaper of the two: D* Lite searches from the goal, so a change near the goal can
-  // invalidate most of its tree while a fresh search stays small. The safety net (a repair past
-  // twice the vertex slots it holds, which D* Lite never needs) abandons the repair to the
-  // fresh search.
+  // Three searches can answer a plan (detail/forward_bound.hpp says why):
+  //  - the repair of the kept search (a replan), D* Lite from the goal;
+  //  - a fresh backward search from the goal (the first plan's own search, or the spare);
+  //  - a forward search from the start (D* Lite with start and goal swapped: an A* towards the
+  //    goal). It cannot answer alone, since later repairs need the backward search's state, but
+  //    when it finishes first its exact costs become the backward search's forward bound, with
+  //    which the backward search expands little more than the path.
+  // A first plan runs its backward search alone for kFirstAlone expansions (most plans end
+  // there: the forward search would only double them), then the forward search joins. A repair
+  // runs alone until it has done kAloneFactor times the work W of the last fresh search of this
+  // planner (most repairs end there and pay nothing), then the fresh backward search and the
+  // forward search join. Racers take turns of kRaceChunk expansions, the one that has done the
+  // least work so far (DStarLite::work()) going next, so a plan costs at most its alone part
+  // plus about the racers' number times the work of the cheapest. The safety net (a repair past
+  // twice the vertex slots it holds, which D* Lite never needs) abandons the repair.
   constexpr std::uint64_t kRaceChunk = 256;
-  // How much more work than the last fresh search a repair may do before a fresh search races
-  // it. Measured (BENCHMARKS.md): 1x and 2x doubled the median replan near the robot on geb079
+  // Measured with dsp_latency (BENCHMARKS.md, "Latency against a textbook A*").
+  constexpr std::uint64_t kFirstAlone = 2048;
+  // How much more work than the last fresh search a repair may do before the others race it.
+  // Measured (BENCHMARKS.md): 1x and 2x doubled the median replan near the robot on geb079
   // and Warframe Simple (repairs of about a fresh search's work that the race then doubled);
-  // 4x kept those medians and cut geb079's raise-heavy stage 8 from about 0.35 s for the repair
-  // alone to 0.18 s (the fresh search: 0.07 to 0.1 s).
+  // 4x kept those medians.
   constexpr std::uint64_t kAloneFactor = 4;
   const auto as_status = [](RunEnd e) {
     return e == RunEnd::finished ? Status::ok : Status::interrupted;
   };
-  // The repair to its end, with the safety net (no fresh search beside it).
+  // The forward search has no crossing bound (that bound is the backward search's, for its goal).
+  detail::SearchOptions forward_options = s.options;
+  forward_options.use_crossing = false;
+  // Whoever loses is released; its counts join the winner's.
+  struct Release {
+    Impl& s;
+    ~Release() {
+      for (detail::DStarLite* d : {&s.spare, &s.forward}) {
+        SearchStats& w = s.dstar.stats();
+        const SearchStats& l = d->stats();
+        w.expansions += l.expansions;
+        w.queue_updates += l.queue_updates;
+        w.crossing_visits += l.crossing_visits;
+        w.safety_restarts += l.safety_restarts;
+        d->stats() = SearchStats{};
+        d->release();
+      }
+    }
+  };
+  // `d` made a fresh search from the planner's start (forward: from its goal) with memory `limit`.
+  const auto begin_fresh = [&](detail::DStarLite& d, bool forward, std::size_t limit) {
+    if (d.search().capacity() != s.dstar.search().capacity())
+      d.reset(s.layer.box_size());
+    d.stats() = SearchStats{};
+    d.search().set_memory_limit(limit);
+    const std::uint32_t from = forward ? s.dstar.goal_v() : s.dstar.start_v();
+    std::int32_t x, y, z;
+    s.layer.decode(from, x, y, z);
+    d.set_start(from, x, y, z);
+    d.set_goal(forward ? s.dstar.start_v() : s.dstar.goal_v());
+    d.initialise(s.layer);
+  };
+  // The forward search finished first: no path (it expanded everything the start reaches), or
+  // C* and the bound that `backward` gets and then finishes with.
+  const auto adopt_forward = [&](detail::DStarLite& backward) -> Status {
+    if (s.forward.search().g(s.forward.start_v()) == kInf)
+      return Status::no_path;
+    backward.install_forward(std::move(s.forward));
+    return as_status(backward.compute_shortest_path(s.layer, s.options, stop));
+  };
+  // What the memory bound leaves to each of `racers` extra searches beside the kept one.
+  const auto extra_limit = [&](std::size_t racers) -> std::size_t {
+    if (s.options.search_memory_limit == 0)
+      return 0;
+    const std::size_t used = s.dstar.search().memory_bytes();
+    return used < s.options.search_memory_limit
+               ? std::max<std::size_t>(1, (s.options.search_memory_limit - used) / racers)
+               : 1;
+  };
+  // A first plan: the backward search, raced by the forward search after kFirstAlone expansions.
+  std::uint64_t forward_work = 0;  // the forward search's work in a first plan
+  const auto first_plan = [&]() -> Status {
+    RunEnd e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, false, kFirstAlone);
+    if (e != RunEnd::budget)
+      return as_status(e);
+    Release release{s};
+    bool forward_alive = true;
+    try {
+      begin_fresh(s.forward, true, extra_limit(1));
+    } catch (const std::bad_alloc&) {
+      forward_alive = false;
+    }
+    while (true) {
+      if (!forward_alive || s.dstar.work() <= s.forward.work()) {
+        e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, false,
+                                          forward_alive ? kRaceChunk : 0);
+        if (e != RunEnd::budget)
+          return as_status(e);
+        continue;
+      }
+      try {
+        const RunEnd f =
+            s.forward.compute_shortest_path(s.layer, forward_options, stop, false, false, kRaceChunk);
+        forward_work = s.forward.work();
+        if (f == RunEnd::stopped)
+          return Status::interrupted;
+        if (f == RunEnd::finished) {
+          const Status st = adopt_forward(s.dstar);
+          if (st == Status::no_path)
+            s.dstar.invalidate();  // its own search did not finish: the next plan starts afresh
+          return st;
+        }
+      } catch (const std::bad_alloc&) {
+        forward_alive = false;  // no room for it: the backward search goes on alone
+        s.forward.release();
+      }
+    }
+  };
+  // The repair to its end, with the safety net (no other search beside it).
   const auto repair_alone = [&] {
     return as_status(s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true));
   };
+  // A replan: the repair, raced by a fresh backward search and the forward search.
   const auto race = [&]() -> Status {
-    // The repair runs alone until it has done kAloneFactor times the work of the last fresh
-    // search of this planner (at least one turn): most repairs end before that.
     const std::uint64_t alone =
         std::max<std::uint64_t>(kRaceChunk, kAloneFactor * s.last_fresh_work);
     RunEnd e = RunEnd::budget;
@@ -483,73 +584,110 @@ PlanResult Planner::plan(const StopCondition& stop) {
     bool repair_alive = e == RunEnd::budget;
     if (!repair_alive)
       ++s.dstar.stats().safety_restarts;
-    // The fresh search gets what the memory bound leaves after the repair's state.
-    std::size_t spare_limit = 0;
-    if (s.options.search_memory_limit != 0) {
-      const std::size_t used = s.dstar.search().memory_bytes();
-      if (repair_alive && used + (std::size_t{1} << 20) > s.options.search_memory_limit)
-        return repair_alone();
-      spare_limit = used < s.options.search_memory_limit ? s.options.search_memory_limit - used : 1;
-    }
-    // Whoever loses is released; its counts join the winner's.
-    struct Release {
-      Impl& s;
-      ~Release() {
-        SearchStats& w = s.dstar.stats();
-        const SearchStats& l = s.spare.stats();
-        w.expansions += l.expansions;
-        w.queue_updates += l.queue_updates;
-        w.crossing_visits += l.crossing_visits;
-        w.safety_restarts += l.safety_restarts;
-        s.spare.stats() = SearchStats{};
-        s.spare.release();
-      }
-    } release{s};
-    if (s.spare.search().capacity() != s.dstar.search().capacity())
-      s.spare.reset(s.layer.box_size());
-    s.spare.stats() = SearchStats{};
-    s.spare.search().set_memory_limit(spare_limit);
-    const detail::StartHeuristic& h = s.dstar.heuristic();
-    s.spare.set_start(s.dstar.start_v(), h.start_x(), h.start_y(), h.start_z());
-    s.spare.set_goal(s.dstar.goal_v());
+    if (repair_alive && s.options.search_memory_limit != 0 &&
+        s.dstar.search().memory_bytes() + (std::size_t{1} << 20) > s.options.search_memory_limit)
+      return repair_alone();
+    Release release{s};
+    bool spare_alive = true, forward_alive = true;
+    const std::size_t limit = extra_limit(2);
     try {
-      s.spare.initialise(s.layer);
-      while (true) {
-        // The repair's next turn, when it has done less work than the fresh search so far (both
-        // have a turn of kRaceChunk expansions; see DStarLite::work()).
-        while (repair_alive && s.dstar.work() < s.spare.work()) {
-          const RunEnd r =
-              s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, kRaceChunk);
-          if (r == RunEnd::finished)
-            return Status::ok;
-          if (r == RunEnd::stopped)
-            return Status::interrupted;
-          if (r == RunEnd::safety_net) {
-            ++s.dstar.stats().safety_restarts;
-            repair_alive = false;
-          }
+      begin_fresh(s.spare, false, limit);
+    } catch (const std::bad_alloc&) {
+      spare_alive = false;
+    }
+    try {
+      begin_fresh(s.forward, true, limit);
+    } catch (const std::bad_alloc&) {
+      forward_alive = false;
+    }
+    // The fresh backward search won (possibly with the forward bound): it replaces the repair.
+    const auto fresh_won = [&] {
+      std::swap(s.dstar, s.spare);
+      s.last_fresh_work = s.dstar.work() + s.forward.work();
+      if (repair_alive)
+        ++s.dstar.stats().fresh_wins;
+      return Status::ok;
+    };
+    while (true) {
+      if (!spare_alive && !forward_alive) {
+        if (!repair_alive)
+          throw std::bad_alloc();  // the repair ran away and no fresh search found room
+        return repair_alone();
+      }
+      // The racer with the least work so far goes next.
+      enum { kRepair, kSpare, kForward } next = kRepair;
+      std::uint64_t least = repair_alive ? s.dstar.work() : ~std::uint64_t{0};
+      if (spare_alive && s.spare.work() < least) {
+        next = kSpare;
+        least = s.spare.work();
+      }
+      if (forward_alive && s.forward.work() < least)
+        next = kForward;
+      if (next == kRepair) {
+        const RunEnd r =
+            s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, kRaceChunk);
+        if (r == RunEnd::finished)
+          return Status::ok;
+        if (r == RunEnd::stopped)
+          return Status::interrupted;
+        if (r == RunEnd::safety_net) {
+          ++s.dstar.stats().safety_restarts;
+          repair_alive = false;
         }
-        const RunEnd f = s.spare.compute_shortest_path(s.layer, s.options, stop, false, false,
-                                                       repair_alive ? kRaceChunk : 0);
+        continue;
+      }
+      try {
+        if (next == kSpare) {
+          const RunEnd f =
+              s.spare.compute_shortest_path(s.layer, s.options, stop, false, false, kRaceChunk);
+          if (f == RunEnd::finished)
+            return fresh_won();
+          if (f == RunEnd::stopped) {
+            if (!repair_alive)
+              s.dstar.invalidate();  // the repair ran away: start afresh next time
+            return Status::interrupted;
+          }
+          continue;
+        }
+        const RunEnd f =
+            s.forward.compute_shortest_path(s.layer, forward_options, stop, false, false, kRaceChunk);
+        if (f == RunEnd::stopped) {
+          if (!repair_alive)
+            s.dstar.invalidate();
+          return Status::interrupted;
+        }
         if (f == RunEnd::finished) {
-          std::swap(s.dstar, s.spare);  // the fresh search wins; the repair is released
-          s.last_fresh_work = s.dstar.work();
+          if (s.forward.search().g(s.forward.start_v()) == kInf) {
+            s.dstar.invalidate();  // no path, proved by the forward search
+            return Status::no_path;
+          }
+          if (!spare_alive) {
+            // The bound goes to the repair (it holds for the current costs and start).
+            const Status st = adopt_forward(s.dstar);
+            if (st == Status::ok)
+              s.last_fresh_work = s.dstar.work();
+            return st;
+          }
+          const std::uint64_t racer_work = s.forward.work();
+          const Status st = adopt_forward(s.spare);
+          if (st != Status::ok)
+            return st;
+          std::swap(s.dstar, s.spare);
+          s.last_fresh_work = s.dstar.work() + racer_work;
           if (repair_alive)
             ++s.dstar.stats().fresh_wins;
           return Status::ok;
         }
-        if (f == RunEnd::stopped) {
-          if (!repair_alive)
-            s.dstar.invalidate();  // the repair ran away: start afresh next time
-          return Status::interrupted;
+      } catch (const std::bad_alloc&) {
+        // No room for this fresh search: the others go on.
+        if (next == kSpare) {
+          spare_alive = false;
+          s.spare.release();
+        } else {
+          forward_alive = false;
+          s.forward.release();
         }
       }
-    } catch (const std::bad_alloc&) {
-      // The fresh search found no room: the repair goes on alone (or, if it had run away, the
-      // error reaches plan(), which searches afresh next time).
-      if (!repair_alive)
-        throw;
-      return repair_alone();
     }
   };
   // One pass normally. If the path check fails (rounding left a tie between the start's key and
@@ -571,14 +709,18 @@ PlanResult Planner::plan(const StopCondition& stop) {
       Status st = Status::ok;
       if (attempt == 0 && repairing) {
         st = race();
+      } else if (attempt == 0) {
+        st = first_plan();
+        if (st == Status::ok || st == Status::no_path)
+          s.last_fresh_work = s.dstar.work() + forward_work;
       } else {
         st = as_status(
             s.dstar.compute_shortest_path(s.layer, s.options, stop, /*expand_ties=*/attempt == 1));
+        if (attempt == 2)
+          s.last_fresh_work = s.dstar.work();
       }
       if (st != Status::ok)
         return st;
-      if (!repairing || attempt == 2)
-        s.last_fresh_work = s.dstar.work();
       if (s.dstar.search().g(s.dstar.start_v()) == kInf)
         return Status::no_path;
       if (s.dstar.extract_path(s.layer, s.grid.geometry(), out))
@@ -656,7 +798,8 @@ std::size_t Planner::search_memory_limit() const {
 
 std::size_t Planner::memory_bytes() const {
   const Impl& s = *impl_;
-  return s.layer.memory_bytes() + s.dstar.memory_bytes() + s.spare.memory_bytes();
+  return s.layer.memory_bytes() + s.dstar.memory_bytes() + s.spare.memory_bytes() +
+         s.forward.memory_bytes();
 }
 
 }  // namespace dsp

@@ -27,6 +27,7 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
       grid, {Cell{0, 0, 0}, Cell{geo.size_x - 1, geo.size_y - 1, geo.size_z - 1}}, unused,
       /*record=*/false);
   scratch_ = std::vector<std::int32_t>();
+  lowered_ = false;  // a new layer: no search has seen the old one
   return weakened;
 }
 
@@ -155,6 +156,8 @@ bool CostLayer::recompute_costs(const OccupancyGrid& grid, const CellBox& region
           // A block or a weight lost: the crossing bound may now overestimate.
           if ((code_[v] == 0 && nc != 0) || (heavy_code_[code_[v]] && !heavy_code_[nc]))
             weakened = true;
+          if (code_cost_[nc] < code_cost_[code_[v]])
+            lowered_ = true;
           code_[v] = nc;
           if (record)
             changed.push_back(v);

@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "detail/obstacle_distance.hpp"
@@ -171,6 +172,10 @@ class CostLayer {
   bool recompute_costs(const OccupancyGrid& grid, const CellBox& region,
                        std::vector<std::uint32_t>& changed, bool record = true);
 
+  /// Whether a cost dropped (or a blocked cell opened) in a recomputation since the last call;
+  /// clears the flag. After such a drop the forward bound may overestimate (forward_bound.hpp).
+  [[nodiscard]] bool take_lowered() { return std::exchange(lowered_, false); }
+
   // ---- map growth ----
   /// Blocks v (a cell that leaves the map).
   void clear_code(std::uint32_t v) { code_[v] = 0; }
@@ -228,6 +233,7 @@ class CostLayer {
   std::vector<std::uint16_t> free_code_, unknown_code_;  // by d2, the last entry for "none"
   std::vector<std::uint8_t> heavy_code_;  // 1 for codes costing at least C_u (see CrossingBound)
   std::vector<std::int32_t> scratch_;
+  bool lowered_ = false;  // see take_lowered
 };
 
 }  // namespace dsp::detail

@@ -14,6 +14,7 @@ void DStarLite::initialise(const CostLayer& layer) {
   run_work_ = 0;
   km_ = 0.0;
   h_.restart(layer);
+  forward_.release();
   update_vertex(layer, goal_v_, Values{kInf, 0.0});
   fresh_ = false;
 }

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "detail/cost_layer.hpp"
+#include "detail/forward_bound.hpp"
 #include "detail/heuristic.hpp"
 #include "detail/search_state.hpp"
 #include "dsp/planner.hpp"
@@ -50,6 +51,7 @@ class DStarLite {
   /// A search over a box of n vertices, with no start or goal yet: fresh.
   void reset(std::size_t n) {
     search_.reset(n);
+    forward_.release();
     has_start_ = false;
     km_ = 0.0;
     fresh_ = true;
@@ -60,6 +62,7 @@ class DStarLite {
     search_.release_pages();
     search_.set_memory_limit(0);
     h_.release();
+    forward_.release();
     fresh_ = true;
   }
   /// The start: vertex v at padded coordinates (x, y, z). A moved start is absorbed by k_m at
@@ -80,7 +83,27 @@ class DStarLite {
   void initialise(const CostLayer& layer);
   /// k_m absorbs the changes of the heuristic since keys were last computed (the start moved, or
   /// costs near it changed), keeping every queued key a lower bound.
-  void sync_start(const CostLayer& layer) { km_ += h_.sync_start(layer); }
+  /// h = max(h_start, forward bound) drops by at most the larger of their drops.
+  void sync_start(const CostLayer& layer) {
+    const double drop = h_.sync_start(layer);
+    km_ += std::max(drop, forward_.move_start(h_.start_v()));
+  }
+  /// Raises h with the result of a finished forward search from this search's start to its goal
+  /// (forward_bound.hpp): `forward` searched with start and goal swapped. Queued keys stay lower
+  /// bounds (h only rose); a stale key is fixed when it reaches the top.
+  void install_forward(DStarLite&& forward) {
+    const double c_star = forward.search_.g(forward.start_v());
+    forward_.install(std::move(forward.search_), forward.h_, c_star);
+    forward.release();
+  }
+  /// Switches the forward bound off (a cost dropped, or the box was relaid): k_m absorbs the
+  /// drop of h.
+  void drop_forward() {
+    const double drop = forward_.drop();
+    if (!fresh_)
+      km_ += drop;
+  }
+  [[nodiscard]] const ForwardBound& forward() const { return forward_; }
   /// Switches the crossing bound off (a change made it invalid): h drops by at most
   /// crossing_weight() * K anywhere, which k_m absorbs.
   void drop_crossing(const CostLayer& layer) {
@@ -140,14 +163,27 @@ class DStarLite {
   [[nodiscard]] double km() const { return km_; }
   [[nodiscard]] SearchStats& stats() { return stats_; }
   [[nodiscard]] std::size_t memory_bytes() const {
-    return search_.memory_bytes() + h_.memory_bytes();
+    return search_.memory_bytes() + h_.memory_bytes() + forward_.memory_bytes();
   }
 
  private:
   [[nodiscard]] Key calculate_key_at(const CostLayer& layer, const Values& n, std::int32_t x,
                                      std::int32_t y, std::int32_t z) const {
     const double m = std::min(n.g, n.rhs);
-    return Key{coarse_k1(m + h_.heuristic_at(layer, x, y, z) + km_), tie_key(n)};
+    double h = h_.heuristic_at(layer, x, y, z);
+    if (!forward_.active())
+      return Key{coarse_k1(m + h + km_), tie_key(n)};
+    const std::uint32_t v = static_cast<std::uint32_t>(
+        x + static_cast<std::int64_t>(layer.px()) * (y + static_cast<std::int64_t>(layer.py()) * z));
+    const ForwardBound::Value b = forward_.at(layer, v, x, y, z);
+    h = std::max(h, b.h);
+    // Among equal k1, a vertex the forward search expanded comes before one it did not (its
+    // bound is exact there, so a tie with the start's key means a vertex on an optimal path;
+    // off the forward search's vertices a tie only says that the bound is not tight): the
+    // search then walks the optimal path to the start instead of the plateau of vertices with a
+    // straight line to the goal. Underconsistent vertices keep their place (tie_key).
+    const double k2 = tie_key(n);
+    return Key{coarse_k1(m + h + km_), b.exact || k2 < 0.0 ? k2 : k2 + 1.0};
   }
   // The hot steps of the loop are defined here, in the class (inline), as they were in the
   // planner's single class: the inner loop depends on their being inlined.
@@ -183,6 +219,7 @@ class DStarLite {
 
   SearchState search_;  // g, rhs and the queue U, for the touched vertices only
   StartHeuristic h_;
+  ForwardBound forward_;  // exact costs from a forward search, when one finished first
   std::uint32_t goal_v_ = 0;
   bool has_start_ = false;
   double km_ = 0.0;

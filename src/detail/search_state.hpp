@@ -144,6 +144,18 @@ class SearchState {
     return is_position(s) ? heap_[position(s)].g : std::bit_cast<double>(s);
   }
   [[nodiscard]] bool queued(std::uint32_t v) const { return is_position(slot(v)); }
+  /// g of a consistent vertex, +infinity for a queued or untouched one: in a search from scratch
+  /// that only lowered values, the cost of the vertices it expanded. Also valid after
+  /// release_queue().
+  [[nodiscard]] double closed_g(std::uint32_t v) const {
+    const std::uint64_t s = slot(v);
+    return is_position(s) ? kInf : std::bit_cast<double>(s);
+  }
+  /// Frees the queue, keeping every vertex's slot: only closed_g() may read the state after it.
+  void release_queue() {
+    heap_.clear();
+    heap_.shrink_to_fit();
+  }
 
   // ---- writing (UpdateVertex's two outcomes) ----
   /// g = rhs = `g`: the vertex leaves the queue if it was in it.
