@@ -460,22 +460,22 @@ PlanResult Planner::plan(const StopCondition& stop) {
   //    goal). It cannot answer alone, since later repairs need the backward search's state, but
   //    when it finishes first its exact costs become the backward search's forward bound, with
   //    which the backward search expands little more than the path.
-  // A first plan runs its backward search alone for kFirstAlone expansions (most plans end
+  // A first plan runs its backward search alone for first_alone expansions (most plans end
   // there: the forward search would only double them), then the forward search joins. A repair
-  // runs alone until it has done kAloneFactor times the work W of the last fresh search of this
+  // runs alone until it has done alone_factor times the work W of the last fresh search of this
   // planner (most repairs end there and pay nothing), then the fresh backward search and the
-  // forward search join. Racers take turns of kRaceChunk expansions, the one that has done the
+  // forward search join. Racers take turns of turn expansions, the one that has done the
   // least work so far (DStarLite::work()) going next, so a plan costs at most its alone part
   // plus about the racers' number times the work of the cheapest. The safety net (a repair past
   // twice the vertex slots it holds, which D* Lite never needs) abandons the repair.
-  constexpr std::uint64_t kRaceChunk = 256;
-  // Measured with dsp_latency (BENCHMARKS.md, "Latency against a textbook A*").
-  constexpr std::uint64_t kFirstAlone = 2048;
-  // How much more work than the last fresh search a repair may do before the others race it.
-  // Measured (BENCHMARKS.md): 1x and 2x doubled the median replan near the robot on geb079
-  // and Warframe Simple (repairs of about a fresh search's work that the race then doubled);
-  // 4x kept those medians.
-  constexpr std::uint64_t kAloneFactor = 4;
+  // The turn, the first plan's alone part and the repair's alone factor are RaceOptions
+  // (planner.hpp), their defaults measured (BENCHMARKS.md). The factor: 1x and 2x doubled the
+  // median replan near the robot on geb079 and Warframe Simple (repairs of about a fresh
+  // search's work that the race then doubled); 4x kept those medians.
+  const RaceOptions& race_options = s.options.race;
+  const std::uint64_t turn = race_options.turn_expansions;
+  const std::uint64_t first_alone = race_options.first_alone_expansions;
+  const std::uint64_t alone_factor = race_options.repair_alone_factor;
   const auto as_status = [](RunEnd e) {
     return e == RunEnd::finished ? Status::ok : Status::interrupted;
   };
@@ -514,26 +514,37 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // The forward search finished first: no path (it expanded everything the start reaches), or
   // C* and the bound that `backward` gets and then finishes with.
   const auto adopt_forward = [&](detail::DStarLite& backward) -> Status {
+    ++backward.stats().forward_wins;
     if (s.forward.search().g(s.forward.start_v()) == kInf)
       return Status::no_path;
     backward.install_forward(std::move(s.forward));
     return as_status(backward.compute_shortest_path(s.layer, s.options, stop));
   };
-  // What the memory bound leaves to each of `racers` extra searches beside the kept one.
+  // The memory bound shared between the kept search and `racers` others: each gets an equal part
+  // of what the kept search leaves (returned; the kept search's own bound is lowered to its use
+  // plus that part).
   const auto extra_limit = [&](std::size_t racers) -> std::size_t {
     if (s.options.search_memory_limit == 0)
       return 0;
     const std::size_t used = s.dstar.search().memory_bytes();
-    return used < s.options.search_memory_limit
-               ? std::max<std::size_t>(1, (s.options.search_memory_limit - used) / racers)
-               : 1;
+    const std::size_t part =
+        used < s.options.search_memory_limit
+            ? std::max<std::size_t>(1, (s.options.search_memory_limit - used) / (racers + 1))
+            : 1;
+    s.dstar.search().set_memory_limit(used + part);
+    return part;
   };
-  // A first plan: the backward search, raced by the forward search after kFirstAlone expansions.
+  // A first plan: the backward search, raced by the forward search after first_alone expansions.
   std::uint64_t forward_work = 0;  // the forward search's work in a first plan
   const auto first_plan = [&]() -> Status {
-    RunEnd e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, false, kFirstAlone);
-    if (e != RunEnd::budget)
-      return as_status(e);
+    if (!race_options.forward_search)
+      return as_status(s.dstar.compute_shortest_path(s.layer, s.options, stop));
+    RunEnd e = RunEnd::budget;
+    if (first_alone > 0) {
+      e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, false, first_alone);
+      if (e != RunEnd::budget)
+        return as_status(e);
+    }
     Release release{s};
     bool forward_alive = true;
     try {
@@ -544,14 +555,14 @@ PlanResult Planner::plan(const StopCondition& stop) {
     while (true) {
       if (!forward_alive || s.dstar.work() <= s.forward.work()) {
         e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, false,
-                                          forward_alive ? kRaceChunk : 0);
+                                          forward_alive ? turn : 0);
         if (e != RunEnd::budget)
           return as_status(e);
         continue;
       }
       try {
         const RunEnd f =
-            s.forward.compute_shortest_path(s.layer, forward_options, stop, false, false, kRaceChunk);
+            s.forward.compute_shortest_path(s.layer, forward_options, stop, false, false, turn);
         forward_work = s.forward.work();
         if (f == RunEnd::stopped)
           return Status::interrupted;
@@ -573,11 +584,10 @@ PlanResult Planner::plan(const StopCondition& stop) {
   };
   // A replan: the repair, raced by a fresh backward search and the forward search.
   const auto race = [&]() -> Status {
-    const std::uint64_t alone =
-        std::max<std::uint64_t>(kRaceChunk, kAloneFactor * s.last_fresh_work);
+    const std::uint64_t alone = alone_factor * s.last_fresh_work;
     RunEnd e = RunEnd::budget;
     do {
-      e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, kRaceChunk);
+      e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, turn);
     } while (e == RunEnd::budget && s.dstar.work() < alone);
     if (e == RunEnd::finished || e == RunEnd::stopped)
       return as_status(e);
@@ -588,15 +598,16 @@ PlanResult Planner::plan(const StopCondition& stop) {
         s.dstar.search().memory_bytes() + (std::size_t{1} << 20) > s.options.search_memory_limit)
       return repair_alone();
     Release release{s};
-    bool spare_alive = true, forward_alive = true;
-    const std::size_t limit = extra_limit(2);
+    bool spare_alive = true, forward_alive = race_options.forward_search;
+    const std::size_t limit = extra_limit(forward_alive ? 2 : 1);
     try {
       begin_fresh(s.spare, false, limit);
     } catch (const std::bad_alloc&) {
       spare_alive = false;
     }
     try {
-      begin_fresh(s.forward, true, limit);
+      if (forward_alive)
+        begin_fresh(s.forward, true, limit);
     } catch (const std::bad_alloc&) {
       forward_alive = false;
     }
@@ -624,8 +635,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
       if (forward_alive && s.forward.work() < least)
         next = kForward;
       if (next == kRepair) {
-        const RunEnd r =
-            s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, kRaceChunk);
+        const RunEnd r = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, turn);
         if (r == RunEnd::finished)
           return Status::ok;
         if (r == RunEnd::stopped)
@@ -639,7 +649,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
       try {
         if (next == kSpare) {
           const RunEnd f =
-              s.spare.compute_shortest_path(s.layer, s.options, stop, false, false, kRaceChunk);
+              s.spare.compute_shortest_path(s.layer, s.options, stop, false, false, turn);
           if (f == RunEnd::finished)
             return fresh_won();
           if (f == RunEnd::stopped) {
@@ -650,7 +660,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
           continue;
         }
         const RunEnd f =
-            s.forward.compute_shortest_path(s.layer, forward_options, stop, false, false, kRaceChunk);
+            s.forward.compute_shortest_path(s.layer, forward_options, stop, false, false, turn);
         if (f == RunEnd::stopped) {
           if (!repair_alive)
             s.dstar.invalidate();
@@ -658,6 +668,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
         }
         if (f == RunEnd::finished) {
           if (s.forward.search().g(s.forward.start_v()) == kInf) {
+            ++s.dstar.stats().forward_wins;
             s.dstar.invalidate();  // no path, proved by the forward search
             return Status::no_path;
           }
@@ -794,6 +805,16 @@ void Planner::set_search_memory_limit(std::size_t bytes) {
 }
 std::size_t Planner::search_memory_limit() const {
   return impl_->options.search_memory_limit;
+}
+
+Status Planner::set_race_options(const RaceOptions& options) {
+  if (options.validate() != Status::ok)
+    return Status::invalid_parameters;
+  impl_->options.race = options;
+  return Status::ok;
+}
+const RaceOptions& Planner::race_options() const {
+  return impl_->options.race;
 }
 
 std::size_t Planner::memory_bytes() const {

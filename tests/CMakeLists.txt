@@ -24,6 +24,7 @@ dsp_add_test(dsp_core_tests "unit"
   core/cost_layer_test.cpp
   core/heuristic_test.cpp
   core/dstar_lite_test.cpp
+  core/forward_bound_test.cpp
   core/smooth_test.cpp
 )
 # The planner's parts (src/detail) are tested directly.

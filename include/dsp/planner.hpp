@@ -46,6 +46,9 @@ struct SearchStats {
   /// Replans in which a fresh search, raced against the repair (after the repair's first 256
   /// expansions, turn about), finished first and replaced it. `expansions` counts both.
   std::uint32_t fresh_wins = 0;
+  /// 1 when the forward search from the start (RaceOptions) finished first: its exact costs then
+  /// guided the backward search (or proved that there is no path). `expansions` counts both.
+  std::uint32_t forward_wins = 0;
   /// Cells visited by the search of the heuristic's crossing bound (a breadth-first search from
   /// the goal, built once a search has expanded 4096 vertices; 0 when not built by this call).
   std::uint64_t crossing_visits = 0;
@@ -62,6 +65,29 @@ struct PlanResult {
   SearchStats stats;
 
   [[nodiscard]] bool ok() const { return status == Status::ok; }
+};
+
+/// How plan() shares its work between its searches (src/planner.cpp says why): D* Lite's
+/// backward search from the goal, a forward search from the start whose exact costs, when it
+/// finishes first, become the backward search's heuristic, and for a replan the repair of the
+/// kept search against a fresh one. The defaults were measured (BENCHMARKS.md, "Latency against a
+/// textbook A*"); any setting gives the same costs, only the time to find them changes.
+struct RaceOptions {
+  /// Race a forward search from the start (off: the backward search alone, and a replan's repair
+  /// raced by a fresh backward search only).
+  bool forward_search = true;
+  /// Expansions a first plan's backward search makes alone before the forward search joins.
+  std::uint64_t first_alone_expansions = 2048;
+  /// A replan's repair runs alone until it has done this many times the work of the last fresh
+  /// search (at least one turn), then the fresh searches join.
+  std::uint64_t repair_alone_factor = 4;
+  /// Expansions per turn; the search that has done the least work so far goes next.
+  std::uint64_t turn_expansions = 256;
+
+  /// Status::ok, or Status::invalid_parameters when turn_expansions is 0.
+  [[nodiscard]] Status validate() const {
+    return turn_expansions > 0 ? Status::ok : Status::invalid_parameters;
+  }
 };
 
 /// Called every few hundred expansions; returning true stops the search with
@@ -156,6 +182,10 @@ class Planner {
   /// more stops with Status::out_of_memory, keeping the map (the next plan() searches afresh).
   /// Map changes are not bounded by it: their repairs touch a few cells around each change.
   void set_search_memory_limit(std::size_t bytes);
+  /// How plan() races its searches (RaceOptions); kept by set_map(). invalid_parameters (and
+  /// nothing changes) when options.validate() fails.
+  Status set_race_options(const RaceOptions& options);
+  [[nodiscard]] const RaceOptions& race_options() const;
   [[nodiscard]] std::size_t search_memory_limit() const;
 
  private:

@@ -39,6 +39,7 @@ struct SearchOptions {
   bool use_crossing = false;  // Planner::set_crossing_bound
   std::uint64_t crossing_trigger = kCrossingTrigger;
   std::size_t search_memory_limit = 0;  // for plan() only; 0: none
+  RaceOptions race;                     // for plan() only
 };
 
 class DStarLite {
@@ -173,8 +174,9 @@ class DStarLite {
     double h = h_.heuristic_at(layer, x, y, z);
     if (!forward_.active())
       return Key{coarse_k1(m + h + km_), tie_key(n)};
-    const std::uint32_t v = static_cast<std::uint32_t>(
-        x + static_cast<std::int64_t>(layer.px()) * (y + static_cast<std::int64_t>(layer.py()) * z));
+    const std::uint32_t v =
+        static_cast<std::uint32_t>(x + static_cast<std::int64_t>(layer.px()) *
+                                           (y + static_cast<std::int64_t>(layer.py()) * z));
     const ForwardBound::Value b = forward_.at(layer, v, x, y, z);
     h = std::max(h, b.h);
     // Among equal k1, a vertex the forward search expanded comes before one it did not (its

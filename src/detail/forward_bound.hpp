@@ -118,7 +118,7 @@ class ForwardBound {
 
  private:
   bool active_ = false;
-  SearchState state_;           // the forward search's g (exact on the vertices it expanded)
+  SearchState state_;            // the forward search's g (exact on the vertices it expanded)
   StartHeuristic towards_goal_;  // its heuristic: from the planner's goal
   double c_star_ = kInf;
   double offset_ = 0.0;  // d(b) of the current start b

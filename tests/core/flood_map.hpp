@@ -1,6 +1,7 @@
-// A map on which a search floods everything: a free square with one cell walled in by its eight
-// neighbours. D* Lite searches from the goal, so a plan from the walled-in cell to anywhere else
-// touches every reachable cell before it reports no_path.
+// A map on which every search floods: a free square cut in two by a wall. A plan from one half
+// to the other has no path, and both of the planner's searches, the backward one from the goal
+// and the forward one from the start (planner.cpp), touch every cell of their half before either
+// can report no_path.
 #pragma once
 
 #include <cstdint>
@@ -9,17 +10,13 @@
 
 namespace dsp::test {
 
-/// A free side x side 2D grid with the cell `walled` (not on the border) walled in.
-inline OccupancyGrid flood_map(std::int32_t side, const Cell& walled) {
+/// A free side x side 2D grid with the column x = wall_x occupied.
+inline OccupancyGrid flood_map(std::int32_t side, std::int32_t wall_x) {
   GridGeometry g;
   g.size_x = g.size_y = side;
   OccupancyGrid grid(g);
-  for (std::int32_t dx = -1; dx <= 1; ++dx) {
-    for (std::int32_t dy = -1; dy <= 1; ++dy) {
-      if (dx != 0 || dy != 0)
-        grid.set(Cell{walled.x + dx, walled.y + dy, 0}, CellState::occupied);
-    }
-  }
+  for (std::int32_t y = 0; y < side; ++y)
+    grid.set(Cell{wall_x, y, 0}, CellState::occupied);
   return grid;
 }
 

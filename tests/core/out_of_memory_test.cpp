@@ -94,12 +94,12 @@ TEST(OutOfMemory, GrowthThatCannotAllocateReportsItAndHoldsNoMap) {
 }
 
 TEST(OutOfMemory, ASearchMemoryLimitStopsAFloodAndKeepsTheMap) {
-  const OccupancyGrid grid = test::flood_map(1000, Cell{901, 901, 0});  // start there: a flood
+  const OccupancyGrid grid = test::flood_map(1000, 500);  // across x = 500: a flood
   CostParams params;
   params.risk_radius_cells = 0;
   Planner planner;
   ASSERT_EQ(planner.set_map(grid, params), Status::ok);
-  planner.set_search_memory_limit(4'000'000);  // the flood needs about 8 MB
+  planner.set_search_memory_limit(4'000'000);  // each search's flood needs about 4 MB
   EXPECT_EQ(planner.search_memory_limit(), 4'000'000u);
   const PlanResult flood = planner.plan(Cell{901, 901, 0}, Cell{20, 20, 0});
   EXPECT_EQ(flood.status, Status::out_of_memory);

@@ -217,7 +217,7 @@ TEST(Planner, MemoryIsAFewBytesPerCell) {
 }
 
 TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
-  const OccupancyGrid grid = test::flood_map(1000, Cell{901, 901, 0});  // start there: a flood
+  const OccupancyGrid grid = test::flood_map(1000, 500);  // across x = 500: a flood
   CostParams params;
   params.risk_radius_cells = 0;
   Planner planner;
@@ -226,11 +226,13 @@ TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
   // A short plan touches a few hundred cells: a few pages of search state.
   ASSERT_TRUE(planner.plan(Cell{10, 10, 0}, Cell{20, 20, 0}).ok());
   EXPECT_LT(planner.memory_bytes() - empty, std::size_t{100'000});
-  // The search runs from the goal, so an unreachable start floods the whole map: 8 bytes for
-  // every cell (g; rhs only for the queued ones, in their queue entries).
+  // An unreachable goal: each search floods its half, and the one that finishes first proves
+  // that there is no path. The backward search keeps its state: 8 bytes for every cell it
+  // touched (g; rhs only for the queued ones, in their queue entries), most of its half; the
+  // forward search's pages are released.
   EXPECT_EQ(planner.plan(Cell{901, 901, 0}, Cell{20, 20, 0}).status, Status::no_path);
-  EXPECT_GT(planner.memory_bytes() - empty, std::size_t{8'000'000});
-  EXPECT_LT(planner.memory_bytes() - empty, std::size_t{12'000'000});
+  EXPECT_GT(planner.memory_bytes() - empty, std::size_t{3'000'000});
+  EXPECT_LT(planner.memory_bytes() - empty, std::size_t{6'000'000});
   // A new search reuses the pages.
   const std::size_t flooded = planner.memory_bytes();
   ASSERT_TRUE(planner.plan(Cell{10, 10, 0}, Cell{30, 30, 0}).ok());

@@ -192,17 +192,16 @@ TEST(Cli, InfoReadsAnOctomapAndSaysHowLongItTook) {
   EXPECT_GE(ms, 0.0);
 }
 
-// --max-memory bounds the search too: the grid fits, but a query that floods the map (its start
-// is walled in) would need more, and ends with status out_of_memory while the others run.
+// --max-memory bounds the search too: the grid fits, but a query that floods the map (a wall
+// cuts it in two, and the planner's backward and forward searches each flood a half before
+// either proves that there is no path) would need more, and ends with status out_of_memory while
+// the others run.
 TEST(Cli, MaxMemoryBoundsTheSearch) {
   const Scratch dir;
   std::string map = "type octile\nheight 600\nwidth 600\nmap\n";
   for (int y = 0; y < 600; ++y) {
     std::string row(600, '.');
-    if (y >= 499 && y <= 501) {
-      for (int x = 499; x <= 501; ++x)
-        row[static_cast<std::size_t>(x)] = (x == 500 && y == 500) ? '.' : '@';
-    }
+    row[300] = '@';
     map += row + "\n";
   }
   const std::string path = dir.write("walled.map", map);

@@ -70,9 +70,21 @@ MapCase random_map_case(std::uint32_t seed, bool three_d) {
   return MapCase{seed, std::move(grid), params};
 }
 
+/// A race in which the forward search joins at once and turns are a few expansions long, so that
+/// on these small maps every part of plan()'s race (planner.cpp) is exercised: the forward search
+/// winning, with its bound installed in the backward search, and proving that there is no path.
+RaceOptions eager_race(std::mt19937& rng) {
+  RaceOptions race;
+  race.first_alone_expansions = static_cast<std::uint64_t>(uniform_int(rng, 0, 3));
+  race.repair_alone_factor = 0;
+  race.turn_expansions = static_cast<std::uint64_t>(uniform_int(rng, 1, 16));
+  return race;
+}
+
 /// Runs three queries on one planner (a fresh one, then the same goal from another start, then a
-/// new goal) and checks each against the oracle.
-void run_map_case(const MapCase& mc, int& failing_cases) {
+/// new goal) and checks each against the oracle; with `eager`, under eager_race().
+void run_map_case(const MapCase& mc, int& failing_cases, bool eager = false,
+                  int* forward_wins = nullptr) {
   SCOPED_TRACE("seed " + std::to_string(mc.seed) + " grid " + describe(mc.grid.geometry()) + " " +
                describe(mc.params));
   const bool had_failure = ::testing::Test::HasFailure();
@@ -80,6 +92,9 @@ void run_map_case(const MapCase& mc, int& failing_cases) {
   const std::vector<double> costs = brute_cell_costs(mc.grid, mc.params);
   Planner planner;
   ASSERT_EQ(planner.set_map(mc.grid, mc.params), Status::ok);
+  if (eager) {
+    ASSERT_EQ(planner.set_race_options(eager_race(rng)), Status::ok);
+  }
 
   Cell goal = random_endpoint(rng, mc.grid);
   for (int q = 0; q < 3; ++q) {
@@ -95,6 +110,9 @@ void run_map_case(const MapCase& mc, int& failing_cases) {
     const Expectation e = expected_plan(mc.grid, costs, start, goal);
     const PlanResult r = planner.plan(start, goal);
     check_plan(r, mc.grid, costs, start, goal, e);
+    if (forward_wins != nullptr) {
+      *forward_wins += static_cast<int>(r.stats.forward_wins);
+    }
     if (::testing::Test::HasFatalFailure()) {
       break;
     }
@@ -117,6 +135,22 @@ TEST(DijkstraOracle, RandomGrids3d) {
   for (std::uint32_t k = 0; k < 600 && failing_cases < 3; ++k) {
     run_map_case(random_map_case(20000u + k, true), failing_cases);
   }
+}
+
+TEST(DijkstraOracle, RandomGrids2dEagerRace) {
+  int failing_cases = 0, forward_wins = 0;
+  for (std::uint32_t k = 0; k < 1000 && failing_cases < 3; ++k) {
+    run_map_case(random_map_case(15000u + k, false), failing_cases, true, &forward_wins);
+  }
+  EXPECT_GT(forward_wins, 300) << "the forward search won too few plans to test its bound";
+}
+
+TEST(DijkstraOracle, RandomGrids3dEagerRace) {
+  int failing_cases = 0, forward_wins = 0;
+  for (std::uint32_t k = 0; k < 600 && failing_cases < 3; ++k) {
+    run_map_case(random_map_case(25000u + k, true), failing_cases, true, &forward_wins);
+  }
+  EXPECT_GT(forward_wins, 200) << "the forward search won too few plans to test its bound";
 }
 
 TEST(DijkstraOracle, WithoutRiskAndUnknownCellsTheCostIsTheLength) {

@@ -170,7 +170,16 @@ PlanResult plan_and_check(Planner& planner, const OccupancyGrid& model, const Co
   return r;
 }
 
-void run_incremental_case(std::uint32_t seed, bool three_d, int steps, int& failing_cases) {
+/// With `eager`, the planner under test races its searches from the first expansion, in turns of
+/// a few expansions (RaceOptions), so that on these small maps the repair, the fresh backward
+/// search and the forward search all win some replans, and the forward bound is carried through
+/// start moves and map changes.
+struct RaceCounts {
+  int forward_wins = 0, fresh_wins = 0, replans = 0;
+};
+
+void run_incremental_case(std::uint32_t seed, bool three_d, int steps, int& failing_cases,
+                          bool eager = false, RaceCounts* counts = nullptr) {
   std::mt19937 rng(seed);
   const GridGeometry g =
       three_d ? random_geometry(rng, uniform_int(rng, 3, 12), uniform_int(rng, 3, 12),
@@ -194,6 +203,13 @@ void run_incremental_case(std::uint32_t seed, bool three_d, int steps, int& fail
 
   Planner planner;
   ASSERT_EQ(planner.set_map(model, params), Status::ok);
+  if (eager) {
+    RaceOptions race;
+    race.first_alone_expansions = static_cast<std::uint64_t>(uniform_int(rng, 0, 3));
+    race.repair_alone_factor = static_cast<std::uint64_t>(uniform_int(rng, 0, 1));
+    race.turn_expansions = static_cast<std::uint64_t>(uniform_int(rng, 1, 16));
+    ASSERT_EQ(planner.set_race_options(race), Status::ok);
+  }
   ASSERT_EQ(planner.set_goal(goal), Status::ok);
   ASSERT_EQ(planner.set_start(start), Status::ok);
   std::vector<Cell> path;
@@ -249,6 +265,11 @@ void run_incremental_case(std::uint32_t seed, bool three_d, int steps, int& fail
     if (r.ok()) {
       path = r.cells;
     }
+    if (counts != nullptr) {
+      counts->forward_wins += static_cast<int>(r.stats.forward_wins);
+      counts->fresh_wins += static_cast<int>(r.stats.fresh_wins);
+      ++counts->replans;
+    }
   }
   if (!had_failure && ::testing::Test::HasFailure()) {
     ADD_FAILURE() << "map after the last step:\n" << render(model);
@@ -268,6 +289,27 @@ TEST(Incremental, RandomChangesAndStartMoves3d) {
   for (std::uint32_t k = 0; k < 120 && failing_cases < 3; ++k) {
     run_incremental_case(60000u + k, true, 8, failing_cases);
   }
+}
+
+TEST(Incremental, RandomChangesAndStartMovesEagerRace2d) {
+  int failing_cases = 0;
+  RaceCounts counts;
+  for (std::uint32_t k = 0; k < 200 && failing_cases < 3; ++k) {
+    run_incremental_case(55000u + k, false, 10, failing_cases, true, &counts);
+  }
+  // Each racer won a share of the replans.
+  EXPECT_GT(counts.forward_wins, counts.replans / 20) << counts.replans << " replans";
+  EXPECT_GT(counts.fresh_wins, counts.replans / 50) << counts.replans << " replans";
+}
+
+TEST(Incremental, RandomChangesAndStartMovesEagerRace3d) {
+  int failing_cases = 0;
+  RaceCounts counts;
+  for (std::uint32_t k = 0; k < 120 && failing_cases < 3; ++k) {
+    run_incremental_case(65000u + k, true, 8, failing_cases, true, &counts);
+  }
+  EXPECT_GT(counts.forward_wins, counts.replans / 20) << counts.replans << " replans";
+  EXPECT_GT(counts.fresh_wins, counts.replans / 50) << counts.replans << " replans";
 }
 
 /// A robot with a sensor: the planner starts from a map where the world's obstacles are unknown
