@@ -464,9 +464,10 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // there: the forward search would only double them), then the forward search joins. A repair
   // runs alone until it has done alone_factor times the work W of the last fresh search of this
   // planner (most repairs end there and pay nothing), then the fresh backward search and the
-  // forward search join. Racers take turns of turn expansions, the one that has done the
-  // least work so far (DStarLite::work()) going next, so a plan costs at most its alone part
-  // plus about the racers' number times the work of the cheapest. The safety net (a repair past
+  // forward search join. Racers take turns of `turn` expansions, the one that has done the
+  // least work so far (DStarLite::work(); the forward search's divided by forward_weight) going
+  // next, so a plan costs at most its alone part plus a few times the work of the cheapest: when
+  // the forward search wins, (1 + racers / weight) times its own work. The safety net (a repair past
   // twice the vertex slots it holds, which D* Lite never needs) abandons the repair.
   // The turn, the first plan's alone part and the repair's alone factor are RaceOptions
   // (planner.hpp), their defaults measured (BENCHMARKS.md). The factor: 1x and 2x doubled the
@@ -476,6 +477,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
   const std::uint64_t turn = race_options.turn_expansions;
   const std::uint64_t first_alone = race_options.first_alone_expansions;
   const std::uint64_t alone_factor = race_options.repair_alone_factor;
+  const std::uint64_t forward_weight = race_options.forward_weight;
   const auto as_status = [](RunEnd e) {
     return e == RunEnd::finished ? Status::ok : Status::interrupted;
   };
@@ -553,7 +555,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
       forward_alive = false;
     }
     while (true) {
-      if (!forward_alive || s.dstar.work() <= s.forward.work()) {
+      if (!forward_alive || s.dstar.work() * forward_weight <= s.forward.work()) {
         e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, false,
                                           forward_alive ? turn : 0);
         if (e != RunEnd::budget)
@@ -625,12 +627,13 @@ PlanResult Planner::plan(const StopCondition& stop) {
           throw std::bad_alloc();  // the repair ran away and no fresh search found room
         return repair_alone();
       }
-      // The racer with the least work so far goes next.
+      // The racer with the least work so far (the forward search's divided by its weight) goes
+      // next.
       enum { kRepair, kSpare, kForward } next = kRepair;
-      std::uint64_t least = repair_alive ? s.dstar.work() : ~std::uint64_t{0};
-      if (spare_alive && s.spare.work() < least) {
+      std::uint64_t least = repair_alive ? s.dstar.work() * forward_weight : ~std::uint64_t{0};
+      if (spare_alive && s.spare.work() * forward_weight < least) {
         next = kSpare;
-        least = s.spare.work();
+        least = s.spare.work() * forward_weight;
       }
       if (forward_alive && s.forward.work() < least)
         next = kForward;

@@ -81,12 +81,18 @@ struct RaceOptions {
   /// A replan's repair runs alone until it has done this many times the work of the last fresh
   /// search (at least one turn), then the fresh searches join.
   std::uint64_t repair_alone_factor = 4;
-  /// Expansions per turn; the search that has done the least work so far goes next.
+  /// Expansions per turn; the search that has done the least work so far goes next, the forward
+  /// search's work counted divided by forward_weight.
   std::uint64_t turn_expansions = 256;
+  /// How many times the work of a backward search the forward search may do before the backward
+  /// search's next turn. The forward search is the one a textbook A* runs, so a plan that the
+  /// forward search wins then costs (1 + 1 / weight) times it (plus the alone part); one that a
+  /// backward search wins costs up to (1 + weight) times that search.
+  std::uint64_t forward_weight = 3;
 
-  /// Status::ok, or Status::invalid_parameters when turn_expansions is 0.
+  /// Status::ok, or Status::invalid_parameters when turn_expansions or forward_weight is 0.
   [[nodiscard]] Status validate() const {
-    return turn_expansions > 0 ? Status::ok : Status::invalid_parameters;
+    return turn_expansions > 0 && forward_weight > 0 ? Status::ok : Status::invalid_parameters;
   }
 };
 

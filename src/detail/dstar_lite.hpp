@@ -94,8 +94,8 @@ class DStarLite {
   /// bounds (h only rose); a stale key is fixed when it reaches the top.
   void install_forward(DStarLite&& forward) {
     const double c_star = forward.search_.g(forward.start_v());
-    forward_.install(std::move(forward.search_), forward.h_, c_star);
-    forward.release();
+    forward_.install(forward.search_, forward.h_, c_star);
+    forward.release();  // the bound's previous state, if any: its pages go, its table stays
   }
   /// Switches the forward bound off (a cost dropped, or the box was relaid): k_m absorbs the
   /// drop of h.

@@ -66,10 +66,12 @@ class ForwardBound {
 
   [[nodiscard]] bool active() const { return active_; }
 
-  /// The result of a finished forward search: its state (from its start `from_v`, the
-  /// planner's start), its heuristic (towards the planner's goal) and C*, the cost it found.
-  void install(SearchState&& state, const StartHeuristic& towards_goal, double c_star) {
-    state_ = std::move(state);
+  /// The result of a finished forward search: its state (from the planner's start), its
+  /// heuristic (towards the planner's goal) and C*, the cost it found. `state` is swapped with
+  /// the bound's previous state, so that the forward search reuses its page table (an eighth of a
+  /// byte per cell) instead of allocating one for every race.
+  void install(SearchState& state, const StartHeuristic& towards_goal, double c_star) {
+    std::swap(state_, state);
     state_.release_queue();
     towards_goal_ = towards_goal;
     c_star_ = c_star;
