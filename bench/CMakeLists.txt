@@ -57,3 +57,16 @@ if(TARGET dsp_node_logic)
     DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   target_compile_options(dsp_ros_node_bench PRIVATE ${DSP_WARNINGS})
 endif()
+
+# First plans timed query by query against the textbook A* on every shipped real map (issue 18):
+# per-map quantiles of dsp's time and of the per-query ratio dsp / A*, the worst queries, the
+# repro's fixed queries. Public API only. `dsp_latency --quick` is CI's smoke run.
+add_executable(dsp_latency latency_bench.cpp)
+target_link_libraries(dsp_latency PRIVATE dsp::core dsp::io CLI11::CLI11
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(dsp_latency PRIVATE DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+target_compile_options(dsp_latency PRIVATE ${DSP_WARNINGS})
+if(DSP_BUILD_TESTS)
+  add_test(NAME Latency.Quick COMMAND dsp_latency --quick)
+  set_tests_properties(Latency.Quick PROPERTIES LABELS "integration")
+endif()

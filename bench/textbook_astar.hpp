@@ -2,6 +2,12 @@
 // from the start, a binary heap (std::priority_queue) with lazy deletion, g values in a dense
 // array, the same cell costs (dsp::cell_costs), moves, box rule and heuristic (C_f x octile) as
 // the contract in cost_model.hpp. Written for the benchmarks; nothing in the library uses it.
+//
+// Between searches only the cells the previous search touched (those it gave a finite g) are
+// reset, not the whole grid: a textbook A* pays per query for what it visits, and a std::fill of
+// g and closed over every cell (33 M cells on freiburg1_360.bt, about 300 MB) at each search()
+// charged it an O(map) cost that dwarfed short queries and made the yardstick unfair to it in
+// query-by-query timings (dsp_latency, issue 18). The search itself is unchanged.
 #pragma once
 
 #include <cmath>
@@ -39,13 +45,13 @@ class TextbookAStar {
 
   AStarResult search(const Cell& start, const Cell& goal) {
     AStarResult out;
-    std::fill(g_.begin(), g_.end(), kInf);
-    std::fill(closed_.begin(), closed_.end(), 0);
+    reset_touched();
     const std::size_t s = geo_.index(start), t = geo_.index(goal);
     if (cost_[s] == kInf || cost_[t] == kInf)
       return out;
     std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
     g_[s] = 0.0;
+    touched_.push_back(s);
     open.push({h(start, goal), 0.0, s});
     while (!open.empty()) {
       const Entry e = open.top();
@@ -67,6 +73,8 @@ class TextbookAStar {
         const std::size_t vi = geo_.index(v);
         const double ng = e.g + m.step * (cost_[e.v] + cost_[vi]) * 0.5;
         if (ng < g_[vi]) {
+          if (g_[vi] == kInf)
+            touched_.push_back(vi);
           g_[vi] = ng;
           open.push({ng + h(v, goal), ng, vi});
         }
@@ -88,6 +96,16 @@ class TextbookAStar {
       return a.f > b.f || (a.f == b.f && a.g < b.g);
     }
   };
+
+  /// Restores g = infinity and closed = 0 on the cells of the previous search: every cell with a
+  /// finite g is in touched_ once, and only such cells are ever closed.
+  void reset_touched() {
+    for (const std::size_t i : touched_) {
+      g_[i] = kInf;
+      closed_[i] = 0;
+    }
+    touched_.clear();
+  }
 
   [[nodiscard]] double h(const Cell& a, const Cell& b) const {
     return params_.free_cost * octile_distance(a.x - b.x, a.y - b.y, a.z - b.z);
@@ -112,6 +130,7 @@ class TextbookAStar {
   std::vector<Move> moves_;
   std::vector<double> g_;
   std::vector<std::uint8_t> closed_;
+  std::vector<std::size_t> touched_;  ///< cells given a finite g by the last search
 };
 
 }  // namespace dsp::bench
