@@ -16,8 +16,8 @@ if(DSP_BUILD_TESTS)
 endif()
 
 # The stress campaign: thousands of incremental replans (OctoMaps, ROS maps, random maps with
-# unknown space), each checked against a fresh search on the same map. `dsp_stress --quick` is
-# a few minutes; `dsp_stress --minutes M` the long run.
+# unknown space), each checked against a fresh search and the textbook A* on the same map.
+# `dsp_stress --quick` is a few minutes; `dsp_stress --minutes M` the long run.
 find_package(CLI11 REQUIRED)
 add_executable(dsp_stress stress_campaign.cpp)
 target_link_libraries(dsp_stress PRIVATE dsp::core dsp::io CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -2,7 +2,7 @@
 // fresh search on the identical map.
 //
 //   dsp_stress [--quick] [--minutes M] [--seed N] [--data DIR] [--only TEXT] [--json FILE]
-//              [--strict-expansions]
+//              [--strict-expansions] [--astar-every-replan]
 //
 // Worlds: the shipped OctoMaps (geb079, freiburg1_360), the ROS maps and seeded random 2D and 3D
 // maps with much unknown space. One episode: a start and a goal among free cells with a path,
@@ -12,7 +12,18 @@
 // replans incrementally and a fresh Planner on a copy of planner.grid() plans the same query.
 //
 // Checks per replan: the same status, the same cost within 1e-9 relative, no safety-net
-// restart; the incremental expansions are compared with the fresh search's.
+// restart; the incremental expansions are compared with the fresh search's. The textbook A*
+// (bench/textbook_astar.hpp) also plans the replan's query on the changed map (planner.grid():
+// its cost layer is built outside the timing, search() is timed) and must find the same cost;
+// its time and the fresh search's give issue 18's target for replans, no replan slower than
+// min(fresh dsp, fresh A*) + 1 ms, which is reported (count, medians, the worst five) but not
+// enforced (no timing asserts). Unless --astar-every-replan, the A* runs only on the replans
+// whose verdict it decides: slower than 1 ms (at most 1 ms meets the target whatever the A*
+// takes) and not slower than the fresh dsp search + 1 ms (which misses it whatever the A* takes),
+// plus those that enter the five worst so far, whose A* times the report prints.
+// Its cost layer is O(map) per replan and its searches flood where a goal lies in risk or unknown
+// space (seconds on geb079, 48 s once on freiburg1_360), which made --quick take minutes instead
+// of seconds. Its medians are then over the replans it ran on.
 // Exit code: 0 when every check passed, 1 on any status/cost mismatch or safety restart (or,
 // with --strict-expansions, on a replan that expanded more than the fresh search), 2 on a usage
 // or data error. Progress goes to stderr, the table to stdout.
@@ -41,6 +52,7 @@
 #include "dsp/dsp.hpp"
 #include "dsp/io/map_reader.hpp"
 #include "quantile.hpp"
+#include "textbook_astar.hpp"
 
 namespace {
 
@@ -189,6 +201,25 @@ struct Tally {
   std::vector<double> expansion_ratio;
   std::vector<double> time_ratio;
   std::uint64_t incremental_expansions = 0, fresh_expansions = 0;
+  /// Issue 18: times of the replan, the fresh dsp search and the fresh textbook A* (seconds), and
+  /// the replans slower than min(fresh dsp, fresh A*) + 1 ms.
+  std::vector<double> replan_s, fresh_s, astar_s;
+  std::uint64_t slower_than_best = 0;
+};
+
+/// A replan slower than min(fresh dsp, fresh A*) + 1 ms, with what reproduces it.
+struct SlowReplan {
+  std::string world;
+  std::uint64_t round_seed = 0;
+  int episode = 0, replan = 0;
+  Place place = Place::near_robot;
+  dsp::Cell start, goal;
+  bool three_d = false;
+  double replan_s = 0, fresh_s = 0, astar_s = 0;
+  std::uint64_t replan_expansions = 0, fresh_expansions = 0, astar_expansions = 0;
+
+  /// Over the better of the two; a lower bound when the A* did not run (astar_s infinite).
+  [[nodiscard]] double excess_s() const { return replan_s - std::min(fresh_s, astar_s); }
 };
 
 /// One failed check, with what reproduces it.
@@ -205,6 +236,19 @@ struct Campaign {
   std::vector<std::string> world_order;
   std::vector<Failure> failures;
   std::vector<Failure> above_fresh_examples;  ///< the first few, for the report
+  std::vector<SlowReplan> slow_replans;       ///< all of them; the worst are printed
+  std::vector<double> worst_excess;           ///< the 5 largest SlowReplan::excess_s(), ascending
+
+  /// Whether a slow replan whose excess is at least `excess_s` would enter the five worst.
+  [[nodiscard]] bool enters_worst(double excess_s) const {
+    return worst_excess.size() < 5 || excess_s > worst_excess.front();
+  }
+  void note_excess(double excess_s) {
+    worst_excess.insert(std::upper_bound(worst_excess.begin(), worst_excess.end(), excess_s),
+                        excess_s);
+    if (worst_excess.size() > 5)
+      worst_excess.erase(worst_excess.begin());
+  }
   std::uint64_t episodes = 0;
 };
 
@@ -330,7 +374,7 @@ bool same_cost(double a, double b) {
 }
 
 /// Runs one episode on `world_grid`; adds its replans to `campaign`.
-void run_episode(const World& w, const dsp::OccupancyGrid& world_grid,
+void run_episode(const World& w, const dsp::OccupancyGrid& world_grid, bool astar_every_replan,
                  const std::vector<std::uint32_t>& free_cells, std::uint64_t round_seed,
                  int episode, Campaign& campaign) {
   Rng rng(round_seed * 1000003ull + static_cast<std::uint64_t>(episode) * 7919ull + 17ull);
@@ -427,6 +471,19 @@ void run_episode(const World& w, const dsp::OccupancyGrid& world_grid,
     fresh_planner.set_goal(goal);
     fresh_planner.set_start(start);
     const dsp::PlanResult fresh = fresh_planner.plan();
+    // The textbook A* on the same changed map and query (its cost layer, O(map), is untimed),
+    // where it decides issue 18's target (see the header).
+    const double inc_s = inc.stats.elapsed_s, fresh_s = fresh.stats.elapsed_s;
+    const bool run_astar = astar_every_replan || (inc_s > 1e-3 && inc_s <= fresh_s + 1e-3) ||
+                           (inc_s > fresh_s + 1e-3 && campaign.enters_worst(inc_s - fresh_s));
+    dsp::bench::AStarResult a;
+    double astar_s = std::numeric_limits<double>::infinity();
+    if (run_astar) {
+      dsp::bench::TextbookAStar astar(planner.grid(), planner.params());
+      const auto t_astar = Clock::now();
+      a = astar.search(start, goal);
+      astar_s = seconds_since(t_astar);
+    }
 
     Tally& t = tallies[static_cast<int>(place)];
     ++t.replans;
@@ -438,6 +495,18 @@ void run_episode(const World& w, const dsp::OccupancyGrid& world_grid,
     t.expansion_ratio.push_back(exp_ratio);
     if (fresh.stats.elapsed_s > 0)
       t.time_ratio.push_back(inc.stats.elapsed_s / fresh.stats.elapsed_s);
+    t.replan_s.push_back(inc.stats.elapsed_s);
+    t.fresh_s.push_back(fresh.stats.elapsed_s);
+    if (run_astar)
+      t.astar_s.push_back(astar_s);
+    if (inc.stats.elapsed_s > std::min(fresh.stats.elapsed_s, astar_s) + 1e-3) {  // inf: not run
+      ++t.slower_than_best;
+      campaign.slow_replans.push_back({w.name, round_seed, episode, k, place, start, goal,
+                                       !planner.grid().geometry().is_2d(), inc.stats.elapsed_s,
+                                       fresh.stats.elapsed_s, astar_s, inc.stats.expansions,
+                                       fresh.stats.expansions, a.expansions});
+      campaign.note_excess(campaign.slow_replans.back().excess_s());
+    }
     char buf[512];
     if (inc.status != fresh.status || (inc.ok() && !same_cost(inc.cost, fresh.cost))) {
       ++t.mismatches;
@@ -446,6 +515,14 @@ void run_episode(const World& w, const dsp::OccupancyGrid& world_grid,
                     std::string(dsp::to_string(inc.status)).c_str(), inc.cost,
                     std::string(dsp::to_string(fresh.status)).c_str(), fresh.cost,
                     params.risk_radius_cells, params.unknown_cost);
+      campaign.failures.push_back({w.name, round_seed, episode, k, place, buf});
+    }
+    if (run_astar && (a.found != fresh.ok() || (fresh.ok() && !same_cost(a.cost, fresh.cost)))) {
+      ++t.mismatches;
+      std::snprintf(
+          buf, sizeof buf, "mismatch: textbook A* %s cost %.17g, fresh %s cost %.17g (r=%d C_u=%g)",
+          a.found ? "found" : "no path", a.cost, std::string(dsp::to_string(fresh.status)).c_str(),
+          fresh.cost, params.risk_radius_cells, params.unknown_cost);
       campaign.failures.push_back({w.name, round_seed, episode, k, place, buf});
     }
     if (inc.stats.safety_restarts != 0) {
@@ -518,6 +595,11 @@ nlohmann::ordered_json tally_json(const Tally& t) {
   j["time_ratio_median"] = quantile(t.time_ratio, 0.5);
   j["incremental_expansions"] = t.incremental_expansions;
   j["fresh_expansions"] = t.fresh_expansions;
+  j["replan_median_s"] = quantile(t.replan_s, 0.5);
+  j["fresh_median_s"] = quantile(t.fresh_s, 0.5);
+  j["astar_runs"] = t.astar_s.size();
+  j["astar_median_s"] = quantile(t.astar_s, 0.5);
+  j["slower_than_best"] = t.slower_than_best;
   return j;
 }
 
@@ -530,6 +612,43 @@ nlohmann::ordered_json failure_json(const Failure& f) {
   j["place"] = place_name(f.place);
   j["what"] = f.what;
   return j;
+}
+
+std::string cell_text(const dsp::Cell& c, bool three_d) {
+  return three_d ? std::to_string(c.x) + "," + std::to_string(c.y) + "," + std::to_string(c.z)
+                 : std::to_string(c.x) + "," + std::to_string(c.y);
+}
+
+nlohmann::ordered_json slow_json(const SlowReplan& s) {
+  const auto cell = [&](const dsp::Cell& c) {
+    return s.three_d ? nlohmann::ordered_json::array({c.x, c.y, c.z})
+                     : nlohmann::ordered_json::array({c.x, c.y});
+  };
+  nlohmann::ordered_json j;
+  j["world"] = s.world;
+  j["round_seed"] = s.round_seed;
+  j["episode"] = s.episode;
+  j["replan"] = s.replan;
+  j["place"] = place_name(s.place);
+  j["start"] = cell(s.start);
+  j["goal"] = cell(s.goal);
+  j["replan_s"] = s.replan_s;
+  j["fresh_s"] = s.fresh_s;
+  j["astar_s"] = std::isfinite(s.astar_s) ? nlohmann::ordered_json(s.astar_s) : nullptr;  // not run
+  j["replan_expansions"] = s.replan_expansions;
+  j["fresh_expansions"] = s.fresh_expansions;
+  j["astar_expansions"] = s.astar_expansions;
+  return j;
+}
+
+/// One row of the issue-18 table.
+void print_best_row(const std::string& world, const char* place, const Tally& t) {
+  char astar_ms[32];
+  std::snprintf(astar_ms, sizeof astar_ms, "%.3f", 1e3 * quantile(t.astar_s, 0.5));
+  std::printf("| %s | %s | %llu | %.3f | %.3f | %zu | %s | %llu |\n", world.c_str(), place,
+              static_cast<unsigned long long>(t.replans), 1e3 * quantile(t.replan_s, 0.5),
+              1e3 * quantile(t.fresh_s, 0.5), t.astar_s.size(), t.astar_s.empty() ? "-" : astar_ms,
+              static_cast<unsigned long long>(t.slower_than_best));
 }
 
 void print_failure(const char* kind, const Failure& f, bool quick) {
@@ -545,7 +664,7 @@ void print_failure(const char* kind, const Failure& f, bool quick) {
 
 int main(int argc, char** argv) {
   CLI::App app{"dsp_stress: incremental replans checked against fresh searches"};
-  bool quick = false, strict_expansions = false;
+  bool quick = false, strict_expansions = false, astar_every_replan = false;
   double minutes = 0.0;
   std::uint64_t seed = 1;
   std::string data = DSP_TEST_DATA_DIR, only, json_path;
@@ -558,6 +677,9 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "also write the figures to FILE");
   app.add_flag("--strict-expansions", strict_expansions,
                "fail on a replan with more expansions than the fresh search");
+  app.add_flag("--astar-every-replan", astar_every_replan,
+               "run the textbook A* on every replan, not only on those slower than 1 ms (slow: "
+               "its searches flood on the OctoMaps)");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<World> ws = worlds(data, quick);
@@ -604,7 +726,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "\r[%6.0f s] seed %llu, %s: episode %d/%d        ", seconds_since(t0),
                      static_cast<unsigned long long>(round_seed), w.name.c_str(), e + 1,
                      w.episodes);
-        run_episode(w, loaded->grid, loaded->free_cells, round_seed, e, campaign);
+        run_episode(w, loaded->grid, astar_every_replan, loaded->free_cells, round_seed, e,
+                    campaign);
       }
     }
     ++rounds;
@@ -648,6 +771,10 @@ int main(int argc, char** argv) {
       a.time_ratio.insert(a.time_ratio.end(), t.time_ratio.begin(), t.time_ratio.end());
       a.incremental_expansions += t.incremental_expansions;
       a.fresh_expansions += t.fresh_expansions;
+      a.replan_s.insert(a.replan_s.end(), t.replan_s.begin(), t.replan_s.end());
+      a.fresh_s.insert(a.fresh_s.end(), t.fresh_s.begin(), t.fresh_s.end());
+      a.astar_s.insert(a.astar_s.end(), t.astar_s.begin(), t.astar_s.end());
+      a.slower_than_best += t.slower_than_best;
       replans += t.replans;
       mismatches += t.mismatches;
       restarts += t.safety_restarts;
@@ -692,6 +819,50 @@ int main(int argc, char** argv) {
                 campaign.failures.size() - kPrinted);
   for (const Failure& f : campaign.above_fresh_examples)
     print_failure("above fresh", f, quick);
+
+  // Issue 18: replans against the better of a fresh dsp search and a fresh textbook A*.
+  std::printf(
+      "\nReplans against the better of a fresh dsp search and a fresh textbook A\\* on the "
+      "changed map (issue 18's target: no replan slower than min(fresh dsp, fresh A\\*) + 1 "
+      "ms). The A\\* runs only where it decides the verdict, on replans slower than 1 ms and at "
+      "most the fresh dsp search + 1 ms, and on those entering the five worst so far (A\\* runs; "
+      "every replan with --astar-every-replan); its median is over those runs.\n\n"
+      "| world | place | replans | replan median ms | fresh dsp median ms | A\\* runs | fresh "
+      "A\\* median ms | replans > min(fresh dsp, A\\*) + 1 ms |\n"
+      "|---|---|---|---|---|---|---|---|\n");
+  for (const std::string& name : campaign.world_order)
+    for (int p = 0; p < kPlaces; ++p)
+      if (campaign.tallies[name][p].replans != 0)
+        print_best_row(name, place_name(static_cast<Place>(p)), campaign.tallies[name][p]);
+  std::uint64_t slower = 0;
+  for (int p = 0; p < kPlaces; ++p)
+    if (all_worlds[p].replans != 0) {
+      print_best_row("all worlds", place_name(static_cast<Place>(p)), all_worlds[p]);
+      slower += all_worlds[p].slower_than_best;
+    }
+  std::vector<SlowReplan> slow = campaign.slow_replans;
+  std::sort(slow.begin(), slow.end(),
+            [](const SlowReplan& a, const SlowReplan& b) { return a.excess_s() > b.excess_s(); });
+  std::printf("\n%llu of %llu replans slower than min(fresh dsp, fresh A\\*) + 1 ms%s\n",
+              static_cast<unsigned long long>(slower), static_cast<unsigned long long>(replans),
+              slow.empty() ? "" : "; the worst 5 (replan - min(fresh dsp, fresh A\\*)):");
+  if (!slow.empty())
+    std::printf(
+        "\n| world | round seed | episode | replan | place | start -> goal | replan ms (exp.) | "
+        "fresh dsp ms (exp.) | fresh A\\* ms (exp.) |\n|---|---|---|---|---|---|---|---|---|\n");
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, slow.size()); ++i) {
+    const SlowReplan& s = slow[i];
+    char astar_text[64] = "not run (the fresh dsp search decides)";
+    if (std::isfinite(s.astar_s))
+      std::snprintf(astar_text, sizeof astar_text, "%.3f (%llu)", 1e3 * s.astar_s,
+                    static_cast<unsigned long long>(s.astar_expansions));
+    std::printf("| %s | %llu | %d | %d | %s | %s -> %s | %.3f (%llu) | %.3f (%llu) | %s |\n",
+                s.world.c_str(), static_cast<unsigned long long>(s.round_seed), s.episode, s.replan,
+                place_name(s.place), cell_text(s.start, s.three_d).c_str(),
+                cell_text(s.goal, s.three_d).c_str(), 1e3 * s.replan_s,
+                static_cast<unsigned long long>(s.replan_expansions), 1e3 * s.fresh_s,
+                static_cast<unsigned long long>(s.fresh_expansions), astar_text);
+  }
   j["worlds"] = jw;
   j["all_worlds"] = jall;
   j["replans"] = replans;
@@ -706,6 +877,11 @@ int main(int argc, char** argv) {
   for (const Failure& f : campaign.above_fresh_examples)
     ja.push_back(failure_json(f));
   j["above_fresh_examples"] = ja;
+  j["slower_than_best"] = slower;
+  nlohmann::ordered_json js = nlohmann::ordered_json::array();
+  for (const SlowReplan& s : slow)
+    js.push_back(slow_json(s));
+  j["slower_than_best_replans"] = js;  // worst first
   if (!json_path.empty()) {
     std::ofstream out(json_path);
     out << j.dump(2) << '\n';
