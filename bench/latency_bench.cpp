@@ -1,7 +1,8 @@
 // dsp_latency: first plans timed query by query against a textbook A* (issue 18).
 //
 //   dsp_latency [--pairs N] [--seed S] [--only TEXT] [--quick] [--json FILE]
-//               [--max-query-seconds S] [--check-optimum K] [--data DIR]
+//               [--max-query-seconds S] [--runs R] [--repeat-below S] [--check-optimum K]
+//               [--data DIR]
 //
 // Every shipped real map (tests/data: the OctoMaps, the ROS maps, the Warframe 3D maps and the
 // Moving AI 2D maps), the default cost model (C_f = 1, C_u = 10000, r = 2, released formula).
@@ -11,7 +12,10 @@
 // reachable). Each query runs the A* (search() timed) and then dsp (set_goal, a fresh search, and
 // set_start untimed; plan() timed), interleaved query by query in one process. Aggregates are
 // quantiles over the map's queries; ratios are taken per query (dsp time / A* time) and then their
-// quantiles. The fixed queries of the repro (/work/shared/repro/plan-tail) run on
+// quantiles. A query whose two searches both take less than --repeat-below (50 ms) runs --runs
+// (3) times, alternating, and each keeps its fastest run: on the shared 2-core machine a search of
+// 0.05 ms sometimes measures 4-25 ms (the process was descheduled), noise that the target's 1 ms
+// margin cannot absorb. The fixed queries of the repro (/work/shared/repro/plan-tail) run on
 // freiburg1_360.bt and are reported apart.
 //
 // Only the public API is used (dsp/dsp.hpp, dsp::Planner, the dsp::io readers), so the program
@@ -120,6 +124,7 @@ struct Record {
   std::uint64_t astar_expansions = 0;
   bool astar_found = false;
   double astar_cost = 0.0;
+  int runs = 0;  ///< timed runs of both searches; the times are each one's fastest
 
   [[nodiscard]] bool interrupted() const { return dsp_status == dsp::Status::interrupted; }
   /// Costs agree (both found, within 1e-9 relative, or neither found). Interrupted: not compared.
@@ -143,36 +148,61 @@ std::string cell_text(const dsp::Cell& c, bool three_d) {
                  : std::to_string(c.x) + "," + std::to_string(c.y);
 }
 
+/// How a query is timed.
+struct Timing {
+  double cap_s = 0.0;  ///< stop dsp's plan() after this many seconds; 0: never
+  /// A query whose two times are both below `repeat_below_s` runs `runs` times in all (the A*
+  /// and dsp alternating) and keeps each one's fastest run: a descheduled process on the shared
+  /// machine adds 4-25 ms to a 0.05 ms search, which is noise against the 1 ms margin.
+  int runs = 3;
+  double repeat_below_s = 0.05;
+};
+
 /// Runs the A* (timed), then, when `dsp_always` or the A* found a path, dsp's fresh first plan
-/// (plan() timed; stopped after `cap_s` seconds when cap_s > 0).
+/// (plan() timed; stopped after the cap), repeated as `timing` says.
 Record run_query(const std::string& map, dsp::Planner& planner, dsp::bench::TextbookAStar& astar,
-                 const dsp::Cell& start, const dsp::Cell& goal, double cap_s, bool dsp_always) {
+                 const dsp::Cell& start, const dsp::Cell& goal, const Timing& timing,
+                 bool dsp_always) {
   Record r;
   r.map = map;
   r.three_d = !planner.grid().geometry().is_2d();
   r.start = start;
   r.goal = goal;
-  auto t0 = Clock::now();
-  const dsp::bench::AStarResult a = astar.search(start, goal);
-  r.astar_s = seconds_since(t0);
-  r.astar_found = a.found;
-  r.astar_cost = a.cost;
-  r.astar_expansions = a.expansions;
-  if (!a.found && !dsp_always)
-    return r;
-  planner.set_goal(goal);  // resets the search: a first plan
-  planner.set_start(start);
-  Clock::time_point deadline{};
-  dsp::StopCondition stop;
-  if (cap_s > 0)
-    stop = [&deadline] { return Clock::now() > deadline; };
-  t0 = Clock::now();
-  deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(cap_s));
-  const dsp::PlanResult p = planner.plan(stop);
-  r.dsp_s = seconds_since(t0);
-  r.dsp_status = p.status;
-  r.dsp_cost = p.cost;
-  r.dsp_expansions = p.stats.expansions;
+  for (int run = 0; run < std::max(1, timing.runs); ++run) {
+    auto t0 = Clock::now();
+    const dsp::bench::AStarResult a = astar.search(start, goal);
+    const double astar_s = seconds_since(t0);
+    if (run == 0) {
+      r.astar_found = a.found;
+      r.astar_cost = a.cost;
+      r.astar_expansions = a.expansions;
+      r.astar_s = astar_s;
+      if (!a.found && !dsp_always)
+        return r;
+    }
+    r.astar_s = std::min(r.astar_s, astar_s);
+    planner.set_goal(goal);  // resets the search: a first plan
+    planner.set_start(start);
+    Clock::time_point deadline{};
+    dsp::StopCondition stop;
+    if (timing.cap_s > 0)
+      stop = [&deadline] { return Clock::now() > deadline; };
+    t0 = Clock::now();
+    deadline = t0 + std::chrono::duration_cast<Clock::duration>(
+                        std::chrono::duration<double>(timing.cap_s));
+    const dsp::PlanResult p = planner.plan(stop);
+    const double dsp_s = seconds_since(t0);
+    if (run == 0) {
+      r.dsp_s = dsp_s;
+      r.dsp_status = p.status;
+      r.dsp_cost = p.cost;
+      r.dsp_expansions = p.stats.expansions;
+    }
+    r.dsp_s = std::min(r.dsp_s, dsp_s);
+    r.runs = run + 1;
+    if (r.interrupted() || r.dsp_s >= timing.repeat_below_s || r.astar_s >= timing.repeat_below_s)
+      break;
+  }
   return r;
 }
 
@@ -198,8 +228,8 @@ std::uint64_t map_seed(std::uint64_t seed, const std::string& name) {
 
 /// Reads `m`, builds the A* and the planner, runs `pairs` random queries and the fixed ones.
 /// Returns false (with a message on stderr) when the map cannot be read or installed.
-bool run_map(const MapSpec& m, std::size_t pairs, std::uint64_t seed, double cap_s, bool quick,
-             MapRun& out) {
+bool run_map(const MapSpec& m, std::size_t pairs, std::uint64_t seed, const Timing& timing,
+             bool quick, MapRun& out) {
   out.name = m.name;
   auto t0 = Clock::now();
   auto read = dsp::io::read_map(m.path);
@@ -239,7 +269,7 @@ bool run_map(const MapSpec& m, std::size_t pairs, std::uint64_t seed, double cap
     if (s == g)
       continue;
     std::fprintf(stderr, "\r  %s: query %zu/%zu   ", m.name.c_str(), out.random.size() + 1, pairs);
-    Record r = run_query(m.name, planner, astar, s, g, cap_s, false);
+    Record r = run_query(m.name, planner, astar, s, g, timing, false);
     if (!r.astar_found) {
       ++out.unreachable;
       continue;
@@ -252,7 +282,7 @@ bool run_map(const MapSpec& m, std::size_t pairs, std::uint64_t seed, double cap
       if (f.map == m.name && geo.contains(f.start) && geo.contains(f.goal)) {
         std::fprintf(stderr, "\r  %s: fixed query %s -> %s   ", m.name.c_str(),
                      cell_text(f.start, true).c_str(), cell_text(f.goal, true).c_str());
-        out.fixed.push_back(run_query(m.name, planner, astar, f.start, f.goal, cap_s, true));
+        out.fixed.push_back(run_query(m.name, planner, astar, f.start, f.goal, timing, true));
       }
   std::fprintf(stderr, "\r  %s: %zu queries done                              \n", m.name.c_str(),
                out.random.size() + out.fixed.size());
@@ -388,6 +418,7 @@ nlohmann::ordered_json record_json(const Record& r) {
   j["astar_expansions"] = r.astar_expansions;
   j["dsp_cost"] = r.dsp_status == dsp::Status::ok ? nlohmann::ordered_json(r.dsp_cost) : nullptr;
   j["astar_cost"] = r.astar_found ? nlohmann::ordered_json(r.astar_cost) : nullptr;
+  j["runs"] = r.runs;
   j["cost_match"] =
       r.interrupted() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.cost_match());
   return j;
@@ -401,15 +432,21 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   std::string only, json_path, data = DSP_TEST_DATA_DIR;
   bool quick = false;
-  double cap_s = 0.0;
+  Timing timing;
   app.add_option("--pairs", pairs, "random reachable pairs per map (--quick: 8 unless given)")
       ->capture_default_str();
   app.add_option("--seed", seed, "seed of the random pairs")->capture_default_str();
   app.add_option("--only", only, "only the maps whose name contains TEXT");
   app.add_flag("--quick", quick, "a few pairs on the small maps only (CI's smoke run)");
   app.add_option("--json", json_path, "also write one record per query to FILE");
-  app.add_option("--max-query-seconds", cap_s,
+  app.add_option("--max-query-seconds", timing.cap_s,
                  "stop a dsp plan after S seconds (counted as slow, cost not compared); 0: never")
+      ->capture_default_str();
+  app.add_option("--runs", timing.runs,
+                 "timed runs of a query whose two searches both take less than --repeat-below "
+                 "(each keeps its fastest)")
+      ->capture_default_str();
+  app.add_option("--repeat-below", timing.repeat_below_s, "seconds; see --runs")
       ->capture_default_str();
   app.add_option("--check-optimum", optimum_every,
                  "check the A* (r = 0) against the published optima of every K-th scenario "
@@ -419,6 +456,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (quick && app.count("--pairs") == 0)
     pairs = 8;
+  const double cap_s = timing.cap_s;
   if (cap_s < 0) {
     std::fprintf(stderr, "dsp_latency: --max-query-seconds must be >= 0\n");
     return 2;
@@ -446,7 +484,7 @@ int main(int argc, char** argv) {
   for (std::size_t k = 0; k < maps.size(); ++k) {
     std::fprintf(stderr, "[%zu/%zu] %s\n", k + 1, maps.size(), maps[k].name.c_str());
     MapRun run;
-    if (!run_map(maps[k], pairs, seed, cap_s, quick, run))
+    if (!run_map(maps[k], pairs, seed, timing, quick, run))
       return 2;
     for (Record& r : run.fixed)
       r.fixed = true;
@@ -459,9 +497,10 @@ int main(int argc, char** argv) {
 
   std::printf(
       "dsp_latency%s: seed %llu, %zu reachable random pairs per map, dsp plan() capped at %s, "
-      "C_f = 1, C_u = 10000, r = 2 (released); %.0f s\n\n",
+      "queries whose two searches take < %g ms timed as the best of %d runs each, C_f = 1, "
+      "C_u = 10000, r = 2 (released); %.0f s\n\n",
       quick ? " --quick" : "", static_cast<unsigned long long>(seed), pairs, cap_text.c_str(),
-      wall_s);
+      1e3 * timing.repeat_below_s, std::max(1, timing.runs), wall_s);
   std::printf(
       "| map | cells | queries | dsp median ms | p95 | p99 | worst | A\\* median ms | dsp/A\\* "
       "median | p95 | p99 | worst | dsp > A\\* + 1 ms | interrupted | costs |\n"
