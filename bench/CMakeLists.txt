@@ -16,8 +16,8 @@ if(DSP_BUILD_TESTS)
 endif()
 
 # The stress campaign: thousands of incremental replans (OctoMaps, ROS maps, random maps with
-# unknown space), each checked against a fresh search on the same map. `dsp_stress --quick` is
-# a few minutes; `dsp_stress --minutes M` the long run.
+# unknown space), each checked against a fresh search and the textbook A* on the same map.
+# `dsp_stress --quick` is a few minutes; `dsp_stress --minutes M` the long run.
 find_package(CLI11 REQUIRED)
 add_executable(dsp_stress stress_campaign.cpp)
 target_link_libraries(dsp_stress PRIVATE dsp::core dsp::io CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -56,4 +56,17 @@ if(TARGET dsp_node_logic)
   target_compile_definitions(dsp_ros_node_bench PRIVATE
     DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   target_compile_options(dsp_ros_node_bench PRIVATE ${DSP_WARNINGS})
+endif()
+
+# First plans timed query by query against the textbook A* on every shipped real map (issue 18):
+# per-map quantiles of dsp's time and of the per-query ratio dsp / A*, the worst queries, the
+# repro's fixed queries. Public API only. `dsp_latency --quick` is CI's smoke run.
+add_executable(dsp_latency latency_bench.cpp)
+target_link_libraries(dsp_latency PRIVATE dsp::core dsp::io CLI11::CLI11
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(dsp_latency PRIVATE DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+target_compile_options(dsp_latency PRIVATE ${DSP_WARNINGS})
+if(DSP_BUILD_TESTS)
+  add_test(NAME Latency.Quick COMMAND dsp_latency --quick)
+  set_tests_properties(Latency.Quick PROPERTIES LABELS "integration")
 endif()
