@@ -467,12 +467,12 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // forward search join. Racers take turns of `turn` expansions, the one that has done the
   // least work so far (DStarLite::work(); the forward search's divided by forward_weight) going
   // next, so a plan costs at most its alone part plus a few times the work of the cheapest: when
-  // the forward search wins, (1 + racers / weight) times its own work. The safety net (a repair past
-  // twice the vertex slots it holds, which D* Lite never needs) abandons the repair.
-  // The turn, the first plan's alone part and the repair's alone factor are RaceOptions
-  // (planner.hpp), their defaults measured (BENCHMARKS.md). The factor: 1x and 2x doubled the
-  // median replan near the robot on geb079 and Warframe Simple (repairs of about a fresh
-  // search's work that the race then doubled); 4x kept those medians.
+  // the forward search wins, (1 + racers / weight) times its own work. The safety net (a repair
+  // past twice the vertex slots it holds, which D* Lite never needs) abandons the repair. The turn,
+  // the first plan's alone part and the repair's alone factor are RaceOptions (planner.hpp), their
+  // defaults measured (BENCHMARKS.md). The factor: 1x and 2x doubled the median replan near the
+  // robot on geb079 and Warframe Simple (repairs of about a fresh search's work that the race then
+  // doubled); 4x kept those medians.
   const RaceOptions& race_options = s.options.race;
   const std::uint64_t turn = race_options.turn_expansions;
   const std::uint64_t first_alone = race_options.first_alone_expansions;
@@ -511,6 +511,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
     s.layer.decode(from, x, y, z);
     d.set_start(from, x, y, z);
     d.set_goal(forward ? s.dstar.start_v() : s.dstar.goal_v());
+    d.set_lazy_escape(!forward);  // the bound needs the forward search's final h from the start
     d.initialise(s.layer);
   };
   // The forward search finished first: no path (it expanded everything the start reaches), or

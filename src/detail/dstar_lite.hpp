@@ -49,6 +49,13 @@ class DStarLite {
   /// paths; see compute_shortest_path), and a raise recomputes every rhs that lies within it.
   static constexpr double kLowerTolerance = 0x1p-40;
 
+  DStarLite() { h_.set_lazy_escape(true); }
+  /// Whether the start region is built lazily (StartHeuristic::set_lazy_escape; the default).
+  /// A forward search whose result becomes a forward bound must not be lazy: the bound's
+  /// consistency needs d(u) + h(u) <= C* for every vertex it expanded with the final h, which a
+  /// region built after u's expansion can break (forward_bound.hpp).
+  void set_lazy_escape(bool lazy) { h_.set_lazy_escape(lazy); }
+
   /// A search over a box of n vertices, with no start or goal yet: fresh.
   void reset(std::size_t n) {
     search_.reset(n);

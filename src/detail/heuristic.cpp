@@ -16,11 +16,22 @@ void StartHeuristic::restart(const CostLayer& layer) {
   last_px_ = start_px_;
   last_py_ = start_py_;
   last_pz_ = start_pz_;
-  escape_ = make_escape(layer);
+  escape_ = make_escape(layer, !lazy_);
+  escape_pending_ = lazy_ && escape_.side == 0 && wants_region(layer);
   escape_dirty_ = false;
 }
 
-Escape StartHeuristic::make_escape(const CostLayer& layer) const {
+bool StartHeuristic::wants_region(const CostLayer& layer) const {
+  const double cs = layer.cost_at(start_v_);
+  return cs != kInf && cs > layer.params().free_cost;
+}
+
+void StartHeuristic::build_pending_escape(const CostLayer& layer) {
+  escape_pending_ = false;
+  escape_ = make_escape(layer, true);
+}
+
+Escape StartHeuristic::make_escape(const CostLayer& layer, bool region) const {
   const CostParams& params = layer.params();
   Escape e;
   e.cx = start_px_;
@@ -28,7 +39,7 @@ Escape StartHeuristic::make_escape(const CostLayer& layer) const {
   e.cz = start_pz_;
   const double cs = layer.cost_at(start_v_);
   e.extra = cs == kInf ? 0.0 : 0.5 * (cs - params.free_cost);
-  if (cs == kInf || !(cs > params.free_cost))
+  if (!region || cs == kInf || !(cs > params.free_cost))
     return e;
   const std::int32_t r = escape_radius(layer);
   const std::int32_t rz = layer.pad_z() == 0 ? 0 : r;
@@ -156,9 +167,11 @@ double StartHeuristic::sync_start(const CostLayer& layer) {
     last_px_ = start_px_;
     last_py_ = start_py_;
     last_pz_ = start_pz_;
-    escape_ = make_escape(layer);
+    escape_ = make_escape(layer, !lazy_);
+    escape_pending_ = lazy_ && wants_region(layer);
   } else if (escape_dirty_) {
-    Escape next = make_escape(layer);
+    Escape next = make_escape(layer, !lazy_);
+    escape_pending_ = lazy_ && wants_region(layer);
     drop = std::max(0.0, max_drop(params, escape_, next));
     escape_ = std::move(next);
   }

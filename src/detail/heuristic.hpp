@@ -123,8 +123,20 @@ class StartHeuristic {
   /// Forgets the crossing bound and makes the start region anew for the current start and costs:
   /// the heuristic of a fresh search, whose keys are all computed after this.
   void restart(const CostLayer& layer);
-  /// The start region for the current start and costs (see heuristic_at).
-  [[nodiscard]] Escape make_escape(const CostLayer& layer) const;
+  /// The start region for the current start and costs (see heuristic_at); without `region`
+  /// only E of the one-move bound, (C(start) - C_f) / 2.
+  [[nodiscard]] Escape make_escape(const CostLayer& layer, bool region = true) const;
+  /// Lazy start regions: restart() and sync_start() then give only the one-move bound, and the
+  /// search builds the region (build_pending_escape) once it has expanded kEscapeTrigger
+  /// vertices. The region's Dijkstra costs about as much as 500 expansions (2.3 M instructions
+  /// in 3D), which most plans, a few dozen expansions long, would pay for nothing; building it
+  /// later only raises h (its exact costs and its E are at least the one-move bound), which keeps
+  /// every queued key a lower bound.
+  void set_lazy_escape(bool lazy) { lazy_ = lazy; }
+  static constexpr std::uint64_t kEscapeTrigger = 512;
+  /// A start region is wanted but not built yet (lazy).
+  [[nodiscard]] bool escape_pending() const { return escape_pending_; }
+  void build_pending_escape(const CostLayer& layer);
   /// By how much h can drop anywhere from `a` to `b`, two start regions of the same start.
   [[nodiscard]] static double max_drop(const CostParams& params, const Escape& a, const Escape& b);
   [[nodiscard]] static std::int32_t escape_radius(const CostLayer& layer) {
@@ -176,6 +188,7 @@ class StartHeuristic {
     crossing_.deactivate();
     crossing_k_ = 0;
     escape_ = Escape{};
+    escape_pending_ = false;
   }
 
  private:
@@ -183,7 +196,11 @@ class StartHeuristic {
   std::int32_t start_px_ = 0, start_py_ = 0, start_pz_ = 0;  // padded coordinates of the start
   std::int32_t last_px_ = 0, last_py_ = 0, last_pz_ = 0;     // the start at the last k_m update
   Escape escape_;
-  bool escape_dirty_ = false;  // costs changed within the start region since `escape_` was made
+  bool escape_dirty_ = false;    // costs changed within the start region since `escape_` was made
+  bool lazy_ = false;            // see set_lazy_escape
+  bool escape_pending_ = false;  // a region is wanted but not built yet
+  /// The start costs more than C_f, so a region could raise h.
+  [[nodiscard]] bool wants_region(const CostLayer& layer) const;
   /// The heuristic's crossing bound (see heuristic_at and detail/crossing_bound.hpp), built
   /// during a search, for the search's goal.
   CrossingBound crossing_;

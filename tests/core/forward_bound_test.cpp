@@ -87,6 +87,7 @@ Case random_case(std::mt19937& rng, std::uint32_t seed) {
 bool search_with_bound(DStarLite& backward, const CostLayer& layer, const Case& k) {
   DStarLite forward;
   forward.reset(layer.box_size());
+  forward.set_lazy_escape(false);  // as the planner's forward search (dstar_lite.hpp says why)
   place_start(forward, layer, k.goal);
   forward.set_goal(layer.vertex(k.start));
   forward.initialise(layer);

@@ -227,12 +227,13 @@ TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
   ASSERT_TRUE(planner.plan(Cell{10, 10, 0}, Cell{20, 20, 0}).ok());
   EXPECT_LT(planner.memory_bytes() - empty, std::size_t{100'000});
   // An unreachable goal: each search floods its half, and the one that finishes first proves
-  // that there is no path. The backward search keeps its state: 8 bytes for every cell it
-  // touched (g; rhs only for the queued ones, in their queue entries), most of its half; the
-  // forward search's pages are released.
+  // that there is no path: the forward search, allowed three times the backward search's work
+  // (RaceOptions::forward_weight). The backward search keeps its state: 8 bytes for every cell it
+  // touched (g; rhs only for the queued ones, in their queue entries), about a third of its
+  // half; the forward search's pages are released.
   EXPECT_EQ(planner.plan(Cell{901, 901, 0}, Cell{20, 20, 0}).status, Status::no_path);
-  EXPECT_GT(planner.memory_bytes() - empty, std::size_t{3'000'000});
-  EXPECT_LT(planner.memory_bytes() - empty, std::size_t{6'000'000});
+  EXPECT_GT(planner.memory_bytes() - empty, std::size_t{1'000'000});
+  EXPECT_LT(planner.memory_bytes() - empty, std::size_t{4'000'000});
   // A new search reuses the pages.
   const std::size_t flooded = planner.memory_bytes();
   ASSERT_TRUE(planner.plan(Cell{10, 10, 0}, Cell{30, 30, 0}).ok());

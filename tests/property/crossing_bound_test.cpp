@@ -95,9 +95,16 @@ TEST(CrossingBound, PlansAndReplansEqualDijkstra3d) {
 
 /// Plans start -> goal on `grid` without and with the crossing bound; both must find a path of
 /// the same cost, and the bound must save at least 9 expansions in 10. Returns both results.
+/// The forward search is off in both (RaceOptions), so that the counts are the backward search's
+/// with and without the bound: on these maps the forward search floods too (every route crosses
+/// the unknown cells), and beside it the comparison would measure the race's turns instead.
 std::pair<PlanResult, PlanResult> plan_without_and_with_bound(const OccupancyGrid& grid,
                                                               const Cell& start, const Cell& goal) {
   Planner plain, bounded;
+  RaceOptions backward_only;
+  backward_only.forward_search = false;
+  EXPECT_EQ(plain.set_race_options(backward_only), Status::ok);
+  EXPECT_EQ(bounded.set_race_options(backward_only), Status::ok);
   bounded.set_crossing_bound(true);
   EXPECT_EQ(plain.set_map(grid), Status::ok);
   EXPECT_EQ(bounded.set_map(grid), Status::ok);
