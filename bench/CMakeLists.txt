@@ -66,3 +66,15 @@ target_include_directories(dsp_mine_gen SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(dsp_mine_gen PRIVATE ${OCTOMAP_LIBRARIES} CLI11::CLI11
   nlohmann_json::nlohmann_json)
 target_compile_options(dsp_mine_gen PRIVATE ${DSP_WARNINGS})
+if(DSP_BUILD_TESTS AND TARGET dsp)
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+  if(Python3_Interpreter_FOUND)
+    # A tiny mine at 0.8 and 0.4 m, the program against itself (the --compare path): fails on a
+    # count that differs from the generator's, a query without a path, or costs that differ.
+    add_test(NAME MineBench.Quick
+      COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/mine_bench.py --quick
+              --dsp $<TARGET_FILE:dsp> --compare $<TARGET_FILE:dsp> --names dsp,again
+              --gen $<TARGET_FILE:dsp_mine_gen> --cache ${CMAKE_CURRENT_BINARY_DIR}/mines-quick)
+    set_tests_properties(MineBench.Quick PROPERTIES LABELS "integration" TIMEOUT 300)
+  endif()
+endif()

@@ -1,0 +1,487 @@
+#!/usr/bin/env python3
+"""Mine-scale maps (issue 19): `dsp info` and `dsp plan` on a synthetic mine at several resolutions.
+
+Generates the mine of bench/mine_gen.cpp (dsp_mine_gen: 500 m x 500 m x 30 m, two levels of 4 m
+drifts, shafts, unseen wall patches, a frontier) as OctoMap .bt files at 0.4, 0.2 and 0.1 m,
+cached under build/mines/ (made again when the generator is newer or its arguments differ), then,
+for each resolution and each binary, one process at a time:
+
+  1. `dsp info --map M`: the read (dsp's "read in ... ms"), its cell counts (checked against the
+     generator's), the planner's memory estimate;
+  2. `dsp plan --map M --queries Q --output json`: four first plans across the mine (both levels,
+     through shafts) and a goal in unknown space past the frontier;
+  3. `dsp plan --map M --queries R --updates U --output json`: the first query's robot, replanned
+     after each batch of changes near it (a wall patch seen, a boulder, a rockfall, cleared).
+
+Every process runs under `/usr/bin/time -v` (wall time, peak RSS; a fork helper measures the same
+when it is missing). "set-up" is the plan process's wall time minus its searches' time_s: process
+start, read, the planner's grid and cost layer, output. A map the binary refuses (e.g. 0.1 m
+today: more cells than a grid indexes) is a result, its message recorded as the status.
+
+`--compare PATH2` runs a second binary (e.g. the dense build of an earlier commit) on the same
+files in the same run, right after the first on each map, and adds a row of ratios (dsp /
+compare: below 1 means --dsp is faster or smaller) and checks that both find the same cost for
+every query and stage. `--quick` is a tiny mine at two resolutions
+(a few seconds): the smoke run ctest runs, which fails when a count differs from the generator's,
+a query finds no path or a process fails; times are never checked.
+
+Examples:
+  /usr/bin/python3 scripts/mine_bench.py --quick
+  /usr/bin/python3 scripts/mine_bench.py --resolutions 0.4,0.2,0.1 --json build/mines/run.json
+  /usr/bin/python3 scripts/mine_bench.py --dsp build/dsp --compare /tmp/dense-22e97d6/dsp
+"""
+import argparse
+import json
+import os
+import platform
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+MIB = 1024.0 * 1024.0
+TIME = "/usr/bin/time"
+
+# The generator's arguments beyond --resolution: the issue's mine (its defaults), or a tiny one.
+FULL_MINE = []
+QUICK_MINE = ["--box", "100,100,24", "--spacing", "30", "--margin", "20", "--jitter", "4",
+              "--shafts", "2"]
+FULL_RESOLUTIONS = [0.4, 0.2, 0.1]
+QUICK_RESOLUTIONS = [0.8, 0.4]
+
+QUERY_NAMES = ["robot to far corner", "upper level", "lower to upper", "upper to lower",
+               "goal in unknown"]
+
+
+def log(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+# ---------------------------------------------------------------- measuring
+
+# Without /usr/bin/time: a small process forks the child and reports its ru_maxrss (a child of
+# this script would carry this script's own high-water RSS into its ru_maxrss; scripts/scaling.py).
+RSS_HELPER = r"""
+import os, sys, time
+t0 = time.monotonic()
+pid = os.fork()
+if pid == 0:
+    try:
+        os.execv(sys.argv[2], sys.argv[2:])
+    finally:
+        os._exit(127)
+_, status, ru = os.wait4(pid, 0)
+code = os.waitstatus_to_exitcode(status)
+with open(sys.argv[1], "w") as f:
+    f.write(f"Maximum resident set size (kbytes): {ru.ru_maxrss}\n"
+            f"Elapsed (wall clock) time (h:mm:ss or m:ss): 0:{time.monotonic() - t0:.2f}\n"
+            f"Exit status: {code}\n")
+sys.exit(code if code >= 0 else 128 - code)
+"""
+
+
+def parse_elapsed(text):
+    """'1:02:03.4' or '2:03.45' -> seconds."""
+    s = 0.0
+    for part in text.split(":"):
+        s = s * 60 + float(part)
+    return s
+
+
+def run_measured(cmd, timeout_s):
+    """Runs cmd under /usr/bin/time -v; returns rc, wall s, peak RSS MB, stdout, stderr."""
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err, \
+            tempfile.NamedTemporaryFile("r", prefix="mine-bench-time-") as tv:
+        if os.access(TIME, os.X_OK):
+            wrapped = [TIME, "-v", "-o", tv.name] + cmd
+        else:
+            wrapped = [sys.executable, "-S", "-E", "-c", RSS_HELPER, tv.name] + cmd
+        t0 = time.perf_counter()
+        p = subprocess.Popen(wrapped, stdout=out, stderr=err, start_new_session=True)
+        try:
+            p.wait(timeout=timeout_s)
+            killed = False
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, 9)
+            p.wait()
+            killed = True
+        outer_wall = time.perf_counter() - t0
+        report = tv.read()
+        out.seek(0)
+        err.seek(0)
+        stdout = out.read().decode(errors="replace")
+        stderr = err.read().decode(errors="replace").strip()
+    m = re.search(r"Maximum resident set size \(kbytes\): (\d+)", report)
+    rss_mb = int(m.group(1)) / 1024.0 if m else None
+    m = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): ([0-9:.]+)", report)
+    wall = parse_elapsed(m.group(1)) if m else outer_wall
+    m = re.search(r"Exit status: (-?\d+)", report)
+    rc = int(m.group(1)) if m else p.returncode
+    return {"cmd": " ".join(cmd), "rc": rc, "killed": killed, "wall_s": wall,
+            "peak_rss_mb": rss_mb, "stdout": stdout, "stderr": stderr}
+
+
+def mem_available_mb():
+    try:
+        with open("/proc/meminfo") as f:
+            return int(re.search(r"MemAvailable:\s*(\d+) kB", f.read()).group(1)) / 1024.0
+    except (OSError, AttributeError):
+        return None
+
+
+def error_text(r):
+    if r["killed"]:
+        return "killed after the timeout"
+    text = r["stderr"].splitlines()[-1] if r["stderr"] else f"exit status {r['rc']}"
+    return text.replace("|", "/")
+
+
+# ---------------------------------------------------------------- the mine
+
+
+def generate(a, res):
+    """The mine at `res` metres, cached: its manifest (the generator's JSON)."""
+    os.makedirs(a.cache, exist_ok=True)
+    tag = ("quick_" if a.quick else "") + f"{res:g}"
+    prefix = os.path.join(a.cache, f"mine_{tag}")
+    args = ["--resolution", f"{res:g}", "--out", prefix] + (QUICK_MINE if a.quick else FULL_MINE)
+    manifest = prefix + ".json"
+    stamp = prefix + ".args"
+    fresh = (os.path.exists(manifest) and os.path.exists(stamp) and not a.regenerate
+             and os.path.getmtime(manifest) >= os.path.getmtime(a.gen))
+    if fresh:
+        with open(stamp) as f:
+            fresh = f.read() == " ".join(args)
+    if not fresh:
+        log(f"[{res:g} m] generating: {os.path.basename(a.gen)} {' '.join(args)}")
+        r = subprocess.run([a.gen] + args, capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(f"{a.gen} failed: {r.stderr.strip()}")
+        log(r.stdout.strip())
+        with open(stamp, "w") as f:
+            f.write(" ".join(args))
+    with open(manifest) as f:
+        m = json.load(f)
+    m["generator_args"] = args
+    return m
+
+
+# ---------------------------------------------------------------- one binary on one mine
+
+
+def plan_lines(stdout):
+    out = []
+    for line in stdout.splitlines():
+        if line.strip().startswith("{"):
+            d = json.loads(line)
+            out.append({k: d.get(k) for k in ("query", "stage", "status", "cost", "length",
+                                              "expansions", "time_s", "update_time_s")})
+    return out
+
+
+def measure(a, dsp, mine):
+    files = mine["files"]
+    row = {"binary": dsp}
+    info = run_measured([dsp, "info", "--map", files["map"]], a.timeout)
+    row["info"] = {k: info[k] for k in ("cmd", "rc", "wall_s", "peak_rss_mb")}
+    if info["rc"] != 0:
+        row["info"]["error"] = error_text(info)
+    else:
+        text = info["stdout"]
+        m = re.search(r"read in ([0-9.]+) ms", text)
+        row["info"]["read_ms"] = float(m.group(1)) if m else None
+        m = re.search(r"cells: (\d+) free, (\d+) unknown, (\d+) occupied", text)
+        if m:
+            row["info"]["free"], row["info"]["unknown"], row["info"]["occupied"] = \
+                map(int, m.groups())
+        m = re.search(r"takes about ([0-9.]+) MB", text)
+        row["info"]["estimate_mb"] = float(m.group(1)) if m else None
+
+    # The machine is shared: do not start a run that cannot fit (dsp's own bound is 80% of RAM).
+    estimate = row["info"].get("estimate_mb")
+    runs = [("plan", ["--queries", files["queries"]], 2.5)]
+    if not a.no_updates:
+        runs.append(("updates", ["--queries", files["robot_queries"],
+                                 "--updates", files["updates"]], 3.5))
+    for name, args, factor in runs:
+        need = estimate * 1e6 / MIB * factor if estimate else 0.0
+        avail = mem_available_mb()
+        if need and avail is not None and need > avail and not a.force:
+            row[name] = {"rc": None, "error": f"skipped: needs about {need:.0f} MB, "
+                                              f"{avail:.0f} MB available (--force runs it)"}
+            log(f"  {name}: {row[name]['error']}")
+            continue
+        log(f"  dsp plan ({name}) ...")
+        r = run_measured([dsp, "plan", "--map", files["map"], "--output", "json"] + args,
+                         a.timeout)
+        res = {k: r[k] for k in ("cmd", "rc", "wall_s", "peak_rss_mb")}
+        res["lines"] = plan_lines(r["stdout"])
+        if r["rc"] != 0:
+            res["error"] = error_text(r)
+        else:
+            res["search_s"] = sum(x["time_s"] or 0.0 for x in res["lines"])
+            res["setup_s"] = res["wall_s"] - res["search_s"] - sum(
+                x["update_time_s"] or 0.0 for x in res["lines"])
+        row[name] = res
+    return row
+
+
+def cost_differences(mine, rows):
+    """With --compare: every query and stage must cost the same in both binaries."""
+    out = []
+    for part in ("plan", "updates"):
+        got = []
+        for row in rows:
+            res = row.get(part) or {}
+            got.append({(x["query"], x.get("stage")): (x["status"], x["cost"])
+                        for x in res.get("lines", [])} if res.get("rc") == 0 else None)
+        if len(got) < 2 or None in got:
+            continue
+        for key, (status, cost) in got[0].items():
+            other = got[1].get(key)
+            if other is None or other[0] != status or (
+                    cost is not None and other[1] is not None and
+                    abs(cost - other[1]) > 1e-9 * max(1.0, abs(cost))):
+                out.append(f"{part}: query {key[0]} stage {key[1]}: {status} {cost} against "
+                           f"{other}")
+    return out
+
+
+def status_of(row):
+    for part in ("info", "plan", "updates"):
+        if row.get(part, {}).get("error"):
+            return f"{part}: {row[part]['error']}"
+    return "ok"
+
+
+def problems(mine, row):
+    """What the smoke run fails on: counts that differ, queries without a path, crashes."""
+    out = []
+    info = row["info"]
+    if "free" in info and (info["free"], info["occupied"]) != (mine["free"], mine["occupied"]):
+        out.append(f"dsp info counts {info['free']} free / {info['occupied']} occupied, the "
+                   f"generator {mine['free']} / {mine['occupied']}")
+    for part in ("plan", "updates"):
+        res = row.get(part)
+        if not res or res.get("rc") is None:
+            continue
+        if res["rc"] != 0:
+            out.append(f"{part}: {res.get('error')}")
+        for x in res["lines"]:
+            if x["status"] != "ok":
+                out.append(f"{part}: query {x['query']} stage {x.get('stage')}: {x['status']}")
+    return out
+
+
+# ---------------------------------------------------------------- tables
+
+
+def fnum(v, spec):
+    return "–" if v is None else format(v, spec)
+
+
+def mega(n):
+    if n is None:
+        return "–"
+    return (f"{n / 1e9:.2f} G" if n >= 1e9 else f"{n / 1e6:.2f} M" if n >= 1e6 else
+            f"{n / 1e3:.0f} k" if n >= 1e4 else f"{n:,}")
+
+
+def ratio(a, b):
+    return None if a is None or b is None or b == 0 else a / b
+
+
+def cell_ratio(v):
+    return "–" if v is None else f"×{v:.2f}"
+
+
+def first_plan(res, q):
+    if not res or "lines" not in res:
+        return None
+    for x in res["lines"]:
+        if x["query"] == q and (x.get("stage") in (None, 0)):
+            return x
+    return None
+
+
+def markdown(run):
+    names = run["names"]
+    out = []
+    # 1. maps and processes
+    out.append("| resolution | binary | cells in box | mapped free / occupied | file | read "
+               "(`dsp info`) | `dsp info` peak | `dsp plan` process | set-up | searches | "
+               "peak memory | status |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for entry in run["mines"]:
+        mine = entry["mine"]
+        rows = entry["rows"]
+        for i, row in enumerate(rows):
+            info, plan = row["info"], row.get("plan", {})
+            out.append(
+                f"| {mine['params']['resolution_m']:g} m | {names[i]} | "
+                f"{mega(mine['cells_in_box'])} | {mega(mine['free'])} / "
+                f"{mega(mine['occupied'])} | {mine['file_bytes'] / 1e6:.2f} MB | "
+                f"{fnum(info.get('read_ms'), ',.0f')} ms | "
+                f"{fnum(info.get('peak_rss_mb'), ',.0f')} MB | "
+                f"{fnum(plan.get('wall_s') if plan.get('rc') == 0 else None, '.2f')} s | "
+                f"{fnum(plan.get('setup_s'), '.2f')} s | {fnum(plan.get('search_s'), '.2f')} s | "
+                f"{fnum(plan.get('peak_rss_mb') if plan.get('rc') == 0 else None, ',.0f')} MB | "
+                f"{status_of(row)} |")
+        if len(rows) == 2:
+            a_, b_ = rows
+            pa, pb = a_.get("plan", {}), b_.get("plan", {})
+            ok = pa.get("rc") == 0 and pb.get("rc") == 0
+            out.append(
+                f"| {mine['params']['resolution_m']:g} m | {names[0]} / {names[1]} | | | | "
+                f"{cell_ratio(ratio(a_['info'].get('read_ms'), b_['info'].get('read_ms')))} | "
+                f"{cell_ratio(ratio(a_['info'].get('peak_rss_mb'), b_['info'].get('peak_rss_mb')))}"
+                f" | {cell_ratio(ratio(pa.get('wall_s'), pb.get('wall_s')) if ok else None)} | "
+                f"{cell_ratio(ratio(pa.get('setup_s'), pb.get('setup_s')))} | "
+                f"{cell_ratio(ratio(pa.get('search_s'), pb.get('search_s')))} | "
+                f"{cell_ratio(ratio(pa.get('peak_rss_mb'), pb.get('peak_rss_mb')) if ok else None)}"
+                f" | |")
+    out.append("")
+    # 2. first plans: time / expansions per query
+    nq = max((len(e["mine"]["queries"]) for e in run["mines"]), default=0)
+    out.append("| resolution | binary | " + " | ".join(
+        f"{i + 1}: {QUERY_NAMES[i] if i < len(QUERY_NAMES) else ''}" for i in range(nq)) + " |")
+    out.append("|---|---|" + "---|" * nq)
+    for entry in run["mines"]:
+        mine, rows = entry["mine"], entry["rows"]
+        firsts = [[first_plan(row.get("plan"), q) for q in range(nq)] for row in rows]
+        for i, row in enumerate(rows):
+            cells = []
+            for x in firsts[i]:
+                cells.append("–" if x is None else
+                             (f"{x['time_s']:.2f} s, {mega(x['expansions'])}" +
+                              ("" if x["status"] == "ok" else f" ({x['status']})")))
+            out.append(f"| {mine['params']['resolution_m']:g} m | {names[i]} | " +
+                       " | ".join(cells) + " |")
+        if len(rows) == 2:
+            cells = [cell_ratio(ratio(x and x["time_s"], y and y["time_s"]))
+                     for x, y in zip(*firsts)]
+            out.append(f"| {mine['params']['resolution_m']:g} m | {names[0]} / {names[1]} | " +
+                       " | ".join(cells) + " |")
+    out.append("")
+    # 3. replans after the updates near the robot (query 1)
+    nb = max((len(e["mine"].get("updates", [])) for e in run["mines"]), default=0)
+    out.append("| resolution | binary | process | peak memory | first plan | " + " | ".join(
+        f"batch {b + 1}: update + replan" for b in range(nb)) + " |")
+    out.append("|---|---|---|---|---|" + "---|" * nb)
+    for entry in run["mines"]:
+        mine, rows = entry["mine"], entry["rows"]
+        stages_all = []
+        for i, row in enumerate(rows):
+            up = row.get("updates") or {}
+            lines = {x["stage"]: x for x in up.get("lines", [])}
+            stages = [lines.get(s) for s in range(nb + 1)]
+            stages_all.append(stages)
+            cells = []
+            for s, x in enumerate(stages):
+                if x is None:
+                    cells.append("–")
+                elif s == 0:
+                    cells.append(f"{x['time_s']:.2f} s, {mega(x['expansions'])}")
+                else:
+                    cells.append(f"{(x['update_time_s'] or 0) * 1e3:.1f} + "
+                                 f"{x['time_s'] * 1e3:.1f} ms, {mega(x['expansions'])}" +
+                                 ("" if x["status"] == "ok" else f" ({x['status']})"))
+            done = up.get("rc") == 0
+            out.append(f"| {mine['params']['resolution_m']:g} m | {names[i]} | "
+                       f"{fnum(up.get('wall_s') if done else None, '.1f')} s | "
+                       f"{fnum(up.get('peak_rss_mb') if done else None, ',.0f')} MB | " +
+                       " | ".join(cells) + " |")
+        if len(rows) == 2:
+            ua, ub = rows[0].get("updates") or {}, rows[1].get("updates") or {}
+            ok = ua.get("rc") == 0 and ub.get("rc") == 0
+            cells = [cell_ratio(ratio(x and x["time_s"], y and y["time_s"]))
+                     for x, y in zip(*stages_all)]
+            out.append(f"| {mine['params']['resolution_m']:g} m | {names[0]} / {names[1]} | "
+                       f"{cell_ratio(ratio(ua.get('wall_s'), ub.get('wall_s')) if ok else None)} | "
+                       f"{cell_ratio(ratio(ua.get('peak_rss_mb'), ub.get('peak_rss_mb')) if ok else None)}"
+                       f" | " + " | ".join(cells) + " |")
+    return "\n".join(out) + "\n"
+
+
+# ---------------------------------------------------------------- main
+
+
+def git_commit():
+    r = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
+                       text=True)
+    return r.stdout.strip() if r.returncode == 0 else None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dsp", default=os.path.join(ROOT, "build", "dsp"), help="the dsp binary")
+    ap.add_argument("--compare", help="a second dsp binary, run on the same files in the same run")
+    ap.add_argument("--names", help="labels of the two binaries, NEW,OLD (default: their paths)")
+    ap.add_argument("--gen", default=os.path.join(ROOT, "build", "bench", "dsp_mine_gen"),
+                    help="the generator (dsp_mine_gen)")
+    ap.add_argument("--resolutions", help="metres, comma-separated (default 0.4,0.2,0.1; "
+                                          "--quick: 0.8,0.4)")
+    ap.add_argument("--quick", action="store_true", help="a tiny mine: the smoke run")
+    ap.add_argument("--cache", help="where the mines are kept (default build/mines)")
+    ap.add_argument("--regenerate", action="store_true", help="make the mines again")
+    ap.add_argument("--no-updates", action="store_true", help="skip the --updates runs")
+    ap.add_argument("--force", action="store_true",
+                    help="run even when the memory estimate exceeds MemAvailable")
+    ap.add_argument("--timeout", type=float, default=1800.0, help="kill a process after S s")
+    ap.add_argument("--json", help="write every measurement here")
+    ap.add_argument("--md", help="write the tables here too")
+    a = ap.parse_args()
+    a.cache = os.path.abspath(a.cache or os.path.join(ROOT, "build", "mines"))
+    a.gen = os.path.abspath(a.gen)
+    binaries = [os.path.abspath(a.dsp)] + ([os.path.abspath(a.compare)] if a.compare else [])
+    for b in binaries + [a.gen]:
+        if not os.access(b, os.X_OK):
+            sys.exit(f"{b}: not an executable (build it: cmake --build build -j2 --target dsp "
+                     f"dsp_mine_gen)")
+    names = a.names.split(",") if a.names else [
+        os.path.relpath(b, ROOT) if b.startswith(ROOT + os.sep) else b for b in binaries]
+    if len(names) != len(binaries):
+        sys.exit("--names: one label per binary")
+    resolutions = ([float(v) for v in a.resolutions.split(",") if v] if a.resolutions else
+                   QUICK_RESOLUTIONS if a.quick else FULL_RESOLUTIONS)
+
+    run = {"names": names, "binaries": binaries, "commit": git_commit(),
+           "machine": {"platform": platform.platform(), "nproc": os.cpu_count(),
+                       "loadavg_start": os.getloadavg()},
+           "date": time.strftime("%Y-%m-%d %H:%M:%S"), "mines": []}
+    failures = []
+    for res in resolutions:
+        mine = generate(a, res)
+        entry = {"mine": mine, "rows": []}
+        for name, dsp in zip(names, binaries):
+            log(f"[{res:g} m] {name}")
+            row = measure(a, dsp, mine)
+            entry["rows"].append(row)
+            log(f"  {status_of(row)}; plan {fnum(row.get('plan', {}).get('wall_s'), '.1f')} s, "
+                f"peak {fnum(row.get('plan', {}).get('peak_rss_mb'), ',.0f')} MB")
+            if a.quick:
+                failures += [f"{res:g} m, {name}: {p}" for p in problems(mine, row)]
+            else:  # a refusal is a result; a wrong count is not
+                failures += [f"{res:g} m, {name}: {p}" for p in problems(mine, row)
+                             if p.startswith("dsp info counts")]
+        failures += [f"{res:g} m: {p}" for p in cost_differences(mine, entry["rows"])]
+        run["mines"].append(entry)
+    run["machine"]["loadavg_end"] = os.getloadavg()
+    table = markdown(run)
+    print(table)
+    if a.md:
+        with open(a.md, "w") as f:
+            f.write(table)
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(run, f, indent=1)
+    if failures:
+        log("failed:\n  " + "\n  ".join(failures))
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
