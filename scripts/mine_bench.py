@@ -76,6 +76,7 @@ _, status, ru = os.wait4(pid, 0)
 code = os.waitstatus_to_exitcode(status)
 with open(sys.argv[1], "w") as f:
     f.write(f"Maximum resident set size (kbytes): {ru.ru_maxrss}\n"
+            f"User time (seconds): {ru.ru_utime}\nSystem time (seconds): {ru.ru_stime}\n"
             f"Elapsed (wall clock) time (h:mm:ss or m:ss): 0:{time.monotonic() - t0:.2f}\n"
             f"Exit status: {code}\n")
 sys.exit(code if code >= 0 else 128 - code)
@@ -119,7 +120,9 @@ def run_measured(cmd, timeout_s):
     wall = parse_elapsed(m.group(1)) if m else outer_wall
     m = re.search(r"Exit status: (-?\d+)", report)
     rc = int(m.group(1)) if m else p.returncode
-    return {"cmd": " ".join(cmd), "rc": rc, "killed": killed, "wall_s": wall,
+    cpu = [re.search(rf"{k} time \(seconds\): ([0-9.]+)", report) for k in ("User", "System")]
+    cpu_s = sum(float(c.group(1)) for c in cpu) if all(cpu) else None
+    return {"cmd": " ".join(cmd), "rc": rc, "killed": killed, "wall_s": wall, "cpu_s": cpu_s,
             "peak_rss_mb": rss_mb, "stdout": stdout, "stderr": stderr}
 
 
@@ -131,10 +134,12 @@ def mem_available_mb():
         return None
 
 
-def error_text(r):
+def error_text(r, map_path=None):
     if r["killed"]:
         return "killed after the timeout"
     text = r["stderr"].splitlines()[-1] if r["stderr"] else f"exit status {r['rc']}"
+    if map_path:  # "dsp: /long/path/mine_0.1.bt: ..." -> "mine_0.1.bt: ..."
+        text = text.replace("dsp: " + map_path, os.path.basename(map_path))
     return text.replace("|", "/")
 
 
@@ -185,9 +190,9 @@ def measure(a, dsp, mine):
     files = mine["files"]
     row = {"binary": dsp}
     info = run_measured([dsp, "info", "--map", files["map"]], a.timeout)
-    row["info"] = {k: info[k] for k in ("cmd", "rc", "wall_s", "peak_rss_mb")}
+    row["info"] = {k: info[k] for k in ("cmd", "rc", "wall_s", "cpu_s", "peak_rss_mb")}
     if info["rc"] != 0:
-        row["info"]["error"] = error_text(info)
+        row["info"]["error"] = error_text(info, files["map"])
     else:
         text = info["stdout"]
         m = re.search(r"read in ([0-9.]+) ms", text)
@@ -201,7 +206,15 @@ def measure(a, dsp, mine):
 
     # The machine is shared: do not start a run that cannot fit (dsp's own bound is 80% of RAM).
     estimate = row["info"].get("estimate_mb")
-    runs = [("plan", ["--queries", files["queries"]], 2.5)]
+    # Set-up alone: the robot's start to the cell next to it (read, grid and cost layer, a
+    # search of a few cells), so that set-up memory and search memory can be told apart.
+    s0 = mine["queries"][0]["start"]
+    setup_queries = os.path.join(a.cache, os.path.basename(files["map"]) + ".setup.queries")
+    with open(setup_queries, "w") as f:
+        f.write("# the robot's start to the next cell: set-up alone\n" +
+                " ".join(map(str, s0 + [s0[0] + 1] + s0[1:])) + "\n")
+    runs = [("setup", ["--queries", setup_queries], 2.5),
+            ("plan", ["--queries", files["queries"]], 2.5)]
     if not a.no_updates:
         runs.append(("updates", ["--queries", files["robot_queries"],
                                  "--updates", files["updates"]], 3.5))
@@ -216,10 +229,10 @@ def measure(a, dsp, mine):
         log(f"  dsp plan ({name}) ...")
         r = run_measured([dsp, "plan", "--map", files["map"], "--output", "json"] + args,
                          a.timeout)
-        res = {k: r[k] for k in ("cmd", "rc", "wall_s", "peak_rss_mb")}
+        res = {k: r[k] for k in ("cmd", "rc", "wall_s", "cpu_s", "peak_rss_mb")}
         res["lines"] = plan_lines(r["stdout"])
         if r["rc"] != 0:
-            res["error"] = error_text(r)
+            res["error"] = error_text(r, files["map"])
         else:
             res["search_s"] = sum(x["time_s"] or 0.0 for x in res["lines"])
             res["setup_s"] = res["wall_s"] - res["search_s"] - sum(
@@ -250,10 +263,14 @@ def cost_differences(mine, rows):
 
 
 def status_of(row):
-    for part in ("info", "plan", "updates"):
-        if row.get(part, {}).get("error"):
-            return f"{part}: {row[part]['error']}"
-    return "ok"
+    errors = {}
+    for part in ("info", "setup", "plan", "updates"):
+        e = row.get(part, {}).get("error")
+        if e:
+            errors.setdefault(e, []).append(part)
+    if not errors:
+        return "ok"
+    return "; ".join(f"{', '.join(parts)}: {e}" for e, parts in errors.items())
 
 
 def problems(mine, row):
@@ -263,7 +280,7 @@ def problems(mine, row):
     if "free" in info and (info["free"], info["occupied"]) != (mine["free"], mine["occupied"]):
         out.append(f"dsp info counts {info['free']} free / {info['occupied']} occupied, the "
                    f"generator {mine['free']} / {mine['occupied']}")
-    for part in ("plan", "updates"):
+    for part in ("setup", "plan", "updates"):
         res = row.get(part)
         if not res or res.get("rc") is None:
             continue
@@ -310,38 +327,36 @@ def markdown(run):
     names = run["names"]
     out = []
     # 1. maps and processes
+    def ok(res):
+        return res if res and res.get("rc") == 0 else {}
+
+    def cols(row):
+        """The numbers of table 1, in its column order (None when not measured)."""
+        info, setup, plan = ok(row["info"]), ok(row.get("setup")), ok(row.get("plan"))
+        return [info.get("read_ms"), info.get("peak_rss_mb"), setup.get("wall_s"),
+                setup.get("cpu_s"), setup.get("peak_rss_mb"), plan.get("wall_s"),
+                plan.get("cpu_s"), plan.get("search_s"), plan.get("peak_rss_mb")]
+
+    specs = [(",.0f", " ms"), (",.0f", " MB"), (".2f", " s"), (".2f", " s"), (",.0f", " MB"),
+             (".2f", " s"), (".2f", " s"), (".2f", " s"), (",.0f", " MB")]
     out.append("| resolution | binary | cells in box | mapped free / occupied | file | read "
-               "(`dsp info`) | `dsp info` peak | `dsp plan` process | set-up | searches | "
-               "peak memory | status |")
-    out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+               "(`dsp info`) | `dsp info` peak | set-up alone | its CPU | its peak | `dsp plan`, "
+               "5 queries | its CPU | searches | peak memory | status |")
+    out.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for entry in run["mines"]:
         mine = entry["mine"]
         rows = entry["rows"]
+        res_m = f"{mine['params']['resolution_m']:g} m"
         for i, row in enumerate(rows):
-            info, plan = row["info"], row.get("plan", {})
-            out.append(
-                f"| {mine['params']['resolution_m']:g} m | {names[i]} | "
-                f"{mega(mine['cells_in_box'])} | {mega(mine['free'])} / "
-                f"{mega(mine['occupied'])} | {mine['file_bytes'] / 1e6:.2f} MB | "
-                f"{fnum(info.get('read_ms'), ',.0f')} ms | "
-                f"{fnum(info.get('peak_rss_mb'), ',.0f')} MB | "
-                f"{fnum(plan.get('wall_s') if plan.get('rc') == 0 else None, '.2f')} s | "
-                f"{fnum(plan.get('setup_s'), '.2f')} s | {fnum(plan.get('search_s'), '.2f')} s | "
-                f"{fnum(plan.get('peak_rss_mb') if plan.get('rc') == 0 else None, ',.0f')} MB | "
-                f"{status_of(row)} |")
+            nums = " | ".join("–" if v is None else format(v, f) + u
+                              for v, (f, u) in zip(cols(row), specs))
+            out.append(f"| {res_m} | {names[i]} | {mega(mine['cells_in_box'])} | "
+                       f"{mega(mine['free'])} / {mega(mine['occupied'])} | "
+                       f"{mine['file_bytes'] / 1e6:.2f} MB | {nums} | {status_of(row)} |")
         if len(rows) == 2:
-            a_, b_ = rows
-            pa, pb = a_.get("plan", {}), b_.get("plan", {})
-            ok = pa.get("rc") == 0 and pb.get("rc") == 0
-            out.append(
-                f"| {mine['params']['resolution_m']:g} m | {names[0]} / {names[1]} | | | | "
-                f"{cell_ratio(ratio(a_['info'].get('read_ms'), b_['info'].get('read_ms')))} | "
-                f"{cell_ratio(ratio(a_['info'].get('peak_rss_mb'), b_['info'].get('peak_rss_mb')))}"
-                f" | {cell_ratio(ratio(pa.get('wall_s'), pb.get('wall_s')) if ok else None)} | "
-                f"{cell_ratio(ratio(pa.get('setup_s'), pb.get('setup_s')))} | "
-                f"{cell_ratio(ratio(pa.get('search_s'), pb.get('search_s')))} | "
-                f"{cell_ratio(ratio(pa.get('peak_rss_mb'), pb.get('peak_rss_mb')) if ok else None)}"
-                f" | |")
+            nums = " | ".join(cell_ratio(ratio(x, y)) for x, y in zip(cols(rows[0]),
+                                                                   cols(rows[1])))
+            out.append(f"| {res_m} | {names[0]} / {names[1]} | | | | {nums} | |")
     out.append("")
     # 2. first plans: time / expansions per query
     nq = max((len(e["mine"]["queries"]) for e in run["mines"]), default=0)
@@ -367,9 +382,9 @@ def markdown(run):
     out.append("")
     # 3. replans after the updates near the robot (query 1)
     nb = max((len(e["mine"].get("updates", [])) for e in run["mines"]), default=0)
-    out.append("| resolution | binary | process | peak memory | first plan | " + " | ".join(
-        f"batch {b + 1}: update + replan" for b in range(nb)) + " |")
-    out.append("|---|---|---|---|---|" + "---|" * nb)
+    out.append("| resolution | binary | process | its CPU | peak memory | first plan | " +
+               " | ".join(f"batch {b + 1}: update + replan" for b in range(nb)) + " |")
+    out.append("|---|---|---|---|---|---|" + "---|" * nb)
     for entry in run["mines"]:
         mine, rows = entry["mine"], entry["rows"]
         stages_all = []
@@ -391,16 +406,18 @@ def markdown(run):
             done = up.get("rc") == 0
             out.append(f"| {mine['params']['resolution_m']:g} m | {names[i]} | "
                        f"{fnum(up.get('wall_s') if done else None, '.1f')} s | "
+                       f"{fnum(up.get('cpu_s') if done else None, '.1f')} s | "
                        f"{fnum(up.get('peak_rss_mb') if done else None, ',.0f')} MB | " +
                        " | ".join(cells) + " |")
         if len(rows) == 2:
             ua, ub = rows[0].get("updates") or {}, rows[1].get("updates") or {}
-            ok = ua.get("rc") == 0 and ub.get("rc") == 0
+            done = ua.get("rc") == 0 and ub.get("rc") == 0
             cells = [cell_ratio(ratio(x and x["time_s"], y and y["time_s"]))
                      for x, y in zip(*stages_all)]
             out.append(f"| {mine['params']['resolution_m']:g} m | {names[0]} / {names[1]} | "
-                       f"{cell_ratio(ratio(ua.get('wall_s'), ub.get('wall_s')) if ok else None)} | "
-                       f"{cell_ratio(ratio(ua.get('peak_rss_mb'), ub.get('peak_rss_mb')) if ok else None)}"
+                       f"{cell_ratio(ratio(ua.get('wall_s'), ub.get('wall_s')) if done else None)} | "
+                       f"{cell_ratio(ratio(ua.get('cpu_s'), ub.get('cpu_s')) if done else None)} | "
+                       f"{cell_ratio(ratio(ua.get('peak_rss_mb'), ub.get('peak_rss_mb')) if done else None)}"
                        f" | " + " | ".join(cells) + " |")
     return "\n".join(out) + "\n"
 
