@@ -798,7 +798,8 @@ int main(int argc, char** argv) {
 
   // Updates near the robot, on its only way out (the west drift, heading east): the sensor sees
   // the unseen patch of wall 2 m ahead; a boulder (a 1 m cube) on the path 3 m ahead; a rockfall
-  // 8 m ahead closes the drift's south half (2 cells thick); both are cleared.
+  // 8 m ahead closes all of the drift but 1 m along its south wall (2 cells thick); both are
+  // cleared.
   std::vector<Update> updates;
   const double r = p.resolution_m;
   const double zf = p.level_floors_m.front();
@@ -821,12 +822,15 @@ int main(int argc, char** argv) {
   }
   const Box3 boulder{{robot.x + 2.5, robot.y - 0.5, robot.z - 0.5},
                      {robot.x + 3.5, robot.y + 0.5, robot.z + 0.5}};
-  const Box3 slab{{robot.x + 8.0, robot.y - 0.5 * p.drift_width_m - r, zf - r},
-                  {robot.x + 8.0 + 2 * r, robot.y, zf + p.drift_height_m + r}};
+  // (the gap on the south side, away from the robot's goal in the far north-east corner: through
+  // a northern gap the path could keep its cost, and the repair would have little to do)
+  const Box3 slab{
+      {robot.x + 8.0, robot.y - 0.5 * p.drift_width_m + 1.0, zf - r},
+      {robot.x + 8.0 + 2 * r, robot.y + 0.5 * p.drift_width_m + r, zf + p.drift_height_m + r}};
   updates.push_back({"a boulder (1 m cube) on the path 3 m ahead of the robot (free to occupied)",
                      free_cells_in(boulder, State::occupied)});
   updates.push_back(
-      {"a rockfall 8 m ahead closes the south half of the drift, 2 cells thick "
+      {"a rockfall 8 m ahead closes the drift but for 1 m along its south wall, 2 cells thick "
        "(free to occupied)",
        free_cells_in(slab, State::occupied)});
   {
