@@ -32,6 +32,8 @@
 #include <octomap/OcTree.h>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -40,11 +42,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <numeric>
 #include <optional>
 #include <random>
-#include <sstream>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -241,7 +241,7 @@ class Mine {
   [[nodiscard]] double level_mid_z(int level) const {
     return p_.level_floors_m[static_cast<std::size_t>(level)] + 0.5 * p_.drift_height_m;
   }
-  /// The lower level's drift to the west side: where the robot starts (y, x of its junction).
+  /// The lower level's drift from a junction (a) west to the box's side (b): the robot's.
   [[nodiscard]] const Prim& robot_drift() const { return prims_[robot_drift_]; }
   [[nodiscard]] const Box3& robot_hole() const { return holes_[robot_hole_]; }
   /// The lower-level drift that crosses the frontier (for the goal in unknown), if any.
