@@ -414,11 +414,10 @@ def markdown(run):
             done = ua.get("rc") == 0 and ub.get("rc") == 0
             cells = [cell_ratio(ratio(x and x["time_s"], y and y["time_s"]))
                      for x, y in zip(*stages_all)]
-            out.append(f"| {mine['params']['resolution_m']:g} m | {names[0]} / {names[1]} | "
-                       f"{cell_ratio(ratio(ua.get('wall_s'), ub.get('wall_s')) if done else None)} | "
-                       f"{cell_ratio(ratio(ua.get('cpu_s'), ub.get('cpu_s')) if done else None)} | "
-                       f"{cell_ratio(ratio(ua.get('peak_rss_mb'), ub.get('peak_rss_mb')) if done else None)}"
-                       f" | " + " | ".join(cells) + " |")
+            whole = [cell_ratio(ratio(ua.get(k), ub.get(k)) if done else None)
+                     for k in ("wall_s", "cpu_s", "peak_rss_mb")]
+            out.append(f"| {mine['params']['resolution_m']:g} m | {names[0]} / {names[1]} | " +
+                       " | ".join(whole + cells) + " |")
     return "\n".join(out) + "\n"
 
 
