@@ -206,6 +206,10 @@ Record run_query(const std::string& map, dsp::Planner& planner, dsp::bench::Text
   return r;
 }
 
+/// The planner's race settings (--first-alone, --forward-weight, --no-forward): the defaults
+/// unless given, so that the benchmark can measure the settings it chose them by.
+dsp::RaceOptions g_race;
+
 /// What a map's run gives.
 struct MapRun {
   std::string name;
@@ -256,6 +260,10 @@ bool run_map(const MapSpec& m, std::size_t pairs, std::uint64_t seed, const Timi
     return false;
   }
   out.set_map_s = seconds_since(t0);
+  if (planner.set_race_options(g_race) != dsp::Status::ok) {
+    std::fprintf(stderr, "dsp_latency: invalid race options\n");
+    return false;
+  }
   if (free_cells.size() < 2) {
     std::fprintf(stderr, "dsp_latency: %s: fewer than two free cells\n", m.name.c_str());
     return false;
@@ -453,7 +461,16 @@ int main(int argc, char** argv) {
                  "problem of the selected maps first; 0: skip")
       ->capture_default_str();
   app.add_option("--data", data, "the test data directory")->capture_default_str();
+  bool no_forward = false;
+  app.add_option("--first-alone", g_race.first_alone_expansions,
+                 "RaceOptions: expansions of the backward search before the forward search joins")
+      ->capture_default_str();
+  app.add_option("--forward-weight", g_race.forward_weight,
+                 "RaceOptions: the forward search's share of the work")
+      ->capture_default_str();
+  app.add_flag("--no-forward", no_forward, "RaceOptions: no forward search (the backward alone)");
   CLI11_PARSE(app, argc, argv);
+  g_race.forward_search = !no_forward;
   if (quick && app.count("--pairs") == 0)
     pairs = 8;
   const double cap_s = timing.cap_s;

@@ -42,7 +42,7 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
       return RunEnd::budget;
     if (safety_net && run_expansions_ > 2 * search_.slots() + 1024)
       return RunEnd::safety_net;
-    if (h_.escape_pending() && run_expansions_ >= StartHeuristic::kEscapeTrigger)
+    if (h_.escape_pending() && run_expansions_ >= StartHeuristic::escape_trigger(layer))
       h_.build_pending_escape(layer);  // h rises: queued keys stay lower bounds
     if (!h_.crossing_tried() && run_expansions_ >= crossing_next) {
       stats_.crossing_visits +=

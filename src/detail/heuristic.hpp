@@ -127,13 +127,18 @@ class StartHeuristic {
   /// only E of the one-move bound, (C(start) - C_f) / 2.
   [[nodiscard]] Escape make_escape(const CostLayer& layer, bool region = true) const;
   /// Lazy start regions: restart() and sync_start() then give only the one-move bound, and the
-  /// search builds the region (build_pending_escape) once it has expanded kEscapeTrigger
-  /// vertices. The region's Dijkstra costs about as much as 500 expansions (2.3 M instructions
-  /// in 3D), which most plans, a few dozen expansions long, would pay for nothing; building it
-  /// later only raises h (its exact costs and its E are at least the one-move bound), which keeps
-  /// every queued key a lower bound.
+  /// search builds the region (build_pending_escape) once it has expanded escape_trigger()
+  /// vertices. The region's Dijkstra settles up to kEscapePops cells, about as much work as
+  /// that many expansions (2.3 M instructions in 3D), which most plans, a few dozen expansions
+  /// long, would pay for nothing; building it later only raises h (its exact costs and its E are
+  /// at least the one-move bound), which keeps every queued key a lower bound. Measured with
+  /// dsp_latency: 512 in both cases cost plans that needed the region about 512 expansions of
+  /// flooding first (0.15 ms where the A* took 0.01 ms on arena.map, 1 ms against 0.13 ms on
+  /// freiburg1_360.bt).
   void set_lazy_escape(bool lazy) { lazy_ = lazy; }
-  static constexpr std::uint64_t kEscapeTrigger = 512;
+  [[nodiscard]] static std::uint64_t escape_trigger(const CostLayer& layer) {
+    return layer.pad_z() == 0 ? 32 : 128;
+  }
   /// A start region is wanted but not built yet (lazy).
   [[nodiscard]] bool escape_pending() const { return escape_pending_; }
   void build_pending_escape(const CostLayer& layer);
