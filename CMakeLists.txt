@@ -82,6 +82,8 @@ if(DSP_BUILD_IO)
     src/io/octomap_format.cpp
     src/io/octomap_reader.cpp
     src/io/path_reader.cpp
+    src/io/html.cpp
+    src/io/html_layers.cpp
     src/io/path_writer.cpp
     src/io/png_writer.cpp
     src/io/render.cpp
@@ -91,6 +93,31 @@ if(DSP_BUILD_IO)
     src/io/updates.cpp
   )
   add_library(dsp::io ALIAS dsp_io)
+  # The HTML page's parts, built in: three.js (vendored from npm's three@0.159.0, see
+  # third_party/three/README.md) and the viewer of src/io/html/.
+  set(_dsp_html_assets
+    kThreeJs=${PROJECT_SOURCE_DIR}/third_party/three/three.min.js
+    kViewerJs=${PROJECT_SOURCE_DIR}/src/io/html/viewer.js
+    kViewerCss=${PROJECT_SOURCE_DIR}/src/io/html/viewer.css
+    kViewerBody=${PROJECT_SOURCE_DIR}/src/io/html/viewer.html)
+  set(_dsp_html_files)
+  foreach(_entry IN LISTS _dsp_html_assets)
+    string(REGEX REPLACE "^[^=]*=" "" _file "${_entry}")
+    list(APPEND _dsp_html_files ${_file})
+  endforeach()
+  list(JOIN _dsp_html_assets "|" _dsp_html_entries)
+  add_custom_command(
+    OUTPUT ${PROJECT_BINARY_DIR}/generated/html_assets.cpp
+    COMMAND ${CMAKE_COMMAND} -DOUT=${PROJECT_BINARY_DIR}/generated/html_assets.cpp
+            -DNAMESPACE=dsp::io::detail "-DENTRIES=${_dsp_html_entries}"
+            -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+    DEPENDS ${_dsp_html_files} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+    COMMENT "Embedding three.js and the HTML viewer"
+    VERBATIM)
+  target_sources(dsp_io PRIVATE ${PROJECT_BINARY_DIR}/generated/html_assets.cpp)
+  # One string literal per file, far longer than the 65536 characters ISO C++ promises.
+  set_source_files_properties(${PROJECT_BINARY_DIR}/generated/html_assets.cpp PROPERTIES
+    COMPILE_OPTIONS -Wno-overlength-strings)
   target_link_libraries(dsp_io PUBLIC dsp::core PRIVATE nlohmann_json::nlohmann_json)
   target_link_libraries(dsp_io PRIVATE PNG::PNG)
   target_compile_options(dsp_io PRIVATE ${DSP_WARNINGS})

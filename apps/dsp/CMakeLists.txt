@@ -6,6 +6,7 @@ add_executable(dsp
   info_command.cpp
   plan_command.cpp
   picture.cpp
+  progress.cpp
   render_command.cpp
   simulate_command.cpp
 )

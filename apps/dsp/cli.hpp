@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dsp/dsp.hpp"
+#include "dsp/io/html.hpp"
 #include "dsp/io/render.hpp"
 
 namespace dsp::cli {
@@ -51,8 +52,9 @@ struct PictureOptions {
   std::string y_axis = "auto";
   std::string ply;
   bool ply_unknown = false;
+  std::string html;  ///< the 3D page (dsp::io::write_html)
 };
-/// Adds --scale, --no-risk, --y-axis, --ply and --ply-unknown.
+/// Adds --scale, --no-risk, --y-axis, --ply, --ply-unknown and --html.
 void add_picture_options(CLI::App& app, PictureOptions& o);
 /// Throws UsageError for a negative scale or an unknown --y-axis.
 void check_picture_options(const PictureOptions& o);
@@ -66,6 +68,40 @@ void check_picture_options(const PictureOptions& o);
                                          const std::vector<io::RenderPath>& paths,
                                          const std::string& png, const PictureOptions& o,
                                          const std::string& map_path, const CostParams& params);
+
+/// Writes the HTML page of --html (dsp::io::write_html) with the map's name as its title, the
+/// risk layer unless --no-risk, and y as --y-axis says; returns the line saying what was written
+/// ("wrote a.html (N bytes: C occupied cubes, P paths, S stages)"). Throws UsageError.
+[[nodiscard]] std::string write_page(const OccupancyGrid& map,
+                                     const std::vector<io::HtmlStage>& stages,
+                                     const std::vector<io::HtmlPath>& paths,
+                                     const PictureOptions& o, const std::string& map_path,
+                                     const CostParams& params,
+                                     const std::vector<std::string>& notes);
+
+/// A one-line progress indicator on stderr, only when stderr is a terminal: "dsp: 40 / 100
+/// queries, 1.2 s, about 1.8 s left", redrawn at most 10 times a second and erased by done().
+class Progress {
+ public:
+  /// `what` names the units ("queries", "steps").
+  Progress(std::size_t total, std::string what);
+  ~Progress();
+  Progress(const Progress&) = delete;
+  Progress& operator=(const Progress&) = delete;
+  /// `done` units are finished; `total` (when not 0) replaces the expected total.
+  void update(std::size_t done, std::size_t total = 0);
+  /// Erases the line (also done by the destructor).
+  void finish();
+  [[nodiscard]] bool active() const { return active_; }
+
+ private:
+  bool active_ = false;
+  bool shown_ = false;
+  std::size_t total_;
+  std::string what_;
+  double start_s_ = 0.0;
+  double last_s_ = -1.0;
+};
 
 /// --max-memory: the most memory a command may use for its maps and planner (MB; 0 or unset:
 /// 80% of this machine's physical memory). Maps whose grid or planner would need more are

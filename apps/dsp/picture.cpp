@@ -36,6 +36,42 @@ void add_picture_options(CLI::App& app, PictureOptions& o) {
   app.add_option("--ply", o.ply,
                  "Also write an ASCII PLY point cloud: occupied voxels by height, path cells");
   app.add_flag("--ply-unknown", o.ply_unknown, "Include unknown voxels (grey) in --ply");
+  app.add_option("--html", o.html,
+                 "Also write one self-contained HTML page (three.js, opens from disk in any "
+                 "browser, no network): the occupied voxels (their surface on 3D maps) coloured "
+                 "by height, the risk layer and the unknown space next to free space (toggles), "
+                 "every path with start and goal, a legend and scale bar; orbit, pan and zoom "
+                 "with the mouse, top-down and side views, a z clipping slider, and a stage "
+                 "slider for --updates and missions. Layers above 250,000 (occupied), 200,000 "
+                 "(risk) or 150,000 (unknown) cubes are merged into 2x2x2, 4x4x4, ... blocks");
+}
+
+std::string write_page(const OccupancyGrid& map, const std::vector<io::HtmlStage>& stages,
+                       const std::vector<io::HtmlPath>& paths, const PictureOptions& o,
+                       const std::string& map_path, const CostParams& params,
+                       const std::vector<std::string>& notes) {
+  io::HtmlOptions ho;
+  const auto slash = map_path.find_last_of('/');
+  ho.title = slash == std::string::npos ? map_path : map_path.substr(slash + 1);
+  ho.notes = notes;
+  ho.params = params;
+  ho.draw_risk = !o.no_risk;
+  ho.flip_y = !y_axis_up(o, map_path);
+  const io::Result<io::HtmlSummary> written = io::write_html(o.html, map, stages, paths, ho);
+  if (!written)
+    throw UsageError{written.error()};
+  const io::HtmlSummary& s = written.value();
+  std::ostringstream said;
+  said << "wrote " << o.html << " (" << s.bytes << " bytes: " << s.occupied.cubes
+       << " occupied cubes";
+  if (s.occupied.block > 1)
+    said << " of " << s.occupied.block << " cells a side";
+  said << ", " << s.risk.cubes << " risk, " << s.unknown.cubes << " unknown, " << s.paths
+       << " paths";
+  if (s.stages > 1)
+    said << ", " << s.stages << " stages, showing stage " << s.initial_stage;
+  said << ")";
+  return said.str();
 }
 
 void check_picture_options(const PictureOptions& o) {

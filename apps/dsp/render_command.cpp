@@ -15,6 +15,7 @@
 #include "dsp/io/map_reader.hpp"
 #include "dsp/io/path_reader.hpp"
 #include "dsp/io/render.hpp"
+#include "dsp/io/updates.hpp"
 
 namespace dsp::cli {
 namespace {
@@ -29,20 +30,23 @@ struct RenderCliOptions {
   MemoryOptions memory;
   std::string smooth;  ///< "", "polyline" or "curve": also draw the planned path smoothed
   double smooth_spacing_m = 0.0;
+  std::string updates;  ///< --html: the stages of the map (and of the planned path)
 };
 
 /// The colour of smoothed paths: drawn over their grid path, in a colour no grid path gets
 /// first.
 constexpr dsp::io::Rgb kSmoothedRgb{20, 170, 60};
 
-/// The successful paths of a `dsp plan --output json` file, checked against the map.
-std::vector<dsp::io::RenderPath> read_paths(const std::string& file, const std::string& map,
-                                            const GridGeometry& geo, std::size_t first_colour) {
+/// The paths of a `dsp plan --output json` file, checked against the map: for the PNG and PLY
+/// (`png`) and for the page (`html`, with each line's stage, cost and length).
+void read_paths(const std::string& file, const std::string& map, const GridGeometry& geo,
+                std::size_t first_colour, std::vector<dsp::io::RenderPath>& png,
+                std::vector<dsp::io::HtmlPath>& html) {
   dsp::io::Result<std::vector<dsp::io::PathLine>> read = dsp::io::read_path_lines(file);
   if (!read)
     throw UsageError{read.error()};
   const bool three_d = !geo.is_2d();
-  std::vector<dsp::io::RenderPath> paths;
+  std::size_t drawn = 0;
   for (const dsp::io::PathLine& line : read.value()) {
     if (line.cells.empty())
       continue;
@@ -53,11 +57,27 @@ std::vector<dsp::io::RenderPath> read_paths(const std::string& file, const std::
     }
     for (const Cell& c : line.cells)
       require_inside(c, where, geo);
+    // One colour per query, so that its path keeps its colour from stage to stage.
+    const std::size_t colour =
+        first_colour + (line.query >= 0 ? static_cast<std::size_t>(line.query) : drawn);
+    ++drawn;
     dsp::io::RenderPath p;
     p.cells = line.cells;
-    p.colour = dsp::io::path_colour(first_colour + paths.size());
+    p.colour = dsp::io::path_colour(colour);
     p.label = where;
-    paths.push_back(std::move(p));
+    std::string name = "line " + std::to_string(line.line);
+    if (line.query >= 0)
+      name += ", query " + std::to_string(line.query);
+    dsp::io::HtmlPath h;
+    h.cells = line.cells;
+    h.colour = p.colour;
+    h.label = name;
+    h.stage = static_cast<std::int32_t>(line.stage);
+    h.status = "ok";
+    h.cost = line.cost;
+    h.length_m = line.length_m;
+    png.push_back(std::move(p));
+    html.push_back(std::move(h));
     if (!line.smoothed.empty()) {
       dsp::io::RenderPath q;
       q.line = line.smoothed;
@@ -67,15 +87,34 @@ std::vector<dsp::io::RenderPath> read_paths(const std::string& file, const std::
       }
       q.colour = kSmoothedRgb;
       q.label = where + " smoothed " + line.smoothed_kind;
-      paths.push_back(std::move(q));
+      dsp::io::HtmlPath hs;
+      hs.line = q.line;
+      hs.colour = kSmoothedRgb;
+      hs.kind = dsp::io::HtmlPathKind::smoothed;
+      hs.label = name + ", smoothed " + line.smoothed_kind;
+      hs.stage = static_cast<std::int32_t>(line.stage);
+      hs.cost = line.smoothed_cost;
+      hs.length_m = line.smoothed_length_m;
+      png.push_back(std::move(q));
+      html.push_back(std::move(hs));
     }
   }
-  return paths;
+}
+
+/// "C_f 1, C_u 10000, risk radius 2 (released)".
+std::string cost_note(const CostParams& p) {
+  std::ostringstream os;
+  os << "C_f " << p.free_cost << ", C_u " << p.unknown_cost << ", risk radius "
+     << p.risk_radius_cells << " (" << to_string(p.risk_formula) << ")";
+  return os.str();
 }
 
 int run_render(const RenderCliOptions& o) {
-  if (o.out.empty() && o.picture.ply.empty())
-    throw UsageError{"--out is missing: give --out FILE.png (and/or --ply FILE.ply)"};
+  if (o.out.empty() && o.picture.ply.empty() && o.picture.html.empty())
+    throw UsageError{
+        "--out is missing: give --out FILE.png (and/or --ply FILE.ply, --html FILE.html)"};
+  if (!o.updates.empty() && o.picture.html.empty())
+    throw UsageError{"--updates shows the stages of the map on the page of --html: give --html"};
   const bool has_start = !o.start.empty() || !o.start_world.empty();
   const bool has_goal = !o.goal.empty() || !o.goal_world.empty();
   check_endpoint_flags(o.start, o.start_world, "start", false);
@@ -96,48 +135,115 @@ int run_render(const RenderCliOptions& o) {
   const bool three_d = !geo.is_2d();
 
   std::vector<dsp::io::RenderPath> paths;
+  std::vector<dsp::io::HtmlPath> page_paths;
   Cell start, goal;
   if (has_start) {
     start = endpoint(o.start, o.start_world, "start", geo);
     goal = endpoint(o.goal, o.goal_world, "goal", geo);
   }
-  if (!o.paths.empty()) {
-    paths = read_paths(o.paths, o.map, geo, has_start ? 1 : 0);
-  }
+  if (!o.paths.empty())
+    read_paths(o.paths, o.map, geo, has_start ? 1 : 0, paths, page_paths);
 
-  // The planner keeps the grid; render from its copy rather than holding two.
+  // The page's stages: the map, then each batch of --updates (or, without --updates, as many
+  // as the stages of the --paths lines, with no map changes).
+  std::vector<dsp::io::HtmlStage> stages;
+  if (!o.updates.empty()) {
+    auto read = dsp::io::read_updates(o.updates, geo);
+    if (!read)
+      throw UsageError{read.error()};
+    stages.push_back({"the map", {}});
+    for (std::size_t k = 0; k < read.value().size(); ++k)
+      stages.push_back({"batch " + std::to_string(k + 1) + " of " + o.updates,
+                        std::move(read.value()[k])});
+  }
+  std::int32_t path_stages = 0;
+  for (const dsp::io::HtmlPath& p : page_paths)
+    path_stages = std::max(path_stages, p.stage + 1);
+  if (!stages.empty() && path_stages > static_cast<std::int32_t>(stages.size())) {
+    throw UsageError{o.paths + ": a path of stage " + std::to_string(path_stages - 1) + ", but " +
+                     o.updates + " gives stages 0 to " + std::to_string(stages.size() - 1)};
+  }
+  if (stages.empty() && path_stages > 1) {
+    for (std::int32_t k = 0; k < path_stages; ++k)
+      stages.push_back({"stage " + std::to_string(k) + " (map changes not given: --updates)", {}});
+  }
+  const bool staged = stages.size() > 1;
+
+  // The planner keeps the grid; render from its copy rather than holding two (the page of a
+  // staged plan needs the first map, which the planner's copy leaves behind).
   Planner planner;
+  std::optional<OccupancyGrid> first_map;
   const OccupancyGrid* grid = &map;
   if (has_start) {
-    install_map(planner, std::move(map), params, o.map, o.memory);
+    if (staged && !o.picture.html.empty())
+      first_map = map;
+    install_map(planner, std::move(map), params, o.map, o.memory,
+                first_map ? geo.cell_count() : 0);
     grid = &planner.grid();
-    const PlanResult r = planner.plan(start, goal);
-    dsp::io::RenderPath p;
-    p.colour = dsp::io::path_colour(0);
-    p.label = "plan " + cell_text(start, three_d) + " -> " + cell_text(goal, three_d);
-    if (r.ok()) {
-      p.cells = r.cells;
-    } else {
-      // Only the two markers, so the picture shows where the failed query was.
-      p.cells = {start, goal};
-      p.draw_line = false;
-      std::cerr << "dsp: " << p.label << ": " << to_string(r.status)
-                << " (start and goal marked, no path drawn)\n";
+    const std::string label =
+        "plan " + cell_text(start, three_d) + " -> " + cell_text(goal, three_d);
+    std::vector<dsp::io::RenderPath> planned;  // the last stage's, for the PNG and PLY
+    for (std::size_t k = 0; k < std::max<std::size_t>(1, stages.size()); ++k) {
+      if (k > 0 && planner.update_cells(stages[k].changes) != Status::ok)
+        throw UsageError{o.updates + ": batch " + std::to_string(k) + " was refused"};
+      const PlanResult r = k == 0 ? planner.plan(start, goal) : planner.plan();
+      planned.clear();
+      dsp::io::RenderPath p;
+      p.colour = dsp::io::path_colour(0);
+      p.label = label;
+      dsp::io::HtmlPath h;
+      h.colour = p.colour;
+      h.label = label;
+      h.stage = staged ? static_cast<std::int32_t>(k) : -1;
+      h.status = std::string(to_string(r.status));
+      if (r.ok()) {
+        p.cells = r.cells;
+        h.cost = r.cost;
+        h.length_m = r.length_m;
+      } else {
+        // Only the two markers, so the picture shows where the failed query was.
+        p.cells = {start, goal};
+        p.draw_line = false;
+        std::cerr << "dsp: " << p.label << (staged ? ", stage " + std::to_string(k) : "") << ": "
+                  << to_string(r.status) << " (start and goal marked, no path drawn)\n";
+      }
+      h.cells = p.cells;
+      planned.push_back(std::move(p));
+      page_paths.push_back(std::move(h));
+      if (smoothing && r.ok()) {
+        const SmoothResult sm = smooth(planner, r.cells, *smoothing);
+        if (!sm.ok())
+          throw UsageError{"smoothing the planned path failed: " +
+                           std::string(to_string(sm.status))};
+        dsp::io::RenderPath q;
+        q.line = sm.vertices;
+        q.colour = kSmoothedRgb;
+        q.label = "smoothed " + std::string(to_string(sm.kind));
+        dsp::io::HtmlPath hs;
+        hs.line = sm.vertices;
+        hs.colour = kSmoothedRgb;
+        hs.kind = dsp::io::HtmlPathKind::smoothed;
+        hs.label = q.label;
+        hs.stage = staged ? static_cast<std::int32_t>(k) : -1;
+        hs.status = "ok";
+        hs.cost = sm.cost;
+        hs.length_m = sm.length_m;
+        planned.push_back(std::move(q));
+        page_paths.push_back(std::move(hs));
+      }
     }
-    paths.insert(paths.begin(), std::move(p));
-    if (smoothing && r.ok()) {
-      const SmoothResult sm = smooth(planner, r.cells, *smoothing);
-      if (!sm.ok())
-        throw UsageError{"smoothing the planned path failed: " + std::string(to_string(sm.status))};
-      dsp::io::RenderPath q;
-      q.line = sm.vertices;
-      q.colour = kSmoothedRgb;
-      q.label = "smoothed " + std::string(to_string(sm.kind));
-      paths.insert(paths.begin() + 1, std::move(q));
-    }
+    paths.insert(paths.begin(), planned.begin(), planned.end());
   }
 
-  const std::string said = write_pictures(*grid, paths, o.out, o.picture, o.map, params);
+  std::string said;
+  if (!o.out.empty() || !o.picture.ply.empty())
+    said = write_pictures(*grid, paths, o.out, o.picture, o.map, params);
+  if (!o.picture.html.empty()) {
+    const OccupancyGrid& first = first_map ? *first_map : *grid;
+    const std::string page =
+        write_page(first, stages, page_paths, o.picture, o.map, params, {cost_note(params)});
+    said += (said.empty() ? "" : "; ") + page;
+  }
   std::cout << said << '\n';
   return 0;
 }
@@ -148,12 +254,13 @@ Command add_render_command(CLI::App& parent) {
   auto o = std::make_shared<RenderCliOptions>();
   CLI::App* app = parent.add_subcommand(
       "render",
-      "Draw a map (2D, or a top-down view of a 3D map) and paths into a PNG image; smoothed paths "
-      "(dsp plan --smooth) are drawn in green over their grid path");
+      "Draw a map and paths: a PNG image (2D, or a top-down view of a 3D map), a PLY point cloud "
+      "and/or a self-contained 3D HTML page; smoothed paths (dsp plan --smooth) are drawn in "
+      "green over their grid path");
   app->add_option("--map", o->map,
                   "Map file: .map, .3dmap (Moving AI), .yaml (ROS map_server), .bt/.ot (OctoMap)")
       ->required();
-  app->add_option("--out", o->out, "PNG file to write");
+  app->add_option("--out", o->out, "PNG file to write (at least one of --out, --ply, --html)");
   app->add_option("--paths", o->paths,
                   "JSON lines from 'dsp plan --output json'; lines with status 'ok' are drawn");
   app->add_option("--start", o->start, "Plan and draw a path from this cell X,Y or X,Y,Z");
@@ -165,6 +272,11 @@ Command add_render_command(CLI::App& parent) {
   app->add_option("--smooth-spacing", o->smooth_spacing_m,
                   "With --smooth curve: distance between curve samples, metres (0: one cell)")
       ->capture_default_str();
+  app->add_option("--updates", o->updates,
+                  "With --html: map changes in batches, as for dsp plan --updates; the page gets "
+                  "a stage slider (the map, then each batch: the changed cells and the path "
+                  "replanned from --start to --goal). Lines of --paths with a \"stage\" (dsp plan "
+                  "--updates --output json) are shown at their stage");
   add_picture_options(*app, o->picture);
   add_cost_options(*app, o->cost);
   add_memory_option(*app, o->memory);

@@ -36,6 +36,15 @@ bool to_cell(const nlohmann::json& j, Cell& c, std::size_t& arity) {
   return true;
 }
 
+/// j[key] when it is a finite number, else NaN.
+double number_or_nan(const nlohmann::json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end() || !it->is_number())
+    return std::numeric_limits<double>::quiet_NaN();
+  const double v = it->get<double>();
+  return std::isfinite(v) ? v : std::numeric_limits<double>::quiet_NaN();
+}
+
 /// The "smoothed" object of a line into p; an error message, or empty.
 std::string read_smoothed(const nlohmann::json& j, std::size_t arity, PathLine& p) {
   if (j.is_null())
@@ -49,6 +58,8 @@ std::string read_smoothed(const nlohmann::json& j, std::size_t arity, PathLine& 
   if (cells == j.end() || !cells->is_array())
     return "\"smoothed\" without a \"cells_xyz\" array";
   p.smoothed_kind = kind->get<std::string>();
+  p.smoothed_cost = number_or_nan(j, "cost");
+  p.smoothed_length_m = number_or_nan(j, "length_m");
   for (std::size_t k = 0; k < cells->size(); ++k) {
     const nlohmann::json& v = (*cells)[k];
     if (!v.is_array() || v.size() != (arity == 0 ? v.size() : arity) ||
@@ -105,6 +116,18 @@ Result<std::vector<PathLine>> parse_unguarded(std::string_view text, const std::
       p.cells.push_back(c);
     }
     p.three_d = arity == 3;
+    p.cost = number_or_nan(j, "cost");
+    p.length_m = number_or_nan(j, "length_m");
+    if (const auto q = j.find("query");
+        q != j.end() && q->is_number_integer() && q->get<std::int64_t>() >= 0)
+      p.query = q->get<std::int64_t>();
+    if (const auto st = j.find("stage"); st != j.end() && !st->is_null()) {
+      if (!st->is_number_integer() || st->get<std::int64_t>() < 0 ||
+          st->get<std::int64_t>() > 1'000'000)
+        return R::failure(
+            detail::line_error(path, n, "\"stage\" is not an integer from 0 to 1000000"));
+      p.stage = st->get<std::int64_t>();
+    }
     if (const auto sm = j.find("smoothed"); sm != j.end()) {
       if (std::string why = read_smoothed(*sm, arity, p); !why.empty())
         return R::failure(detail::line_error(path, n, why));

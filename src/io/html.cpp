@@ -1,0 +1,522 @@
+// write_html: the page's data (layers, stages, paths) and the page itself; the contract is in
+// dsp/io/html.hpp, the viewer in src/io/html/viewer.js.
+#include "dsp/io/html.hpp"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <new>
+#include <optional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "dsp/io/render.hpp"
+#include "html_assets.hpp"
+#include "html_layers.hpp"
+#include "text_util.hpp"
+
+namespace dsp::io {
+namespace {
+
+using Json = nlohmann::ordered_json;
+using detail::BlockChange;
+using detail::BlockLayer;
+using detail::LayerKind;
+
+constexpr std::array<LayerKind, 3> kLayers = {LayerKind::occupied, LayerKind::risk,
+                                              LayerKind::unknown};
+
+const char* layer_name(LayerKind k) {
+  switch (k) {
+    case LayerKind::occupied:
+      return "occupied";
+    case LayerKind::risk:
+      return "risk";
+    case LayerKind::unknown:
+      return "unknown";
+  }
+  return "?";
+}
+
+std::string base64(const std::string& bytes) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const auto a = static_cast<unsigned char>(bytes[i]);
+    const auto b = static_cast<unsigned char>(bytes[i + 1]);
+    const auto c = static_cast<unsigned char>(bytes[i + 2]);
+    out += kAlphabet[a >> 2];
+    out += kAlphabet[((a & 3) << 4) | (b >> 4)];
+    out += kAlphabet[((b & 15) << 2) | (c >> 6)];
+    out += kAlphabet[c & 63];
+  }
+  if (i + 1 == bytes.size()) {
+    const auto a = static_cast<unsigned char>(bytes[i]);
+    out += kAlphabet[a >> 2];
+    out += kAlphabet[(a & 3) << 4];
+    out += "==";
+  } else if (i + 2 == bytes.size()) {
+    const auto a = static_cast<unsigned char>(bytes[i]);
+    const auto b = static_cast<unsigned char>(bytes[i + 1]);
+    out += kAlphabet[a >> 2];
+    out += kAlphabet[((a & 3) << 4) | (b >> 4)];
+    out += kAlphabet[(b & 15) << 2];
+    out += '=';
+  }
+  return out;
+}
+
+/// Increasing indices as LEB128 varints of their differences (the first from 0), and the values.
+Json encode_changes(const std::vector<BlockChange>& changes) {
+  std::string idx;
+  std::string val;
+  idx.reserve(changes.size() * 2);
+  val.reserve(changes.size());
+  std::uint32_t previous = 0;
+  for (const auto& [index, value] : changes) {
+    std::uint32_t delta = index - previous;
+    previous = index;
+    while (delta >= 0x80) {
+      idx += static_cast<char>((delta & 0x7f) | 0x80);
+      delta >>= 7;
+    }
+    idx += static_cast<char>(delta);
+    val += static_cast<char>(value);
+  }
+  return Json{{"n", changes.size()}, {"idx", base64(idx)}, {"val", base64(val)}};
+}
+
+std::string float32_bytes(const std::vector<GridPoint>& points) {
+  std::string out;
+  out.reserve(points.size() * 12);
+  for (const GridPoint& p : points) {
+    for (const double v : {p.x, p.y, p.z}) {
+      const auto f = static_cast<float>(v);
+      char b[4];
+      std::memcpy(b, &f, 4);  // little-endian hosts only (static_assert below)
+      out.append(b, 4);
+    }
+  }
+  return out;
+}
+static_assert(std::endian::native == std::endian::little, "the page's arrays are little-endian");
+
+std::string hex(const Rgb& c) {
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", c.r, c.g, c.b);
+  return buf;
+}
+
+Json number_or_null(double v) {
+  return std::isfinite(v) ? Json(v) : Json(nullptr);
+}
+
+std::string with_commas(std::size_t n) {
+  const std::string digits = std::to_string(n);
+  std::string s;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0)
+      s += ',';
+    s += digits[i];
+  }
+  return s;
+}
+
+std::string escape_html(std::string_view s) {
+  std::string out;
+  for (const char c : s) {
+    switch (c) {
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string cell_text(const Cell& c, bool three_d) {
+  std::string s = "(" + std::to_string(c.x) + "," + std::to_string(c.y);
+  if (three_d)
+    s += "," + std::to_string(c.z);
+  return s + ")";
+}
+
+/// The bounding box [lo, hi) of the changes; false when there are none.
+bool bounds(const std::vector<CellUpdate>& changes, Cell& lo, Cell& hi) {
+  if (changes.empty())
+    return false;
+  lo = hi = changes.front().cell;
+  for (const CellUpdate& u : changes) {
+    lo = Cell{std::min(lo.x, u.cell.x), std::min(lo.y, u.cell.y), std::min(lo.z, u.cell.z)};
+    hi = Cell{std::max(hi.x, u.cell.x), std::max(hi.y, u.cell.y), std::max(hi.z, u.cell.z)};
+  }
+  hi = Cell{hi.x + 1, hi.y + 1, hi.z + 1};
+  return true;
+}
+
+std::size_t cap_of(LayerKind k, const HtmlOptions& o) {
+  switch (k) {
+    case LayerKind::occupied:
+      return o.max_occupied_cubes;
+    case LayerKind::risk:
+      return o.max_risk_cubes;
+    case LayerKind::unknown:
+      return o.max_unknown_cubes;
+  }
+  return 0;
+}
+
+/// What a layer's line in the page says about the cells it stands for.
+std::string layer_note(LayerKind k, bool three_d, std::size_t full, const BlockLayer& layer,
+                       std::size_t cap) {
+  std::string what;
+  switch (k) {
+    case LayerKind::occupied:
+      what = three_d ? "occupied cells on the surface (a face not against another occupied cell)"
+                     : "occupied cells";
+      break;
+    case LayerKind::risk:
+      what = "free cells with risk";
+      break;
+    case LayerKind::unknown:
+      what = three_d ? "unknown cells next to free space" : "unknown cells";
+      break;
+  }
+  std::string s = with_commas(full) + " " + what;
+  if (layer.block() > 1) {
+    const std::string b = std::to_string(layer.block());
+    s += "; merged into " + b + (three_d ? " x " + b + " x " + b : " x " + b) +
+         "-cell blocks to stay under " + with_commas(cap) + " cubes: " +
+         with_commas(layer.count()) + " cubes";
+  }
+  return s;
+}
+
+std::string check_inputs(const GridGeometry& g, const std::vector<HtmlStage>& stages,
+                         const std::vector<HtmlPath>& paths, std::size_t stage_count) {
+  const bool three_d = !g.is_2d();
+  for (std::size_t k = 0; k < stages.size(); ++k) {
+    for (const CellUpdate& u : stages[k].changes) {
+      if (!g.contains(u.cell)) {
+        return "stage " + std::to_string(k) + ": cell " + cell_text(u.cell, three_d) +
+               " is outside the grid";
+      }
+    }
+  }
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    const HtmlPath& p = paths[i];
+    const std::string who =
+        "path " + std::to_string(i) + (p.label.empty() ? "" : " (" + p.label + ")");
+    for (const Cell& c : p.cells) {
+      if (!g.contains(c))
+        return who + ": cell " + cell_text(c, three_d) + " is outside the grid";
+    }
+    for (const GridPoint& v : p.line) {
+      if (!(v.x >= 0.0 && v.y >= 0.0 && v.z >= 0.0 && v.x <= g.size_x && v.y <= g.size_y &&
+            v.z <= g.size_z))
+        return who + ": a smoothed vertex lies outside the grid";
+    }
+    if (!p.points_at_stage.empty() && p.points_at_stage.size() != stage_count)
+      return who + ": points_at_stage needs one entry per stage";
+    if (p.stage >= static_cast<std::int64_t>(stage_count))
+      return who + ": stage " + std::to_string(p.stage) + " does not exist";
+  }
+  return {};
+}
+
+/// The changed cells of a stage, each once (the last change wins), in index order, every k-th
+/// above `cap`.
+Json changed_cells(const GridGeometry& g, const std::vector<CellUpdate>& changes, std::size_t cap,
+                   std::size_t& total) {
+  std::map<std::uint32_t, CellState> last;
+  for (const CellUpdate& u : changes)
+    last[static_cast<std::uint32_t>(g.index(u.cell))] = u.state;
+  total = last.size();
+  const std::size_t step = cap == 0 ? total + 1 : (total + cap - 1) / std::max<std::size_t>(cap, 1);
+  std::vector<BlockChange> kept;
+  std::size_t i = 0;
+  for (const auto& [index, state] : last) {
+    if (step <= 1 || i % step == 0)
+      kept.emplace_back(index, static_cast<std::uint8_t>(static_cast<int>(state) + 1));
+    ++i;
+  }
+  Json j = encode_changes(kept);
+  j["total"] = total;
+  return j;
+}
+
+}  // namespace
+
+const char* to_string(HtmlPathKind k) {
+  switch (k) {
+    case HtmlPathKind::plan:
+      return "plan";
+    case HtmlPathKind::smoothed:
+      return "smoothed";
+    case HtmlPathKind::track:
+      return "track";
+  }
+  return "?";
+}
+
+Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map,
+                               const std::vector<HtmlStage>& stages_in,
+                               const std::vector<HtmlPath>& paths, const HtmlOptions& o) {
+  using R = Result<HtmlSummary>;
+  const GridGeometry& g = map.geometry();
+  if (map.size() == 0 || !g.valid())
+    return R::failure(detail::file_error(path, "the grid has no cells"));
+  const bool risk_on = o.draw_risk && o.params.risk_radius_cells > 0;
+  if (o.draw_risk && o.params.validate() != Status::ok)
+    return R::failure(detail::file_error(path, "invalid cost parameters for the risk layer"));
+  std::vector<HtmlStage> default_stage;
+  if (stages_in.empty())
+    default_stage.push_back(HtmlStage{"map", {}});
+  const std::vector<HtmlStage>& stages = stages_in.empty() ? default_stage : stages_in;
+  if (std::string why = check_inputs(g, stages, paths, stages.size()); !why.empty())
+    return R::failure(detail::file_error(path, why));
+  const bool three_d = !g.is_2d();
+  const auto last_stage = static_cast<std::int32_t>(stages.size() - 1);
+  const std::int32_t shown =
+      o.initial_stage < 0 ? last_stage : std::min(o.initial_stage, last_stage);
+
+  HtmlSummary summary;
+  summary.stages = stages.size();
+  summary.initial_stage = shown;
+  std::string page;
+  try {
+    // The map of stage 0, and of the last stage: each layer's block size fits both under its
+    // cap, so it stays the same across the stages.
+    OccupancyGrid work = map;
+    for (const CellUpdate& u : stages.front().changes)
+      work.set(u.cell, u.state);
+    std::optional<OccupancyGrid> last;
+    if (stages.size() > 1) {
+      last = work;
+      for (std::size_t k = 1; k < stages.size(); ++k) {
+        for (const CellUpdate& u : stages[k].changes)
+          last->set(u.cell, u.state);
+      }
+    }
+    std::vector<std::int32_t> d2_first, d2_last;
+    if (risk_on) {
+      d2_first = obstacle_distance_sq(work, o.params.risk_radius_cells);
+      if (last)
+        d2_last = obstacle_distance_sq(*last, o.params.risk_radius_cells);
+    }
+    const std::int32_t longest = std::max({g.size_x, g.size_y, g.size_z});
+    std::vector<BlockLayer> layers;
+    std::vector<std::size_t> full_counts;
+    for (const LayerKind kind : kLayers) {
+      const std::size_t cap = cap_of(kind, o);
+      for (std::int32_t b = 1;; b *= 2) {
+        BlockLayer first(kind, g, b, o.params);
+        if (kind != LayerKind::risk || risk_on)
+          first.compute(work, &d2_first);
+        std::size_t most = first.count();
+        if (last && (kind != LayerKind::risk || risk_on)) {
+          BlockLayer at_end(kind, g, b, o.params);
+          at_end.compute(*last, &d2_last);
+          most = std::max(most, at_end.count());
+        }
+        if (b == 1)
+          full_counts.push_back(first.count());
+        if (most <= cap || b >= longest) {
+          layers.push_back(std::move(first));
+          break;
+        }
+      }
+    }
+    d2_first = {};
+    d2_last = {};
+    last.reset();
+
+    // Stage 0: every drawn block; then each stage's changes.
+    Json stage_list = Json::array();
+    std::array<std::size_t, 3> counts{};
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+      Json s;
+      s["label"] = stages[k].label;
+      std::size_t total = 0;
+      s["changed"] = changed_cells(g, stages[k].changes, o.max_changed_cells, total);
+      std::array<std::vector<BlockChange>, 3> changes;
+      if (k == 0) {
+        for (std::size_t l = 0; l < layers.size(); ++l)
+          changes[l] = layers[l].entries();
+      } else {
+        for (const CellUpdate& u : stages[k].changes)
+          work.set(u.cell, u.state);
+        Cell lo, hi;
+        if (bounds(stages[k].changes, lo, hi)) {
+          for (std::size_t l = 0; l < layers.size(); ++l) {
+            if (kLayers[l] != LayerKind::risk || risk_on)
+              layers[l].update(work, lo, hi, &changes[l]);
+          }
+        }
+      }
+      for (std::size_t l = 0; l < layers.size(); ++l)
+        s[layer_name(kLayers[l])] = encode_changes(changes[l]);
+      if (static_cast<std::int32_t>(k) == shown) {
+        for (std::size_t l = 0; l < layers.size(); ++l)
+          counts[l] = layers[l].count();
+      }
+      stage_list.push_back(std::move(s));
+    }
+
+    Json layer_info = Json::object();
+    for (std::size_t l = 0; l < layers.size(); ++l) {
+      const BlockLayer& layer = layers[l];
+      layer_info[layer_name(kLayers[l])] = {
+          {"block", layer.block()},
+          {"dims", {layer.nx(), layer.ny(), layer.nz()}},
+          {"note", layer_note(kLayers[l], three_d, full_counts[l], layer, cap_of(kLayers[l], o))},
+      };
+    }
+    summary.occupied = {layers[0].block(), counts[0]};
+    summary.risk = {layers[1].block(), counts[1]};
+    summary.unknown = {layers[2].block(), counts[2]};
+
+    Json path_list = Json::array();
+    for (const HtmlPath& p : paths) {
+      std::vector<GridPoint> points = p.line;
+      if (points.empty()) {
+        points.reserve(p.cells.size());
+        for (const Cell& c : p.cells) {
+          points.push_back(GridPoint{c.x + 0.5, c.y + 0.5, three_d ? c.z + 0.5 : 0.5});
+        }
+      } else if (!three_d) {
+        for (GridPoint& v : points)
+          v.z = 0.5;
+      }
+      const bool drawn_line = points.size() >= 2 && (p.status.empty() || p.status == "ok");
+      if (drawn_line && (p.stage < 0 || p.stage == shown) &&
+          (p.points_at_stage.empty() || p.points_at_stage[static_cast<std::size_t>(shown)] >= 2))
+        ++summary.paths;
+      Json j = {
+          {"label", p.label},
+          {"kind", to_string(p.kind)},
+          {"colour", hex(p.colour)},
+          {"stage", p.stage},
+          {"status", p.status},
+          {"cost", number_or_null(p.cost)},
+          {"length_m", number_or_null(p.length_m)},
+          {"n", points.size()},
+          {"points", base64(float32_bytes(points))},
+      };
+      if (!p.points_at_stage.empty())
+        j["at_stage"] = p.points_at_stage;
+      path_list.push_back(std::move(j));
+    }
+
+    const CostParams& cp = o.params;
+    Json data = {
+        {"version", 1},
+        {"title", o.title},
+        {"notes", o.notes},
+        {"size", {g.size_x, g.size_y, g.size_z}},
+        {"resolution", g.resolution_m},
+        {"origin", {g.origin_m.x, g.origin_m.y, g.origin_m.z}},
+        {"three_d", three_d},
+        {"flip_y", o.flip_y},
+        {"params",
+         {{"free_cost", cp.free_cost},
+          {"unknown_cost", cp.unknown_cost},
+          {"risk_radius", cp.risk_radius_cells},
+          {"risk_formula", std::string(to_string(cp.risk_formula))},
+          {"risk", risk_on}}},
+        {"colours",
+         {{"height_low", hex(kHeightLowRgb)},
+          {"height_high", hex(kHeightHighRgb)},
+          {"occupied_2d", hex(Rgb{40, 40, 40})},
+          {"risk_low", hex(kRiskLowRgb)},
+          {"risk_mid", hex(kRiskMidRgb)},
+          {"risk_high", hex(kRiskHighRgb)},
+          {"unknown", hex(kUnknownRgb)},
+          {"changed", {hex(Rgb{30, 200, 90}), hex(Rgb{150, 110, 220}), hex(Rgb{230, 30, 30})}}}},
+        {"layers", layer_info},
+        {"stages", stage_list},
+        {"initial_stage", shown},
+        {"paths", path_list},
+    };
+    std::string json = data.dump(-1, ' ', false, Json::error_handler_t::replace);
+    // Inside <script>: "</" would end the element.
+    for (std::size_t i = 0; (i = json.find("</", i)) != std::string::npos; i += 3)
+      json.replace(i, 2, "<\\/");
+
+    page.reserve(json.size() + detail::kThreeJs.size() + detail::kViewerJs.size() + 16384);
+    page += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+    page += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
+    // Nothing may be loaded from anywhere: everything the page needs is in it.
+    page +=
+        "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; "
+        "script-src 'unsafe-inline'; style-src 'unsafe-inline'; img-src data: blob:\">\n";
+    page += "<meta name=\"generator\" content=\"dsp render --html\">\n";
+    page += "<title>dsp: " + escape_html(o.title) + "</title>\n<style>\n";
+    page += detail::kViewerCss;
+    page += "</style>\n</head>\n<body>\n";
+    page += detail::kViewerBody;
+    page += "<script type=\"application/json\" id=\"dsp-data\">";
+    page += json;
+    page += "</script>\n";
+    // three.js r159 (MIT licence, third_party/three/LICENSE); its build warns on the console
+    // that the classic script is deprecated, which is silenced while it loads.
+    page += "<script>/* three.js " + std::string(detail::kThreeVersion) +
+            ", MIT licence, Copyright 2010-2023 three.js authors */\n"
+            "window.dspWarn = console.warn; console.warn = function () {};</script>\n<script>";
+    page += detail::kThreeJs;
+    page += "</script>\n<script>console.warn = window.dspWarn;</script>\n<script>\n";
+    page += detail::kViewerJs;
+    page += "</script>\n</body>\n</html>\n";
+  } catch (const std::bad_alloc&) {
+    return R::failure(detail::file_error(path, "out of memory while building the page"));
+  }
+
+  std::FILE* file = std::fopen(path.c_str(), "wb");
+  if (file == nullptr) {
+    const int err = errno;
+    return R::failure(
+        detail::file_error(path, std::string("cannot open for writing: ") + std::strerror(err)));
+  }
+  bool ok = std::fwrite(page.data(), 1, page.size(), file) == page.size();
+  int err = ok ? 0 : errno;
+  if (ok && std::fflush(file) != 0) {
+    err = errno;
+    ok = false;
+  }
+  if (std::fclose(file) != 0 && ok) {
+    err = errno;
+    ok = false;
+  }
+  if (!ok) {
+    std::remove(path.c_str());
+    return R::failure(detail::file_error(
+        path, std::string("cannot write the page: ") +
+                  (err != 0 ? std::strerror(err) : "write error")));
+  }
+  summary.bytes = page.size();
+  return summary;
+}
+
+}  // namespace dsp::io
