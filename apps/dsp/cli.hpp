@@ -90,7 +90,9 @@ class Progress {
   Progress& operator=(const Progress&) = delete;
   /// `done` units are finished; `total` (when not 0) replaces the expected total.
   void update(std::size_t done, std::size_t total = 0);
-  /// Erases the line (also done by the destructor).
+  /// Erases the line until the next update(), e.g. before printing to a terminal's stdout.
+  void erase();
+  /// Erases the line and stops showing it (also done by the destructor).
   void finish();
   [[nodiscard]] bool active() const { return active_; }
 

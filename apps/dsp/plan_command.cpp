@@ -197,8 +197,15 @@ int run_plan(const PlanOptions& o) {
   std::vector<StageTotals> totals(stages);
   // The lines of every stage: printed stage by stage, each query in input order.
   std::vector<std::vector<std::string>> lines(stages, std::vector<std::string>(queries.size()));
+  // A batch (--queries, --scen, --updates) shows its progress when stderr is a terminal.
+  std::optional<Progress> progress;
+  std::size_t done = 0;
+  if (!single || staged)
+    progress.emplace(queries.size() * stages, staged ? "plans" : "queries");
   const auto record = [&](std::size_t stage, std::size_t i, const PlanResult& r, double update_s,
                           const Planner& p) {
+    if (progress)
+      progress->update(++done);
     totals[stage].add(r, update_s, queries[i].optimal_length);
     std::optional<SmoothResult> smoothed;
     if (smoothing && r.ok())
@@ -207,7 +214,12 @@ int run_plan(const PlanOptions& o) {
                                     staged ? std::optional<std::size_t>(stage) : std::nullopt,
                                     update_s, smoothing ? &*smoothed : nullptr);
     if (!staged) {  // a single stage streams
+      const bool shown = progress && progress->active();
+      if (shown)
+        progress->erase();
       std::fputs(lines[stage][i].c_str(), stdout);
+      if (shown)
+        std::fflush(stdout);  // before the progress line is drawn again
       lines[stage][i].clear();
     }
   };
@@ -268,6 +280,8 @@ int run_plan(const PlanOptions& o) {
       }
     }
   }
+  if (progress)
+    progress->finish();
   if (staged) {
     for (const std::vector<std::string>& stage_lines : lines) {
       for (const std::string& line : stage_lines)

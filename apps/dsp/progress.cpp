@@ -61,12 +61,16 @@ void Progress::update(std::size_t done, std::size_t total) {
   shown_ = true;
 }
 
-void Progress::finish() {
+void Progress::erase() {
   if (active_ && shown_) {
     std::fputs("\r\033[K", stderr);
     std::fflush(stderr);
   }
   shown_ = false;
+}
+
+void Progress::finish() {
+  erase();
   active_ = false;
 }
 

@@ -153,7 +153,8 @@ int run_render(const RenderCliOptions& o) {
       throw UsageError{read.error()};
     stages.push_back({"the map", {}});
     for (std::size_t k = 0; k < read.value().size(); ++k)
-      stages.push_back({"batch " + std::to_string(k + 1) + " of " + o.updates,
+      stages.push_back({"batch " + std::to_string(k + 1) + " of " +
+                            o.updates.substr(o.updates.find_last_of('/') + 1),
                         std::move(read.value()[k])});
   }
   std::int32_t path_stages = 0;

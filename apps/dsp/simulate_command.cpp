@@ -101,9 +101,38 @@ int run_simulate(const SimulateOptions& o) {
   mission.baseline = *baseline;
 
   const bool json = o.output == "json";
-  sim::StepCallback on_step;
+  // --html: every replan's changes, the robot's position and its plan, grouped into stages after
+  // the mission.
+  struct Step {
+    std::vector<CellUpdate> changes;
+    std::size_t track_points = 1;  ///< trajectory cells up to the robot's position
+    std::vector<Cell> plan;
+    Status status = Status::ok;
+    double cost = 0.0;
+  };
+  std::vector<Step> steps;
+  Progress progress(0, "steps");
+  std::size_t moves = 0;
+  Cell last_position = mission.start;
+  const auto record = [&](const sim::StepRecord& s) {
+    if (!(s.position == last_position))
+      ++moves;
+    last_position = s.position;
+    progress.update(moves, moves + (s.path.empty() ? 0 : s.path.size() - 1));
+    if (o.picture.html.empty())
+      return;
+    Step st;
+    st.changes.assign(s.changes.begin(), s.changes.end());
+    st.track_points = moves + 1;
+    st.plan.assign(s.path.begin(), s.path.end());
+    st.status = s.plan_status;
+    st.cost = s.path_cost;
+    steps.push_back(std::move(st));
+  };
+  sim::StepCallback on_step = record;
   if (json) {
-    on_step = [three_d](const sim::StepRecord& s) {
+    on_step = [three_d, record](const sim::StepRecord& s) {
+      record(s);
       const nlohmann::ordered_json line = {
           {"step", s.step},
           {"position", cell_json(s.position, three_d)},
@@ -129,6 +158,7 @@ int run_simulate(const SimulateOptions& o) {
           "search touches)";
     throw UsageError{os.str()};
   }
+  progress.finish();
   if (r.status == sim::MissionStatus::invalid_input)
     throw UsageError{r.message};
 
@@ -159,6 +189,75 @@ int run_simulate(const SimulateOptions& o) {
       paths.push_back(std::move(q));
     }
     pictures = write_pictures(r.final_map, paths, o.render, o.picture, o.truth, r.params);
+  }
+  if (!o.picture.html.empty()) {
+    // At most kMaxStages stages of consecutive replans; each shows the cells its replans changed,
+    // the robot's track so far and the last of its plans.
+    constexpr std::size_t kMaxStages = 200;
+    const std::size_t group = std::max<std::size_t>(1, (steps.size() + kMaxStages - 1) / kMaxStages);
+    std::vector<dsp::io::HtmlStage> stages;
+    dsp::io::HtmlPath track;
+    track.cells = r.trajectory;
+    track.colour = dsp::io::path_colour(0);
+    track.kind = dsp::io::HtmlPathKind::track;
+    track.label = "travelled";
+    std::vector<dsp::io::HtmlPath> page_paths;
+    for (std::size_t first = 0; first < steps.size(); first += group) {
+      const std::size_t stop = std::min(steps.size(), first + group);
+      dsp::io::HtmlStage stage;
+      stage.label = stop - first == 1 ? "replan " + std::to_string(first)
+                                     : "replans " + std::to_string(first) + " to " +
+                                           std::to_string(stop - 1);
+      for (std::size_t k = first; k < stop; ++k)
+        stage.changes.insert(stage.changes.end(), steps[k].changes.begin(),
+                             steps[k].changes.end());
+      const Step& last = steps[stop - 1];
+      dsp::io::HtmlPath plan;
+      plan.cells = last.plan.empty() ? std::vector<Cell>{last_position, mission.goal} : last.plan;
+      plan.colour = dsp::io::path_colour(2);
+      plan.label = "plan at this stage";
+      plan.stage = static_cast<std::int32_t>(stages.size());
+      plan.status = std::string(to_string(last.status));
+      if (!last.plan.empty())
+        plan.cost = last.cost;
+      page_paths.push_back(std::move(plan));
+      track.points_at_stage.push_back(static_cast<std::uint32_t>(last.track_points));
+      stages.push_back(std::move(stage));
+    }
+    if (!track.points_at_stage.empty())
+      track.points_at_stage.back() = static_cast<std::uint32_t>(r.trajectory.size());
+    track.length_m = r.travelled * geo.resolution_m;
+    track.status = std::string(to_string(r.status));
+    if (r.first_path.size() > 1) {
+      dsp::io::HtmlPath first;
+      first.cells = r.first_path;
+      first.colour = dsp::io::path_colour(1);
+      first.label = "first plan";
+      first.status = "ok";
+      page_paths.insert(page_paths.begin(), std::move(first));
+    }
+    page_paths.push_back(std::move(track));
+    if (smoothed && smoothed->ok()) {
+      dsp::io::HtmlPath q;
+      q.line = smoothed->vertices;
+      q.colour = dsp::io::Rgb{20, 170, 60};
+      q.kind = dsp::io::HtmlPathKind::smoothed;
+      q.label = "travelled, smoothed";
+      q.stage = static_cast<std::int32_t>(stages.size()) - 1;
+      q.cost = smoothed->cost;
+      q.length_m = smoothed->length_m;
+      page_paths.push_back(std::move(q));
+    }
+    const OccupancyGrid first_map = prior ? *prior : OccupancyGrid(geo, CellState::unknown);
+    std::ostringstream note;
+    note << "mission " << cell_text(mission.start, three_d) << " -> "
+         << cell_text(mission.goal, three_d) << ": " << to_string(r.status) << " after "
+         << r.steps << " steps, " << r.replans << " replans, " << r.collisions
+         << " collisions; baseline " << to_string(r.baseline) << ", sensor range "
+         << mission.sensor_range_cells << " cells";
+    const std::string page = write_page(first_map, stages, page_paths, o.picture, o.truth,
+                                        r.params, {note.str()});
+    pictures += (pictures.empty() ? "" : "; ") + page;
   }
   if (json) {
     nlohmann::ordered_json summary = {
@@ -200,6 +299,8 @@ int run_simulate(const SimulateOptions& o) {
       summary["render"] = o.render;
     if (!o.picture.ply.empty())
       summary["ply"] = o.picture.ply;
+    if (!o.picture.html.empty())
+      summary["html"] = o.picture.html;
     std::cout << summary.dump() << '\n';
     std::cout.flush();
     return 0;

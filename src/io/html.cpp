@@ -410,7 +410,8 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
         for (GridPoint& v : points)
           v.z = 0.5;
       }
-      const bool drawn_line = points.size() >= 2 && (p.status.empty() || p.status == "ok");
+      const bool drawn_line = points.size() >= 2 && (p.kind != HtmlPathKind::plan ||
+                                                      p.status.empty() || p.status == "ok");
       if (drawn_line && (p.stage < 0 || p.stage == shown) &&
           (p.points_at_stage.empty() || p.points_at_stage[static_cast<std::size_t>(shown)] >= 2))
         ++summary.paths;

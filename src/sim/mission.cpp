@@ -220,6 +220,7 @@ MissionResult run_mission(const OccupancyGrid& truth, const std::optional<Occupa
   res.trajectory.push_back(robot);
   std::vector<CellUpdate> changes;
   std::size_t pending_changes = 0;  // bumper changes since the last replan
+  std::vector<CellUpdate> reported;  // what the step callback is told changed
   std::int64_t attempts = 0;
   while (true) {
     if (robot == options.goal) {
@@ -230,6 +231,8 @@ MissionResult run_mission(const OccupancyGrid& truth, const std::optional<Occupa
       res.status = MissionStatus::step_limit;
       break;
     }
+    if (on_step)
+      reported.assign(changes.begin(), changes.begin() + static_cast<std::ptrdiff_t>(pending_changes));
     changes.clear();
     sense(truth, map, robot, options.sensor_range_cells, changes);
     planner.update_cells(changes);  // cells are inside the grid: cannot fail
@@ -252,6 +255,8 @@ MissionResult run_mission(const OccupancyGrid& truth, const std::optional<Occupa
       rec.step = res.replans - 1;
       rec.position = robot;
       rec.changed = changes.size() + pending_changes;
+      reported.insert(reported.end(), changes.begin(), changes.end());
+      rec.changes = reported;
       rec.plan_status = plan.status;
       rec.replan_time_s = plan.stats.elapsed_s;
       rec.expansions = plan.stats.expansions;

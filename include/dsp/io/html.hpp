@@ -13,7 +13,8 @@
 //  - unknown: 3D maps, the unknown cells with a free face neighbour (the frontier the robot can
 //    see into); 2D maps, every unknown cell. Translucent grey.
 //  - free cells: not drawn.
-//  - paths: tubes through their points, start (sphere) and goal (cube) markers for grid paths.
+//  - paths: tubes through their points, start (sphere) and goal (cube) markers for grid paths
+//    (a failed plan: the markers only).
 // A layer with more cubes than its cap (HtmlOptions::max_*_cubes) is merged: blocks of b x b x b
 // cells (b = 2, 4, ... the smallest that fits, the same at every stage) are drawn as one cube,
 // occupied when any of its cells is occupied (then the surface rule applies to the blocks), a
@@ -73,7 +74,9 @@ struct HtmlPath {
   /// When not empty (one entry per stage): at stage k only the first points_at_stage[k] points
   /// are drawn (a track growing with a mission).
   std::vector<std::uint32_t> points_at_stage;
-  std::string status;  ///< "ok", "no_path", ...: shown in the legend when not empty
+  /// "ok", "no_path", ...: shown in the legend when not empty; a plan whose status is neither
+  /// empty nor "ok" is drawn as its start and goal markers only.
+  std::string status;
   double cost = std::numeric_limits<double>::quiet_NaN();      ///< shown when finite
   double length_m = std::numeric_limits<double>::quiet_NaN();  ///< shown when finite
 };

@@ -79,6 +79,8 @@ struct StepRecord {
   std::size_t step = 0;     ///< index of this replan, 0 for the first
   Cell position;            ///< the robot's cell (the plan's start)
   std::size_t changed = 0;  ///< cells changed since the previous replan (sensor and bumper)
+  /// Those changes: the bumper's after the previous replan, then the sensor's (changed.size()).
+  std::span<const CellUpdate> changes;
   Status plan_status = Status::ok;
   double replan_time_s = 0.0;  ///< PlanResult::stats.elapsed_s
   std::uint64_t expansions = 0;

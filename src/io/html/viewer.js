@@ -105,8 +105,8 @@
 
   const scene = new THREE.Scene();
   scene.background = new THREE.Color(0xe8ecf1);
-  scene.add(new THREE.HemisphereLight(0xffffff, 0x8a8f99, 2.0));
-  const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+  scene.add(new THREE.HemisphereLight(0xffffff, 0x6a6f7a, 1.25));
+  const sun = new THREE.DirectionalLight(0xffffff, 1.1);
   sun.position.set(-0.45, -0.7, 1.0);
   scene.add(sun);
   scene.add(sun.target);
@@ -335,7 +335,7 @@
 
   // ---- paths -----------------------------------------------------------------------------------
 
-  const radius = Math.max(0.18, diag / 450);
+  const radius = Math.max(0.18, diag / 300);
   const tube = new THREE.CylinderGeometry(1, 1, 1, 10, 1, true);
   const ball = new THREE.SphereGeometry(1, 14, 10);
   const cube = new THREE.BoxGeometry(1, 1, 1);
@@ -356,8 +356,9 @@
     return p.stage < 0 || p.stage === currentStage;
   }
 
+  // A plan that failed is drawn as its start and goal markers only.
   function drawsLine(p) {
-    return p.status === '' || p.status === 'ok';
+    return p.kind !== 'plan' || p.status === '' || p.status === 'ok';
   }
 
   function addTube(p, n, r, material) {
