@@ -50,6 +50,7 @@ dsp_add_test(dsp_io_tests "unit"
   io/scenario_test.cpp
   io/updates_test.cpp
   io/render_test.cpp
+  io/html_test.cpp
   io/fuzz_regression_test.cpp
 )
 # The simulated sensor and missions: dsp::sim (and dsp::io for shipped maps).
@@ -71,8 +72,10 @@ dsp_add_test(dsp_benchmark_data_tests "slow"
 
 if(DSP_BUILD_APP)
   dsp_add_test(dsp_cli_tests "integration" integration/cli_test.cpp integration/updates_cli_test.cpp integration/bad_input_test.cpp
-  integration/render_cli_test.cpp integration/simulate_cli_test.cpp integration/smooth_cli_test.cpp)
-  target_link_libraries(dsp_cli_tests PRIVATE nlohmann_json::nlohmann_json)
+  integration/render_cli_test.cpp integration/simulate_cli_test.cpp integration/smooth_cli_test.cpp
+  integration/html_cli_test.cpp integration/progress_cli_test.cpp)
+  # util: forkpty, the terminal of the progress line's test.
+  target_link_libraries(dsp_cli_tests PRIVATE nlohmann_json::nlohmann_json util)
   target_compile_definitions(dsp_cli_tests PRIVATE DSP_BINARY="$<TARGET_FILE:dsp>")
   add_dependencies(dsp_cli_tests dsp)
 endif()
@@ -86,6 +89,8 @@ target_compile_definitions(dsp_io_tests PRIVATE DSP_FUZZ_DIR="${PROJECT_SOURCE_D
 # The render tests decode the PNGs they write with libpng.
 find_package(PNG REQUIRED)
 target_link_libraries(dsp_io_tests PRIVATE PNG::PNG)
+# The HTML page's tests read its JSON data.
+target_link_libraries(dsp_io_tests PRIVATE nlohmann_json::nlohmann_json)
 
 # The Python package (tests/python, pytest under the bindings' interpreter, /usr/bin/python3 by
 # default): one CTest test per file, run on the module built in <build>/python.
@@ -136,4 +141,46 @@ if(DSP_ROS_FOUND AND DSP_BUILD_APP)
     set_tests_properties(ros_node.${_case} PROPERTIES LABELS "integration;ros" TIMEOUT 400
       ENVIRONMENT "DSP_CLI=$<TARGET_FILE:dsp>;DSP_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data")
   endforeach()
+endif()
+
+# The HTML page in a real browser (tests/browser/page_test.mjs): node's test runner drives Debian's
+# chromium, headless with WebGL in SwiftShader, through playwright-core (`npm ci` in
+# tests/browser). AUTO registers the tests when node, chromium and tests/browser/node_modules are
+# there and says why not otherwise; ON (CI) makes their absence an error; OFF skips them.
+set(DSP_BROWSER_TESTS AUTO CACHE STRING "The browser tests of the HTML page: AUTO, ON or OFF")
+if(DSP_BUILD_APP AND NOT DSP_BROWSER_TESTS STREQUAL "OFF")
+  find_program(DSP_NODE node)
+  find_program(DSP_CHROMIUM NAMES chromium chromium-browser)
+  set(_dsp_browser_missing)
+  if(NOT DSP_NODE)
+    list(APPEND _dsp_browser_missing "node (apt-get install nodejs npm)")
+  endif()
+  if(NOT DSP_CHROMIUM)
+    list(APPEND _dsp_browser_missing "chromium (apt-get install chromium)")
+  endif()
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/browser/node_modules/playwright-core/package.json)
+    list(APPEND _dsp_browser_missing "playwright-core (cd tests/browser && npm ci)")
+  endif()
+  if(_dsp_browser_missing)
+    list(JOIN _dsp_browser_missing ", " _dsp_browser_missing)
+    if(DSP_BROWSER_TESTS STREQUAL "ON")
+      message(FATAL_ERROR "DSP_BROWSER_TESTS=ON but missing: ${_dsp_browser_missing}")
+    endif()
+    message(STATUS "Browser tests skipped: missing ${_dsp_browser_missing}")
+  else()
+    add_test(NAME browser.page
+      COMMAND ${DSP_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/browser/page_test.mjs
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/browser)
+    # SwiftShader draws on the CPU: alone, so that the other tests do not slow it past its timeout.
+    set_tests_properties(browser.page PROPERTIES LABELS "integration;browser" TIMEOUT 1200
+      RUN_SERIAL TRUE
+      ENVIRONMENT "DSP_BINARY=$<TARGET_FILE:dsp>;DSP_TEST_DATA_DIR=${CMAKE_CURRENT_SOURCE_DIR}/data;DSP_EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples;DSP_CHROMIUM=${DSP_CHROMIUM};DSP_SCREENSHOT_DIR=${PROJECT_BINARY_DIR}/browser-screenshots")
+    # The three.js built into the page is the pinned npm package's file, byte for byte.
+    add_test(NAME browser.three_is_the_pinned_npm_file
+      COMMAND ${CMAKE_COMMAND} -E compare_files
+        ${PROJECT_SOURCE_DIR}/third_party/three/three.min.js
+        ${CMAKE_CURRENT_SOURCE_DIR}/browser/node_modules/three/build/three.min.js)
+    set_tests_properties(browser.three_is_the_pinned_npm_file PROPERTIES LABELS "unit;browser")
+    message(STATUS "Browser tests: tests/browser in ${DSP_CHROMIUM} (label browser)")
+  endif()
 endif()

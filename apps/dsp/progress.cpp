@@ -12,8 +12,7 @@ namespace dsp::cli {
 namespace {
 
 double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 std::string duration_text(double s) {
@@ -32,7 +31,9 @@ std::string duration_text(double s) {
 }  // namespace
 
 Progress::Progress(std::size_t total, std::string what)
-    : active_(::isatty(STDERR_FILENO) == 1), total_(total), what_(std::move(what)),
+    : active_(::isatty(STDERR_FILENO) == 1),
+      total_(total),
+      what_(std::move(what)),
       start_s_(now_s()) {}
 
 Progress::~Progress() {
@@ -49,12 +50,13 @@ void Progress::update(std::size_t done, std::size_t total) {
     return;
   last_s_ = t;
   const double elapsed = t - start_s_;
-  std::string line = "dsp: " + std::to_string(done) + " / " + std::to_string(total_) + " " +
-                     what_ + ", " + duration_text(elapsed) + " elapsed";
+  std::string line = "dsp: " + std::to_string(done) + " / " + std::to_string(total_) + " " + what_ +
+                     ", " + duration_text(elapsed) + " elapsed";
   if (done > 0 && total_ > done)
-    line += ", about " + duration_text(elapsed / static_cast<double>(done) *
-                                       static_cast<double>(total_ - done)) +
-            " left";
+    line +=
+        ", about " +
+        duration_text(elapsed / static_cast<double>(done) * static_cast<double>(total_ - done)) +
+        " left";
   // \r back to the line's start; \033[K erases what a longer line left.
   std::fprintf(stderr, "\r%s\033[K", line.c_str());
   std::fflush(stderr);

@@ -178,8 +178,7 @@ int run_render(const RenderCliOptions& o) {
   if (has_start) {
     if (staged && !o.picture.html.empty())
       first_map = map;
-    install_map(planner, std::move(map), params, o.map, o.memory,
-                first_map ? geo.cell_count() : 0);
+    install_map(planner, std::move(map), params, o.map, o.memory, first_map ? geo.cell_count() : 0);
     grid = &planner.grid();
     const std::string label =
         "plan " + cell_text(start, three_d) + " -> " + cell_text(goal, three_d);

@@ -194,7 +194,8 @@ int run_simulate(const SimulateOptions& o) {
     // At most kMaxStages stages of consecutive replans; each shows the cells its replans changed,
     // the robot's track so far and the last of its plans.
     constexpr std::size_t kMaxStages = 200;
-    const std::size_t group = std::max<std::size_t>(1, (steps.size() + kMaxStages - 1) / kMaxStages);
+    const std::size_t group =
+        std::max<std::size_t>(1, (steps.size() + kMaxStages - 1) / kMaxStages);
     std::vector<dsp::io::HtmlStage> stages;
     dsp::io::HtmlPath track;
     track.cells = r.trajectory;
@@ -205,12 +206,11 @@ int run_simulate(const SimulateOptions& o) {
     for (std::size_t first = 0; first < steps.size(); first += group) {
       const std::size_t stop = std::min(steps.size(), first + group);
       dsp::io::HtmlStage stage;
-      stage.label = stop - first == 1 ? "replan " + std::to_string(first)
-                                     : "replans " + std::to_string(first) + " to " +
-                                           std::to_string(stop - 1);
+      stage.label = stop - first == 1
+                        ? "replan " + std::to_string(first)
+                        : "replans " + std::to_string(first) + " to " + std::to_string(stop - 1);
       for (std::size_t k = first; k < stop; ++k)
-        stage.changes.insert(stage.changes.end(), steps[k].changes.begin(),
-                             steps[k].changes.end());
+        stage.changes.insert(stage.changes.end(), steps[k].changes.begin(), steps[k].changes.end());
       const Step& last = steps[stop - 1];
       dsp::io::HtmlPath plan;
       plan.cells = last.plan.empty() ? std::vector<Cell>{last_position, mission.goal} : last.plan;
@@ -251,12 +251,11 @@ int run_simulate(const SimulateOptions& o) {
     const OccupancyGrid first_map = prior ? *prior : OccupancyGrid(geo, CellState::unknown);
     std::ostringstream note;
     note << "mission " << cell_text(mission.start, three_d) << " -> "
-         << cell_text(mission.goal, three_d) << ": " << to_string(r.status) << " after "
-         << r.steps << " steps, " << r.replans << " replans, " << r.collisions
-         << " collisions; baseline " << to_string(r.baseline) << ", sensor range "
-         << mission.sensor_range_cells << " cells";
-    const std::string page = write_page(first_map, stages, page_paths, o.picture, o.truth,
-                                        r.params, {note.str()});
+         << cell_text(mission.goal, three_d) << ": " << to_string(r.status) << " after " << r.steps
+         << " steps, " << r.replans << " replans, " << r.collisions << " collisions; baseline "
+         << to_string(r.baseline) << ", sensor range " << mission.sensor_range_cells << " cells";
+    const std::string page =
+        write_page(first_map, stages, page_paths, o.picture, o.truth, r.params, {note.str()});
     pictures += (pictures.empty() ? "" : "; ") + page;
   }
   if (json) {

@@ -11,8 +11,8 @@
 #include <cstring>
 #include <map>
 #include <new>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -208,8 +208,8 @@ std::string layer_note(LayerKind k, bool three_d, std::size_t full, const BlockL
   if (layer.block() > 1) {
     const std::string b = std::to_string(layer.block());
     s += "; merged into " + b + (three_d ? " x " + b + " x " + b : " x " + b) +
-         "-cell blocks to stay under " + with_commas(cap) + " cubes: " +
-         with_commas(layer.count()) + " cubes";
+         "-cell blocks to stay under " + with_commas(cap) +
+         " cubes: " + with_commas(layer.count()) + " cubes";
   }
   return s;
 }
@@ -411,7 +411,7 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
           v.z = 0.5;
       }
       const bool drawn_line = points.size() >= 2 && (p.kind != HtmlPathKind::plan ||
-                                                      p.status.empty() || p.status == "ok");
+                                                     p.status.empty() || p.status == "ok");
       if (drawn_line && (p.stage < 0 || p.stage == shown) &&
           (p.points_at_stage.empty() || p.points_at_stage[static_cast<std::size_t>(shown)] >= 2))
         ++summary.paths;
@@ -513,8 +513,8 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
   if (!ok) {
     std::remove(path.c_str());
     return R::failure(detail::file_error(
-        path, std::string("cannot write the page: ") +
-                  (err != 0 ? std::strerror(err) : "write error")));
+        path,
+        std::string("cannot write the page: ") + (err != 0 ? std::strerror(err) : "write error")));
   }
   summary.bytes = page.size();
   return summary;

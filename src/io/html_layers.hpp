@@ -54,8 +54,8 @@ class BlockLayer {
   [[nodiscard]] std::size_t index(std::int32_t x, std::int32_t y, std::int32_t z) const {
     return static_cast<std::size_t>(x) +
            static_cast<std::size_t>(nx_) *
-               (static_cast<std::size_t>(y) + static_cast<std::size_t>(ny_) *
-                                                  static_cast<std::size_t>(z));
+               (static_cast<std::size_t>(y) +
+                static_cast<std::size_t>(ny_) * static_cast<std::size_t>(z));
   }
 
   LayerKind kind_;

@@ -219,7 +219,7 @@ MissionResult run_mission(const OccupancyGrid& truth, const std::optional<Occupa
   Cell robot = options.start;
   res.trajectory.push_back(robot);
   std::vector<CellUpdate> changes;
-  std::size_t pending_changes = 0;  // bumper changes since the last replan
+  std::size_t pending_changes = 0;   // bumper changes since the last replan
   std::vector<CellUpdate> reported;  // what the step callback is told changed
   std::int64_t attempts = 0;
   while (true) {
@@ -232,7 +232,8 @@ MissionResult run_mission(const OccupancyGrid& truth, const std::optional<Occupa
       break;
     }
     if (on_step)
-      reported.assign(changes.begin(), changes.begin() + static_cast<std::ptrdiff_t>(pending_changes));
+      reported.assign(changes.begin(),
+                      changes.begin() + static_cast<std::ptrdiff_t>(pending_changes));
     changes.clear();
     sense(truth, map, robot, options.sensor_range_cells, changes);
     planner.update_cells(changes);  // cells are inside the grid: cannot fail

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
@@ -210,6 +211,34 @@ TEST(BadInput, Pictures) {
   };
   for (const Row& row : rows)
     expect_bad_argument(row);
+}
+
+TEST(BadInput, HtmlPages) {
+  Scratch dir;
+  const std::string r = "render --map " + kArena + " --start 1,11 --goal 4,12";
+  const std::string updates = dir.write("u.txt", "20 18 occupied\n---\n20 18 free\n");
+  const std::string staged = dir.write(
+      "p.jsonl", "{\"query\":0,\"stage\":5,\"status\":\"ok\",\"cells\":[[1,11],[2,11]]}\n");
+  const std::string bad_stage =
+      dir.write("q.jsonl", "{\"stage\":-1,\"status\":\"ok\",\"cells\":[[1,11],[2,11]]}\n");
+  const std::vector<Row> rows = {
+      {"B29", r + " --html " + dir.path("no/such/dir/a.html"), "a.html: cannot open for writing"},
+      {"B29",
+       "simulate --truth " + kTunnel + " --start 10,4 --goal 50,4 --html " +
+           dir.path("no/such/dir/t.html"),
+       "t.html: cannot open for writing"},
+      {"B30", r + " --out " + dir.path("a.png") + " --updates " + updates, "give --html"},
+      {"B30", r + " --html " + dir.path("b.html") + " --updates " + updates + " --paths " + staged,
+       "a path of stage 5"},
+      {"B30", "render --map " + kArena + " --html " + dir.path("c.html") + " --paths " + bad_stage,
+       "\"stage\" is not an integer"},
+      {"B30", r + " --html " + dir.path("d.html") + " --updates " + dir.path("missing.txt"),
+       "missing.txt"},
+  };
+  for (const Row& row : rows)
+    expect_bad_argument(row);
+  for (const char* f : {"no/such/dir/a.html", "b.html", "c.html", "d.html"})
+    EXPECT_FALSE(std::filesystem::exists(dir.path(f))) << f;
 }
 
 }  // namespace

@@ -140,25 +140,64 @@
     camera.updateMatrixWorld();
   }
 
-  // Zoom so that the map's box fills the window in the current direction.
+  // What the first view looks at: the box of the occupied cubes and the paths (the whole map when
+  // it has neither), in page coordinates.
+  const content = { lo: new THREE.Vector3(0, 0, 0), hi: new THREE.Vector3(sx, sy, threeD ? sz : 1) };
+  function measureContent() {
+    const lo = new THREE.Vector3(Infinity, Infinity, Infinity);
+    const hi = new THREE.Vector3(-Infinity, -Infinity, -Infinity);
+    const info = data.layers.occupied;
+    const [nx, ny] = info.dims;
+    const b = info.block;
+    const bz = threeD ? b : 1;
+    for (const index of state.occupied.keys()) {
+      const i = index % nx;
+      const j = Math.floor(index / nx) % ny;
+      const k = Math.floor(index / (nx * ny));
+      const y0 = flipY(j * b);
+      const y1 = flipY(Math.min(sy, (j + 1) * b));
+      lo.min(new THREE.Vector3(i * b, Math.min(y0, y1), k * bz));
+      hi.max(new THREE.Vector3(Math.min(sx, (i + 1) * b), Math.max(y0, y1), threeD ? Math.min(sz, (k + 1) * bz) : 1));
+    }
+    for (const p of paths) {
+      if (!shownAtStage(p)) continue;
+      for (let i = 0; i < pointsShown(p); ++i) {
+        const v = pointAt(p.xyz, i);
+        lo.min(v);
+        hi.max(v);
+      }
+    }
+    if (lo.x <= hi.x) {
+      content.lo.copy(lo);
+      content.hi.copy(hi);
+    }
+    // Paths as thick as a small share of what is looked at, with room around them.
+    radius = Math.max(0.15, Math.min(diag / 300, content.lo.distanceTo(content.hi) / 160));
+    content.lo.subScalar(radius * 3);
+    content.hi.addScalar(radius * 3);
+  }
+
+  // Zoom so that the content's box fills the window (less the panels' margins) in the current
+  // direction.
   function fit() {
+    const middle = content.lo.clone().add(content.hi).multiplyScalar(0.5);
     view.zoom = 1;
-    view.target.copy(centre);
+    view.target.copy(middle);
     place();
     const right = new THREE.Vector3().setFromMatrixColumn(camera.matrixWorld, 0);
     const up = new THREE.Vector3().setFromMatrixColumn(camera.matrixWorld, 1);
     let maxRight = 1e-6;
     let maxUp = 1e-6;
-    for (const x of [0, sx]) {
-      for (const y of [0, sy]) {
-        for (const z of threeD ? [0, sz] : [0, 1]) {
-          const d = new THREE.Vector3(x, y, z).sub(centre);
+    for (const x of [content.lo.x, content.hi.x]) {
+      for (const y of [content.lo.y, content.hi.y]) {
+        for (const z of [content.lo.z, content.hi.z]) {
+          const d = new THREE.Vector3(x, y, z).sub(middle);
           maxRight = Math.max(maxRight, Math.abs(d.dot(right)));
           maxUp = Math.max(maxUp, Math.abs(d.dot(up)));
         }
       }
     }
-    view.zoom = 0.92 * Math.min(camera.right / maxRight, camera.top / maxUp);
+    view.zoom = 0.85 * Math.min(camera.right / maxRight, camera.top / maxUp);
     place();
   }
 
@@ -335,7 +374,7 @@
 
   // ---- paths -----------------------------------------------------------------------------------
 
-  const radius = Math.max(0.18, diag / 300);
+  let radius = Math.max(0.15, diag / 300);  // of path tubes, cells; set by measureContent()
   const tube = new THREE.CylinderGeometry(1, 1, 1, 10, 1, true);
   const ball = new THREE.SphereGeometry(1, 14, 10);
   const cube = new THREE.BoxGeometry(1, 1, 1);
@@ -581,6 +620,9 @@
   for (const name of Object.keys(controls)) {
     controls[name].addEventListener('change', () => refresh([name]));
   }
+  $('dsp-toggle-panels').addEventListener('change', (e) => {
+    for (const id of ['dsp-info', 'dsp-legend']) $(id).style.display = e.target.checked ? '' : 'none';
+  });
   $('dsp-reset').addEventListener('click', () => setView('reset'));
   $('dsp-top').addEventListener('click', () => setView('top'));
   $('dsp-side').addEventListener('click', () => setView('side'));
@@ -661,6 +703,8 @@
     requestRender();
   });
 
+  stateAt(data.initial_stage);
+  measureContent();
   setView('reset');
   setStage(data.initial_stage);
 })();
