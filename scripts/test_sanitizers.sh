@@ -12,7 +12,7 @@ flags="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-po
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
   -DCMAKE_SHARED_LINKER_FLAGS="$flags" -DDSP_BUILD_BENCH=OFF -DDSP_INSTALL=OFF \
-  -DDSP_BUILD_PYTHON=OFF -DDSP_BUILD_ROS_PACKAGES=OFF
+  -DDSP_BUILD_PYTHON=OFF -DDSP_BUILD_ROS_PACKAGES=OFF -DDSP_BROWSER_TESTS=OFF
 cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
