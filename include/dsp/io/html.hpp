@@ -6,8 +6,8 @@
 // units; the scale bar converts with the map's resolution):
 //  - occupied: 3D maps, the occupied cells with at least one of their 6 face neighbours not
 //    occupied (or outside the grid), the only ones that can be seen from outside; 2D maps, every
-//    occupied cell. Cubes coloured by height (height_colour(z / (size_z - 1)), as the PNG and the
-//    PLY).
+//    occupied cell. Cubes coloured by height on the PNG's and PLY's ramp (height_colour), which
+//    the page spans over the heights of the occupied cubes.
 //  - risk: the free cells whose risk cost C_r is positive, translucent, coloured by
 //    t = C_r / (C_u / 2) on the PNG's risk ramp (cell_colour); hidden by default on 3D maps.
 //  - unknown: 3D maps, the unknown cells with a free face neighbour (the frontier the robot can

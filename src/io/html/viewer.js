@@ -143,6 +143,8 @@
   // What the first view looks at: the box of the occupied cubes and the paths (the whole map when
   // it has neither), in page coordinates.
   const content = { lo: new THREE.Vector3(0, 0, 0), hi: new THREE.Vector3(sx, sy, threeD ? sz : 1) };
+  // The height ramp spans the occupied cubes' heights (measureContent), not the whole map's.
+  const heights = { lo: 0, hi: threeD ? sz : 1 };
   function measureContent() {
     const lo = new THREE.Vector3(Infinity, Infinity, Infinity);
     const hi = new THREE.Vector3(-Infinity, -Infinity, -Infinity);
@@ -158,6 +160,10 @@
       const y1 = flipY(Math.min(sy, (j + 1) * b));
       lo.min(new THREE.Vector3(i * b, Math.min(y0, y1), k * bz));
       hi.max(new THREE.Vector3(Math.min(sx, (i + 1) * b), Math.max(y0, y1), threeD ? Math.min(sz, (k + 1) * bz) : 1));
+    }
+    if (lo.x <= hi.x) {
+      heights.lo = lo.z;
+      heights.hi = Math.max(lo.z + 1, hi.z);
     }
     for (const p of paths) {
       if (!shownAtStage(p)) continue;
@@ -316,7 +322,7 @@
         const ez = threeD ? Math.min(b, sz - z0) : name === 'occupied' ? 1 : name === 'risk' ? 0.12 : 0.06;
         let c;
         if (name === 'occupied') {
-          c = threeD ? heightRgb((Math.min(z0 + (b - 1) / 2, sz - 1)) / Math.max(1, sz - 1)) : C.occupied_2d;
+          c = threeD ? heightRgb((z0 + ez / 2 - heights.lo) / (heights.hi - heights.lo)) : C.occupied_2d;
         } else if (name === 'risk') {
           c = riskRgb(value / 255);
         } else {
@@ -524,7 +530,7 @@
     const oz = data.origin[2];
     if (threeD) {
       legendRow(legend, ramp([C.height_low, C.height_high]), 'occupied, by height',
-                `z ${metres(0 + oz / res)} (dark) to ${metres(sz + oz / res)} (light)`);
+                `z ${metres(heights.lo + oz / res)} (dark) to ${metres(heights.hi + oz / res)} (light)`);
     } else {
       legendRow(legend, swatch(C.occupied_2d), 'occupied');
     }
