@@ -149,10 +149,10 @@ endif()
 # there and says why not otherwise; ON (CI) makes their absence an error; OFF skips them.
 set(DSP_BROWSER_TESTS AUTO CACHE STRING "The browser tests of the HTML page: AUTO, ON or OFF")
 if(DSP_BUILD_APP AND NOT DSP_BROWSER_TESTS STREQUAL "OFF")
-  find_program(DSP_NODE node)
+  find_program(DSP_NODEJS node)
   find_program(DSP_CHROMIUM NAMES chromium chromium-browser)
   set(_dsp_browser_missing)
-  if(NOT DSP_NODE)
+  if(NOT DSP_NODEJS)
     list(APPEND _dsp_browser_missing "node (apt-get install nodejs npm)")
   endif()
   if(NOT DSP_CHROMIUM)
@@ -169,7 +169,7 @@ if(DSP_BUILD_APP AND NOT DSP_BROWSER_TESTS STREQUAL "OFF")
     message(STATUS "Browser tests skipped: missing ${_dsp_browser_missing}")
   else()
     add_test(NAME browser.page
-      COMMAND ${DSP_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/browser/page_test.mjs
+      COMMAND ${DSP_NODEJS} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/browser/page_test.mjs
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/browser)
     # SwiftShader draws on the CPU: alone, so that the other tests do not slow it past its timeout.
     set_tests_properties(browser.page PROPERTIES LABELS "integration;browser" TIMEOUT 1200

@@ -28,7 +28,9 @@ void add_picture_options(CLI::App& app, PictureOptions& o) {
   app.add_option("--scale", o.scale,
                  "Pixels per cell; 0: automatic (longer side up to 1600 px, at least 1 px/cell)")
       ->capture_default_str();
-  app.add_flag("--no-risk", o.no_risk, "Do not colour cells by their risk cost (2D maps)");
+  app.add_flag(
+      "--no-risk", o.no_risk,
+      "Do not colour cells by their risk cost (2D PNGs); no risk layer on the --html page");
   app.add_option("--y-axis", o.y_axis,
                  "auto (up for .yaml/.yml/.bt/.ot maps, down otherwise), up (y = 0 at the "
                  "bottom) or down (y = 0 at the top)")
