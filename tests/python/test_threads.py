@@ -12,11 +12,10 @@ N = 900
 
 
 def flood_planner() -> dsp.Planner:
-    # The start is walled in: the search, from the goal, expands every cell it can reach before it
-    # says no_path.
+    # A wall cuts the map in two: the planner's searches, from the goal and from the start, each
+    # expand the cells of their half before one of them says no_path.
     states = np.zeros((N, N), dtype=np.uint8)
-    states[N - 5 : N, N - 5] = dsp.OCCUPIED
-    states[N - 5, N - 5 : N] = dsp.OCCUPIED
+    states[:, 2 * N // 3] = dsp.OCCUPIED
     return dsp.Planner(dsp.Grid(states))
 
 
