@@ -68,6 +68,9 @@ void CostLayer::make_moves() {
   auto hood_index = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
     return (x + 1) + 3 * (y + 1) + 9 * (z + pad_z_);
   };
+  // The box has at least one cell of padding on each side, so px, py >= 3.
+  div_px_ = FastDivisor(static_cast<std::uint32_t>(px_));
+  div_py_ = FastDivisor(static_cast<std::uint32_t>(py_));
   hood_offsets_.clear();
   for (std::int32_t dz = -pad_z_; dz <= pad_z_; ++dz) {
     for (std::int32_t dy = -1; dy <= 1; ++dy) {

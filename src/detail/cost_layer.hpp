@@ -70,6 +70,23 @@ struct Relayout {
   }
 };
 
+/// Division of 32-bit numerators by a fixed divisor d >= 2, as a multiplication by
+/// ceil(2^64 / d) keeping the high 64 bits of the 128-bit product: exact for every 32-bit
+/// numerator (Lemire, Kaser and Kurz 2019, "Faster remainder by direct computation", theorem 1
+/// with N = 32, F = 64).
+class FastDivisor {
+ public:
+  FastDivisor() = default;
+  explicit FastDivisor(std::uint32_t d) : m_(~std::uint64_t{0} / d + 1) {}
+  [[nodiscard]] std::uint32_t operator()(std::uint32_t n) const {
+    __extension__ using Wide = unsigned __int128;
+    return static_cast<std::uint32_t>((static_cast<Wide>(m_) * n) >> 64);
+  }
+
+ private:
+  std::uint64_t m_ = 0;
+};
+
 class CostLayer {
  public:
   static constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -94,14 +111,15 @@ class CostLayer {
         (c.x + ox_) + static_cast<std::int64_t>(px_) *
                           ((c.y + oy_) + static_cast<std::int64_t>(py_) * (c.z + oz_)));
   }
-  /// The padded coordinates of v.
+  /// The padded coordinates of v. Divisions by px and py as multiplications (FastDivisor): the
+  /// search decodes every vertex it expands, and two hardware divisions were a tenth of a 2D
+  /// expansion's time.
   void decode(std::uint32_t v, std::int32_t& x, std::int32_t& y, std::int32_t& z) const {
-    const auto upx = static_cast<std::uint32_t>(px_);
-    const auto upy = static_cast<std::uint32_t>(py_);
-    x = static_cast<std::int32_t>(v % upx);
-    const std::uint32_t t = v / upx;
-    y = static_cast<std::int32_t>(t % upy);
-    z = static_cast<std::int32_t>(t / upy);
+    const std::uint32_t t = div_px_(v);
+    const std::uint32_t w = div_py_(t);
+    x = static_cast<std::int32_t>(v - t * static_cast<std::uint32_t>(px_));
+    y = static_cast<std::int32_t>(t - w * static_cast<std::uint32_t>(py_));
+    z = static_cast<std::int32_t>(w);
   }
   [[nodiscard]] Cell cell_of(std::uint32_t v) const {
     std::int32_t x, y, z;
@@ -218,6 +236,7 @@ class CostLayer {
 
   CostParams params_;
   std::int32_t px_ = 0, py_ = 0, pz_ = 0;              // sizes of the padded box
+  FastDivisor div_px_, div_py_;                        // by px_ and py_ (decode)
   std::int32_t ox_ = 1, oy_ = 1, oz_ = 0;              // padded coordinates of cell (0, 0, 0)
   std::int32_t size_x_ = 0, size_y_ = 0, size_z_ = 0;  // the window (the grid's sizes)
   std::int32_t pad_z_ = 0;                             // 1 in 3D, 0 in 2D

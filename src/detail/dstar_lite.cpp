@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace dsp::detail {
 
@@ -28,10 +29,17 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
   const std::uint64_t crossing_next = options.crossing_trigger;  // expansions before building it
   const std::uint32_t start_v = h_.start_v();
   const std::vector<Move>& moves = layer.moves();
+  // The start's key, recomputed only when the start's values change (h, k_m and the forward
+  // bound are fixed within a run, but for the crossing bound's construction, which resets it).
+  Values ks_of{std::numeric_limits<double>::quiet_NaN(), 0.0};  // NaN: not computed yet
+  Key ks;
   while (!search_.empty()) {
     const Key top = search_.top_key();
     const Values sv = search_.values(start_v);
-    const Key ks = calculate_key_at(layer, sv, h_.start_x(), h_.start_y(), h_.start_z());
+    if (!(sv.g == ks_of.g && sv.rhs == ks_of.rhs)) {
+      ks = calculate_key_at(layer, sv, h_.start_x(), h_.start_y(), h_.start_z());
+      ks_of = sv;
+    }
     const bool below = expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1))
                                    : search_.before(top, ks);
     if (!below && sv.rhs == sv.g)
@@ -45,9 +53,10 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
     if (!h_.crossing_tried() && run_expansions_ >= crossing_next) {
       stats_.crossing_visits +=
           h_.build_crossing(layer, goal_v_, options.use_crossing, options.search_memory_limit);
+      ks_of.g = std::numeric_limits<double>::quiet_NaN();  // h changed
     }
     const std::uint32_t u = search_.top();
-    const Values ux = search_.values(u);
+    const Values ux = search_.top_values();
     std::int32_t ux_, uy_, uz_;
     layer.decode(u, ux_, uy_, uz_);
     const Key k_new = calculate_key_at(layer, ux, ux_, uy_, uz_);

@@ -226,6 +226,8 @@ class SearchState {
   [[nodiscard]] std::size_t size() const { return heap_.size(); }
   [[nodiscard]] Key top_key() const { return heap_.empty() ? Key{} : heap_.front().key; }
   [[nodiscard]] std::uint32_t top() const { return heap_.front().vertex; }
+  /// values(top()), read from its queue entry.
+  [[nodiscard]] Values top_values() const { return Values{heap_.front().g, heap_.front().rhs}; }
 
   /// This state moved to a new numbering of n vertices: every touched vertex v becomes map(v)
   /// when keep(v), with its values, key and heap position; the others are dropped (a dropped
