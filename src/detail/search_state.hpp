@@ -12,8 +12,13 @@
 // g = rhs = infinity and is not queued. Pages come from chunks that never move, and clear() keeps
 // the chunks for the next search.
 //
-// The queue is a binary min-heap of (key, g, rhs, vertex) entries, each vertex's slot holding its
-// heap position, so that update and remove are O(log n).
+// The queue is a 4-ary min-heap, each vertex's slot holding its heap position, so that update and
+// remove are O(log n). Its entries are split in two arrays by heap position: the keys, which the
+// sifts compare (16 bytes: a node's four children span one or two cache lines), and the items
+// (g, rhs and the vertex), which only the entries moved and the vertices read touch. A 4-ary heap
+// is half as deep as a binary one, so a pop moves half as many entries (each move also rewrites
+// the moved vertex's slot, a cache miss on a large queue); in a flood the sifts were most of the
+// search state's cache misses.
 //
 // Order: the coarse k1 first (coarse_k1), then the tie key (tie_key).
 #pragma once
@@ -99,8 +104,9 @@ class SearchState {
 
   /// Room for vertices 0..n-1, all untouched; releases every page.
   void reset(std::size_t n) {
-    heap_.clear();
-    heap_.shrink_to_fit();
+    clear_queue();
+    keys_.shrink_to_fit();
+    items_.shrink_to_fit();
     table_.assign((n + kPageSize - 1) >> kPageBits, nullptr);
     used_.clear();
     used_.shrink_to_fit();
@@ -113,7 +119,8 @@ class SearchState {
   /// eighth of a byte per vertex) is kept.
   void release_pages() {
     clear();
-    heap_.shrink_to_fit();
+    keys_.shrink_to_fit();
+    items_.shrink_to_fit();
     used_.shrink_to_fit();
     chunks_.clear();
     chunk_bytes_ = 0;
@@ -121,7 +128,7 @@ class SearchState {
   /// Every vertex back to untouched and the queue emptied, in time proportional to the pages in
   /// use; the pages stay allocated for the next search.
   void clear() {
-    heap_.clear();
+    clear_queue();
     for (const std::uint32_t t : used_)
       table_[t] = nullptr;
     used_.clear();
@@ -133,7 +140,7 @@ class SearchState {
   [[nodiscard]] Values values(std::uint32_t v) const {
     const std::uint64_t s = slot(v);
     if (is_position(s)) {
-      const Entry& e = heap_[position(s)];
+      const Item& e = items_[position(s)];
       return Values{e.g, e.rhs};
     }
     const double g = std::bit_cast<double>(s);
@@ -141,7 +148,7 @@ class SearchState {
   }
   [[nodiscard]] double g(std::uint32_t v) const {
     const std::uint64_t s = slot(v);
-    return is_position(s) ? heap_[position(s)].g : std::bit_cast<double>(s);
+    return is_position(s) ? items_[position(s)].g : std::bit_cast<double>(s);
   }
   [[nodiscard]] bool queued(std::uint32_t v) const { return is_position(slot(v)); }
   /// g of a consistent vertex, +infinity for a queued or untouched one: in a search from scratch
@@ -153,8 +160,9 @@ class SearchState {
   }
   /// Frees the queue, keeping every vertex's slot: only closed_g() may read the state after it.
   void release_queue() {
-    heap_.clear();
-    heap_.shrink_to_fit();
+    clear_queue();
+    keys_.shrink_to_fit();
+    items_.shrink_to_fit();
   }
 
   // ---- writing (UpdateVertex's two outcomes) ----
@@ -175,26 +183,24 @@ class SearchState {
     std::uint64_t& s = at(v);
     if (is_position(s)) {
       const std::size_t i = position(s);
-      Entry& e = heap_[i];
-      e.g = x.g;
-      e.rhs = x.rhs;
-      const Key old = e.key;
-      e.key = k;
-      if (before(k, old)) {
-        sift_up(i);
+      const Item e{x.g, x.rhs, v};
+      if (before(k, keys_[i])) {
+        sift_up(i, k, e);
       } else {
-        sift_down(i);
+        sift_down(i, k, e);
       }
     } else {
-      heap_.push_back(Entry{k, x.g, x.rhs, v});
-      s = tag(heap_.size() - 1);
-      sift_up(heap_.size() - 1);
+      const std::size_t i = keys_.size();
+      const Item e{x.g, x.rhs, v};
+      keys_.push_back(k);
+      items_.push_back(e);
+      sift_up(i, k, e);
     }
   }
   /// New g and rhs of a queued vertex, its key kept (a later set_queued or set_consistent fixes
   /// the key). Precondition: queued(v).
   void set_values(std::uint32_t v, const Values& x) {
-    Entry& e = heap_[position(slot(v))];
+    Item& e = items_[position(slot(v))];
     e.g = x.g;
     e.rhs = x.rhs;
   }
@@ -207,27 +213,25 @@ class SearchState {
   void set_memory_limit(std::size_t bytes) { memory_limit_ = bytes; }
   [[nodiscard]] std::size_t memory_bytes() const {
     return table_.capacity() * sizeof(std::uint64_t*) + used_.capacity() * sizeof(std::uint32_t) +
-           chunk_bytes_ + heap_.capacity() * sizeof(Entry);
+           chunk_bytes_ + keys_.capacity() * sizeof(Key) + items_.capacity() * sizeof(Item);
   }
 
   // ---- the queue ----
   /// a comes before b in the queue's order.
-  [[nodiscard]] bool before(const Key& a, const Key& b) const {
-    if (a.k1 != b.k1)
-      return a.k1 < b.k1;
-    return a.k2 < b.k2;
+  [[nodiscard]] static bool before(const Key& a, const Key& b) {
+    return a.k1 < b.k1 || (a.k1 == b.k1 && a.k2 < b.k2);
   }
   /// Vertex slots held (64 per allocated page): at least the number of touched vertices, hence
   /// of the vertices any search since clear() has expanded.
   /// The number of vertices this state has room for (reset()'s n, rounded up to a page).
   [[nodiscard]] std::size_t capacity() const { return table_.size() << kPageBits; }
   [[nodiscard]] std::size_t slots() const { return used_.size() * std::size_t{kPageSize}; }
-  [[nodiscard]] bool empty() const { return heap_.empty(); }
-  [[nodiscard]] std::size_t size() const { return heap_.size(); }
-  [[nodiscard]] Key top_key() const { return heap_.empty() ? Key{} : heap_.front().key; }
-  [[nodiscard]] std::uint32_t top() const { return heap_.front().vertex; }
+  [[nodiscard]] bool empty() const { return keys_.empty(); }
+  [[nodiscard]] std::size_t size() const { return keys_.size(); }
+  [[nodiscard]] Key top_key() const { return keys_.empty() ? Key{} : keys_.front(); }
+  [[nodiscard]] std::uint32_t top() const { return items_.front().vertex; }
   /// values(top()), read from its queue entry.
-  [[nodiscard]] Values top_values() const { return Values{heap_.front().g, heap_.front().rhs}; }
+  [[nodiscard]] Values top_values() const { return Values{items_.front().g, items_.front().rhs}; }
 
   /// This state moved to a new numbering of n vertices: every touched vertex v becomes map(v)
   /// when keep(v), with its values, key and heap position; the others are dropped (a dropped
@@ -244,20 +248,22 @@ class SearchState {
           out.at(map(v)) = page[i];  // a heap position stays valid: the heap keeps its order
       }
     }
-    out.heap_ = heap_;
-    for (Entry& e : out.heap_)
+    out.keys_ = keys_;
+    out.items_ = items_;
+    for (Item& e : out.items_)
       e.vertex = map(e.vertex);
     out.memory_limit_ = memory_limit_;
     return out;
   }
 
  private:
-  struct Entry {
-    Key key;
+  /// A queue entry but its key.
+  struct Item {
     double g;
     double rhs;
     std::uint32_t vertex;
   };
+  static constexpr std::size_t kArity = 4;
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   static constexpr std::uint64_t kUntouched = 0x7FF0000000000000u;  // +infinity
   /// The high half of a slot holding a heap position: a negative quiet NaN.
@@ -315,55 +321,67 @@ class SearchState {
       table_[t] = page;
       std::copy_n(other.table_[t], kPageSize, page);
     }
-    heap_ = other.heap_;
+    keys_ = other.keys_;
+    items_ = other.items_;
     memory_limit_ = other.memory_limit_;
   }
 
+  void clear_queue() {
+    keys_.clear();
+    items_.clear();
+  }
   void remove_at(std::size_t i) {
-    const std::size_t last = heap_.size() - 1;
+    const std::size_t last = keys_.size() - 1;
     if (i != last) {
-      heap_[i] = heap_[last];
-      slot_ref(heap_[i].vertex) = tag(i);
-      heap_.pop_back();
-      if (i > 0 && before(heap_[i].key, heap_[(i - 1) / 2].key)) {
-        sift_up(i);
+      const Key k = keys_[last];
+      const Item e = items_[last];
+      keys_.pop_back();
+      items_.pop_back();
+      if (i > 0 && before(k, keys_[(i - 1) / kArity])) {
+        sift_up(i, k, e);
       } else {
-        sift_down(i);
+        sift_down(i, k, e);
       }
     } else {
-      heap_.pop_back();
+      keys_.pop_back();
+      items_.pop_back();
     }
   }
-  void place(std::size_t i, const Entry& e) {
-    heap_[i] = e;
+  void place(std::size_t i, const Key& k, const Item& e) {
+    keys_[i] = k;
+    items_[i] = e;
     slot_ref(e.vertex) = tag(i);
   }
-  void sift_up(std::size_t i) {
-    const Entry e = heap_[i];
+  /// Places the entry (k, e) at position i or above it.
+  void sift_up(std::size_t i, const Key& k, const Item& e) {
     while (i > 0) {
-      const std::size_t parent = (i - 1) / 2;
-      if (!before(e.key, heap_[parent].key))
+      const std::size_t parent = (i - 1) / kArity;
+      if (!before(k, keys_[parent]))
         break;
-      place(i, heap_[parent]);
+      place(i, keys_[parent], items_[parent]);
       i = parent;
     }
-    place(i, e);
+    place(i, k, e);
   }
-  void sift_down(std::size_t i) {
-    const Entry e = heap_[i];
-    const std::size_t n = heap_.size();
+  /// Places the entry (k, e) at position i or below it. Among equal children the first wins.
+  void sift_down(std::size_t i, const Key& k, const Item& e) {
+    const std::size_t n = keys_.size();
     while (true) {
-      std::size_t child = 2 * i + 1;
-      if (child >= n)
+      const std::size_t first = kArity * i + 1;
+      if (first >= n)
         break;
-      if (child + 1 < n && before(heap_[child + 1].key, heap_[child].key))
-        ++child;
-      if (!before(heap_[child].key, e.key))
+      std::size_t child = first;
+      const std::size_t end = std::min(first + kArity, n);
+      for (std::size_t c = first + 1; c < end; ++c) {
+        if (before(keys_[c], keys_[child]))
+          child = c;
+      }
+      if (!before(keys_[child], k))
         break;
-      place(i, heap_[child]);
+      place(i, keys_[child], items_[child]);
       i = child;
     }
-    place(i, e);
+    place(i, k, e);
   }
 
   struct Chunk {
@@ -376,7 +394,8 @@ class SearchState {
   std::size_t chunk_bytes_ = 0;
   std::size_t chunk_ = 0;            // the chunk new pages come from
   std::uint32_t used_in_chunk_ = 0;  // its pages in use
-  std::vector<Entry> heap_;
+  std::vector<Key> keys_;            // the queue's keys, by heap position
+  std::vector<Item> items_;          // the rest of its entries, by heap position
   std::size_t memory_limit_ = 0;
 };
 
