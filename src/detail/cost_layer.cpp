@@ -71,11 +71,11 @@ void CostLayer::make_moves() {
   // The box has at least one cell of padding on each side, so px, py >= 3.
   div_px_ = FastDivisor(static_cast<std::uint32_t>(px_));
   div_py_ = FastDivisor(static_cast<std::uint32_t>(py_));
-  hood_offsets_.clear();
+  hood_offsets_.fill(0);
   for (std::int32_t dz = -pad_z_; dz <= pad_z_; ++dz) {
     for (std::int32_t dy = -1; dy <= 1; ++dy) {
       for (std::int32_t dx = -1; dx <= 1; ++dx)
-        hood_offsets_.push_back(off(dx, dy, dz));
+        hood_offsets_[static_cast<std::size_t>(hood_index(dx, dy, dz))] = off(dx, dy, dz);
     }
   }
   hood_centre_ = hood_index(0, 0, 0);

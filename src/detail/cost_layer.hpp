@@ -18,6 +18,7 @@
 // The graph is undirected (c(u, v) == c(v, u), bit for bit), so Pred(u) == Succ(u).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -44,6 +45,44 @@ struct Move {
 struct Hood {
   double c[27];
   std::uint32_t blocked;  ///< bit k set when cell k has cost +infinity
+};
+
+/// The 8- (D = 2) or 26-neighbourhood (D = 3) at compile time, by hood cell
+/// k = (dx + 1) + 3 (dy + 1) + 9 (dz + 1) (dz = 0 in 2D): the moves of CostLayer::moves() in the
+/// same order (k ascending, the centre skipped), with the same masks and steps (bit for bit: a
+/// unit test compares them), for the search's inner loop, where a mask and a step known at
+/// compile time cost no load.
+template <int D>
+struct Stencil {
+  static_assert(D == 2 || D == 3);
+  static constexpr int kCells = D == 2 ? 9 : 27;
+  static constexpr int kCentre = kCells / 2;
+  static constexpr std::int32_t dx(int k) { return k % 3 - 1; }
+  static constexpr std::int32_t dy(int k) { return k / 3 % 3 - 1; }
+  static constexpr std::int32_t dz(int k) { return D == 2 ? 0 : k / 9 - 1; }
+  /// |step| of the move to cell k: sqrt(1), sqrt(2) or sqrt(3), correctly rounded (as std::sqrt).
+  static constexpr std::array<double, kCells> kStep = [] {
+    constexpr double kSteps[4] = {0.0, 1.0, 1.4142135623730951, 1.7320508075688772};
+    std::array<double, kCells> a{};
+    for (int k = 0; k < kCells; ++k)
+      a[k] = kSteps[dx(k) * dx(k) + dy(k) * dy(k) + dz(k) * dz(k)];
+    return a;
+  }();
+  /// The cells of the box spanned by the move to cell k, but the centre (Move::mask).
+  static constexpr std::array<std::uint32_t, kCells> kMask = [] {
+    std::array<std::uint32_t, kCells> a{};
+    for (int k = 0; k < kCells; ++k) {
+      std::uint32_t m = 0;
+      for (const std::int32_t az : {0, dz(k)}) {
+        for (const std::int32_t ay : {0, dy(k)}) {
+          for (const std::int32_t ax : {0, dx(k)})
+            m |= 1u << ((ax + 1) + 3 * (ay + 1) + (D == 2 ? 0 : 9 * (az + 1)));
+        }
+      }
+      a[k] = m & ~(1u << kCentre);
+    }
+    return a;
+  }();
 };
 
 /// A box of changed cells and how far around it costs may change.
@@ -137,14 +176,29 @@ class CostLayer {
   // ---- moves ----
   [[nodiscard]] const std::vector<Move>& moves() const { return moves_; }
   void gather(std::uint32_t u, Hood& h) const {
-    const std::uint16_t* c = code_.data() + u;
-    h.blocked = 0;
-    for (std::size_t k = 0; k < hood_offsets_.size(); ++k) {
-      const std::uint16_t ck = c[hood_offsets_[k]];
-      h.c[k] = code_cost_[ck];
-      if (ck == 0)
-        h.blocked |= 1u << k;
+    if (pad_z_ == 0) {
+      gather<2>(u, h);
+    } else {
+      gather<3>(u, h);
     }
+  }
+  /// gather() for a box of dimension D (pad_z() == D - 2).
+  template <int D>
+  void gather(std::uint32_t u, Hood& h) const {
+    const std::uint16_t* c = code_.data() + u;
+    const double* cost = code_cost_.data();
+    std::uint32_t blocked = 0;
+#pragma GCC unroll 27
+    for (int k = 0; k < Stencil<D>::kCells; ++k) {
+      const std::uint16_t ck = c[hood_offsets_[k]];
+      h.c[k] = cost[ck];
+      blocked |= static_cast<std::uint32_t>(ck == 0) << k;
+    }
+    h.blocked = blocked;
+  }
+  /// The offset from a vertex to its neighbourhood's cell k (Stencil's numbering).
+  [[nodiscard]] std::ptrdiff_t hood_offset(int k) const {
+    return hood_offsets_[k];
   }
   /// c(u, v) for the move m from the vertex whose neighbourhood is h.
   [[nodiscard]] double edge(const Hood& h, const Move& m) const {
@@ -153,14 +207,23 @@ class CostLayer {
     return m.step * (h.c[hood_centre_] + h.c[m.hood]) * 0.5;
   }
   [[nodiscard]] static std::uint32_t neighbour(std::uint32_t u, const Move& m) {
-    return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(u) + m.offset);
+    return neighbour(u, m.offset);
+  }
+  [[nodiscard]] static std::uint32_t neighbour(std::uint32_t u, std::ptrdiff_t offset) {
+    return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(u) + offset);
   }
 
   // ---- costs ----
-  [[nodiscard]] double cost_at(std::uint32_t v) const { return code_cost_[code_[v]]; }
-  [[nodiscard]] std::uint16_t code(std::uint32_t v) const { return code_[v]; }
+  [[nodiscard]] double cost_at(std::uint32_t v) const {
+    return code_cost_[code_[v]];
+  }
+  [[nodiscard]] std::uint16_t code(std::uint32_t v) const {
+    return code_[v];
+  }
   /// Whether C(v) >= C_u (see CrossingBound).
-  [[nodiscard]] bool heavy(std::uint32_t v) const { return heavy_code_[code_[v]] != 0; }
+  [[nodiscard]] bool heavy(std::uint32_t v) const {
+    return heavy_code_[code_[v]] != 0;
+  }
   [[nodiscard]] std::uint16_t code_for(CellState s, std::int32_t d2) const {
     if (s == CellState::occupied)
       return 0;
@@ -192,11 +255,15 @@ class CostLayer {
 
   /// Whether a cost dropped (or a blocked cell opened) in a recomputation since the last call;
   /// clears the flag. After such a drop the forward bound may overestimate (forward_bound.hpp).
-  [[nodiscard]] bool take_lowered() { return std::exchange(lowered_, false); }
+  [[nodiscard]] bool take_lowered() {
+    return std::exchange(lowered_, false);
+  }
 
   // ---- map growth ----
   /// Blocks v (a cell that leaves the map).
-  void clear_code(std::uint32_t v) { code_[v] = 0; }
+  void clear_code(std::uint32_t v) {
+    code_[v] = 0;
+  }
   /// The padded box, in the current layout, of `overlap` (cells of a new map whose cell c is
   /// the current map's cell c + shift).
   [[nodiscard]] CellBox padded_box(const CellBox& overlap, const Cell& shift) const {
@@ -218,9 +285,15 @@ class CostLayer {
     size_z_ = g.size_z;
   }
   /// The padded coordinates of the window's cell (0, 0, 0).
-  [[nodiscard]] std::int32_t ox() const { return ox_; }
-  [[nodiscard]] std::int32_t oy() const { return oy_; }
-  [[nodiscard]] std::int32_t oz() const { return oz_; }
+  [[nodiscard]] std::int32_t ox() const {
+    return ox_;
+  }
+  [[nodiscard]] std::int32_t oy() const {
+    return oy_;
+  }
+  [[nodiscard]] std::int32_t oz() const {
+    return oz_;
+  }
 
   [[nodiscard]] std::size_t memory_bytes() const {
     return code_.capacity() * sizeof(std::uint16_t) + code_cost_.capacity() * sizeof(double) +
@@ -241,7 +314,7 @@ class CostLayer {
   std::int32_t size_x_ = 0, size_y_ = 0, size_z_ = 0;  // the window (the grid's sizes)
   std::int32_t pad_z_ = 0;                             // 1 in 3D, 0 in 2D
   std::vector<Move> moves_;
-  std::vector<std::ptrdiff_t> hood_offsets_;  // 9 or 27, cell k = (dx+1) + 3 (dy+1) + 9 (dz+1)
+  std::array<std::ptrdiff_t, 27> hood_offsets_{};  // 9 or 27: cell k of Stencil
   int hood_centre_ = 4;
   // C(v) = code_cost_[code_[v]]. A cell's cost is a function of its state and of its squared
   // obstacle distance d2 (in [1, 3 r^2], or none), so the layer stores a 16-bit code of that

@@ -24,6 +24,50 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
                                                    const SearchOptions& options,
                                                    const StopCondition& stop, bool expand_ties,
                                                    bool safety_net, std::uint64_t budget) {
+  if (layer.pad_z() == 0)
+    return run<2>(layer, options, stop, expand_ties, safety_net, budget);
+  return run<3>(layer, options, stop, expand_ties, safety_net, budget);
+}
+
+template <int D>
+void DStarLite::lower_neighbours(const CostLayer& layer, std::uint32_t u, double gu,
+                                 std::int32_t ux, std::int32_t uy, std::int32_t uz) {
+  using S = Stencil<D>;
+  Hood h;
+  layer.gather<D>(u, h);
+  // The neighbours' values first, row by row (a row shares its page): an update below touches
+  // only its own vertex's values, so these stay current, and their loads (a queued vertex's are
+  // in its queue entry, anywhere in the queue) do not wait for one another.
+  RowValues nv[S::kCells / 3];
+#pragma GCC unroll 9
+  for (int r = 0; r < S::kCells / 3; ++r)
+    search_.row_values(CostLayer::neighbour(u, layer.hood_offset(3 * r + 1)), nv[r]);
+  const double hc = h.c[S::kCentre];
+#pragma GCC unroll 27
+  for (int k = 0; k < S::kCells; ++k) {
+    if (k == S::kCentre || (h.blocked & S::kMask[k]) != 0)
+      continue;
+    const double c = S::kStep[k] * (hc + h.c[k]) * 0.5;  // CostLayer::edge
+    const std::uint32_t s = CostLayer::neighbour(u, layer.hood_offset(k));
+    if (s == goal_v_)
+      continue;
+    Values sx{nv[k / 3].g[k % 3], nv[k / 3].rhs[k % 3]};
+    // Lowered only by more than rounding (2^-40 of the value): two paths of equal cost
+    // summed in different orders differ by a few ulps, and lowering by them re-expands the
+    // vertex and everything resting on it (the stress campaign saw repairs expand 2.3 times
+    // the vertices they touched on depot.yaml). rhs then stays within 2^-40 of the least
+    // successor value, the cost within far less than the 1e-9 checked.
+    if (c + gu < sx.rhs && (sx.rhs == kInf || sx.rhs - (c + gu) > kLowerTolerance * sx.rhs)) {
+      sx.rhs = c + gu;
+      update_vertex_at(layer, s, sx, ux + S::dx(k), uy + S::dy(k), uz + S::dz(k));
+    }
+  }
+}
+
+template <int D>
+DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& options,
+                                 const StopCondition& stop, bool expand_ties, bool safety_net,
+                                 std::uint64_t budget) {
   std::uint64_t iterations = 0;
   const std::uint64_t first_expansion = stats_.expansions;
   const std::uint64_t crossing_next = options.crossing_trigger;  // expansions before building it
@@ -73,25 +117,7 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
       ++run_work_;
       // Only neighbours whose rhs drops change; start and k_m are fixed within this loop, so
       // the others' queue entries stay valid.
-      layer.gather(u, h);
-      for (const Move& m : moves) {
-        const double c = layer.edge(h, m);
-        if (c == kInf)
-          continue;
-        const std::uint32_t s = CostLayer::neighbour(u, m);
-        if (s == goal_v_)
-          continue;
-        Values sx = search_.values(s);
-        // Lowered only by more than rounding (2^-40 of the value): two paths of equal cost
-        // summed in different orders differ by a few ulps, and lowering by them re-expands the
-        // vertex and everything resting on it (the stress campaign saw repairs expand 2.3 times
-        // the vertices they touched on depot.yaml). rhs then stays within 2^-40 of the least
-        // successor value, the cost within far less than the 1e-9 checked.
-        if (c + gu < sx.rhs && (sx.rhs == kInf || sx.rhs - (c + gu) > kLowerTolerance * sx.rhs)) {
-          sx.rhs = c + gu;
-          update_vertex_at(layer, s, sx, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
-        }
-      }
+      lower_neighbours<D>(layer, u, gu, ux_, uy_, uz_);
     } else {
       const double g_old = ux.g;
       search_.set_values(u, Values{kInf, ux.rhs});  // still queued; key fixed below

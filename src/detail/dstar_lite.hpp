@@ -173,8 +173,9 @@ class DStarLite {
     double h = h_.heuristic_at(layer, x, y, z);
     if (!forward_.active())
       return Key{coarse_k1(m + h + km_), tie_key(n)};
-    const std::uint32_t v = static_cast<std::uint32_t>(
-        x + static_cast<std::int64_t>(layer.px()) * (y + static_cast<std::int64_t>(layer.py()) * z));
+    const std::uint32_t v =
+        static_cast<std::uint32_t>(x + static_cast<std::int64_t>(layer.px()) *
+                                           (y + static_cast<std::int64_t>(layer.py()) * z));
     const ForwardBound::Value b = forward_.at(layer, v, x, y, z);
     h = std::max(h, b.h);
     // Among equal k1, a vertex the forward search expanded comes before one it did not (its
@@ -185,6 +186,15 @@ class DStarLite {
     const double k2 = tie_key(n);
     return Key{coarse_k1(m + h + km_), b.exact || k2 < 0.0 ? k2 : k2 + 1.0};
   }
+  /// compute_shortest_path() on a box of dimension D (pad_z() == D - 2).
+  template <int D>
+  RunEnd run(const CostLayer& layer, const SearchOptions& options, const StopCondition& stop,
+             bool expand_ties, bool safety_net, std::uint64_t budget);
+  /// The expansion of an overconsistent u, made consistent with g = gu, at padded coordinates
+  /// (ux, uy, uz): every neighbour whose rhs drops through u is updated.
+  template <int D>
+  void lower_neighbours(const CostLayer& layer, std::uint32_t u, double gu, std::int32_t ux,
+                        std::int32_t uy, std::int32_t uz);
   // The hot steps of the loop are defined here, in the class (inline), as they were in the
   // planner's single class: the inner loop depends on their being inlined.
   [[nodiscard]] double min_successor(const CostLayer& layer, std::uint32_t u) const {

@@ -40,6 +40,16 @@ struct Values {
   double rhs = std::numeric_limits<double>::infinity();
 };
 
+/// The values of a row of three vertices (SearchState::row_values), not initialised.
+struct RowValues {
+  double g[3];
+  double rhs[3];
+  void set(int j, const Values& x) {
+    g[j] = x.g;
+    rhs[j] = x.rhs;
+  }
+};
+
 struct Key {
   double k1 = std::numeric_limits<double>::infinity();
   double k2 = std::numeric_limits<double>::infinity();
@@ -137,14 +147,24 @@ class SearchState {
   }
 
   // ---- reading ----
-  [[nodiscard]] Values values(std::uint32_t v) const {
-    const std::uint64_t s = slot(v);
-    if (is_position(s)) {
-      const Item& e = items_[position(s)];
-      return Values{e.g, e.rhs};
+  [[nodiscard]] Values values(std::uint32_t v) const { return values_of(slot(v)); }
+  /// values() of v - 1, v and v + 1 (a row of a neighbourhood): one page holds the three but at
+  /// a page's two ends, so one page-table lookup serves them.
+  void row_values(std::uint32_t v, RowValues& out) const {
+    const std::uint32_t i = v & (kPageSize - 1);
+    if (i - 1 < kPageSize - 2) {
+      const std::uint64_t* page = table_[v >> kPageBits];
+      if (page == nullptr) {
+        for (int j = 0; j < 3; ++j)
+          out.g[j] = out.rhs[j] = kInf;
+      } else {
+        for (int j = 0; j < 3; ++j)
+          out.set(j, values_of(page[i - 1 + static_cast<std::uint32_t>(j)]));
+      }
+    } else {
+      for (int j = 0; j < 3; ++j)
+        out.set(j, values(v - 1 + static_cast<std::uint32_t>(j)));
     }
-    const double g = std::bit_cast<double>(s);
-    return Values{g, g};
   }
   [[nodiscard]] double g(std::uint32_t v) const {
     const std::uint64_t s = slot(v);
@@ -274,6 +294,14 @@ class SearchState {
   static std::size_t position(std::uint64_t s) { return static_cast<std::uint32_t>(s); }
   static std::uint64_t tag(std::size_t i) { return kPositionTag | static_cast<std::uint32_t>(i); }
 
+  [[nodiscard]] Values values_of(std::uint64_t s) const {
+    if (is_position(s)) {
+      const Item& e = items_[position(s)];
+      return Values{e.g, e.rhs};
+    }
+    const double g = std::bit_cast<double>(s);
+    return Values{g, g};
+  }
   [[nodiscard]] std::uint64_t slot(std::uint32_t v) const {
     const std::uint64_t* page = table_[v >> kPageBits];
     return page != nullptr ? page[v & (kPageSize - 1)] : kUntouched;
@@ -371,10 +399,16 @@ class SearchState {
       if (first >= n)
         break;
       std::size_t child = first;
-      const std::size_t end = std::min(first + kArity, n);
-      for (std::size_t c = first + 1; c < end; ++c) {
-        if (before(keys_[c], keys_[child]))
-          child = c;
+      if (first + kArity <= n) {
+        // All four children (the common case): a fixed tournament, the first of equals winning.
+        const std::size_t a = before(keys_[first + 1], keys_[first]) ? first + 1 : first;
+        const std::size_t b = before(keys_[first + 3], keys_[first + 2]) ? first + 3 : first + 2;
+        child = before(keys_[b], keys_[a]) ? b : a;
+      } else {
+        for (std::size_t c = first + 1; c < n; ++c) {
+          if (before(keys_[c], keys_[child]))
+            child = c;
+        }
       }
       if (!before(keys_[child], k))
         break;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <random>
 #include <string>
 #include <vector>
@@ -74,6 +75,71 @@ TEST(CostLayer, EdgesAreTheOraclesMoveCosts) {
         const double expected = move_is_legal(w.grid, u, v) ? move_cost(costs, g, u, v) : kInf;
         ASSERT_EQ(layer.edge(h, m), expected) << describe(u) << " -> " << describe(v);
       }
+    }
+  }
+}
+
+/// The compile-time stencil of dimension D has the moves of `layer` in the same order.
+template <int D>
+void expect_stencil_matches(const CostLayer& layer) {
+  using S = detail::Stencil<D>;
+  std::size_t j = 0;
+  for (int k = 0; k < S::kCells; ++k) {
+    if (k == S::kCentre)
+      continue;
+    ASSERT_LT(j, layer.moves().size());
+    const detail::Move& m = layer.moves()[j++];
+    EXPECT_EQ(m.hood, k);
+    EXPECT_EQ(m.dx, S::dx(k));
+    EXPECT_EQ(m.dy, S::dy(k));
+    EXPECT_EQ(m.dz, S::dz(k));
+    EXPECT_EQ(m.mask, S::kMask[k]) << "cell " << k;
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(m.step), std::bit_cast<std::uint64_t>(S::kStep[k]));
+    EXPECT_EQ(m.offset, layer.hood_offset(k));
+  }
+  EXPECT_EQ(j, layer.moves().size());
+}
+
+TEST(CostLayer, TheStencilHasTheMovesOfTheLayer) {
+  for (const bool is_2d : {true, false}) {
+    GridGeometry g;
+    g.size_x = 5;
+    g.size_y = 4;
+    g.size_z = is_2d ? 1 : 3;
+    CostLayer layer;
+    layer.build(OccupancyGrid(g), CostParams{});
+    if (is_2d) {
+      expect_stencil_matches<2>(layer);
+    } else {
+      expect_stencil_matches<3>(layer);
+    }
+  }
+}
+
+TEST(CostLayer, DecodeInvertsTheVertexIndex) {
+  GridGeometry g;
+  g.size_x = 37;
+  g.size_y = 5;
+  g.size_z = 11;
+  CostLayer layer;
+  layer.build(OccupancyGrid(g), CostParams{});
+  for (std::uint32_t v = 0; v < layer.box_size(); ++v) {
+    std::int32_t x, y, z;
+    layer.decode(v, x, y, z);
+    ASSERT_EQ(x + static_cast<std::int64_t>(layer.px()) * (y + layer.py() * z), v);
+    ASSERT_TRUE(x >= 0 && x < layer.px() && y >= 0 && y < layer.py() && z >= 0 && z < layer.pz());
+  }
+}
+
+TEST(CostLayer, FastDivisorIsExact) {
+  std::mt19937 rng(7);
+  for (const std::uint32_t d : {3u, 7u, 64u, 100u, 1000u, 65537u, 4'000'000'000u}) {
+    const detail::FastDivisor div(d);
+    for (const std::uint32_t n : {0u, 1u, d - 1, d, d + 1, 2 * d - 1, 0xFFFFFFFFu, 0xFFFFFFFEu})
+      ASSERT_EQ(div(n), n / d) << n << " / " << d;
+    for (int i = 0; i < 100000; ++i) {
+      const auto n = static_cast<std::uint32_t>(rng());
+      ASSERT_EQ(div(n), n / d) << n << " / " << d;
     }
   }
 }
