@@ -14,6 +14,7 @@
 //    (cells outside the grid count as occupied).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -66,19 +67,18 @@ inline constexpr std::int32_t kNoObstacle = std::numeric_limits<std::int32_t>::m
 /// on an empty grid. Multiplied by C_f it is D*+'s (consistent) heuristic.
 /// Inline: the planner's heuristic calls it for every key.
 [[nodiscard]] inline double octile_distance(std::int32_t dx, std::int32_t dy, std::int32_t dz) {
-  // a >= b >= c: (a - b) straight moves, (b - c) face diagonals, c body diagonals.
-  double a = std::abs(static_cast<double>(dx));
-  double b = std::abs(static_cast<double>(dy));
-  double c = std::abs(static_cast<double>(dz));
-  if (a < b)
-    std::swap(a, b);
-  if (b < c)
-    std::swap(b, c);
-  if (a < b)
-    std::swap(a, b);
+  // hi >= mid >= lo: (hi - mid) straight moves, (mid - lo) face diagonals, lo body diagonals.
+  // Sorted with min and max, not swaps (the order of the three is a coin toss per call, and the
+  // swaps' branches mispredicted); the values are integers, so every sum here is exact.
+  const double a = std::abs(static_cast<double>(dx));
+  const double b = std::abs(static_cast<double>(dy));
+  const double c = std::abs(static_cast<double>(dz));
+  const double hi = std::max(a, std::max(b, c));
+  const double lo = std::min(a, std::min(b, c));
+  const double mid = (a + b + c) - hi - lo;
   constexpr double kSqrt2 = 1.4142135623730951;  // std::sqrt(2.0), correctly rounded
   constexpr double kSqrt3 = 1.7320508075688772;  // std::sqrt(3.0)
-  return (a - b) + kSqrt2 * (b - c) + kSqrt3 * c;
+  return (hi - mid) + kSqrt2 * (mid - lo) + kSqrt3 * lo;
 }
 
 }  // namespace dsp

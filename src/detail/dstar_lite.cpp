@@ -48,9 +48,6 @@ void DStarLite::lower_neighbours(const CostLayer& layer, std::uint32_t u, double
     if (k == S::kCentre || (h.blocked & S::kMask[k]) != 0)
       continue;
     const double c = S::kStep[k] * (hc + h.c[k]) * 0.5;  // CostLayer::edge
-    const std::uint32_t s = CostLayer::neighbour(u, layer.hood_offset(k));
-    if (s == goal_v_)
-      continue;
     Values sx{nv[k / 3].g[k % 3], nv[k / 3].rhs[k % 3]};
     // Lowered only by more than rounding (2^-40 of the value): two paths of equal cost
     // summed in different orders differ by a few ulps, and lowering by them re-expands the
@@ -58,6 +55,9 @@ void DStarLite::lower_neighbours(const CostLayer& layer, std::uint32_t u, double
     // the vertices they touched on depot.yaml). rhs then stays within 2^-40 of the least
     // successor value, the cost within far less than the 1e-9 checked.
     if (c + gu < sx.rhs && (sx.rhs == kInf || sx.rhs - (c + gu) > kLowerTolerance * sx.rhs)) {
+      const std::uint32_t s = CostLayer::neighbour(u, layer.hood_offset(k));
+      if (s == goal_v_)
+        continue;  // rhs(goal) = 0
       sx.rhs = c + gu;
       update_vertex_at(layer, s, sx, ux + S::dx(k), uy + S::dy(k), uz + S::dz(k));
     }
@@ -81,7 +81,7 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
     const Key top = search_.top_key();
     const Values sv = search_.values(start_v);
     if (!(sv.g == ks_of.g && sv.rhs == ks_of.rhs)) {
-      ks = calculate_key_at(layer, sv, h_.start_x(), h_.start_y(), h_.start_z());
+      ks = calculate_key_at(layer, start_v, sv, h_.start_x(), h_.start_y(), h_.start_z());
       ks_of = sv;
     }
     const bool below = expand_ties ? top.k1 <= ks.k1 + 1e-9 * std::max(1.0, std::abs(ks.k1))
@@ -103,7 +103,7 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
     const Values ux = search_.top_values();
     std::int32_t ux_, uy_, uz_;
     layer.decode(u, ux_, uy_, uz_);
-    const Key k_new = calculate_key_at(layer, ux, ux_, uy_, uz_);
+    const Key k_new = calculate_key_at(layer, u, ux, ux_, uy_, uz_);
     Hood h;
     if (search_.before(top, k_new)) {
       search_.set_queued(u, ux, k_new);

@@ -167,15 +167,13 @@ class DStarLite {
   }
 
  private:
-  [[nodiscard]] Key calculate_key_at(const CostLayer& layer, const Values& n, std::int32_t x,
-                                     std::int32_t y, std::int32_t z) const {
+  /// The key of vertex v, at padded coordinates (x, y, z), with values n.
+  [[nodiscard]] Key calculate_key_at(const CostLayer& layer, std::uint32_t v, const Values& n,
+                                     std::int32_t x, std::int32_t y, std::int32_t z) const {
     const double m = std::min(n.g, n.rhs);
     double h = h_.heuristic_at(layer, x, y, z);
     if (!forward_.active())
       return Key{coarse_k1(m + h + km_), tie_key(n)};
-    const std::uint32_t v =
-        static_cast<std::uint32_t>(x + static_cast<std::int64_t>(layer.px()) *
-                                           (y + static_cast<std::int64_t>(layer.py()) * z));
     const ForwardBound::Value b = forward_.at(layer, v, x, y, z);
     h = std::max(h, b.h);
     // Among equal k1, a vertex the forward search expanded comes before one it did not (its
@@ -219,7 +217,7 @@ class DStarLite {
   void update_vertex_at(const CostLayer& layer, std::uint32_t u, const Values& x, std::int32_t ux,
                         std::int32_t uy, std::int32_t uz) {
     if (x.g != x.rhs) {
-      search_.set_queued(u, x, calculate_key_at(layer, x, ux, uy, uz));
+      search_.set_queued(u, x, calculate_key_at(layer, u, x, ux, uy, uz));
       ++stats_.queue_updates;
     } else if (search_.queued(u)) {
       search_.set_consistent(u, x.g);

@@ -84,19 +84,21 @@ class StartHeuristic {
   /// |step| (C(start) + C(next)) / 2 >= |step| C_f + (C(start) - C_f) / 2.
   [[nodiscard]] double heuristic_at(const CostLayer& layer, std::int32_t x, std::int32_t y,
                                     std::int32_t z) const {
-    if (x == start_px_ && y == start_py_ && z == start_pz_)
+    const std::int32_t dx = x - start_px_, dy = y - start_py_, dz = z - start_pz_;
+    if ((dx | dy | dz) == 0)
       return 0.0;
     const CostParams& params = layer.params();
-    const double f =
-        params.free_cost * octile_distance(x - start_px_, y - start_py_, z - start_pz_) +
-        escape_.extra;
+    const double straight = params.free_cost * octile_distance(dx, dy, dz);
+    const double f = straight + escape_.extra;
     double h = f;
     if (escape_.active) {
+      // Box coordinates, as unsigned: a coordinate below the box wraps above its side.
       const std::int32_t r = escape_.side / 2;
       const std::int32_t lx = x - escape_.cx + r, ly = y - escape_.cy + r,
                          lz = z - escape_.cz + (escape_.layers / 2);
-      if (lx >= 0 && ly >= 0 && lz >= 0 && lx < escape_.side && ly < escape_.side &&
-          lz < escape_.layers) {
+      const auto side = static_cast<std::uint32_t>(escape_.side);
+      if ((static_cast<std::uint32_t>(lx) < side) & (static_cast<std::uint32_t>(ly) < side) &
+          (static_cast<std::uint32_t>(lz) < static_cast<std::uint32_t>(escape_.layers))) {
         h = std::min(escape_.dist[escape_.index(lx, ly, lz)], f);
       }
     }
@@ -106,11 +108,8 @@ class StartHeuristic {
           static_cast<std::uint32_t>(x + static_cast<std::int64_t>(layer.px()) *
                                              (y + static_cast<std::int64_t>(layer.py()) * z));
       const std::uint32_t deficit = crossing_.deficit(crossing_k_, v);
-      if (deficit > 0) {
-        h = std::max(
-            h, params.free_cost * octile_distance(x - start_px_, y - start_py_, z - start_pz_) +
-                   crossing_weight(params) * deficit);
-      }
+      if (deficit > 0)
+        h = std::max(h, straight + crossing_weight(params) * deficit);
     }
     return h;
   }

@@ -62,7 +62,9 @@ struct Key {
 /// of expanding the whole plateau). Encoded in one double: -1/(1+g) in [-1, 0) for the first,
 /// 1/(1+rhs) in (0, 1] for the others.
 [[nodiscard]] inline double tie_key(const Values& x) {
-  return x.g < x.rhs ? -1.0 / (1.0 + x.g) : 1.0 / (1.0 + x.rhs);
+  // One division for both cases (-1/y and -(1/y) round alike), no branch on the vertex's kind.
+  const double t = 1.0 / (1.0 + std::min(x.g, x.rhs));
+  return x.g < x.rhs ? -t : t;
 }
 
 /// The low mantissa bits of k1 that the queue ignores (see coarse_k1).

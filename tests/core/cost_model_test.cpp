@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace dsp {
 namespace {
@@ -114,6 +115,35 @@ TEST(Octile, ExactShortestLengthsOnAnEmptyGrid) {
   EXPECT_DOUBLE_EQ(octile_distance(-3, 2, 0), 1.0 + 2.0 * std::sqrt(2.0));
   EXPECT_DOUBLE_EQ(octile_distance(1, 1, 1), std::sqrt(3.0));
   EXPECT_DOUBLE_EQ(octile_distance(4, -2, 1), 2.0 + std::sqrt(2.0) * 1.0 + std::sqrt(3.0) * 1.0);
+}
+
+// The branch-free sort of octile_distance gives the sums of a sort by swaps, bit for bit (the
+// heuristic, hence every key, must not change with it).
+TEST(Octile, EqualsTheSumsOfASortBySwaps) {
+  const auto by_swaps = [](std::int32_t dx, std::int32_t dy, std::int32_t dz) {
+    double a = std::abs(static_cast<double>(dx));
+    double b = std::abs(static_cast<double>(dy));
+    double c = std::abs(static_cast<double>(dz));
+    if (a < b)
+      std::swap(a, b);
+    if (b < c)
+      std::swap(b, c);
+    if (a < b)
+      std::swap(a, b);
+    return (a - b) + std::sqrt(2.0) * (b - c) + std::sqrt(3.0) * c;
+  };
+  for (std::int32_t dx = -12; dx <= 12; ++dx) {
+    for (std::int32_t dy = -12; dy <= 12; ++dy) {
+      for (std::int32_t dz = -12; dz <= 12; ++dz)
+        ASSERT_EQ(octile_distance(dx, dy, dz), by_swaps(dx, dy, dz))
+            << dx << " " << dy << " " << dz;
+    }
+  }
+  constexpr std::int32_t big = std::numeric_limits<std::int32_t>::max();
+  for (const std::int32_t a : {big, -big, big - 1, 100000, -99999, 7}) {
+    for (const std::int32_t b : {0, 1, -big, 65536, -3})
+      ASSERT_EQ(octile_distance(a, b, a / 2), by_swaps(a, b, a / 2)) << a << " " << b;
+  }
 }
 
 }  // namespace
