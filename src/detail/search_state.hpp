@@ -15,7 +15,8 @@
 // The queue is a 4-ary min-heap, each vertex's slot holding its heap position, so that update and
 // remove are O(log n). Its entries are split in two arrays by heap position: the keys, which the
 // sifts compare (16 bytes: a node's four children span one or two cache lines), and the items
-// (g, rhs and the vertex), which only the entries moved and the vertices read touch. A 4-ary heap
+// (g, rhs and the vertex), which only the entries moved and the vertices read touch. The keys are
+// stored as 128-bit integers of the same order (Rank), which compare without branches. A 4-ary heap
 // is half as deep as a binary one, so a pop moves half as many entries (each move also rewrites
 // the moved vertex's slot, a cache miss on a large queue); in a flood the sifts were most of the
 // search state's cache misses.
@@ -206,17 +207,19 @@ class SearchState {
     if (is_position(s)) {
       const std::size_t i = position(s);
       const Item e{x.g, x.rhs, v};
-      if (before(k, keys_[i])) {
-        sift_up(i, k, e);
+      const Rank r = rank(k);
+      if (r < keys_[i]) {
+        sift_up(i, r, e);
       } else {
-        sift_down(i, k, e);
+        sift_down(i, r, e);
       }
     } else {
       const std::size_t i = keys_.size();
       const Item e{x.g, x.rhs, v};
-      keys_.push_back(k);
+      const Rank r = rank(k);
+      keys_.push_back(r);
       items_.push_back(e);
-      sift_up(i, k, e);
+      sift_up(i, r, e);
     }
   }
   /// New g and rhs of a queued vertex, its key kept (a later set_queued or set_consistent fixes
@@ -235,7 +238,7 @@ class SearchState {
   void set_memory_limit(std::size_t bytes) { memory_limit_ = bytes; }
   [[nodiscard]] std::size_t memory_bytes() const {
     return table_.capacity() * sizeof(std::uint64_t*) + used_.capacity() * sizeof(std::uint32_t) +
-           chunk_bytes_ + keys_.capacity() * sizeof(Key) + items_.capacity() * sizeof(Item);
+           chunk_bytes_ + keys_.capacity() * sizeof(Rank) + items_.capacity() * sizeof(Item);
   }
 
   // ---- the queue ----
@@ -250,7 +253,7 @@ class SearchState {
   [[nodiscard]] std::size_t slots() const { return used_.size() * std::size_t{kPageSize}; }
   [[nodiscard]] bool empty() const { return keys_.empty(); }
   [[nodiscard]] std::size_t size() const { return keys_.size(); }
-  [[nodiscard]] Key top_key() const { return keys_.empty() ? Key{} : keys_.front(); }
+  [[nodiscard]] Key top_key() const { return keys_.empty() ? Key{} : key_of(keys_.front()); }
   [[nodiscard]] std::uint32_t top() const { return items_.front().vertex; }
   /// values(top()), read from its queue entry.
   [[nodiscard]] Values top_values() const { return Values{items_.front().g, items_.front().rhs}; }
@@ -286,6 +289,27 @@ class SearchState {
     std::uint32_t vertex;
   };
   static constexpr std::size_t kArity = 4;
+
+  /// A key as one unsigned 128-bit integer of the same order (k1, then k2), so that the sifts
+  /// compare keys without branches (the outcome of a sift's comparison is a coin toss, and the
+  /// branches of comparing two doubles twice were half the mispredictions of a 2D flood). Each
+  /// double maps to its bit pattern, the sign bit flipped for a positive value and every bit
+  /// for a negative one: an order-preserving bijection of the non-NaN doubles but for -0 < +0,
+  /// which keys never hold (g, rhs, h and k_m are sums of positive values or +0; k2 is never
+  /// 0, see tie_key).
+  __extension__ using Rank = unsigned __int128;
+  static std::uint64_t ordered_bits(double d) {
+    const auto b = std::bit_cast<std::uint64_t>(d);
+    return (b >> 63) != 0 ? ~b : b | (std::uint64_t{1} << 63);
+  }
+  static double from_ordered_bits(std::uint64_t o) {
+    return std::bit_cast<double>((o >> 63) != 0 ? o & ~(std::uint64_t{1} << 63) : ~o);
+  }
+  static Rank rank(const Key& k) { return (Rank{ordered_bits(k.k1)} << 64) | ordered_bits(k.k2); }
+  static Key key_of(Rank r) {
+    return Key{from_ordered_bits(static_cast<std::uint64_t>(r >> 64)),
+               from_ordered_bits(static_cast<std::uint64_t>(r))};
+  }
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   static constexpr std::uint64_t kUntouched = 0x7FF0000000000000u;  // +infinity
   /// The high half of a slot holding a heap position: a negative quiet NaN.
@@ -363,11 +387,11 @@ class SearchState {
   void remove_at(std::size_t i) {
     const std::size_t last = keys_.size() - 1;
     if (i != last) {
-      const Key k = keys_[last];
+      const Rank k = keys_[last];
       const Item e = items_[last];
       keys_.pop_back();
       items_.pop_back();
-      if (i > 0 && before(k, keys_[(i - 1) / kArity])) {
+      if (i > 0 && k < keys_[(i - 1) / kArity]) {
         sift_up(i, k, e);
       } else {
         sift_down(i, k, e);
@@ -377,16 +401,16 @@ class SearchState {
       items_.pop_back();
     }
   }
-  void place(std::size_t i, const Key& k, const Item& e) {
+  void place(std::size_t i, Rank k, const Item& e) {
     keys_[i] = k;
     items_[i] = e;
     slot_ref(e.vertex) = tag(i);
   }
   /// Places the entry (k, e) at position i or above it.
-  void sift_up(std::size_t i, const Key& k, const Item& e) {
+  void sift_up(std::size_t i, Rank k, const Item& e) {
     while (i > 0) {
       const std::size_t parent = (i - 1) / kArity;
-      if (!before(k, keys_[parent]))
+      if (!(k < keys_[parent]))
         break;
       place(i, keys_[parent], items_[parent]);
       i = parent;
@@ -394,7 +418,7 @@ class SearchState {
     place(i, k, e);
   }
   /// Places the entry (k, e) at position i or below it. Among equal children the first wins.
-  void sift_down(std::size_t i, const Key& k, const Item& e) {
+  void sift_down(std::size_t i, Rank k, const Item& e) {
     const std::size_t n = keys_.size();
     while (true) {
       const std::size_t first = kArity * i + 1;
@@ -402,17 +426,19 @@ class SearchState {
         break;
       std::size_t child = first;
       if (first + kArity <= n) {
-        // All four children (the common case): a fixed tournament, the first of equals winning.
-        const std::size_t a = before(keys_[first + 1], keys_[first]) ? first + 1 : first;
-        const std::size_t b = before(keys_[first + 3], keys_[first + 2]) ? first + 3 : first + 2;
-        child = before(keys_[b], keys_[a]) ? b : a;
+        // All four children (the common case): a fixed tournament, the first of equals winning,
+        // with no branches.
+        const Rank* c = keys_.data() + first;
+        const std::size_t a = first + static_cast<std::size_t>(c[1] < c[0]);
+        const std::size_t b = first + 2 + static_cast<std::size_t>(c[3] < c[2]);
+        child = a ^ ((a ^ b) & (std::size_t{0} - static_cast<std::size_t>(keys_[b] < keys_[a])));
       } else {
         for (std::size_t c = first + 1; c < n; ++c) {
-          if (before(keys_[c], keys_[child]))
+          if (keys_[c] < keys_[child])
             child = c;
         }
       }
-      if (!before(keys_[child], k))
+      if (!(keys_[child] < k))
         break;
       place(i, keys_[child], items_[child]);
       i = child;
@@ -430,7 +456,7 @@ class SearchState {
   std::size_t chunk_bytes_ = 0;
   std::size_t chunk_ = 0;            // the chunk new pages come from
   std::uint32_t used_in_chunk_ = 0;  // its pages in use
-  std::vector<Key> keys_;            // the queue's keys, by heap position
+  std::vector<Rank> keys_;           // the queue's keys, by heap position
   std::vector<Item> items_;          // the rest of its entries, by heap position
   std::size_t memory_limit_ = 0;
 };

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -185,6 +188,57 @@ TEST(DStarLite, BeforeTheFirstSearchRepairDoesNothing) {
   EXPECT_TRUE(d.fresh());
   EXPECT_EQ(d.search().size(), 0u);
   EXPECT_EQ(d.stats().queue_updates, 0u);
+}
+
+// The queue against a sorted list: random keys (many equal k1, k2 of both signs), updates up and
+// down, removals; every pop gives the least key (bit for bit as given) and the values of its
+// vertex, and the slots of the vertices still queued follow their entries through the moves.
+TEST(SearchState, QueuePopsInKeyOrderThroughUpdatesAndRemovals) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> pick(0, 999);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  detail::SearchState q;
+  q.reset(1000);
+  std::vector<detail::Key> key(1000);
+  std::vector<bool> queued(1000, false);
+  const auto random_key = [&] {
+    const double k1 = std::floor(unit(rng) * 20.0) * 0.5;  // ties of k1
+    const double k2 = unit(rng) < 0.5 ? -1.0 / (1.0 + 100.0 * unit(rng)) : 1.0 + unit(rng);
+    return detail::Key{k1, k2};
+  };
+  for (int step = 0; step < 20000; ++step) {
+    const auto v = static_cast<std::uint32_t>(pick(rng));
+    if (unit(rng) < 0.8) {
+      key[v] = random_key();
+      q.set_queued(v, detail::Values{static_cast<double>(v), 1.0}, key[v]);
+      queued[v] = true;
+    } else {
+      q.set_consistent(v, 2.0);
+      queued[v] = false;
+    }
+  }
+  std::size_t left = static_cast<std::size_t>(std::count(queued.begin(), queued.end(), true));
+  ASSERT_EQ(q.size(), left);
+  detail::Key last{-1.0, -2.0};
+  while (!q.empty()) {
+    const std::uint32_t v = q.top();
+    ASSERT_TRUE(queued[v]);
+    const detail::Key k = q.top_key();
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(k.k1), std::bit_cast<std::uint64_t>(key[v].k1));
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(k.k2), std::bit_cast<std::uint64_t>(key[v].k2));
+    ASSERT_FALSE(detail::SearchState::before(k, last)) << "popped out of order";
+    for (std::uint32_t w = 0; w < 1000; ++w) {
+      if (queued[w]) {
+        ASSERT_FALSE(detail::SearchState::before(key[w], k));
+      }
+    }
+    ASSERT_EQ(q.top_values().g, static_cast<double>(v));
+    ASSERT_EQ(q.values(v).g, static_cast<double>(v));
+    last = k;
+    q.set_consistent(v, 3.0);
+    queued[v] = false;
+    ASSERT_EQ(q.size(), --left);
+  }
 }
 
 }  // namespace
