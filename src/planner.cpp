@@ -136,12 +136,11 @@ struct Planner::Impl {
     dstar.drop_crossing(layer);  // its vertex numbering and its cells change
     dstar.drop_forward();        // likewise (and new cells open)
 
-    // 1. Cells that leave the map lose their values (still in the old layout).
+    // 1. Cells that leave the map lose their values (still in the old layout). Their costs need
+    //    no clearing: the layer reads every cell outside its window as blocked.
     for (const detail::CellBox& b : difference(old_win, new_win)) {
       for_each_cell(b, [&](const Cell& c) {
-        const std::uint32_t v = layer.vertex(Cell{c.x + shift.x, c.y + shift.y, c.z + shift.z});
-        dstar.forget(v);
-        layer.clear_code(v);
+        dstar.forget(layer.vertex(Cell{c.x + shift.x, c.y + shift.y, c.z + shift.z}));
       });
     }
 
@@ -235,6 +234,16 @@ struct Planner::Impl {
         }
       }
     }
+    // New cells next to the old map are repaired (below) when their cost changed from the
+    // padding's: the layer stores whatever such a cell held last (or unknown rock), so it is
+    // set to the padding's code first.
+    const std::int32_t pad_z = layer.pad_z();
+    const detail::CellBox seam{Cell{old_win.lo.x - 1, old_win.lo.y - 1, old_win.lo.z - pad_z},
+                               Cell{old_win.hi.x + 1, old_win.hi.y + 1, old_win.hi.z + pad_z}};
+    for (const detail::CellBox& b : difference(new_win, old_win)) {
+      if (const std::optional<detail::CellBox> edge = intersect(b, seam))
+        for_each_cell(*edge, [&](const Cell& c) { layer.clear_code(layer.vertex(c)); });
+    }
     std::vector<std::uint32_t> changed;
     if (layer.recompute_regions(grid, regions, changed))
       dstar.note_weakened();
@@ -242,9 +251,6 @@ struct Planner::Impl {
     // A new cell more than one cell away from the old map has only new neighbours, all with
     // g = rhs = infinity: it stays consistent, and repairing it would cost time in proportion
     // to the new area for nothing. Only the seam between old and new cells is repaired.
-    const std::int32_t pad_z = layer.pad_z();
-    const detail::CellBox seam{Cell{old_win.lo.x - 1, old_win.lo.y - 1, old_win.lo.z - pad_z},
-                               Cell{old_win.hi.x + 1, old_win.hi.y + 1, old_win.hi.z + pad_z}};
     changed.erase(
         std::remove_if(changed.begin(), changed.end(),
                        [&](std::uint32_t v) { return !contains(seam, layer.cell_of(v)); }),

@@ -16,19 +16,128 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
   py_ = geo.size_y + 2;
   pz_ = geo.size_z + 2 * pad_z_;
   place_window(1, 1, pad_z_, geo);
-  const std::size_t n = box_size();
   make_moves();
   make_codes();
-  code_.assign(n, 0);
-  // The cost layer in slabs of layers (rows in 2D), so that the scratch space of the risk
-  // passes stays a small fraction of the grid.
+  // Every cell starts as unknown space out of reach of any risk; only the blocks that hold a
+  // known cell, or lie within the risk radius of one, are computed (an unknown cell far from
+  // every occupied cell costs C_u, whatever the rest of the map holds).
+  const std::uint16_t rock = code_for(CellState::unknown, kNoObstacle);
+  blocks_.reset(px_, py_, pz_, rock);
+  const std::vector<std::uint8_t> active = active_blocks(grid);
+  std::size_t count = 0;
+  for (const std::uint8_t a : active)
+    count += a;
+  blocks_.reserve(count);
   std::vector<std::uint32_t> unused;
-  const bool weakened = recompute_costs_in_slabs(
-      grid, {Cell{0, 0, 0}, Cell{geo.size_x - 1, geo.size_y - 1, geo.size_z - 1}}, unused,
-      /*record=*/false);
+  bool weakened = false;
+  const std::int32_t nbx = blocks_.blocks_x(), nby = blocks_.blocks_y(), nbz = blocks_.blocks_z();
+  const std::int32_t wx = 1 << blocks_.bits_x(), wy = 1 << blocks_.bits_y(),
+                     wz = 1 << blocks_.bits_z();
+  // Runs of active blocks along x, one box each (the risk passes' margins then cost little).
+  for (std::int32_t bz = 0; bz < nbz; ++bz) {
+    for (std::int32_t by = 0; by < nby; ++by) {
+      const std::size_t row = static_cast<std::size_t>(nbx) *
+                              (static_cast<std::size_t>(by) + static_cast<std::size_t>(nby) * bz);
+      for (std::int32_t bx = 0; bx < nbx;) {
+        if (active[row + static_cast<std::size_t>(bx)] == 0) {
+          ++bx;
+          continue;
+        }
+        std::int32_t end = bx;
+        while (end < nbx && active[row + static_cast<std::size_t>(end)] != 0)
+          ++end;
+        // The run's cells, in grid coordinates, clipped to the window.
+        CellBox b{Cell{bx * wx - ox_, by * wy - oy_, bz * wz - oz_},
+                  Cell{end * wx - 1 - ox_, (by + 1) * wy - 1 - oy_, (bz + 1) * wz - 1 - oz_}};
+        b = grow_and_clip(b, 0, geo);
+        if (b.lo.x <= b.hi.x && b.lo.y <= b.hi.y && b.lo.z <= b.hi.z &&
+            recompute_costs_in_slabs(grid, b, unused, /*record=*/false))
+          weakened = true;
+        bx = end;
+      }
+    }
+  }
   scratch_ = std::vector<std::int32_t>();
   lowered_ = false;  // a new layer: no search has seen the old one
   return weakened;
+}
+
+std::vector<std::uint8_t> CostLayer::active_blocks(const OccupancyGrid& grid) const {
+  const GridGeometry& geo = grid.geometry();
+  const std::int32_t nbx = blocks_.blocks_x(), nby = blocks_.blocks_y(), nbz = blocks_.blocks_z();
+  std::vector<std::uint8_t> mark(blocks_.block_count(), 0);
+  const auto at = [&](std::int32_t bx, std::int32_t by, std::int32_t bz) -> std::uint8_t& {
+    return mark[static_cast<std::size_t>(bx) +
+                static_cast<std::size_t>(nbx) *
+                    (static_cast<std::size_t>(by) + static_cast<std::size_t>(nby) * bz)];
+  };
+  // Blocks holding a known cell: each row of the grid scanned block by block, a block's scan
+  // stopping at its first known cell.
+  const int sx = blocks_.bits_x(), sy = blocks_.bits_y(), sz = blocks_.bits_z();
+  const CellState* cells = grid.cells().data();
+  for (std::int32_t z = 0; z < geo.size_z; ++z) {
+    for (std::int32_t y = 0; y < geo.size_y; ++y) {
+      const CellState* row = cells + geo.index(Cell{0, y, z});
+      const std::int32_t by = (y + oy_) >> sy, bz = (z + oz_) >> sz;
+      std::int32_t x = 0;
+      while (x < geo.size_x) {
+        const std::int32_t bx = (x + ox_) >> sx;
+        const std::int32_t end = std::min(geo.size_x, ((bx + 1) << sx) - ox_);
+        std::uint8_t& m = at(bx, by, bz);
+        if (m == 0) {
+          for (std::int32_t i = x; i < end; ++i) {
+            if (row[i] != CellState::unknown) {
+              m = 1;
+              break;
+            }
+          }
+        }
+        x = end;
+      }
+    }
+  }
+  // Grown by the risk radius, in whole blocks: a separable maximum along each axis.
+  const std::int32_t r = params_.risk_radius_cells;
+  const std::int32_t reach[3] = {(r + (1 << sx) - 1) >> sx, (r + (1 << sy) - 1) >> sy,
+                                 sz == 0 ? 0 : (r + (1 << sz) - 1) >> sz};
+  const std::int32_t n[3] = {nbx, nby, nbz};
+  std::vector<std::uint8_t> line;
+  for (int axis = 0; axis < 3; ++axis) {
+    if (reach[axis] == 0 || n[axis] == 1)
+      continue;
+    const std::int32_t len = n[axis];
+    line.resize(static_cast<std::size_t>(len));
+    const std::int32_t o1 = axis == 0 ? 1 : 0, o2 = axis == 2 ? 1 : 2;  // the other two axes
+    for (std::int32_t a = 0; a < n[o1]; ++a) {
+      for (std::int32_t b = 0; b < n[o2]; ++b) {
+        std::int32_t c[3];
+        c[o1] = a;
+        c[o2] = b;
+        for (std::int32_t t = 0; t < len; ++t) {
+          c[axis] = t;
+          line[static_cast<std::size_t>(t)] = at(c[0], c[1], c[2]);
+        }
+        // Distance to the last marked block seen, both ways.
+        std::int32_t last = -reach[axis] - 1;
+        for (std::int32_t t = 0; t < len; ++t) {
+          if (line[static_cast<std::size_t>(t)])
+            last = t;
+          c[axis] = t;
+          if (t - last <= reach[axis])
+            at(c[0], c[1], c[2]) = 1;
+        }
+        last = len + reach[axis];
+        for (std::int32_t t = len - 1; t >= 0; --t) {
+          if (line[static_cast<std::size_t>(t)])
+            last = t;
+          c[axis] = t;
+          if (last - t <= reach[axis])
+            at(c[0], c[1], c[2]) = 1;
+        }
+      }
+    }
+  }
+  return mark;
 }
 
 void CostLayer::make_codes() {
@@ -135,17 +244,26 @@ bool CostLayer::recompute_regions(const OccupancyGrid& grid, const std::vector<R
 
 bool CostLayer::recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBox& region,
                                          std::vector<std::uint32_t>& changed, bool record) {
-  const std::int32_t slab = 16;
-  bool weakened = false;
-  std::int32_t Cell::*const axis = region.lo.z == region.hi.z ? &Cell::y : &Cell::z;
-  for (std::int32_t a0 = region.lo.*axis; a0 <= region.hi.*axis; a0 += slab) {
-    CellBox b = region;
-    b.lo.*axis = a0;
-    b.hi.*axis = std::min(a0 + slab - 1, region.hi.*axis);
-    if (recompute_costs(grid, b, changed, record))
-      weakened = true;
+  // Pieces of at most 2^20 cells (the risk passes hold two 32-bit values per cell of a piece
+  // grown by the radius: 8 MB or so), cut across the longest side.
+  constexpr std::size_t kPiece = std::size_t{1} << 20;
+  if (volume(region) <= kPiece) {
+    return recompute_costs(grid, region, changed, record);
   }
-  return weakened;
+  std::int32_t Cell::*axis = &Cell::x;
+  std::int32_t longest = region.hi.x - region.lo.x;
+  for (std::int32_t Cell::*a : {&Cell::y, &Cell::z}) {
+    if (region.hi.*a - region.lo.*a > longest) {
+      longest = region.hi.*a - region.lo.*a;
+      axis = a;
+    }
+  }
+  CellBox low = region, high = region;
+  low.hi.*axis = region.lo.*axis + longest / 2;
+  high.lo.*axis = low.hi.*axis + 1;
+  const bool a = recompute_costs_in_slabs(grid, low, changed, record);
+  const bool b = recompute_costs_in_slabs(grid, high, changed, record);
+  return a || b;
 }
 
 bool CostLayer::recompute_costs(const OccupancyGrid& grid, const CellBox& region,
@@ -153,44 +271,53 @@ bool CostLayer::recompute_costs(const OccupancyGrid& grid, const CellBox& region
   bool weakened = false;
   for_each_obstacle_distance_sq(
       grid, params_.risk_radius_cells, region, scratch_, [&](const Cell& c, std::int32_t d2) {
-        const std::uint32_t v = vertex(c);
         const std::uint16_t nc = code_for(grid.at(c), d2);
-        if (nc != code_[v]) {
+        const std::int32_t x = c.x + ox_, y = c.y + oy_, z = c.z + oz_;
+        const std::uint16_t oc = blocks_.get(x, y, z);
+        if (nc != oc) {
           // A block or a weight lost: the crossing bound may now overestimate.
-          if ((code_[v] == 0 && nc != 0) || (heavy_code_[code_[v]] && !heavy_code_[nc]))
+          if ((oc == 0 && nc != 0) || (heavy_code_[oc] && !heavy_code_[nc]))
             weakened = true;
-          if (code_cost_[nc] < code_cost_[code_[v]])
+          if (code_cost_[nc] < code_cost_[oc])
             lowered_ = true;
-          code_[v] = nc;
+          blocks_.set(x, y, z, nc);
           if (record)
-            changed.push_back(v);
+            changed.push_back(vertex(c));
         }
       });
   return weakened;
 }
 
 void CostLayer::relayout(const Relayout& to, const CellBox& overlap, const Cell& shift) {
-  const std::int32_t opx = px_, opy = py_;
-  const auto old_index = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-    return static_cast<std::size_t>(x) +
-           static_cast<std::size_t>(opx) *
-               (static_cast<std::size_t>(y) + static_cast<std::size_t>(opy) * z);
-  };
-  std::vector<std::uint16_t> new_code(to.size(), 0);
-  // The kept cells, row by row, in the old box's padded coordinates.
-  const std::int32_t run = overlap.hi.x - overlap.lo.x + 1;
-  for (std::int32_t z = overlap.lo.z; z <= overlap.hi.z; ++z) {
-    for (std::int32_t y = overlap.lo.y; y <= overlap.hi.y; ++y) {
-      const std::int32_t x0 = overlap.lo.x + shift.x + ox_;
-      const std::int32_t y0 = y + shift.y + oy_;
-      const std::int32_t z0 = z + shift.z + oz_;
-      const std::size_t from = old_index(x0, y0, z0);
-      const std::size_t dest = to.index(x0, y0, z0);
-      std::copy_n(code_.begin() + static_cast<std::ptrdiff_t>(from), run,
-                  new_code.begin() + static_cast<std::ptrdiff_t>(dest));
+  CodeBlocks moved;
+  const std::uint16_t rock = code_for(CellState::unknown, kNoObstacle);
+  moved.reset(to.px, to.py, to.pz, rock);
+  // The kept cells, in the old box's padded coordinates, block by block: a uniform block of
+  // unknown rock needs no copy (the new box starts as that).
+  const CellBox kept = padded_box(overlap, shift);
+  const int sx = blocks_.bits_x(), sy = blocks_.bits_y(), sz = blocks_.bits_z();
+  for (std::int32_t bz = kept.lo.z >> sz; bz <= kept.hi.z >> sz; ++bz) {
+    for (std::int32_t by = kept.lo.y >> sy; by <= kept.hi.y >> sy; ++by) {
+      for (std::int32_t bx = kept.lo.x >> sx; bx <= kept.hi.x >> sx; ++bx) {
+        const std::size_t b = blocks_.block_of(bx << sx, by << sy, bz << sz);
+        if (blocks_.uniform(b) && blocks_.block_data(b)[0] == rock)
+          continue;
+        const std::int32_t z0 = std::max(kept.lo.z, bz << sz),
+                           z1 = std::min(kept.hi.z, ((bz + 1) << sz) - 1);
+        const std::int32_t y0 = std::max(kept.lo.y, by << sy),
+                           y1 = std::min(kept.hi.y, ((by + 1) << sy) - 1);
+        const std::int32_t x0 = std::max(kept.lo.x, bx << sx),
+                           x1 = std::min(kept.hi.x, ((bx + 1) << sx) - 1);
+        for (std::int32_t z = z0; z <= z1; ++z) {
+          for (std::int32_t y = y0; y <= y1; ++y) {
+            for (std::int32_t x = x0; x <= x1; ++x)
+              moved.set(x + to.t.x, y + to.t.y, z + to.t.z, blocks_.get(x, y, z));
+          }
+        }
+      }
     }
   }
-  code_ = std::move(new_code);
+  blocks_ = std::move(moved);
   px_ = to.px;
   py_ = to.py;
   pz_ = to.pz;

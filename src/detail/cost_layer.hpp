@@ -10,10 +10,13 @@
 // the window; every other vertex of the box (the padding, at least one cell on each side along x
 // and y, and z in 3D) has code 0, cost +infinity, which makes every move into or across it
 // illegal, so that neighbours are found by adding a constant offset to a 32-bit vertex index,
-// with no bounds checks.
+// with no bounds checks on the vertex. (The padding is not stored: a read outside the window
+// returns 0.)
 //
-// Memory: per cell of the box a 16-bit cost code (C(v) is a function of the cell's state and its
-// squared distance to the nearest obstacle, a small set of values looked up in a table).
+// Memory: 16-bit cost codes (C(v) is a function of the cell's state and its squared distance to
+// the nearest obstacle, a small set of values looked up in a table), in blocks of 8^3 (3D) or
+// 16^2 (2D) cells allocated only where the codes are not uniform (code_blocks.hpp): the unknown
+// space out of every obstacle's risk radius, most of a mine's box, costs 4 bytes per block.
 //
 // The graph is undirected (c(u, v) == c(v, u), bit for bit), so Pred(u) == Succ(u).
 #pragma once
@@ -25,6 +28,7 @@
 #include <utility>
 #include <vector>
 
+#include "detail/code_blocks.hpp"
 #include "detail/obstacle_distance.hpp"
 #include "dsp/cost_model.hpp"
 #include "dsp/grid.hpp"
@@ -83,6 +87,22 @@ struct Stencil {
     }
     return a;
   }();
+};
+
+/// The blocks of the code store (code_blocks.hpp) at compile time: 16 x 16 cells in 2D, 8 x 8 x 8
+/// in 3D, as CodeBlocks::reset chooses them.
+template <int D>
+struct BlockShape {
+  static constexpr int kBitsX = D == 2 ? 4 : 3;
+  static constexpr int kBitsY = kBitsX;
+  static constexpr int kBitsZ = D == 2 ? 0 : 3;
+  static constexpr std::int32_t kX = 1 << kBitsX, kY = 1 << kBitsY, kZ = 1 << kBitsZ;
+  static constexpr std::int32_t kMaskX = kX - 1, kMaskY = kY - 1, kMaskZ = kZ - 1;
+  /// The offset in a block from a cell to its neighbour (dx, dy, dz) in the same block.
+  static constexpr std::ptrdiff_t offset(std::int32_t dx, std::int32_t dy, std::int32_t dz) {
+    return dx + (static_cast<std::ptrdiff_t>(dy) << kBitsX) +
+           (static_cast<std::ptrdiff_t>(dz) << (kBitsX + kBitsY));
+  }
 };
 
 /// A box of changed cells and how far around it costs may change.
@@ -185,14 +205,45 @@ class CostLayer {
   /// gather() for a box of dimension D (pad_z() == D - 2).
   template <int D>
   void gather(std::uint32_t u, Hood& h) const {
-    const std::uint16_t* c = code_.data() + u;
+    std::int32_t x, y, z;
+    decode(u, x, y, z);
+    gather_at<D>(x, y, z, h);
+  }
+  /// gather() of the vertex at padded coordinates (x, y, z) (the search has them decoded).
+  /// When the 3 x 3 (x 3) cells around it lie in the window and in one block (most cells: see
+  /// code_blocks.hpp), the codes are read at fixed offsets from the vertex's own; else cell by
+  /// cell, a cell outside the window reading as code 0.
+  template <int D>
+  void gather_at(std::int32_t x, std::int32_t y, std::int32_t z, Hood& h) const {
+    using S = Stencil<D>;
+    using B = BlockShape<D>;
     const double* cost = code_cost_.data();
+    std::uint16_t ck[S::kCells];
+    const bool inside =
+        static_cast<std::uint32_t>(x - ox_ - 1) < static_cast<std::uint32_t>(size_x_ - 2) &&
+        static_cast<std::uint32_t>(y - oy_ - 1) < static_cast<std::uint32_t>(size_y_ - 2) &&
+        (D == 2 ||
+         static_cast<std::uint32_t>(z - oz_ - 1) < static_cast<std::uint32_t>(size_z_ - 2)) &&
+        static_cast<std::uint32_t>((x & B::kMaskX) - 1) < static_cast<std::uint32_t>(B::kX - 2) &&
+        static_cast<std::uint32_t>((y & B::kMaskY) - 1) < static_cast<std::uint32_t>(B::kY - 2) &&
+        (D == 2 ||
+         static_cast<std::uint32_t>((z & B::kMaskZ) - 1) < static_cast<std::uint32_t>(B::kZ - 2));
+    if (inside) {
+      const std::uint16_t* c =
+          blocks_.block_data(blocks_.block_of(x, y, z)) + blocks_.offset_of(x, y, z);
+#pragma GCC unroll 27
+      for (int k = 0; k < S::kCells; ++k)
+        ck[k] = c[B::offset(S::dx(k), S::dy(k), S::dz(k))];
+    } else {
+#pragma GCC unroll 27
+      for (int k = 0; k < S::kCells; ++k)
+        ck[k] = code_at(x + S::dx(k), y + S::dy(k), z + S::dz(k));
+    }
     std::uint32_t blocked = 0;
 #pragma GCC unroll 27
-    for (int k = 0; k < Stencil<D>::kCells; ++k) {
-      const std::uint16_t ck = c[hood_offsets_[k]];
-      h.c[k] = cost[ck];
-      blocked |= static_cast<std::uint32_t>(ck == 0) << k;
+    for (int k = 0; k < S::kCells; ++k) {
+      h.c[k] = cost[ck[k]];
+      blocked |= static_cast<std::uint32_t>(ck[k] == 0) << k;
     }
     h.blocked = blocked;
   }
@@ -215,14 +266,24 @@ class CostLayer {
 
   // ---- costs ----
   [[nodiscard]] double cost_at(std::uint32_t v) const {
-    return code_cost_[code_[v]];
+    return code_cost_[code(v)];
   }
   [[nodiscard]] std::uint16_t code(std::uint32_t v) const {
-    return code_[v];
+    std::int32_t x, y, z;
+    decode(v, x, y, z);
+    return code_at(x, y, z);
+  }
+  /// The code of the cell at padded coordinates (x, y, z) of the box: 0 outside the window.
+  [[nodiscard]] std::uint16_t code_at(std::int32_t x, std::int32_t y, std::int32_t z) const {
+    if (static_cast<std::uint32_t>(x - ox_) >= static_cast<std::uint32_t>(size_x_) ||
+        static_cast<std::uint32_t>(y - oy_) >= static_cast<std::uint32_t>(size_y_) ||
+        static_cast<std::uint32_t>(z - oz_) >= static_cast<std::uint32_t>(size_z_))
+      return 0;
+    return blocks_.get(x, y, z);
   }
   /// Whether C(v) >= C_u (see CrossingBound).
   [[nodiscard]] bool heavy(std::uint32_t v) const {
-    return heavy_code_[code_[v]] != 0;
+    return heavy_code_[code(v)] != 0;
   }
   [[nodiscard]] std::uint16_t code_for(CellState s, std::int32_t d2) const {
     if (s == CellState::occupied)
@@ -245,7 +306,7 @@ class CostLayer {
   /// by box).
   bool recompute_regions(const OccupancyGrid& grid, const std::vector<Region>& regions,
                          std::vector<std::uint32_t>& changed);
-  /// recompute_costs over `region` cut into slabs of 16 layers (rows in 2D), so that the scratch
+  /// recompute_costs over `region` cut into pieces of at most 2^20 cells, so that the scratch
   /// space of the risk passes stays small for large regions.
   bool recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBox& region,
                                 std::vector<std::uint32_t>& changed, bool record = true);
@@ -260,9 +321,12 @@ class CostLayer {
   }
 
   // ---- map growth ----
-  /// Blocks v (a cell that leaves the map).
+  /// Stores code 0 for v (a cell about to enter the window: its old code, the padding's, is then
+  /// what a recomputation compares with).
   void clear_code(std::uint32_t v) {
-    code_[v] = 0;
+    std::int32_t x, y, z;
+    decode(v, x, y, z);
+    blocks_.set(x, y, z, 0);
   }
   /// The padded box, in the current layout, of `overlap` (cells of a new map whose cell c is
   /// the current map's cell c + shift).
@@ -296,7 +360,7 @@ class CostLayer {
   }
 
   [[nodiscard]] std::size_t memory_bytes() const {
-    return code_.capacity() * sizeof(std::uint16_t) + code_cost_.capacity() * sizeof(double) +
+    return blocks_.memory_bytes() + code_cost_.capacity() * sizeof(double) +
            (free_code_.capacity() + unknown_code_.capacity()) * sizeof(std::uint16_t) +
            scratch_.capacity() * sizeof(std::int32_t);
   }
@@ -306,6 +370,9 @@ class CostLayer {
   void make_codes();
   /// The moves and neighbourhood offsets of the current box sizes.
   void make_moves();
+  /// By block of blocks_: 1 for a block holding a known cell (free or occupied) of `grid` or
+  /// within the risk radius of one (in whole blocks), 0 for one of unknown space out of reach.
+  [[nodiscard]] std::vector<std::uint8_t> active_blocks(const OccupancyGrid& grid) const;
 
   CostParams params_;
   std::int32_t px_ = 0, py_ = 0, pz_ = 0;              // sizes of the padded box
@@ -320,7 +387,9 @@ class CostLayer {
   // obstacle distance d2 (in [1, 3 r^2], or none), so the layer stores a 16-bit code of that
   // pair; pairs with equal costs share a code, so a code changes exactly when the cost does.
   // Code 0 is +infinity: occupied and padding cells.
-  std::vector<std::uint16_t> code_;
+  // The codes of the box, in blocks (code_blocks.hpp). Only the window's are read: every cell
+  // outside it reads as code 0 (code_at), whatever is stored there.
+  CodeBlocks blocks_;
   std::vector<double> code_cost_;
   std::vector<std::uint16_t> free_code_, unknown_code_;  // by d2, the last entry for "none"
   std::vector<std::uint8_t> heavy_code_;  // 1 for codes costing at least C_u (see CrossingBound)

@@ -34,7 +34,7 @@ void DStarLite::lower_neighbours(const CostLayer& layer, std::uint32_t u, double
                                  std::int32_t ux, std::int32_t uy, std::int32_t uz) {
   using S = Stencil<D>;
   Hood h;
-  layer.gather<D>(u, h);
+  layer.gather_at<D>(ux, uy, uz, h);
   // The neighbours' values first, row by row (a row shares its page): an update below touches
   // only its own vertex's values, so these stay current, and their loads (a queued vertex's are
   // in its queue entry, anywhere in the queue) do not wait for one another.
@@ -126,7 +126,7 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
       ++stats_.expansions;
       ++run_expansions_;
       ++run_work_;
-      layer.gather(u, h);
+      layer.gather_at<D>(ux_, uy_, uz_, h);
       for (const Move& m : moves) {
         const double c = layer.edge(h, m);
         if (c == kInf)
