@@ -148,7 +148,7 @@ dsp::OccupancyGrid random_square(std::int32_t sx, std::int32_t sy, unsigned seed
   dsp::OccupancyGrid grid(g);
   for (std::size_t i = 0; i < grid.size(); ++i) {
     seed = seed * 1664525u + 1013904223u;
-    grid[i] = (seed >> 24) < 26 ? dsp::CellState::occupied : dsp::CellState::free;
+    grid.set(g.cell(i), (seed >> 24) < 26 ? dsp::CellState::occupied : dsp::CellState::free);
   }
   return grid;
 }

@@ -6,31 +6,94 @@
 
 namespace dsp {
 
-OccupancyGrid::OccupancyGrid(const GridGeometry& geometry, CellState fill) : geometry_(geometry) {
+namespace {
+
+void check_geometry(const GridGeometry& geometry) {
   if (!geometry.valid()) {
     throw std::invalid_argument(
         "dsp::OccupancyGrid: invalid geometry (sizes must be positive, "
         "resolution positive and finite, cell count below 2^32)");
   }
-  cells_.assign(geometry.cell_count(), fill);
 }
 
-OccupancyGrid::OccupancyGrid(const GridGeometry& geometry, std::vector<CellState> cells)
-    : geometry_(geometry), cells_(std::move(cells)) {
-  if (!geometry.valid()) {
-    throw std::invalid_argument(
-        "dsp::OccupancyGrid: invalid geometry (sizes must be positive, "
-        "resolution positive and finite, cell count below 2^32)");
-  }
-  if (cells_.size() != geometry.cell_count()) {
-    throw std::invalid_argument("dsp::OccupancyGrid: " + std::to_string(cells_.size()) +
+}  // namespace
+
+OccupancyGrid::OccupancyGrid(const GridGeometry& geometry, CellState fill) : geometry_(geometry) {
+  check_geometry(geometry);
+  cells_.reset(geometry.size_x, geometry.size_y, geometry.size_z, fill);
+}
+
+OccupancyGrid::OccupancyGrid(const GridGeometry& geometry, const std::vector<CellState>& cells)
+    : geometry_(geometry) {
+  check_geometry(geometry);
+  if (cells.size() != geometry.cell_count()) {
+    throw std::invalid_argument("dsp::OccupancyGrid: " + std::to_string(cells.size()) +
                                 " cells given for a geometry of " +
                                 std::to_string(geometry.cell_count()));
   }
+  cells_.assign(cells.data(), geometry.size_x, geometry.size_y, geometry.size_z);
+}
+
+std::vector<CellState> OccupancyGrid::dense() const {
+  std::vector<CellState> out(size());
+  for (std::int32_t z = 0; z < geometry_.size_z; ++z) {
+    for (std::int32_t y = 0; y < geometry_.size_y; ++y)
+      read_row(0, y, z, geometry_.size_x, out.data() + geometry_.index(Cell{0, y, z}));
+  }
+  return out;
+}
+
+bool OccupancyGrid::states_valid() const {
+  return cells_.all_stored(
+      [](CellState s) { return static_cast<std::uint8_t>(s) <= static_cast<std::uint8_t>(2); });
 }
 
 std::size_t OccupancyGrid::count(CellState s) const {
-  return static_cast<std::size_t>(std::count(cells_.begin(), cells_.end(), s));
+  // Block by block: a uniform block counts its cells inside the grid at once.
+  std::size_t n = 0;
+  const std::int32_t wx = 1 << cells_.bits_x(), wy = 1 << cells_.bits_y(),
+                     wz = 1 << cells_.bits_z();
+  for (std::int32_t kz = 0; kz < cells_.blocks_z(); ++kz) {
+    for (std::int32_t ky = 0; ky < cells_.blocks_y(); ++ky) {
+      for (std::int32_t kx = 0; kx < cells_.blocks_x(); ++kx) {
+        const std::size_t b = cells_.block_index(kx, ky, kz);
+        const std::int32_t x1 = std::min(geometry_.size_x, (kx + 1) * wx);
+        const std::int32_t y1 = std::min(geometry_.size_y, (ky + 1) * wy);
+        const std::int32_t z1 = std::min(geometry_.size_z, (kz + 1) * wz);
+        if (cells_.uniform(b)) {
+          if (cells_.block_data(b)[0] == s)
+            n += static_cast<std::size_t>(x1 - kx * wx) * static_cast<std::size_t>(y1 - ky * wy) *
+                 static_cast<std::size_t>(z1 - kz * wz);
+          continue;
+        }
+        const CellState* data = cells_.block_data(b);
+        for (std::int32_t z = kz * wz; z < z1; ++z) {
+          for (std::int32_t y = ky * wy; y < y1; ++y) {
+            for (std::int32_t x = kx * wx; x < x1; ++x)
+              n += data[cells_.offset_of(x, y, z)] == s ? 1 : 0;
+          }
+        }
+      }
+    }
+  }
+  return n;
+}
+
+bool operator==(const OccupancyGrid& a, const OccupancyGrid& b) {
+  if (!(a.geometry_ == b.geometry_))
+    return false;
+  const GridGeometry& g = a.geometry_;
+  std::vector<CellState> ra(static_cast<std::size_t>(g.size_x)),
+      rb(static_cast<std::size_t>(g.size_x));
+  for (std::int32_t z = 0; z < g.size_z; ++z) {
+    for (std::int32_t y = 0; y < g.size_y; ++y) {
+      a.read_row(0, y, z, g.size_x, ra.data());
+      b.read_row(0, y, z, g.size_x, rb.data());
+      if (ra != rb)
+        return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace dsp

@@ -53,8 +53,7 @@ bool valid_state(CellState s) {
 }
 
 bool all_states_valid(const OccupancyGrid& grid) {
-  const std::vector<CellState>& cells = grid.cells();
-  return std::all_of(cells.begin(), cells.end(), valid_state);
+  return grid.states_valid();
 }
 
 }  // namespace
@@ -216,24 +215,11 @@ struct Planner::Impl {
       regions.push_back(detail::Region{b, r});
       for_each_cell(b, [&](const Cell& c) { seeds.push_back(layer.vertex(c)); });
     }
-    // Changed states of the kept cells: whole rows compared at once, cells only in rows that
-    // differ, so that an unchanged map costs little more than a memory scan.
-    const std::size_t run = static_cast<std::size_t>(overlap->hi.x - overlap->lo.x + 1);
-    for (std::int32_t z = overlap->lo.z; z <= overlap->hi.z; ++z) {
-      for (std::int32_t y = overlap->lo.y; y <= overlap->hi.y; ++y) {
-        const CellState* after = grid.cells().data() + ng.index(Cell{overlap->lo.x, y, z});
-        const CellState* before = old_grid.cells().data() +
-                                  og.index(Cell{overlap->lo.x + shift.x, y + shift.y, z + shift.z});
-        if (std::memcmp(after, before, run) == 0)
-          continue;
-        for (std::size_t i = 0; i < run; ++i) {
-          if (after[i] != before[i]) {
-            const Cell c{overlap->lo.x + static_cast<std::int32_t>(i), y, z};
-            regions.push_back(layer.region_of_change(c, before[i], after[i]));
-          }
-        }
-      }
-    }
+    // Changed states of the kept cells.
+    for_each_changed_cell(old_grid, grid, *overlap, shift, [&](const Cell& c, CellState before,
+                                                               CellState after) {
+      regions.push_back(layer.region_of_change(c, before, after));
+    });
     // New cells next to the old map are repaired (below) when their cost changed from the
     // padding's: the layer stores whatever such a cell held last (or unknown rock), so it is
     // set to the padding's code first.
@@ -256,6 +242,61 @@ struct Planner::Impl {
                        [&](std::uint32_t v) { return !contains(seam, layer.cell_of(v)); }),
         changed.end());
     dstar.repair(layer, changed, seeds);
+  }
+
+  /// Calls f(c, before, after) for every cell c of `overlap` (cells of `after`, whose cell c is
+  /// `before`'s cell c + shift) whose state differs. When the shift is a whole number of blocks,
+  /// block by block: two uniform blocks of one state are skipped at once, so the work follows
+  /// the blocks that are not uniform. Else row by row, rows compared at once.
+  template <class F>
+  static void for_each_changed_cell(const OccupancyGrid& before, const OccupancyGrid& after,
+                                    const detail::CellBox& overlap, const Cell& shift, F&& f) {
+    const BlockArray<CellState>& ba = after.blocks();
+    const BlockArray<CellState>& bb = before.blocks();
+    const std::int32_t wx = 1 << ba.bits_x(), wy = 1 << ba.bits_y(), wz = 1 << ba.bits_z();
+    if (shift.x % wx == 0 && shift.y % wy == 0 && shift.z % wz == 0) {
+      for (std::int32_t kz = overlap.lo.z / wz; kz <= overlap.hi.z / wz; ++kz) {
+        for (std::int32_t ky = overlap.lo.y / wy; ky <= overlap.hi.y / wy; ++ky) {
+          for (std::int32_t kx = overlap.lo.x / wx; kx <= overlap.hi.x / wx; ++kx) {
+            const std::size_t a = ba.block_index(kx, ky, kz);
+            const std::size_t b =
+                bb.block_index(kx + shift.x / wx, ky + shift.y / wy, kz + shift.z / wz);
+            const CellState* da = ba.block_data(a);
+            const CellState* db = bb.block_data(b);
+            if (ba.uniform(a) && bb.uniform(b) && da[0] == db[0])
+              continue;
+            for (std::int32_t z = std::max(overlap.lo.z, kz * wz);
+                 z <= std::min(overlap.hi.z, kz * wz + wz - 1); ++z) {
+              for (std::int32_t y = std::max(overlap.lo.y, ky * wy);
+                   y <= std::min(overlap.hi.y, ky * wy + wy - 1); ++y) {
+                for (std::int32_t x = std::max(overlap.lo.x, kx * wx);
+                     x <= std::min(overlap.hi.x, kx * wx + wx - 1); ++x) {
+                  const std::size_t o = ba.offset_of(x, y, z);  // the same in both
+                  if (da[o] != db[o])
+                    f(Cell{x, y, z}, db[o], da[o]);
+                }
+              }
+            }
+          }
+        }
+      }
+      return;
+    }
+    const auto run = overlap.hi.x - overlap.lo.x + 1;
+    std::vector<CellState> ra(static_cast<std::size_t>(run)), rb(static_cast<std::size_t>(run));
+    for (std::int32_t z = overlap.lo.z; z <= overlap.hi.z; ++z) {
+      for (std::int32_t y = overlap.lo.y; y <= overlap.hi.y; ++y) {
+        after.read_row(overlap.lo.x, y, z, run, ra.data());
+        before.read_row(overlap.lo.x + shift.x, y + shift.y, z + shift.z, run, rb.data());
+        if (ra == rb)
+          continue;
+        for (std::int32_t i = 0; i < run; ++i) {
+          if (ra[static_cast<std::size_t>(i)] != rb[static_cast<std::size_t>(i)])
+            f(Cell{overlap.lo.x + i, y, z}, rb[static_cast<std::size_t>(i)],
+              ra[static_cast<std::size_t>(i)]);
+        }
+      }
+    }
   }
 
   static bool contains(const detail::CellBox& b, const Cell& c) {

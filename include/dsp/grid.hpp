@@ -1,10 +1,13 @@
-// The occupancy grid: a value type holding one state per cell in contiguous storage.
+// The occupancy grid: a value type holding one state per cell, in blocks (dsp/block_array.hpp)
+// allocated only where the states are not uniform, so that a map's memory follows its mapped
+// volume rather than its bounding box.
 #pragma once
 
 #include <cstdint>
 #include <stdexcept>
 #include <vector>
 
+#include "dsp/block_array.hpp"
 #include "dsp/geometry.hpp"
 
 namespace dsp {
@@ -13,35 +16,54 @@ enum class CellState : std::uint8_t { free = 0, unknown = 1, occupied = 2 };
 
 /// A copyable, movable grid of cell states.
 ///
-/// Access by Cell checks nothing beyond a debug assertion; callers test geometry().contains()
-/// first. Access by linear index (see GridGeometry::index) is the fast path.
+/// Cells are held in blocks of 8 x 8 x 8 (3D) or 16 x 16 (2D) cells; a block whose cells all
+/// hold one state costs no storage of its own (a grid of unknown space is a table of 4 bytes per
+/// block). Access by Cell checks nothing beyond a debug assertion; callers test
+/// geometry().contains() first.
 class OccupancyGrid {
  public:
   OccupancyGrid() = default;
   /// Throws std::invalid_argument when !geometry.valid() (a programmer error).
   explicit OccupancyGrid(const GridGeometry& geometry, CellState fill = CellState::free);
-  /// Takes `cells` (linear order, see GridGeometry::index) without copying. Throws
-  /// std::invalid_argument when !geometry.valid() or cells.size() != geometry.cell_count().
-  OccupancyGrid(const GridGeometry& geometry, std::vector<CellState> cells);
+  /// The grid of `cells` (linear order, see GridGeometry::index). Throws std::invalid_argument
+  /// when !geometry.valid() or cells.size() != geometry.cell_count().
+  OccupancyGrid(const GridGeometry& geometry, const std::vector<CellState>& cells);
 
   [[nodiscard]] const GridGeometry& geometry() const { return geometry_; }
-  [[nodiscard]] std::size_t size() const { return cells_.size(); }
+  /// The number of cells, geometry().cell_count().
+  [[nodiscard]] std::size_t size() const { return geometry_.cell_count(); }
 
-  [[nodiscard]] CellState at(const Cell& c) const { return cells_[geometry_.index(c)]; }
-  void set(const Cell& c, CellState s) { cells_[geometry_.index(c)] = s; }
-  [[nodiscard]] CellState operator[](std::size_t i) const { return cells_[i]; }
-  CellState& operator[](std::size_t i) { return cells_[i]; }
-
-  [[nodiscard]] const std::vector<CellState>& cells() const { return cells_; }
+  [[nodiscard]] CellState at(const Cell& c) const { return cells_.get(c.x, c.y, c.z); }
+  void set(const Cell& c, CellState s) { cells_.set(c.x, c.y, c.z, s); }
+  /// The cell of linear index i (see GridGeometry::index); slower than at().
+  [[nodiscard]] CellState operator[](std::size_t i) const { return at(geometry_.cell(i)); }
+  /// Sets every cell of the box [lo, hi] (inclusive; inside the grid) to s: whole blocks become
+  /// uniform without storage of their own.
+  void fill(const Cell& lo, const Cell& hi, CellState s) {
+    cells_.fill_box(lo.x, lo.y, lo.z, hi.x, hi.y, hi.z, s);
+  }
+  /// Copies the n states of the row of cells (x0, y, z) .. (x0 + n - 1, y, z) to out.
+  void read_row(std::int32_t x0, std::int32_t y, std::int32_t z, std::int32_t n,
+                CellState* out) const {
+    cells_.read_row(x0, y, z, n, out);
+  }
+  /// Every state, in linear order (a dense copy: geometry().cell_count() bytes).
+  [[nodiscard]] std::vector<CellState> dense() const;
+  /// The blocks the states are held in.
+  [[nodiscard]] const BlockArray<CellState>& blocks() const { return cells_; }
+  /// Whether every stored state is a CellState value (a grid made from bytes may hold others).
+  [[nodiscard]] bool states_valid() const;
+  /// Bytes held by the grid's blocks.
+  [[nodiscard]] std::size_t memory_bytes() const { return cells_.memory_bytes(); }
 
   /// Number of cells in the given state.
   [[nodiscard]] std::size_t count(CellState s) const;
 
-  friend bool operator==(const OccupancyGrid&, const OccupancyGrid&) = default;
+  friend bool operator==(const OccupancyGrid& a, const OccupancyGrid& b);
 
  private:
   GridGeometry geometry_{};
-  std::vector<CellState> cells_;
+  BlockArray<CellState> cells_;
 };
 
 }  // namespace dsp

@@ -71,28 +71,26 @@ std::vector<std::uint8_t> CostLayer::active_blocks(const OccupancyGrid& grid) co
                 static_cast<std::size_t>(nbx) *
                     (static_cast<std::size_t>(by) + static_cast<std::size_t>(nby) * bz)];
   };
-  // Blocks holding a known cell: each row of the grid scanned block by block, a block's scan
-  // stopping at its first known cell.
+  // Blocks holding a known cell: the grid's blocks that are not uniform unknown space, each
+  // marking the layer's blocks it overlaps (the layer's are offset by the padding).
   const int sx = blocks_.bits_x(), sy = blocks_.bits_y(), sz = blocks_.bits_z();
-  const CellState* cells = grid.cells().data();
-  for (std::int32_t z = 0; z < geo.size_z; ++z) {
-    for (std::int32_t y = 0; y < geo.size_y; ++y) {
-      const CellState* row = cells + geo.index(Cell{0, y, z});
-      const std::int32_t by = (y + oy_) >> sy, bz = (z + oz_) >> sz;
-      std::int32_t x = 0;
-      while (x < geo.size_x) {
-        const std::int32_t bx = (x + ox_) >> sx;
-        const std::int32_t end = std::min(geo.size_x, ((bx + 1) << sx) - ox_);
-        std::uint8_t& m = at(bx, by, bz);
-        if (m == 0) {
-          for (std::int32_t i = x; i < end; ++i) {
-            if (row[i] != CellState::unknown) {
-              m = 1;
-              break;
-            }
+  const BlockArray<CellState>& cells = grid.blocks();
+  const std::int32_t gx = 1 << cells.bits_x(), gy = 1 << cells.bits_y(), gz = 1 << cells.bits_z();
+  for (std::int32_t kz = 0; kz < cells.blocks_z(); ++kz) {
+    for (std::int32_t ky = 0; ky < cells.blocks_y(); ++ky) {
+      for (std::int32_t kx = 0; kx < cells.blocks_x(); ++kx) {
+        const std::size_t b = cells.block_index(kx, ky, kz);
+        if (cells.uniform(b) && cells.block_data(b)[0] == CellState::unknown)
+          continue;
+        const std::int32_t x0 = kx * gx + ox_, x1 = std::min(geo.size_x, (kx + 1) * gx) - 1 + ox_;
+        const std::int32_t y0 = ky * gy + oy_, y1 = std::min(geo.size_y, (ky + 1) * gy) - 1 + oy_;
+        const std::int32_t z0 = kz * gz + oz_, z1 = std::min(geo.size_z, (kz + 1) * gz) - 1 + oz_;
+        for (std::int32_t bz = z0 >> sz; bz <= z1 >> sz; ++bz) {
+          for (std::int32_t by = y0 >> sy; by <= y1 >> sy; ++by) {
+            for (std::int32_t bx = x0 >> sx; bx <= x1 >> sx; ++bx)
+              at(bx, by, bz) = 1;
           }
         }
-        x = end;
       }
     }
   }

@@ -59,20 +59,22 @@ void for_each_obstacle_distance_sq(const OccupancyGrid& grid, std::int32_t radiu
                 static_cast<std::size_t>(by) * static_cast<std::size_t>(z));
   };
   const std::int64_t r = radius;
+  std::vector<CellState> states(static_cast<std::size_t>(bx));
   // Pass x: distance along the row to the nearest occupied cell, if within radius.
   for (std::int32_t z = 0; z < bz; ++z) {
     for (std::int32_t y = 0; y < by; ++y) {
-      const std::size_t row = grid.geometry().index(Cell{in.lo.x, in.lo.y + y, in.lo.z + z});
+      grid.read_row(in.lo.x, in.lo.y + y, in.lo.z + z, bx, states.data());
+      const CellState* row = states.data();
       std::int64_t last = -(r + 1) - 1;  // position of the last occupied cell seen, far away
       for (std::int32_t x = 0; x < bx; ++x) {
-        if (grid[row + static_cast<std::size_t>(x)] == CellState::occupied)
+        if (row[x] == CellState::occupied)
           last = x;
         if (x - last <= r)
           a[at(x, y, z)] = static_cast<std::int32_t>((x - last) * (x - last));
       }
       last = static_cast<std::int64_t>(bx) + r + 1;
       for (std::int32_t x = bx - 1; x >= 0; --x) {
-        if (grid[row + static_cast<std::size_t>(x)] == CellState::occupied)
+        if (row[x] == CellState::occupied)
           last = x;
         const std::int64_t d = last - x;
         if (d <= r) {

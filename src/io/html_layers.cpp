@@ -93,7 +93,7 @@ void BlockLayer::update_states(const OccupancyGrid& grid, const Cell& blo, const
       const std::size_t row = g.index(Cell{0, y, z});
       const std::size_t block_row = index(0, y / b, z / bz);
       for (std::int32_t x = blo.x * b; x < x1; ++x) {
-        const CellState s = grid[row + static_cast<std::size_t>(x)];
+        const CellState s = grid.at(Cell{x, y, z});
         state_[block_row + static_cast<std::size_t>(x / b)] |=
             s == CellState::occupied ? kHasOccupied
             : s == CellState::free   ? kHasFree
@@ -211,13 +211,11 @@ void BlockLayer::update_risk(const OccupancyGrid& grid, const Cell& lo, const Ce
     std::vector<CellState> cells(cg.cell_count());
     for (std::int32_t z = olo.z; z < ohi.z; ++z) {
       for (std::int32_t y = olo.y; y < ohi.y; ++y) {
-        const std::size_t from = g.index(Cell{olo.x, y, z});
         const std::size_t to = cg.index(Cell{0, y - olo.y, z - olo.z});
-        std::copy_n(grid.cells().begin() + static_cast<std::ptrdiff_t>(from), cg.size_x,
-                    cells.begin() + static_cast<std::ptrdiff_t>(to));
+        grid.read_row(olo.x, y, z, cg.size_x, cells.data() + to);
       }
     }
-    own_d2 = obstacle_distance_sq(OccupancyGrid(cg, std::move(cells)), r);
+    own_d2 = obstacle_distance_sq(OccupancyGrid(cg, cells), r);
     d2 = &own_d2;
   }
 
@@ -236,7 +234,7 @@ void BlockLayer::update_risk(const OccupancyGrid& grid, const Cell& lo, const Ce
       const std::size_t row = g.index(Cell{0, y, z});
       const std::size_t drow = cg.index(Cell{0, y - olo.y, z - olo.z});
       for (std::int32_t x = clo.x; x < chi.x; ++x) {
-        if (grid[row + static_cast<std::size_t>(x)] != CellState::free)
+        if (grid.at(Cell{x, y, z}) != CellState::free)
           continue;
         const std::uint8_t v =
             risk_byte((*d2)[drow + static_cast<std::size_t>(x - olo.x)], params_);

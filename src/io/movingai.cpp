@@ -171,14 +171,14 @@ Result<OccupancyGrid> parse_map_unguarded(const std::string& path, std::string_v
   if (!geometry.valid()) {
     return Result<OccupancyGrid>::failure(file_error(path, "invalid grid size"));
   }
-  OccupancyGrid grid(geometry, CellState::free);
+  std::vector<CellState> cells(geometry.cell_count());
   for (std::size_t y = 0; y < rows.size(); ++y) {
     const std::size_t row_start = y * row_length;
     for (std::size_t x = 0; x < row_length; ++x) {
-      grid[row_start + x] = *movingai_cell(rows[y][x]);
+      cells[row_start + x] = *movingai_cell(rows[y][x]);
     }
   }
-  return grid;
+  return OccupancyGrid(geometry, cells);
 }
 
 Result<OccupancyGrid> parse_3dmap_unguarded(const std::string& path, std::string_view text,

@@ -207,7 +207,6 @@ Result<OccupancyGrid> tree_to_grid(const octomap::OccupancyOcTreeBase<Node>& tre
   }
 
   OccupancyGrid grid(geometry, CellState::unknown);
-  CellState* cells = &grid[0];
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
     const CellState state = tree.isNodeOccupied(*it) ? CellState::occupied : CellState::free;
     const octomap::OcTreeKey key = it.getIndexKey();
@@ -215,12 +214,7 @@ Result<OccupancyGrid> tree_to_grid(const octomap::OccupancyOcTreeBase<Node>& tre
     const Cell corner{static_cast<std::int32_t>(key[0] - lo[0]),
                       static_cast<std::int32_t>(key[1] - lo[1]),
                       static_cast<std::int32_t>(key[2] - lo[2])};
-    for (std::int32_t dz = 0; dz < side; ++dz) {
-      for (std::int32_t dy = 0; dy < side; ++dy) {
-        const std::size_t row = geometry.index(Cell{corner.x, corner.y + dy, corner.z + dz});
-        std::fill_n(cells + row, side, state);
-      }
-    }
+    grid.fill(corner, Cell{corner.x + side - 1, corner.y + side - 1, corner.z + side - 1}, state);
   }
   return grid;
 }

@@ -21,10 +21,6 @@
 #include <string_view>
 #include <vector>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 #include "dsp/io/map_reader.hpp"
 #include "dsp/io/octomap_message.hpp"
 #include "octomap_format.hpp"
@@ -307,119 +303,43 @@ static_assert(static_cast<unsigned>(CellState::free) == 0 &&
               static_cast<unsigned>(CellState::occupied) == 2);
 
 /// Pass 2: writes every leaf's box of cells into a grid of the bounds' size, whose cells are
-/// unknown to start with.
+/// unknown to start with. The grid is held in blocks (dsp/block_array.hpp): a leaf box that
+/// covers whole blocks makes them uniform without storage, and unknown space, which the tree
+/// does not hold, costs nothing.
 struct FillVisitor {
-  CellState* cells;
+  OccupancyGrid* grid;
   std::array<std::uint32_t, 3> lo;
-  std::size_t stride_y;
-  std::size_t stride_z;
 
-  /// The linear index of key (x, y, z). A node's corner may lie outside the grid (only its
-  /// leaves are inside), so the index is computed modulo 2^64: a corner's index plus a child's
-  /// offset is the child's index whenever the child is inside.
-  [[nodiscard]] std::size_t index(std::uint32_t x, std::uint32_t y, std::uint32_t z) const {
-    return (std::size_t{x} - lo[0]) + stride_y * (std::size_t{y} - lo[1]) +
-           stride_z * (std::size_t{z} - lo[2]);
+  /// The grid cell of key (x, y, z). A node's corner may lie outside the grid (only its leaves
+  /// are inside): the subtraction wraps, and is only used for cells that are inside.
+  [[nodiscard]] Cell cell(std::uint32_t x, std::uint32_t y, std::uint32_t z) const {
+    return Cell{static_cast<std::int32_t>(x - lo[0]), static_cast<std::int32_t>(y - lo[1]),
+                static_cast<std::int32_t>(z - lo[2])};
   }
-  /// The offset of child `child` of a node whose children have `side` voxels per axis.
-  [[nodiscard]] std::size_t child_offset(unsigned child, std::size_t side) const {
-    return ((child & 1u) + ((child >> 1) & 1u) * stride_y + ((child >> 2) & 1u) * stride_z) * side;
-  }
-  void fill_box(std::size_t first, std::size_t side, CellState state) const {
-    // Rows of a box are short (2 to 64 cells, mostly): stored 8 bytes at a time rather than
-    // with a memset call each.
-    const std::uint64_t pattern = std::uint64_t{0x0101010101010101} * static_cast<unsigned>(state);
-    switch (side) {
-      case 1:
-        cells[first] = state;
-        return;
-      case 2:
-        return fill_rows<2>(first, pattern);
-      case 4:
-        return fill_rows<4>(first, pattern);
-      case 8:
-        return fill_rows<8>(first, pattern);
-      case 16:
-        return fill_rows<16>(first, pattern);
-      case 32:
-        return fill_rows<32>(first, pattern);
-      case 64:
-        return fill_rows<64>(first, pattern);
-      default:
-        break;
+  void fill_box(const Cell& c, std::int32_t side, CellState state) const {
+    if (side == 1) {
+      grid->set(c, state);
+      return;
     }
-    for (std::size_t dz = 0; dz < side; ++dz) {
-      for (std::size_t dy = 0; dy < side; ++dy) {
-        std::fill_n(cells + first + dz * stride_z + dy * stride_y, side, state);
-      }
-    }
-  }
-  template <std::size_t kSide>
-  void fill_rows(std::size_t first, std::uint64_t pattern) const {
-    constexpr std::size_t kChunk = kSide < 8 ? kSide : 8;
-    for (std::size_t dz = 0; dz < kSide; ++dz) {
-      for (std::size_t dy = 0; dy < kSide; ++dy) {
-        CellState* const row = cells + first + dz * stride_z + dy * stride_y;
-        for (std::size_t dx = 0; dx < kSide; dx += kChunk) {
-          std::memcpy(row + dx, &pattern, kChunk);
-        }
-      }
-    }
+    grid->fill(c, Cell{c.x + side - 1, c.y + side - 1, c.z + side - 1}, state);
   }
   void leaf_node(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
                  bool occupied) const {
-    fill_box(index(x, y, z), std::size_t{1} << (kTreeDepth - depth),
+    fill_box(cell(x, y, z), std::int32_t{1} << (kTreeDepth - depth),
              occupied ? CellState::occupied : CellState::free);
   }
   void leaf_children(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
                      unsigned leaves, unsigned occupied) const {
-    const std::size_t first = index(x, y, z);
-    if (depth + 1 == kTreeDepth) {
-      // Voxels: one cell each, free 0 or occupied 2.
-      for (unsigned rest = leaves; rest != 0; rest &= rest - 1) {
-        const auto child = static_cast<unsigned>(std::countr_zero(rest));
-        cells[first + child_offset(child, 1)] =
-            static_cast<CellState>(((occupied >> child) & 1u) * 2u);
-      }
-      return;
-    }
-    const std::size_t side = std::size_t{1} << (kTreeDepth - depth - 1);
+    const std::uint32_t side = std::uint32_t{1} << (kTreeDepth - depth - 1);
     for (unsigned rest = leaves; rest != 0; rest &= rest - 1) {
       const auto child = static_cast<unsigned>(std::countr_zero(rest));
-      fill_box(first + child_offset(child, side), side,
+      const Cell c = cell(x + (child & 1u) * side, y + ((child >> 1) & 1u) * side,
+                          z + ((child >> 2) & 1u) * side);
+      fill_box(c, static_cast<std::int32_t>(side),
                (occupied >> child) & 1u ? CellState::occupied : CellState::free);
     }
   }
 };
-
-/// `count` unknown cells. Grids of a huge page or more are backed by transparent huge pages where
-/// the system grants them on request (Linux, THP mode "madvise"): filling fresh memory otherwise
-/// costs a page fault per 4 KiB, which on the project's virtual machine is most of a first read's
-/// time (33 MB: about 400 ms in 4 KiB pages, 20 ms in huge pages). A grid below 16 MiB reserves
-/// one huge page more than it needs, so that its last huge page lies inside the allocation (that
-/// address space is never touched); a larger one does not, its last partial huge page being a
-/// small share of it, and the extra reservation would push grids just below glibc's 32 MiB mmap
-/// threshold over it, where every read gets fresh pages instead of reusing the heap.
-std::vector<CellState> unknown_cells(std::size_t count) {
-  std::vector<CellState> cells;
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::size_t kHugePage = std::size_t{2} << 20;
-  if (count >= kHugePage) {
-    const bool pad = count < 8 * kHugePage;
-    cells.reserve(pad ? count + kHugePage : count);  // allocated, not yet touched
-    const auto begin = reinterpret_cast<std::uintptr_t>(cells.data());
-    const std::uintptr_t first = (begin + kHugePage - 1) & ~(kHugePage - 1);
-    const std::uintptr_t last =
-        (begin + count + (pad ? kHugePage - 1 : 0)) & ~(kHugePage - 1);  // inside the capacity
-    if (last > first) {
-      // Only a hint: nothing changes when it is refused.
-      (void)madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-    }
-  }
-#endif
-  cells.resize(count, CellState::unknown);
-  return cells;
-}
 
 /// The grid of a node stream, whose nodes must number `expected_nodes` when given.
 Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& layout,
@@ -467,15 +387,13 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
   }
 
   // Pass 2: fill each leaf's box.
-  std::vector<CellState> cells = unknown_cells(geometry.cell_count());
-  const auto stride_y = static_cast<std::size_t>(geometry.size_x);
-  FillVisitor fill{cells.data(), lo, stride_y,
-                   stride_y * static_cast<std::size_t>(geometry.size_y)};
+  OccupancyGrid grid(geometry, CellState::unknown);
+  FillVisitor fill{&grid, lo};
   std::uint64_t filled_nodes = 0;
   if (auto error = walk(data, layout, filled_nodes, fill)) {
     return failure(*error);  // unreachable: the same walk succeeded above
   }
-  return OccupancyGrid(geometry, std::move(cells));
+  return grid;
 }
 
 std::string unsupported_type(std::string_view id) {

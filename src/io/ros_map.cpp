@@ -446,7 +446,7 @@ Result<OccupancyGrid> pgm_unguarded(const std::string& image_path, std::string_v
                                                                   : CellState::unknown;
   }
 
-  OccupancyGrid grid(geometry, CellState::unknown);
+  std::vector<CellState> grid(geometry.cell_count(), CellState::unknown);
   const auto w = static_cast<std::size_t>(width);
   const auto h = static_cast<std::size_t>(height);
   // Image row r holds the cells of grid row h - 1 - r (nav_msgs/OccupancyGrid: y = 0 at the
@@ -484,7 +484,7 @@ Result<OccupancyGrid> pgm_unguarded(const std::string& image_path, std::string_v
       grid[grid_row + x] = state_of[v];
     }
   }
-  return grid;
+  return OccupancyGrid(geometry, grid);
 }
 
 Result<RosMapDescription> ros_yaml_unguarded(std::string_view text, const std::string& yaml_path) {

@@ -41,9 +41,8 @@ class RayCaster {
 
   /// Records that `c` (inside the grid) was seen in state `s`.
   void observe(const Cell& c, CellState s) {
-    const std::size_t i = geo_.index(c);
-    if (map_[i] != s) {
-      map_[i] = s;
+    if (map_.at(c) != s) {
+      map_.set(c, s);
       changes_.push_back(CellUpdate{c, s});
     }
   }

@@ -89,13 +89,12 @@ TEST(OccupancyGrid, IsAValueWithContiguousStorage) {
   EXPECT_THROW(OccupancyGrid(make(0, 1, 1, 1.0, {})), std::invalid_argument);
 }
 
-TEST(OccupancyGrid, AdoptsCellsOfTheRightCount) {
+TEST(OccupancyGrid, TakesCellsOfTheRightCount) {
   const GridGeometry g = make(3, 2, 1, 1.0, {});
   std::vector<CellState> cells(6, CellState::free);
   cells[4] = CellState::occupied;
-  const CellState* storage = cells.data();
-  const OccupancyGrid grid(g, std::move(cells));
-  EXPECT_EQ(grid.cells().data(), storage);  // moved in, not copied
+  const OccupancyGrid grid(g, cells);
+  EXPECT_EQ(grid.dense(), cells);
   EXPECT_EQ(grid.at(Cell{1, 1, 0}), CellState::occupied);
   EXPECT_EQ(grid.count(CellState::free), 5u);
   EXPECT_THROW(OccupancyGrid(g, std::vector<CellState>(5)), std::invalid_argument);

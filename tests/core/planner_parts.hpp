@@ -24,7 +24,7 @@ inline std::vector<double> expected_costs(const OccupancyGrid& grid, const CostP
   const std::vector<std::int32_t> d2 = brute_obstacle_distance_sq(grid, p.risk_radius_cells);
   std::vector<double> out(d2.size());
   for (std::size_t i = 0; i < d2.size(); ++i)
-    out[i] = dsp::cell_cost(grid.cells()[i], d2[i], p);
+    out[i] = dsp::cell_cost(grid[i], d2[i], p);
   return out;
 }
 

@@ -277,7 +277,7 @@ OccupancyGrid from_rows_at(const std::vector<std::string>& rows, double x0, doub
   g.origin_m = Point{x0, y0, 0.0};
   OccupancyGrid moved(g);
   for (std::size_t i = 0; i < grid.size(); ++i)
-    moved[i] = grid[i];
+    moved.set(g.cell(i), grid[i]);
   return moved;
 }
 

@@ -104,7 +104,7 @@ inline std::string grid_violation(const io::Result<OccupancyGrid>& r, const std:
     return "ok grid of " + std::to_string(grid.size()) + " cells for a geometry of " +
            std::to_string(g.cell_count()) + " (limit " + std::to_string(kMaxGridBytes) + ")";
   }
-  for (const CellState s : grid.cells()) {
+  for (const CellState s : grid.dense()) {
     if (static_cast<unsigned>(s) > static_cast<unsigned>(CellState::occupied)) {
       return "ok grid with a cell state outside free/unknown/occupied";
     }

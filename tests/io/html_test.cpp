@@ -215,9 +215,9 @@ OccupancyGrid random_grid(const GridGeometry& geo, std::mt19937& rng, double p_o
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (std::size_t i = 0; i < g.size(); ++i) {
     const double x = u(rng);
-    g[i] = x < p_occupied               ? CellState::occupied
-           : x < p_occupied + p_unknown ? CellState::unknown
-                                        : CellState::free;
+    g.set(geo.cell(i), x < p_occupied               ? CellState::occupied
+                       : x < p_occupied + p_unknown ? CellState::unknown
+                                                    : CellState::free);
   }
   return g;
 }

@@ -36,7 +36,7 @@ class UpdateBatch {
     std::vector<CellUpdate> out;
     for (const auto& [i, u] : states_) {
       out.push_back(u);
-      model_[i] = u.state;
+      model_.set(u.cell, u.state);
     }
     std::shuffle(out.begin(), out.end(), rng);
     states_.clear();

@@ -47,7 +47,7 @@ OccupancyGrid crop(const OccupancyGrid& world, const Window& w) {
             wg.origin_m.z + w.lo.z * wg.resolution_m};
   OccupancyGrid out(g);
   for (const Cell& c : all_cells(g)) {
-    out[linear_index(g, c)] = state_at(world, add(c, w.lo));
+    out.set(c, state_at(world, add(c, w.lo)));
   }
   return out;
 }
@@ -101,7 +101,7 @@ void mutate(std::mt19937& rng, OccupancyGrid& world, const Window& w) {
     } else {
       c = random_cell(rng, g);
     }
-    world[linear_index(g, c)] = random_state(rng, 0.4, 0.3);
+    world.set(c, random_state(rng, 0.4, 0.3));
   }
 }
 
@@ -197,7 +197,7 @@ void run_map_update_case(std::uint32_t seed, bool three_d, int steps, int& faili
       for (int i = uniform_int(rng, 1, 10); i > 0; --i) {
         const Cell c = random_in_window();
         const CellState s = random_state(rng, 0.4, 0.3);
-        world[linear_index(wg, c)] = s;
+        world.set(c, s);
         updates.push_back(CellUpdate{to_map(w, c), s});
       }
       history.append(" ").append(std::to_string(updates.size())).append(" cell updates");

@@ -61,7 +61,7 @@ inline std::vector<Cell> all_cells(const GridGeometry& g) {
 }
 
 inline CellState state_at(const OccupancyGrid& grid, const Cell& c) {
-  return grid.cells()[linear_index(grid.geometry(), c)];
+  return grid.at(c);
 }
 
 /// Occupied, or outside the grid (the box rule treats both alike).
@@ -202,7 +202,7 @@ inline std::vector<double> brute_cell_costs(const OccupancyGrid& grid, const Cos
   const std::vector<double> risk = brute_risk(grid, p);
   std::vector<double> out(risk.size());
   for (std::size_t i = 0; i < risk.size(); ++i) {
-    switch (grid.cells()[i]) {
+    switch (grid[i]) {
       case CellState::free:
         out[i] = p.free_cost + risk[i];
         break;
@@ -406,7 +406,7 @@ inline OccupancyGrid random_grid(std::mt19937& rng, const GridGeometry& g, doubl
                                  double p_unknown) {
   OccupancyGrid grid(g, CellState::free);
   for (std::size_t i = 0; i < grid.size(); ++i) {
-    grid[i] = random_state(rng, p_occupied, p_unknown);
+    grid.set(g.cell(i), random_state(rng, p_occupied, p_unknown));
   }
   return grid;
 }

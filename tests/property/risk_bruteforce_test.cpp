@@ -53,7 +53,7 @@ void expect_costs_equal(const std::vector<double>& expected, const std::vector<d
   ASSERT_EQ(expected.size(), actual.size()) << what;
   int reported = 0;
   for (std::size_t i = 0; i < expected.size() && reported < 5; ++i) {
-    if (grid.cells()[i] == CellState::occupied) {
+    if (grid[i] == CellState::occupied) {
       if (!(std::isinf(actual[i]) && actual[i] > 0)) {
         ADD_FAILURE() << what << ": occupied cell " << i << " has cost " << actual[i];
         ++reported;
@@ -127,12 +127,12 @@ TEST(RiskBruteforce, CellCostsMatchBruteForceForBothFormulas) {
     const std::vector<std::int32_t> d2 = brute_obstacle_distance_sq(grid, params.risk_radius_cells);
     const std::vector<double> risk = brute_risk(grid, params);
     for (std::size_t i = 0; i < d2.size(); ++i) {
-      if (grid.cells()[i] == CellState::occupied) {
+      if (grid[i] == CellState::occupied) {
         continue;
       }
       ASSERT_TRUE(rel_near(risk[i], risk_cost(d2[i], params), 1e-12))
           << "risk_cost(" << d2[i] << ") at cell " << i;
-      ASSERT_TRUE(rel_near(expected[i], dsp::cell_cost(grid.cells()[i], d2[i], params), 1e-12))
+      ASSERT_TRUE(rel_near(expected[i], dsp::cell_cost(grid[i], d2[i], params), 1e-12))
           << "cell_cost(state, " << d2[i] << ") at cell " << i;
     }
     EXPECT_TRUE(std::isinf(dsp::cell_cost(CellState::occupied, 0, params)));
@@ -178,11 +178,11 @@ TEST(RiskBruteforce, PlannerCostsStayExactAfterUpdates) {
         }
         const Cell c = cells[i];
         CellState next = random_state(rng, 0.3, 0.2);
-        if (model.cells()[i] == CellState::occupied && chance(rng, 0.6)) {
+        if (model.at(c) == CellState::occupied && chance(rng, 0.6)) {
           next = chance(rng, 0.8) ? CellState::free : CellState::unknown;
         }
         updates.push_back(CellUpdate{c, next});
-        model[i] = next;
+        model.set(c, next);
       }
       ASSERT_EQ(planner.update_cells(updates), Status::ok);
       ASSERT_TRUE(planner.grid() == model) << "Planner::grid() differs from the updated map";

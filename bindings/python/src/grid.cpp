@@ -157,17 +157,19 @@ Grid from_occupancy(py::object values, double free_thresh, double occupied_thres
   return Grid{std::move(out), g};
 }
 
-/// A Grid over `grid`'s own cells: the array's base owns the OccupancyGrid, so nothing is copied.
-Grid wrap(OccupancyGrid grid) {
-  auto owned = std::make_unique<OccupancyGrid>(std::move(grid));
-  const GridGeometry g = owned->geometry();
+/// A Grid of `grid`'s cells as a dense array (the grid holds them in blocks: a copy of
+/// cell_count() bytes, which the array's base owns).
+Grid wrap(const OccupancyGrid& grid) {
+  auto owned = std::make_unique<std::vector<CellState>>(grid.dense());
+  const GridGeometry g = grid.geometry();
   std::vector<py::ssize_t> shape;
   if (!g.is_2d())
     shape.push_back(g.size_z);
   shape.push_back(g.size_y);
   shape.push_back(g.size_x);
-  auto* data = reinterpret_cast<std::uint8_t*>(&(*owned)[0]);
-  py::capsule base(owned.get(), [](void* p) { delete static_cast<OccupancyGrid*>(p); });
+  auto* data = reinterpret_cast<std::uint8_t*>(owned->data());
+  py::capsule base(owned.get(),
+                   [](void* p) { delete static_cast<std::vector<CellState>*>(p); });
   owned.release();
   return Grid{py::array_t<std::uint8_t>(shape, data, base), g};
 }
@@ -189,7 +191,7 @@ Grid read_map(py::object path, std::uint64_t max_grid_bytes) {
       raise_os_error(message);
     throw py::value_error(message);
   }
-  return wrap(std::move(read->value()));
+  return wrap(read->value());
 }
 
 py::tuple origin_of(const GridGeometry& g) {
@@ -214,9 +216,10 @@ OccupancyGrid copy_for_planner(const Grid& grid, const char* what) {
   const auto* data = static_cast<const std::uint8_t*>(grid.states.data());
   // The grid shares its array with Python, which may have changed it since: check again.
   check_states(data, grid.geometry, what);
-  std::vector<CellState> cells(grid.geometry.cell_count());
-  std::memcpy(cells.data(), data, cells.size());
-  return OccupancyGrid(grid.geometry, std::move(cells));
+  return OccupancyGrid(grid.geometry,
+                       std::vector<CellState>(reinterpret_cast<const CellState*>(data),
+                                              reinterpret_cast<const CellState*>(data) +
+                                                  grid.geometry.cell_count()));
 }
 
 void bind_grid(py::module_& m) {

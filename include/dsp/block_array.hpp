@@ -1,0 +1,261 @@
+// A box of values held in fixed-size blocks, allocated only where the values are not uniform:
+// the storage of the occupancy grid and of the planner's cost layer (issue 19).
+//
+// The box is cut into blocks of 8 x 8 x 8 cells (3D) or 16 x 16 cells (2D, a box one cell high),
+// aligned with the box's corner. A table holds one 32-bit slot number per block; a slot is a
+// block of values in one pool. Uniform blocks share a slot: a fresh box refers every block to
+// one shared slot holding the fill value everywhere, and a block gets a slot of its own (copy on
+// write) only when a different value is written into it. So a mine that is 98% unknown rock holds
+// its unknown blocks as one slot, and reads need no branch on whether a block is shared:
+// value = pool[slot * block_cells + offset in the block].
+//
+// Why blocks of 8^3: a block must be small so that a thin tunnel does not allocate much rock
+// around it (a drift 26 cells across covers 4 or 5 blocks a side), and large so that the table
+// stays small (4 bytes per 512 cells, 59 MB for the 7.5 G cells of a 0.1 m mine) and most of a
+// search's reads of a vertex's 3 x 3 x 3 neighbourhood fall in one block. 2D maps use 16 x 16 for
+// the same reasons. BENCHMARKS.md ("Mine-scale maps") measures the choice.
+//
+// Slots are never freed while the array lives: a block that becomes uniform again keeps its own
+// slot until the array is rebuilt (reset, assign).
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace dsp {
+
+template <class T>
+class BlockArray {
+ public:
+  /// A box of sx x sy x sz cells, every value `fill`. 2D (blocks of 16 x 16 x 1) when sz == 1.
+  void reset(std::int32_t sx, std::int32_t sy, std::int32_t sz, T fill) {
+    shape(sx, sy, sz);
+    pool_ = std::vector<T>(cells_, fill);
+    shared_ = std::vector<std::uint8_t>(1, 1);
+    shared_slot_.assign(1, 0);
+    shared_value_.assign(1, fill);
+    table_.assign(block_count(), 0);
+  }
+  /// A box of sx x sy x sz cells whose values are `dense` in linear order
+  /// (x + sx * (y + sy * z)); uniform blocks share a slot. The cells of an edge block beyond
+  /// the box hold the value of its first cell.
+  void assign(const T* dense, std::int32_t sx, std::int32_t sy, std::int32_t sz) {
+    shape(sx, sy, sz);
+    pool_.clear();
+    pool_.shrink_to_fit();
+    shared_.clear();
+    shared_slot_.clear();
+    shared_value_.clear();
+    table_.assign(block_count(), 0);
+    std::vector<T> block(cells_);
+    const std::int32_t wx = 1 << bx_, wy = 1 << by_, wz = 1 << bz_;
+    for (std::int32_t kz = 0; kz < nbz_; ++kz) {
+      for (std::int32_t ky = 0; ky < nby_; ++ky) {
+        for (std::int32_t kx = 0; kx < nbx_; ++kx) {
+          const std::int32_t x0 = kx * wx, y0 = ky * wy, z0 = kz * wz;
+          const T first = dense[linear(x0, y0, z0)];
+          bool uniform = true;
+          std::fill(block.begin(), block.end(), first);
+          for (std::int32_t z = z0; z < std::min(sz, z0 + wz); ++z) {
+            for (std::int32_t y = y0; y < std::min(sy, y0 + wy); ++y) {
+              const T* row = dense + linear(0, y, z);
+              for (std::int32_t x = x0; x < std::min(sx, x0 + wx); ++x) {
+                const T v = row[x];
+                block[offset_of(x, y, z)] = v;
+                uniform = uniform && v == first;
+              }
+            }
+          }
+          const std::size_t b = block_index(kx, ky, kz);
+          if (uniform) {
+            table_[b] = shared_slot(first);
+          } else {
+            table_[b] = new_slot(0);
+            std::copy(block.begin(), block.end(),
+                      pool_.begin() + static_cast<std::ptrdiff_t>(table_[b] * cells_));
+          }
+        }
+      }
+    }
+  }
+
+  // ---- the geometry of blocks ----
+  [[nodiscard]] std::int32_t size_x() const { return sx_; }
+  [[nodiscard]] std::int32_t size_y() const { return sy_; }
+  [[nodiscard]] std::int32_t size_z() const { return sz_; }
+  [[nodiscard]] int bits_x() const { return bx_; }
+  [[nodiscard]] int bits_y() const { return by_; }
+  [[nodiscard]] int bits_z() const { return bz_; }
+  [[nodiscard]] std::int32_t blocks_x() const { return nbx_; }
+  [[nodiscard]] std::int32_t blocks_y() const { return nby_; }
+  [[nodiscard]] std::int32_t blocks_z() const { return nbz_; }
+  [[nodiscard]] std::size_t block_cells() const { return cells_; }
+  [[nodiscard]] std::size_t block_count() const {
+    return static_cast<std::size_t>(nbx_) * static_cast<std::size_t>(nby_) *
+           static_cast<std::size_t>(nbz_);
+  }
+  /// The block at block coordinates (kx, ky, kz).
+  [[nodiscard]] std::size_t block_index(std::int32_t kx, std::int32_t ky, std::int32_t kz) const {
+    return static_cast<std::size_t>(kx) +
+           static_cast<std::size_t>(nbx_) *
+               (static_cast<std::size_t>(ky) + static_cast<std::size_t>(nby_) * kz);
+  }
+  /// The block of cell (x, y, z).
+  [[nodiscard]] std::size_t block_of(std::int32_t x, std::int32_t y, std::int32_t z) const {
+    return block_index(x >> bx_, y >> by_, z >> bz_);
+  }
+  /// The offset of cell (x, y, z) in its block.
+  [[nodiscard]] std::size_t offset_of(std::int32_t x, std::int32_t y, std::int32_t z) const {
+    const std::int32_t mx = (1 << bx_) - 1, my = (1 << by_) - 1, mz = (1 << bz_) - 1;
+    return static_cast<std::size_t>((x & mx) | ((y & my) << bx_) | ((z & mz) << (bx_ + by_)));
+  }
+  /// The values of block b (block_cells() of them, by offset_of). Valid until the next write.
+  [[nodiscard]] const T* block_data(std::size_t b) const {
+    return pool_.data() + static_cast<std::size_t>(table_[b]) * cells_;
+  }
+  /// Whether block b shares its slot: every value of it is block_data(b)[0].
+  [[nodiscard]] bool uniform(std::size_t b) const { return shared_[table_[b]] != 0; }
+
+  // ---- values ----
+  /// Precondition: 0 <= x < size_x(), 0 <= y < size_y(), 0 <= z < size_z().
+  [[nodiscard]] T get(std::int32_t x, std::int32_t y, std::int32_t z) const {
+    return block_data(block_of(x, y, z))[offset_of(x, y, z)];
+  }
+  void set(std::int32_t x, std::int32_t y, std::int32_t z, T value) {
+    const std::size_t b = block_of(x, y, z);
+    std::uint32_t slot = table_[b];
+    const std::size_t off = offset_of(x, y, z);
+    if (shared_[slot] != 0) {
+      if (pool_[static_cast<std::size_t>(slot) * cells_ + off] == value)
+        return;
+      slot = own_slot(b);
+    }
+    pool_[static_cast<std::size_t>(slot) * cells_ + off] = value;
+  }
+  /// Sets every cell of the box [x0, x1] x [y0, y1] x [z0, z1] (inclusive, inside the array):
+  /// blocks it covers whole become uniform, the others are written cell by cell.
+  void fill_box(std::int32_t x0, std::int32_t y0, std::int32_t z0, std::int32_t x1,
+                std::int32_t y1, std::int32_t z1, T value) {
+    const std::int32_t wx = 1 << bx_, wy = 1 << by_, wz = 1 << bz_;
+    for (std::int32_t kz = z0 >> bz_; kz <= z1 >> bz_; ++kz) {
+      for (std::int32_t ky = y0 >> by_; ky <= y1 >> by_; ++ky) {
+        for (std::int32_t kx = x0 >> bx_; kx <= x1 >> bx_; ++kx) {
+          const std::int32_t ax = std::max(x0, kx * wx), bx = std::min(x1, kx * wx + wx - 1);
+          const std::int32_t ay = std::max(y0, ky * wy), by = std::min(y1, ky * wy + wy - 1);
+          const std::int32_t az = std::max(z0, kz * wz), bz = std::min(z1, kz * wz + wz - 1);
+          if (bx - ax + 1 == wx && by - ay + 1 == wy && bz - az + 1 == wz) {
+            table_[block_index(kx, ky, kz)] = shared_slot(value);
+            continue;
+          }
+          for (std::int32_t z = az; z <= bz; ++z) {
+            for (std::int32_t y = ay; y <= by; ++y) {
+              for (std::int32_t x = ax; x <= bx; ++x)
+                set(x, y, z, value);
+            }
+          }
+        }
+      }
+    }
+  }
+  /// Makes every block of the block box [kx0, kx1] x [ky0, ky1] x [kz0, kz1] uniform with
+  /// `value` (their own slots, if any, stay allocated but unused).
+  void fill_blocks(std::int32_t kx0, std::int32_t ky0, std::int32_t kz0, std::int32_t kx1,
+                   std::int32_t ky1, std::int32_t kz1, T value) {
+    const std::uint32_t slot = shared_slot(value);
+    for (std::int32_t z = kz0; z <= kz1; ++z) {
+      for (std::int32_t y = ky0; y <= ky1; ++y) {
+        for (std::int32_t x = kx0; x <= kx1; ++x)
+          table_[block_index(x, y, z)] = slot;
+      }
+    }
+  }
+  /// Copies the n values of the row (x0 .. x0 + n - 1, y, z) to out. Precondition: inside.
+  void read_row(std::int32_t x0, std::int32_t y, std::int32_t z, std::int32_t n, T* out) const {
+    const std::int32_t wx = 1 << bx_;
+    std::int32_t x = x0;
+    const std::int32_t end = x0 + n;
+    while (x < end) {
+      const std::int32_t stop = std::min(end, ((x >> bx_) + 1) * wx);
+      const T* data = block_data(block_of(x, y, z)) + offset_of(x, y, z);
+      std::copy(data, data + (stop - x), out);
+      out += stop - x;
+      x = stop;
+    }
+  }
+  /// Room for `blocks` more blocks of their own without reallocating the pool.
+  void reserve(std::size_t blocks) { pool_.reserve(pool_.size() + blocks * cells_); }
+  /// Whether pred holds for every stored value (including cells of edge blocks beyond the box).
+  template <class Pred>
+  [[nodiscard]] bool all_stored(Pred pred) const {
+    return std::all_of(pool_.begin(), pool_.end(), pred);
+  }
+
+  // ---- accounting ----
+  /// Blocks with a slot of their own.
+  [[nodiscard]] std::size_t own_blocks() const {
+    return pool_.size() / cells_ - shared_slot_.size();
+  }
+  [[nodiscard]] std::size_t memory_bytes() const {
+    return table_.capacity() * sizeof(std::uint32_t) + pool_.capacity() * sizeof(T) +
+           shared_.capacity();
+  }
+
+ private:
+  void shape(std::int32_t sx, std::int32_t sy, std::int32_t sz) {
+    bx_ = sz == 1 ? 4 : 3;
+    by_ = bx_;
+    bz_ = sz == 1 ? 0 : 3;
+    sx_ = sx;
+    sy_ = sy;
+    sz_ = sz;
+    nbx_ = (sx + (1 << bx_) - 1) >> bx_;
+    nby_ = (sy + (1 << by_) - 1) >> by_;
+    nbz_ = (sz + (1 << bz_) - 1) >> bz_;
+    cells_ = std::size_t{1} << (bx_ + by_ + bz_);
+  }
+  [[nodiscard]] std::size_t linear(std::int32_t x, std::int32_t y, std::int32_t z) const {
+    return static_cast<std::size_t>(x) +
+           static_cast<std::size_t>(sx_) *
+               (static_cast<std::size_t>(y) + static_cast<std::size_t>(sy_) * z);
+  }
+  std::uint32_t new_slot(std::uint8_t shared) {
+    const auto slot = static_cast<std::uint32_t>(pool_.size() / cells_);
+    pool_.resize(pool_.size() + cells_);
+    shared_.push_back(shared);
+    return slot;
+  }
+  std::uint32_t own_slot(std::size_t b) {
+    const std::size_t from = static_cast<std::size_t>(table_[b]) * cells_;
+    const std::uint32_t slot = new_slot(0);
+    std::copy_n(pool_.begin() + static_cast<std::ptrdiff_t>(from), cells_,
+                pool_.begin() + static_cast<std::ptrdiff_t>(slot) * static_cast<std::ptrdiff_t>(cells_));
+    table_[b] = slot;
+    return slot;
+  }
+  std::uint32_t shared_slot(T value) {
+    for (std::size_t i = 0; i < shared_value_.size(); ++i) {
+      if (shared_value_[i] == value)
+        return shared_slot_[i];
+    }
+    const std::uint32_t slot = new_slot(1);
+    std::fill_n(pool_.begin() + static_cast<std::ptrdiff_t>(slot) * static_cast<std::ptrdiff_t>(cells_),
+                cells_, value);
+    shared_slot_.push_back(slot);
+    shared_value_.push_back(value);
+    return slot;
+  }
+
+  int bx_ = 3, by_ = 3, bz_ = 3;  // log2 of the block's sizes
+  std::int32_t sx_ = 0, sy_ = 0, sz_ = 0;
+  std::int32_t nbx_ = 0, nby_ = 0, nbz_ = 0;
+  std::size_t cells_ = 512;
+  std::vector<std::uint32_t> table_;  // slot of every block
+  std::vector<T> pool_;               // slot s: values [s * cells_, (s + 1) * cells_)
+  std::vector<std::uint8_t> shared_;  // by slot: 1 for a shared uniform slot (copy on write)
+  std::vector<std::uint32_t> shared_slot_;  // the shared slots and their values
+  std::vector<T> shared_value_;
+};
+
+}  // namespace dsp
