@@ -72,8 +72,9 @@ double cell_cost(CellState s, std::int32_t d2, const CostParams& params) {
 std::vector<double> cell_costs(const OccupancyGrid& grid, const CostParams& params) {
   const std::vector<std::int32_t> d2 = obstacle_distance_sq(grid, params.risk_radius_cells);
   std::vector<double> out(grid.size());
+  const std::vector<CellState> cells = grid.dense();
   for (std::size_t i = 0; i < out.size(); ++i)
-    out[i] = cell_cost(grid[i], d2[i], params);
+    out[i] = cell_cost(cells[i], d2[i], params);
   return out;
 }
 

@@ -216,10 +216,10 @@ struct Planner::Impl {
       for_each_cell(b, [&](const Cell& c) { seeds.push_back(layer.vertex(c)); });
     }
     // Changed states of the kept cells.
-    for_each_changed_cell(old_grid, grid, *overlap, shift, [&](const Cell& c, CellState before,
-                                                               CellState after) {
-      regions.push_back(layer.region_of_change(c, before, after));
-    });
+    for_each_changed_cell(old_grid, grid, *overlap, shift,
+                          [&](const Cell& c, CellState before, CellState after) {
+                            regions.push_back(layer.region_of_change(c, before, after));
+                          });
     // New cells next to the old map are repaired (below) when their cost changed from the
     // padding's: the layer stores whatever such a cell held last (or unknown rock), so it is
     // set to the padding's code first.
@@ -405,11 +405,20 @@ std::uint64_t Planner::memory_estimate(const GridGeometry& g) {
   const std::uint64_t box = (static_cast<std::uint64_t>(g.size_x) + 2) *
                             (static_cast<std::uint64_t>(g.size_y) + 2) *
                             (static_cast<std::uint64_t>(g.size_z) + pad_z);
-  // The cost codes and the search state's page table per cell of the box; the grid copy, one
-  // byte per cell. The search's own values grow with the cells it touches, on top of this.
+  // Per block of the grid and of the box a 4-byte table entry; the search state's page table
+  // per 64 cells of the box.
+  const std::uint64_t block = g.is_2d() ? 256 : 512;
   constexpr std::uint64_t page = detail::SearchState::kPageSize;
-  return box * sizeof(std::uint16_t) + (box + page - 1) / page * sizeof(void*) +
-         static_cast<std::uint64_t>(g.cell_count());
+  return (static_cast<std::uint64_t>(g.cell_count()) + box) / block * 4 + 8 +
+         (box + page - 1) / page * sizeof(void*);
+}
+
+std::uint64_t Planner::memory_estimate(const OccupancyGrid& grid, const CostParams& params) {
+  const GridGeometry& g = grid.geometry();
+  if (!g.valid() || params.validate() != Status::ok)
+    return 0;
+  return memory_estimate(g) + grid.memory_bytes() +
+         detail::CostLayer::block_bytes_estimate(grid, params);
 }
 
 Status Planner::set_goal(const Cell& goal) {

@@ -165,7 +165,16 @@ std::uint64_t require_memory(const std::string& path, const GridGeometry& geo,
 void install_map(Planner& planner, OccupancyGrid map, const CostParams& params,
                  const std::string& path, const MemoryOptions& memory, std::uint64_t other_bytes) {
   const GridGeometry geo = map.geometry();
-  const std::uint64_t need = require_memory(path, geo, other_bytes, memory);
+  // What the planner holds for this map's blocks, not only its box.
+  const std::uint64_t need = Planner::memory_estimate(map, params) + other_bytes;
+  const std::uint64_t limit_bytes = memory_limit(memory);
+  if (need > limit_bytes) {
+    throw UsageError{path + ": planning on " + std::to_string(geo.cell_count()) +
+                     " cells needs about " + megabytes(need) + ", more than the memory limit of " +
+                     megabytes(limit_bytes) +
+                     (memory.max_memory_mb > 0.0 ? " (--max-memory)"
+                                                 : " (80% of physical memory; see --max-memory)")};
+  }
   const Status st = planner.set_map(std::move(map), params);
   if (st == Status::out_of_memory) {
     throw UsageError{path + ": not enough memory to plan on " + std::to_string(geo.cell_count()) +

@@ -24,7 +24,7 @@ int run_info(const std::string& path, const MemoryOptions& memory) {
   std::printf(
       "planning on it takes about %.1f MB (the grid and its cost layer), plus about 8 "
       "bytes for every cell a search touches\n",
-      static_cast<double>(Planner::memory_estimate(g)) / 1e6);
+      static_cast<double>(Planner::memory_estimate(grid)) / 1e6);
   return 0;
 }
 

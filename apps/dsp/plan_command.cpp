@@ -165,11 +165,14 @@ int run_plan(const PlanOptions& o) {
 
   Planner planner;
   planner.set_crossing_bound(o.crossing_bound);
-  // --from-scratch keeps a copy of the map, and every incremental query a planner copy.
-  install_map(planner, std::move(map), params, o.map, o.memory,
-              o.updates.empty() ? 0
-              : o.from_scratch  ? geo.cell_count()
-                                : Planner::memory_estimate(geo));
+  // --from-scratch keeps a copy of the map, and every incremental query but the last a planner
+  // copy.
+  const std::uint64_t map_bytes = map.memory_bytes();
+  const std::uint64_t copies = o.updates.empty()    ? 0
+                               : o.from_scratch     ? map_bytes
+                               : queries.size() > 1 ? Planner::memory_estimate(map, params)
+                                                    : 0;
+  install_map(planner, std::move(map), params, o.map, o.memory, copies);
 
   std::vector<dsp::io::UpdateBatch> batches;
   if (!o.updates.empty()) {
@@ -244,7 +247,8 @@ int run_plan(const PlanOptions& o) {
         record(0, i, r, 0.0, planner);
         continue;
       }
-      Planner p = planner;
+      // The last query takes the built planner itself (no copy: with one query, none at all).
+      Planner p = i + 1 == queries.size() ? std::move(planner) : planner;
       const PlanResult r0 = p.plan(q.start, q.goal, make_stop());
       record(0, i, r0, 0.0, p);
       for (std::size_t k = 0; k < batches.size(); ++k) {

@@ -136,8 +136,8 @@ class BlockArray {
   }
   /// Sets every cell of the box [x0, x1] x [y0, y1] x [z0, z1] (inclusive, inside the array):
   /// blocks it covers whole become uniform, the others are written cell by cell.
-  void fill_box(std::int32_t x0, std::int32_t y0, std::int32_t z0, std::int32_t x1,
-                std::int32_t y1, std::int32_t z1, T value) {
+  void fill_box(std::int32_t x0, std::int32_t y0, std::int32_t z0, std::int32_t x1, std::int32_t y1,
+                std::int32_t z1, T value) {
     const std::int32_t wx = 1 << bx_, wy = 1 << by_, wz = 1 << bz_;
     for (std::int32_t kz = z0 >> bz_; kz <= z1 >> bz_; ++kz) {
       for (std::int32_t ky = y0 >> by_; ky <= y1 >> by_; ++ky) {
@@ -229,8 +229,9 @@ class BlockArray {
   std::uint32_t own_slot(std::size_t b) {
     const std::size_t from = static_cast<std::size_t>(table_[b]) * cells_;
     const std::uint32_t slot = new_slot(0);
-    std::copy_n(pool_.begin() + static_cast<std::ptrdiff_t>(from), cells_,
-                pool_.begin() + static_cast<std::ptrdiff_t>(slot) * static_cast<std::ptrdiff_t>(cells_));
+    std::copy_n(
+        pool_.begin() + static_cast<std::ptrdiff_t>(from), cells_,
+        pool_.begin() + static_cast<std::ptrdiff_t>(slot) * static_cast<std::ptrdiff_t>(cells_));
     table_[b] = slot;
     return slot;
   }
@@ -240,8 +241,9 @@ class BlockArray {
         return shared_slot_[i];
     }
     const std::uint32_t slot = new_slot(1);
-    std::fill_n(pool_.begin() + static_cast<std::ptrdiff_t>(slot) * static_cast<std::ptrdiff_t>(cells_),
-                cells_, value);
+    std::fill_n(
+        pool_.begin() + static_cast<std::ptrdiff_t>(slot) * static_cast<std::ptrdiff_t>(cells_),
+        cells_, value);
     shared_slot_.push_back(slot);
     shared_value_.push_back(value);
     return slot;
@@ -251,9 +253,9 @@ class BlockArray {
   std::int32_t sx_ = 0, sy_ = 0, sz_ = 0;
   std::int32_t nbx_ = 0, nby_ = 0, nbz_ = 0;
   std::size_t cells_ = 512;
-  std::vector<std::uint32_t> table_;  // slot of every block
-  std::vector<T> pool_;               // slot s: values [s * cells_, (s + 1) * cells_)
-  std::vector<std::uint8_t> shared_;  // by slot: 1 for a shared uniform slot (copy on write)
+  std::vector<std::uint32_t> table_;        // slot of every block
+  std::vector<T> pool_;                     // slot s: values [s * cells_, (s + 1) * cells_)
+  std::vector<std::uint8_t> shared_;        // by slot: 1 for a shared uniform slot (copy on write)
   std::vector<std::uint32_t> shared_slot_;  // the shared slots and their values
   std::vector<T> shared_value_;
 };

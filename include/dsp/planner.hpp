@@ -116,10 +116,19 @@ class Planner {
   /// the planner then holds no map.
   Status set_map(OccupancyGrid grid, const CostParams& params = {});
 
-  /// Bytes set_map() allocates for a grid of this geometry (the per-cell arrays and the grid
-  /// copy; the search queue grows with the cells a search touches, on top of this). 0 when the
-  /// geometry is invalid. Lets a caller refuse a map that would not fit before reading it all.
+  /// The part of set_map()'s memory that a grid's geometry alone decides: the tables of the
+  /// grid's and the cost layer's blocks (4 bytes per block of 512 cells in 3D, 256 in 2D) and the
+  /// search state's page table (8 bytes per 64 cells of the box). The blocks themselves follow
+  /// the mapped volume (see the overload). 0 when the geometry is invalid. Lets a caller refuse a
+  /// box that could not fit before reading the map.
   [[nodiscard]] static std::uint64_t memory_estimate(const GridGeometry& geometry);
+  /// Bytes set_map() holds for this grid: the geometry's part, the grid's blocks, and the cost
+  /// layer's blocks for the cells within the risk radius (in whole blocks) of a known cell, an
+  /// upper bound; a map of known space everywhere (a Moving AI map) is a map whose blocks are
+  /// all allocated. The search state grows with the cells a search touches, on top of this.
+  /// 0 when the geometry is invalid.
+  [[nodiscard]] static std::uint64_t memory_estimate(const OccupancyGrid& grid,
+                                                     const CostParams& params = {});
 
   /// Sets the goal and resets the search. Fails with no_map or goal_out_of_map; an occupied goal
   /// is accepted here (a later update may free it) and reported by plan().

@@ -62,6 +62,26 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
   return weakened;
 }
 
+std::size_t CostLayer::block_bytes_estimate(const OccupancyGrid& grid, const CostParams& params) {
+  CostLayer probe;  // the box and its blocks' table only
+  probe.params_ = params;
+  const GridGeometry& geo = grid.geometry();
+  probe.pad_z_ = geo.is_2d() ? 0 : 1;
+  probe.px_ = geo.size_x + 2;
+  probe.py_ = geo.size_y + 2;
+  probe.pz_ = geo.size_z + 2 * probe.pad_z_;
+  probe.place_window(1, 1, probe.pad_z_, geo);
+  probe.blocks_.reset(probe.px_, probe.py_, probe.pz_, 0);
+  std::size_t count = 0;
+  for (const std::uint8_t a : probe.active_blocks(grid))
+    count += a;
+  // The active blocks, a few shared ones, and the code tables (by d2 and by code).
+  const auto r = static_cast<std::size_t>(params.risk_radius_cells);
+  const std::size_t entries = 3 * r * r + 2;
+  return (count + 4) * probe.blocks_.block_cells() * sizeof(std::uint16_t) +
+         2 * entries * sizeof(std::uint16_t) + (2 * entries + 1) * (sizeof(double) + 1);
+}
+
 std::vector<std::uint8_t> CostLayer::active_blocks(const OccupancyGrid& grid) const {
   const GridGeometry& geo = grid.geometry();
   const std::int32_t nbx = blocks_.blocks_x(), nby = blocks_.blocks_y(), nbz = blocks_.blocks_z();

@@ -155,6 +155,11 @@ class CostLayer {
   /// whether a cell lost its block or its weight (see recompute_costs).
   bool build(const OccupancyGrid& grid, const CostParams& params);
   [[nodiscard]] const CostParams& params() const { return params_; }
+  /// An upper bound of the bytes build(grid, params) allocates for blocks of codes (the active
+  /// blocks: those within the risk radius, in whole blocks, of a block of the grid holding a
+  /// known cell), without building. Precondition: params.validate() == ok.
+  [[nodiscard]] static std::size_t block_bytes_estimate(const OccupancyGrid& grid,
+                                                        const CostParams& params);
 
   // ---- the box and its indexing ----
   [[nodiscard]] std::int32_t px() const { return px_; }

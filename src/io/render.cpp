@@ -129,9 +129,10 @@ std::vector<Rgb> cell_colours_2d(const OccupancyGrid& grid, const RenderOptions&
   std::vector<std::int32_t> d2;
   if (o.draw_risk)
     d2 = obstacle_distance_sq(grid, o.params.risk_radius_cells);
+  const std::vector<CellState> cells = grid.dense();
   for (std::size_t i = 0; i < grid.size(); ++i) {
     const double risk = o.draw_risk ? risk_cost(d2[i], o.params) : 0.0;
-    colours[i] = cell_colour(grid[i], risk, o.params);
+    colours[i] = cell_colour(cells[i], risk, o.params);
   }
   return colours;
 }
@@ -143,9 +144,10 @@ std::vector<Rgb> column_colours_3d(const OccupancyGrid& grid) {
   std::vector<std::int32_t> top(columns, -1);
   std::vector<std::uint8_t> has_free(columns, 0);
   // One pass in linear order (z outermost): a later occupied voxel of a column is higher.
+  const std::vector<CellState> cells = grid.dense();
   for (std::size_t i = 0; i < grid.size(); ++i) {
     const std::size_t column = i % columns;
-    const CellState s = grid[i];
+    const CellState s = cells[i];
     if (s == CellState::occupied)
       top[column] = static_cast<std::int32_t>(i / columns);
     else if (s == CellState::free)
@@ -385,8 +387,9 @@ Result<std::size_t> write_ply(const std::string& path, const OccupancyGrid& grid
 
     constexpr std::size_t kChunk = std::size_t{1} << 20;
     const double z_span = g.size_z > 1 ? static_cast<double>(g.size_z - 1) : 1.0;
+    const std::vector<CellState> cells = grid.dense();
     for (std::size_t i = 0; i < grid.size() && ok; ++i) {
-      const CellState s = grid[i];
+      const CellState s = cells[i];
       if (s == CellState::free || (s == CellState::unknown && !options.include_unknown))
         continue;
       const Cell c = g.cell(i);

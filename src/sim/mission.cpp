@@ -157,8 +157,9 @@ std::vector<float> clearance_sq(const OccupancyGrid& grid) {
   const std::size_t n = grid.size();
   std::vector<float> out(n);
   bool any = false;
+  const std::vector<CellState> cells = grid.dense();
   for (std::size_t i = 0; i < n; ++i) {
-    const bool occupied = grid[i] == CellState::occupied;
+    const bool occupied = cells[i] == CellState::occupied;
     out[i] = occupied ? 0.0f : std::numeric_limits<float>::infinity();
     any = any || occupied;
   }

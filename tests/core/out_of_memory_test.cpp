@@ -121,14 +121,26 @@ TEST(OutOfMemory, EstimateCoversTheArrays) {
   g.size_x = 100;
   g.size_y = 100;
   g.size_z = 10;
-  // 102 x 102 x 12 padded cells with a 2-byte cost code each, one 8-byte page-table entry per 64
-  // of them, and the 100 000-cell grid. The search state grows with the cells a search touches.
+  // From the geometry alone: a 4-byte table entry per block of 8^3 cells of the grid and of the
+  // 102 x 102 x 12 padded box, and one 8-byte page-table entry per 64 cells of the box.
   const std::uint64_t box = 102u * 102u * 12u;
-  EXPECT_EQ(Planner::memory_estimate(g), box * 2u + (box + 63u) / 64u * 8u + 100'000u);
-  Planner planner;
-  ASSERT_EQ(planner.set_map(OccupancyGrid(g)), Status::ok);
-  EXPECT_LE(planner.memory_bytes(), Planner::memory_estimate(g));
+  EXPECT_EQ(Planner::memory_estimate(g),
+            (100'000u + box) / 512u * 4u + 8u + (box + 63u) / 64u * 8u);
   EXPECT_EQ(Planner::memory_estimate(GridGeometry{}), 0u);  // invalid geometry
+  // A grid of known space: every block of codes is allocated, and the estimate covers them.
+  const OccupancyGrid known(g, CellState::free);
+  Planner planner;
+  ASSERT_EQ(planner.set_map(known), Status::ok);
+  EXPECT_LE(planner.memory_bytes() + planner.grid().memory_bytes(),
+            Planner::memory_estimate(known));
+  EXPECT_GE(Planner::memory_estimate(known), box * 2u);
+  // Unknown space with one obstacle: only the blocks within the risk radius of it are
+  // allocated, and the estimate follows them, not the box.
+  OccupancyGrid rock(g, CellState::unknown);
+  rock.set(Cell{50, 50, 5}, CellState::occupied);
+  ASSERT_EQ(planner.set_map(rock), Status::ok);
+  EXPECT_LE(planner.memory_bytes() + planner.grid().memory_bytes(), Planner::memory_estimate(rock));
+  EXPECT_LT(Planner::memory_estimate(rock), box * 2u / 4u);
 }
 
 }  // namespace

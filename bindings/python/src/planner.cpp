@@ -337,6 +337,7 @@ class PyPlanner {
     }
     OccupancyGrid copy = copy_for_planner(grid, "grid");
     const GridGeometry geo = copy.geometry();
+    const std::uint64_t need = Planner::memory_estimate(copy, params);
     Status st;
     {
       py::gil_scoped_release release;
@@ -345,7 +346,7 @@ class PyPlanner {
     }
     if (st == Status::out_of_memory) {
       raise_memory_error("not enough memory to plan on " + std::to_string(geo.cell_count()) +
-                         " cells (about " + megabytes(Planner::memory_estimate(geo)) + ")");
+                         " cells (about " + megabytes(need) + ")");
     }
     if (st != Status::ok)
       throw py::value_error("grid: the planner refused the map (" + std::string(to_string(st)) +

@@ -34,8 +34,9 @@ MapCells map_cells(const Planner& planner) {
   const double free_cost = planner.params().free_cost;
   const double unknown_cost = planner.params().unknown_cost;
   // 0: not shown, 1: occupied, 2: a risk cost (free or unknown within the risk radius).
+  const std::vector<CellState> cells = grid.dense();  // linear order, read cell by cell below
   auto kind = [&](std::size_t i) {
-    const CellState s = grid[i];
+    const CellState s = cells[i];
     if (s == CellState::occupied) {
       return 1;
     }

@@ -96,7 +96,7 @@ std::optional<Cell> Replanner::cell_of(const Point& p) const {
 Outcome Replanner::on_map(OccupancyGrid grid) {
   const GridGeometry geometry = grid.geometry();
   if (params_.max_memory_mb > 0.0) {
-    const std::uint64_t need = Planner::memory_estimate(geometry);
+    const std::uint64_t need = Planner::memory_estimate(grid, cost_params(params_));
     if (static_cast<double>(need) > params_.max_memory_mb * 1e6) {
       return {false, "map of " + size_string(geometry) + " cells ignored: the planner would need " +
                          megabytes(need) + ", max_memory_mb is " +
