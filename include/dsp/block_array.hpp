@@ -36,7 +36,7 @@ class BlockArray {
     shared_ = std::vector<std::uint8_t>(1, 1);
     shared_slot_.assign(1, 0);
     shared_value_.assign(1, fill);
-    table_.assign(block_count(), 0);
+    table_ = std::vector<std::uint32_t>(block_count(), 0);  // a smaller box releases the rest
   }
   /// A box of sx x sy x sz cells whose values are `dense` in linear order
   /// (x + sx * (y + sy * z)); uniform blocks share a slot. The cells of an edge block beyond
@@ -48,7 +48,7 @@ class BlockArray {
     shared_.clear();
     shared_slot_.clear();
     shared_value_.clear();
-    table_.assign(block_count(), 0);
+    table_ = std::vector<std::uint32_t>(block_count(), 0);
     std::vector<T> block(cells_);
     const std::int32_t wx = 1 << bx_, wy = 1 << by_, wz = 1 << bz_;
     for (std::int32_t kz = 0; kz < nbz_; ++kz) {

@@ -561,7 +561,7 @@ class PyPlanner {
   }
 
   std::size_t memory_bytes() {
-    return locked([&] { return planner_.memory_bytes() + planner_.grid().size(); });
+    return locked([&] { return planner_.memory_bytes() + planner_.grid().memory_bytes(); });
   }
 
   py::object endpoint(bool is_start) {
@@ -745,6 +745,12 @@ ValueError when the grids do not align.
           "cost_layer", &PyPlanner::cost_layer,
           R"doc(C(v) of every cell under the current map (free or unknown cost plus risk), a float64 array of
 the grid's shape; +inf for occupied cells.
+
+The array is dense whatever the planner holds: the planner keeps a map in blocks, allocated only
+where the map is known or within the risk radius of an obstacle, but this array has 8 bytes for
+every cell of the bounding box (a 2500 x 2500 x 150 mine: 7.5 GB). On maps that large, read the
+costs from the Grid given to the planner instead (the cost of unknown space out of every
+obstacle's reach is ``unknown_cost``).
 )doc")
       .def(
           "smooth", &PyPlanner::smooth_cells, py::arg("cells"), py::arg("kind") = "polyline",
