@@ -115,6 +115,10 @@ class BlockArray {
   [[nodiscard]] const T* block_data(std::size_t b) const {
     return pool_.data() + static_cast<std::size_t>(table_[b]) * cells_;
   }
+  /// The table (a slot per block, block_index order) and the pool (slot s at s * block_cells()),
+  /// for readers that compute many blocks at once. Valid until the next write.
+  [[nodiscard]] const std::uint32_t* table() const { return table_.data(); }
+  [[nodiscard]] const T* pool() const { return pool_.data(); }
   /// Whether block b shares its slot: every value of it is block_data(b)[0].
   [[nodiscard]] bool uniform(std::size_t b) const { return shared_[table_[b]] != 0; }
 

@@ -216,8 +216,9 @@ class CostLayer {
   }
   /// gather() of the vertex at padded coordinates (x, y, z) (the search has them decoded).
   /// When the 3 x 3 (x 3) cells around it lie in the window and in one block (most cells: see
-  /// code_blocks.hpp), the codes are read at fixed offsets from the vertex's own; else cell by
-  /// cell, a cell outside the window reading as code 0.
+  /// block_array.hpp), the codes are read at fixed offsets from the vertex's own. Else each
+  /// cell's block is looked up, from the blocks and offsets of the three columns, rows and layers
+  /// around the vertex (computed once), a cell outside the window reading as code 0.
   template <int D>
   void gather_at(std::int32_t x, std::int32_t y, std::int32_t z, Hood& h) const {
     using S = Stencil<D>;
@@ -240,9 +241,45 @@ class CostLayer {
       for (int k = 0; k < S::kCells; ++k)
         ck[k] = c[B::offset(S::dx(k), S::dy(k), S::dz(k))];
     } else {
+      // Per axis and step d in {-1, 0, 1}: the table index's part, the offset's part, and
+      // whether the cell is in the window (a coordinate outside the box is clamped into it:
+      // its cell reads 0 anyway).
+      std::size_t tx[3], ty[3], tz[3] = {0, 0, 0};
+      std::uint32_t lx[3], ly[3], lz[3] = {0, 0, 0};
+      std::uint16_t vx[3], vy[3], vz[3] = {0xFFFF, 0xFFFF, 0xFFFF};
+      const auto nbx = static_cast<std::size_t>(blocks_.blocks_x());
+      const auto nbxy = nbx * static_cast<std::size_t>(blocks_.blocks_y());
+      for (int d = 0; d < 3; ++d) {
+        const std::int32_t ax = std::clamp(x + d - 1, 0, px_ - 1);
+        const std::int32_t ay = std::clamp(y + d - 1, 0, py_ - 1);
+        tx[d] = static_cast<std::size_t>(ax >> B::kBitsX);
+        ty[d] = nbx * static_cast<std::size_t>(ay >> B::kBitsY);
+        lx[d] = static_cast<std::uint32_t>(ax & B::kMaskX);
+        ly[d] = static_cast<std::uint32_t>(ay & B::kMaskY) << B::kBitsX;
+        vx[d] = static_cast<std::uint32_t>(x + d - 1 - ox_) < static_cast<std::uint32_t>(size_x_)
+                    ? 0xFFFF
+                    : 0;
+        vy[d] = static_cast<std::uint32_t>(y + d - 1 - oy_) < static_cast<std::uint32_t>(size_y_)
+                    ? 0xFFFF
+                    : 0;
+        if constexpr (D == 3) {
+          const std::int32_t az = std::clamp(z + d - 1, 0, pz_ - 1);
+          tz[d] = nbxy * static_cast<std::size_t>(az >> B::kBitsZ);
+          lz[d] = static_cast<std::uint32_t>(az & B::kMaskZ) << (B::kBitsX + B::kBitsY);
+          vz[d] = static_cast<std::uint32_t>(z + d - 1 - oz_) < static_cast<std::uint32_t>(size_z_)
+                      ? 0xFFFF
+                      : 0;
+        }
+      }
+      const std::uint32_t* table = blocks_.table();
+      const std::uint16_t* pool = blocks_.pool();
+      constexpr std::size_t kCellsPerBlock = std::size_t{1} << (B::kBitsX + B::kBitsY + B::kBitsZ);
 #pragma GCC unroll 27
-      for (int k = 0; k < S::kCells; ++k)
-        ck[k] = code_at(x + S::dx(k), y + S::dy(k), z + S::dz(k));
+      for (int k = 0; k < S::kCells; ++k) {
+        const int i = S::dx(k) + 1, j = S::dy(k) + 1, l = S::dz(k) + 1;
+        const std::size_t slot = table[tx[i] + ty[j] + tz[l]];
+        ck[k] = pool[slot * kCellsPerBlock + (lx[i] | ly[j] | lz[l])] & vx[i] & vy[j] & vz[l];
+      }
     }
     std::uint32_t blocked = 0;
 #pragma GCC unroll 27

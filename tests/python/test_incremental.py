@@ -150,8 +150,12 @@ def test_interrupted_plan_resumes() -> None:
 
 def test_memory_bytes_counts_the_grid_copy() -> None:
     states = np.zeros((300, 200), dtype=np.uint8)
+    states[::7, ::5] = dsp.OCCUPIED  # obstacles everywhere: every block of the map is allocated
     planner = dsp.Planner(dsp.Grid(states))
     before = planner.memory_bytes()
     assert before >= states.size * 3  # the copy (1 byte) and the cost codes (2 bytes) per cell
-    planner.plan((0, 0), (199, 299))
+    planner.plan((1, 1), (199, 299))
     assert planner.memory_bytes() > before  # the search state of the touched cells
+    # Unknown space is held in shared blocks: a map of it costs a small part of that.
+    rock = dsp.Planner(dsp.Grid(np.ones((300, 200), dtype=np.uint8)))
+    assert rock.memory_bytes() < states.size // 4
