@@ -495,5 +495,18 @@ TEST(CodeBlocks, ACopyIsIndependent) {
   }
 }
 
+TEST(CodeBlocks, ResetToASmallerBoxReleasesTheLargerOnesMemory) {
+  // reset() gives up the previous box's pool; its table too: a store reused for a small box
+  // (CostLayer::build on a new map) holds what a new store of that box holds.
+  CodeBlocks reused;
+  reused.reset(260, 250, 65, 1);
+  for (std::int32_t z = 0; z < 65; z += 8)
+    reused.set(5, 5, z, 2);
+  reused.reset(20, 10, 3, 1);
+  CodeBlocks fresh;
+  fresh.reset(20, 10, 3, 1);
+  EXPECT_EQ(reused.memory_bytes(), fresh.memory_bytes());
+}
+
 }  // namespace
 }  // namespace dsp
