@@ -30,9 +30,11 @@ std::string describe(const Box& b) {
   return std::to_string(b.sx) + "x" + std::to_string(b.sy) + "x" + std::to_string(b.sz);
 }
 
-// 2D boxes (sz == 1) and 3D ones, most with sizes that are not multiples of the block's.
-const Box kBoxes[] = {{1, 1, 1}, {17, 5, 1}, {16, 16, 1},  {33, 1, 1}, {1, 40, 1}, {50, 37, 1},
-                      {9, 9, 9}, {8, 8, 8},  {23, 17, 11}, {5, 4, 2},  {1, 1, 19}, {17, 9, 3}};
+// 2D boxes (sz == 1) and 3D ones, most with sizes that are not multiples of the block's, some
+// with different numbers of blocks along each axis (so that a mixed-up stride shows).
+const Box kBoxes[] = {{1, 1, 1},   {17, 5, 1},  {16, 16, 1}, {33, 1, 1}, {1, 40, 1},
+                      {50, 37, 1}, {70, 20, 1}, {9, 9, 9},   {8, 8, 8},  {23, 17, 11},
+                      {23, 9, 17}, {5, 26, 9},  {5, 4, 2},   {1, 1, 19}, {17, 9, 3}};
 
 /// The block sizes the header documents: 16 x 16 x 1 in 2D, 8 x 8 x 8 in 3D.
 Box block_size(const Box& b) {
