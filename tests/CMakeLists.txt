@@ -39,6 +39,7 @@ dsp_add_test(dsp_property_tests "property"
   property/map_update_test.cpp
   property/crossing_bound_test.cpp
   property/smooth_property_test.cpp
+  property/block_storage_test.cpp
 )
 
 # Readers, benchmark data and the command-line program.
