@@ -38,7 +38,7 @@ CostParams params_of(std::int32_t radius, RiskFormula formula, double unknown_co
 
 void set_if_inside(OccupancyGrid& grid, const Cell& c, CellState s) {
   if (inside(grid.geometry(), c))
-    grid[linear_index(grid.geometry(), c)] = s;
+    grid.set(c, s);
 }
 
 /// The box of cells [lo, lo + size) (clipped to the grid), each occupied with probability
@@ -429,7 +429,7 @@ OccupancyGrid crop(const OccupancyGrid& world, const Window& w) {
             wg.origin_m.z + w.lo.z * wg.resolution_m};
   OccupancyGrid out(g);
   for (const Cell& c : all_cells(g))
-    out[linear_index(g, c)] = state_at(world, add(c, w.lo));
+    out.set(c, state_at(world, add(c, w.lo)));
   return out;
 }
 
