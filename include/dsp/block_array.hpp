@@ -153,10 +153,19 @@ class BlockArray {
             table_[block_index(kx, ky, kz)] = shared_slot(value);
             continue;
           }
+          // Part of the block: its own slot (none needed when it is uniform with the value).
+          const std::size_t b = block_index(kx, ky, kz);
+          std::uint32_t slot = table_[b];
+          if (shared_[slot] != 0) {
+            if (pool_[static_cast<std::size_t>(slot) * cells_] == value)
+              continue;
+            slot = own_slot(b);
+          }
+          T* data = pool_.data() + static_cast<std::size_t>(slot) * cells_;
           for (std::int32_t z = az; z <= bz; ++z) {
             for (std::int32_t y = ay; y <= by; ++y) {
-              for (std::int32_t x = ax; x <= bx; ++x)
-                set(x, y, z, value);
+              T* row = data + offset_of(ax, y, z);
+              std::fill(row, row + (bx - ax + 1), value);
             }
           }
         }

@@ -33,29 +33,92 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
   const std::int32_t nbx = blocks_.blocks_x(), nby = blocks_.blocks_y(), nbz = blocks_.blocks_z();
   const std::int32_t wx = 1 << blocks_.bits_x(), wy = 1 << blocks_.bits_y(),
                      wz = 1 << blocks_.bits_z();
-  // Runs of active blocks along x, one box each (the risk passes' margins then cost little).
-  for (std::int32_t bz = 0; bz < nbz; ++bz) {
+  // Boxes of active blocks, so that the risk passes' margins (r cells on every side of a box)
+  // cost little: slabs of two layers of blocks (16 cells; the layers' masks or-ed), and in each
+  // slab bands of consecutive rows of blocks whose common extent along x is at least 2/3 active
+  // (a map known everywhere is one box per slab); a row too sparse for a band gives a box per
+  // run of active blocks. A box may include inactive blocks: they compute to unknown rock, the
+  // value they hold, and are not written.
+  const std::int32_t slab = nbz == 1 ? 1 : 2;
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(nbx));
+  const auto compute = [&](std::int32_t bx0, std::int32_t bx1, std::int32_t by0, std::int32_t by1,
+                           std::int32_t bz0, std::int32_t bz1) {
+    CellBox box{Cell{bx0 * wx - ox_, by0 * wy - oy_, bz0 * wz - oz_},
+                Cell{(bx1 + 1) * wx - 1 - ox_, (by1 + 1) * wy - 1 - oy_, (bz1 + 1) * wz - 1 - oz_}};
+    box = grow_and_clip(box, 0, geo);
+    if (box.lo.x <= box.hi.x && box.lo.y <= box.hi.y && box.lo.z <= box.hi.z &&
+        recompute_costs_in_slabs(grid, box, unused, /*record=*/false))
+      weakened = true;
+  };
+  for (std::int32_t bz0 = 0; bz0 < nbz; bz0 += slab) {
+    const std::int32_t bz1 = std::min(nbz - 1, bz0 + slab - 1);
+    std::int32_t band_lo = 0, band_hi = -1, band_y0 = 0, band_rows = 0;
+    std::size_t band_active = 0;
+    const auto flush = [&](std::int32_t next_row) {
+      if (band_rows > 0)
+        compute(band_lo, band_hi, band_y0, band_y0 + band_rows - 1, bz0, bz1);
+      band_rows = 0;
+      band_active = 0;
+      band_y0 = next_row;
+    };
     for (std::int32_t by = 0; by < nby; ++by) {
-      const std::size_t row = static_cast<std::size_t>(nbx) *
-                              (static_cast<std::size_t>(by) + static_cast<std::size_t>(nby) * bz);
-      for (std::int32_t bx = 0; bx < nbx;) {
-        if (active[row + static_cast<std::size_t>(bx)] == 0) {
+      std::fill(mask.begin(), mask.end(), 0);
+      std::int32_t lo = nbx, hi = -1;
+      std::size_t count = 0;
+      for (std::int32_t bz = bz0; bz <= bz1; ++bz) {
+        const std::size_t row = static_cast<std::size_t>(nbx) *
+                                (static_cast<std::size_t>(by) + static_cast<std::size_t>(nby) * bz);
+        for (std::int32_t bx = 0; bx < nbx; ++bx)
+          mask[static_cast<std::size_t>(bx)] |= active[row + static_cast<std::size_t>(bx)];
+      }
+      for (std::int32_t bx = 0; bx < nbx; ++bx) {
+        if (mask[static_cast<std::size_t>(bx)] != 0) {
+          lo = std::min(lo, bx);
+          hi = bx;
+          ++count;
+        }
+      }
+      if (count == 0) {
+        flush(by + 1);
+        continue;
+      }
+      const auto dense_enough = [](std::size_t area, std::size_t active_blocks) {
+        return 2 * area <= 3 * active_blocks;
+      };
+      const std::int32_t ulo = band_rows > 0 ? std::min(band_lo, lo) : lo;
+      const std::int32_t uhi = band_rows > 0 ? std::max(band_hi, hi) : hi;
+      if (band_rows > 0 && dense_enough(static_cast<std::size_t>(band_rows + 1) *
+                                            static_cast<std::size_t>(uhi - ulo + 1),
+                                        band_active + count)) {
+        band_lo = ulo;
+        band_hi = uhi;
+        ++band_rows;
+        band_active += count;
+        continue;
+      }
+      flush(by);
+      if (dense_enough(static_cast<std::size_t>(hi - lo + 1), count)) {
+        band_lo = lo;
+        band_hi = hi;
+        band_rows = 1;
+        band_active = count;
+        continue;
+      }
+      // A sparse row: a box per run.
+      for (std::int32_t bx = lo; bx <= hi;) {
+        if (mask[static_cast<std::size_t>(bx)] == 0) {
           ++bx;
           continue;
         }
         std::int32_t end = bx;
-        while (end < nbx && active[row + static_cast<std::size_t>(end)] != 0)
+        while (end <= hi && mask[static_cast<std::size_t>(end)] != 0)
           ++end;
-        // The run's cells, in grid coordinates, clipped to the window.
-        CellBox b{Cell{bx * wx - ox_, by * wy - oy_, bz * wz - oz_},
-                  Cell{end * wx - 1 - ox_, (by + 1) * wy - 1 - oy_, (bz + 1) * wz - 1 - oz_}};
-        b = grow_and_clip(b, 0, geo);
-        if (b.lo.x <= b.hi.x && b.lo.y <= b.hi.y && b.lo.z <= b.hi.z &&
-            recompute_costs_in_slabs(grid, b, unused, /*record=*/false))
-          weakened = true;
+        compute(bx, end - 1, by, by, bz0, bz1);
         bx = end;
       }
+      band_y0 = by + 1;
     }
+    flush(nby);
   }
   scratch_ = std::vector<std::int32_t>();
   lowered_ = false;  // a new layer: no search has seen the old one
@@ -287,18 +350,33 @@ bool CostLayer::recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBo
 bool CostLayer::recompute_costs(const OccupancyGrid& grid, const CellBox& region,
                                 std::vector<std::uint32_t>& changed, bool record) {
   bool weakened = false;
+  // The sink sees the region row by row, x ascending: the states and the old codes of a row are
+  // read at once when its first cell comes.
+  const CellBox out = grow_and_clip(region, 0, grid.geometry());
+  const std::int32_t run = out.hi.x - out.lo.x + 1;
+  if (run <= 0)
+    return false;
+  std::vector<CellState> states(static_cast<std::size_t>(run));
+  std::vector<std::uint16_t> old(static_cast<std::size_t>(run));
+  std::int32_t row_y = -1, row_z = -1;
   for_each_obstacle_distance_sq(
       grid, params_.risk_radius_cells, region, scratch_, [&](const Cell& c, std::int32_t d2) {
-        const std::uint16_t nc = code_for(grid.at(c), d2);
-        const std::int32_t x = c.x + ox_, y = c.y + oy_, z = c.z + oz_;
-        const std::uint16_t oc = blocks_.get(x, y, z);
+        if (c.y != row_y || c.z != row_z) {
+          row_y = c.y;
+          row_z = c.z;
+          grid.read_row(out.lo.x, c.y, c.z, run, states.data());
+          blocks_.read_row(out.lo.x + ox_, c.y + oy_, c.z + oz_, run, old.data());
+        }
+        const auto i = static_cast<std::size_t>(c.x - out.lo.x);
+        const std::uint16_t nc = code_for(states[i], d2);
+        const std::uint16_t oc = old[i];
         if (nc != oc) {
           // A block or a weight lost: the crossing bound may now overestimate.
           if ((oc == 0 && nc != 0) || (heavy_code_[oc] && !heavy_code_[nc]))
             weakened = true;
           if (code_cost_[nc] < code_cost_[oc])
             lowered_ = true;
-          blocks_.set(x, y, z, nc);
+          blocks_.set(c.x + ox_, c.y + oy_, c.z + oz_, nc);
           if (record)
             changed.push_back(vertex(c));
         }
