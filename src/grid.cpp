@@ -1,10 +1,36 @@
 #include "dsp/grid.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <string>
 #include <utility>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace dsp {
+
+namespace detail {
+
+void advise_huge_pages(void* p, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  // Only whole huge pages inside the buffer, and only for buffers of a few of them.
+  constexpr std::size_t kHugePage = std::size_t{2} << 20;
+  if (p == nullptr || bytes < 2 * kHugePage)
+    return;
+  const auto begin = reinterpret_cast<std::uintptr_t>(p);
+  const std::uintptr_t first = (begin + kHugePage - 1) & ~(kHugePage - 1);
+  const std::uintptr_t last = (begin + bytes) & ~(kHugePage - 1);
+  if (last > first)
+    (void)madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);  // a hint only
+#else
+  (void)p;
+  (void)bytes;
+#endif
+}
+
+}  // namespace detail
 
 namespace {
 
@@ -67,6 +93,11 @@ std::size_t OccupancyGrid::count(CellState s) const {
           continue;
         }
         const CellState* data = cells_.block_data(b);
+        if (x1 - kx * wx == wx && y1 - ky * wy == wy && z1 - kz * wz == wz) {
+          n += static_cast<std::size_t>(
+              std::count(data, data + cells_.block_cells(), s));  // the whole block is inside
+          continue;
+        }
         for (std::int32_t z = kz * wz; z < z1; ++z) {
           for (std::int32_t y = ky * wy; y < y1; ++y) {
             for (std::int32_t x = kx * wx; x < x1; ++x)

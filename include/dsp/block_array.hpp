@@ -26,6 +26,14 @@
 
 namespace dsp {
 
+namespace detail {
+/// Asks the system to back [p, p + bytes) with transparent huge pages where it grants them on
+/// request (Linux, THP mode "madvise"); nothing elsewhere. A pool that grows to tens of MB is
+/// otherwise touched 4 KiB at a time, which on the project's virtual machine is most of a first
+/// read's time (src/grid.cpp).
+void advise_huge_pages(void* p, std::size_t bytes);
+}  // namespace detail
+
 template <class T>
 class BlockArray {
  public:
@@ -143,6 +151,25 @@ class BlockArray {
   void fill_box(std::int32_t x0, std::int32_t y0, std::int32_t z0, std::int32_t x1, std::int32_t y1,
                 std::int32_t z1, T value) {
     const std::int32_t wx = 1 << bx_, wy = 1 << by_, wz = 1 << bz_;
+    if ((x0 >> bx_) == (x1 >> bx_) && (y0 >> by_) == (y1 >> by_) && (z0 >> bz_) == (z1 >> bz_) &&
+        (x1 - x0 + 1 < wx || y1 - y0 + 1 < wy || z1 - z0 + 1 < wz)) {
+      // A small box inside one block (most leaves of an octree): its rows written directly.
+      const std::size_t b = block_of(x0, y0, z0);
+      std::uint32_t slot = table_[b];
+      if (shared_[slot] != 0) {
+        if (pool_[static_cast<std::size_t>(slot) * cells_] == value)
+          return;
+        slot = own_slot(b);
+      }
+      T* data = pool_.data() + static_cast<std::size_t>(slot) * cells_;
+      for (std::int32_t z = z0; z <= z1; ++z) {
+        for (std::int32_t y = y0; y <= y1; ++y) {
+          T* row = data + offset_of(x0, y, z);
+          std::fill(row, row + (x1 - x0 + 1), value);
+        }
+      }
+      return;
+    }
     for (std::int32_t kz = z0 >> bz_; kz <= z1 >> bz_; ++kz) {
       for (std::int32_t ky = y0 >> by_; ky <= y1 >> by_; ++ky) {
         for (std::int32_t kx = x0 >> bx_; kx <= x1 >> bx_; ++kx) {
@@ -198,7 +225,10 @@ class BlockArray {
     }
   }
   /// Room for `blocks` more blocks of their own without reallocating the pool.
-  void reserve(std::size_t blocks) { pool_.reserve(pool_.size() + blocks * cells_); }
+  void reserve(std::size_t blocks) {
+    pool_.reserve(pool_.size() + blocks * cells_);
+    detail::advise_huge_pages(pool_.data(), pool_.capacity() * sizeof(T));
+  }
   /// Whether pred holds for every stored value (including cells of edge blocks beyond the box).
   template <class Pred>
   [[nodiscard]] bool all_stored(Pred pred) const {
@@ -235,6 +265,11 @@ class BlockArray {
   }
   std::uint32_t new_slot(std::uint8_t shared) {
     const auto slot = static_cast<std::uint32_t>(pool_.size() / cells_);
+    if (pool_.size() + cells_ > pool_.capacity()) {
+      // Doubling, as the vector would, with huge pages asked for the new buffer.
+      pool_.reserve(std::max(2 * pool_.capacity(), pool_.size() + cells_));
+      detail::advise_huge_pages(pool_.data(), pool_.capacity() * sizeof(T));
+    }
     pool_.resize(pool_.size() + cells_);
     shared_.push_back(shared);
     return slot;
