@@ -226,8 +226,8 @@ class BlockArray {
   }
   /// Room for `blocks` more blocks of their own without reallocating the pool.
   void reserve(std::size_t blocks) {
-    pool_.reserve(pool_.size() + blocks * cells_);
-    detail::advise_huge_pages(pool_.data(), pool_.capacity() * sizeof(T));
+    if (pool_.size() + blocks * cells_ > pool_.capacity())
+      grow_pool(pool_.size() + blocks * cells_);
   }
   /// Whether pred holds for every stored value (including cells of edge blocks beyond the box).
   template <class Pred>
@@ -263,12 +263,20 @@ class BlockArray {
            static_cast<std::size_t>(sx_) *
                (static_cast<std::size_t>(y) + static_cast<std::size_t>(sy_) * z);
   }
+  /// Moves the pool to a buffer of `capacity` values, huge pages asked for before the first
+  /// value is written into it (a reserve() would copy the old values in first).
+  void grow_pool(std::size_t capacity) {
+    std::vector<T> bigger;
+    bigger.reserve(capacity);
+    detail::advise_huge_pages(bigger.data(), bigger.capacity() * sizeof(T));
+    bigger.insert(bigger.end(), pool_.begin(), pool_.end());
+    pool_.swap(bigger);
+  }
   std::uint32_t new_slot(std::uint8_t shared) {
     const auto slot = static_cast<std::uint32_t>(pool_.size() / cells_);
     if (pool_.size() + cells_ > pool_.capacity()) {
       // Doubling, as the vector would, with huge pages asked for the new buffer.
-      pool_.reserve(std::max(2 * pool_.capacity(), pool_.size() + cells_));
-      detail::advise_huge_pages(pool_.data(), pool_.capacity() * sizeof(T));
+      grow_pool(std::max(2 * pool_.capacity(), pool_.size() + cells_));
     }
     pool_.resize(pool_.size() + cells_);
     shared_.push_back(shared);
