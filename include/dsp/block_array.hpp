@@ -241,7 +241,8 @@ class BlockArray {
     return pool_.size() / cells_ - shared_slot_.size();
   }
   [[nodiscard]] std::size_t memory_bytes() const {
-    return table_.capacity() * sizeof(std::uint32_t) + pool_.capacity() * sizeof(T) +
+    // The pool's used part: its capacity beyond is address space that no value was written to.
+    return table_.capacity() * sizeof(std::uint32_t) + pool_.size() * sizeof(T) +
            shared_.capacity();
   }
 
@@ -276,7 +277,10 @@ class BlockArray {
     const auto slot = static_cast<std::uint32_t>(pool_.size() / cells_);
     if (pool_.size() + cells_ > pool_.capacity()) {
       // Doubling, as the vector would, with huge pages asked for the new buffer.
-      grow_pool(std::max(2 * pool_.capacity(), pool_.size() + cells_));
+      // At least 4 MiB: address space only until written (and then in huge pages), where
+      // growing from one block would touch the memory of every buffer on the way in 4 KiB pages.
+      grow_pool(std::max(
+          {2 * pool_.capacity(), pool_.size() + cells_, (std::size_t{4} << 20) / sizeof(T)}));
     }
     pool_.resize(pool_.size() + cells_);
     shared_.push_back(shared);
