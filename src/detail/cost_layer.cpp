@@ -64,7 +64,7 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
     for (std::int32_t by = 0; by < nby; ++by) {
       std::fill(mask.begin(), mask.end(), 0);
       std::int32_t lo = nbx, hi = -1;
-      std::size_t count = 0;
+      std::size_t row_active = 0;
       for (std::int32_t bz = bz0; bz <= bz1; ++bz) {
         const std::size_t row = static_cast<std::size_t>(nbx) *
                                 (static_cast<std::size_t>(by) + static_cast<std::size_t>(nby) * bz);
@@ -75,10 +75,10 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
         if (mask[static_cast<std::size_t>(bx)] != 0) {
           lo = std::min(lo, bx);
           hi = bx;
-          ++count;
+          ++row_active;
         }
       }
-      if (count == 0) {
+      if (row_active == 0) {
         flush(by + 1);
         continue;
       }
@@ -89,19 +89,19 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
       const std::int32_t uhi = band_rows > 0 ? std::max(band_hi, hi) : hi;
       if (band_rows > 0 && dense_enough(static_cast<std::size_t>(band_rows + 1) *
                                             static_cast<std::size_t>(uhi - ulo + 1),
-                                        band_active + count)) {
+                                        band_active + row_active)) {
         band_lo = ulo;
         band_hi = uhi;
         ++band_rows;
-        band_active += count;
+        band_active += row_active;
         continue;
       }
       flush(by);
-      if (dense_enough(static_cast<std::size_t>(hi - lo + 1), count)) {
+      if (dense_enough(static_cast<std::size_t>(hi - lo + 1), row_active)) {
         band_lo = lo;
         band_hi = hi;
         band_rows = 1;
-        band_active = count;
+        band_active = row_active;
         continue;
       }
       // A sparse row: a box per run.

@@ -90,7 +90,6 @@ void BlockLayer::update_states(const OccupancyGrid& grid, const Cell& blo, const
   const std::int32_t x1 = std::min(g.size_x, bhi.x * b);
   for (std::int32_t z = blo.z * bz; z < z1; ++z) {
     for (std::int32_t y = blo.y * b; y < y1; ++y) {
-      const std::size_t row = g.index(Cell{0, y, z});
       const std::size_t block_row = index(0, y / b, z / bz);
       for (std::int32_t x = blo.x * b; x < x1; ++x) {
         const CellState s = grid.at(Cell{x, y, z});
@@ -231,7 +230,6 @@ void BlockLayer::update_risk(const OccupancyGrid& grid, const Cell& lo, const Ce
   };
   for (std::int32_t z = clo.z; z < chi.z; ++z) {
     for (std::int32_t y = clo.y; y < chi.y; ++y) {
-      const std::size_t row = g.index(Cell{0, y, z});
       const std::size_t drow = cg.index(Cell{0, y - olo.y, z - olo.z});
       for (std::int32_t x = clo.x; x < chi.x; ++x) {
         if (grid.at(Cell{x, y, z}) != CellState::free)
