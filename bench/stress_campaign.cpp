@@ -185,8 +185,9 @@ dsp::OccupancyGrid random_world(std::uint64_t seed, std::int32_t sx, std::int32_
   }
   const std::size_t scatter = grid.size() / 200;
   for (std::size_t i = 0; i < scatter; ++i)
-    grid.set(grid.geometry().cell(std::uniform_int_distribution<std::size_t>(0, grid.size() - 1)(rng)),
-             dsp::CellState::occupied);
+    grid.set(
+        grid.geometry().cell(std::uniform_int_distribution<std::size_t>(0, grid.size() - 1)(rng)),
+        dsp::CellState::occupied);
   return grid;
 }
 

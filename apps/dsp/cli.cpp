@@ -148,17 +148,26 @@ OccupancyGrid load_map(const std::string& path, const MemoryOptions& memory) {
   return std::move(map.value());
 }
 
-std::uint64_t require_memory(const std::string& path, const GridGeometry& geo,
-                             std::uint64_t other_bytes, const MemoryOptions& memory) {
-  const std::uint64_t need = Planner::memory_estimate(geo) + other_bytes;
+namespace {
+
+/// Throws UsageError when `need` bytes for planning on `cells` cells exceed the memory limit.
+void require_fits(const std::string& path, std::size_t cells, std::uint64_t need,
+                  const MemoryOptions& memory) {
   const std::uint64_t limit = memory_limit(memory);
   if (need > limit) {
-    throw UsageError{path + ": planning on " + std::to_string(geo.cell_count()) +
-                     " cells needs about " + megabytes(need) + ", more than the memory limit of " +
-                     megabytes(limit) +
+    throw UsageError{path + ": planning on " + std::to_string(cells) + " cells needs about " +
+                     megabytes(need) + ", more than the memory limit of " + megabytes(limit) +
                      (memory.max_memory_mb > 0.0 ? " (--max-memory)"
                                                  : " (80% of physical memory; see --max-memory)")};
   }
+}
+
+}  // namespace
+
+std::uint64_t require_memory(const std::string& path, const GridGeometry& geo,
+                             std::uint64_t other_bytes, const MemoryOptions& memory) {
+  const std::uint64_t need = Planner::memory_estimate(geo) + other_bytes;
+  require_fits(path, geo.cell_count(), need, memory);
   return need;
 }
 
@@ -167,14 +176,7 @@ void install_map(Planner& planner, OccupancyGrid map, const CostParams& params,
   const GridGeometry geo = map.geometry();
   // What the planner holds for this map's blocks, not only its box.
   const std::uint64_t need = Planner::memory_estimate(map, params) + other_bytes;
-  const std::uint64_t limit_bytes = memory_limit(memory);
-  if (need > limit_bytes) {
-    throw UsageError{path + ": planning on " + std::to_string(geo.cell_count()) +
-                     " cells needs about " + megabytes(need) + ", more than the memory limit of " +
-                     megabytes(limit_bytes) +
-                     (memory.max_memory_mb > 0.0 ? " (--max-memory)"
-                                                 : " (80% of physical memory; see --max-memory)")};
-  }
+  require_fits(path, geo.cell_count(), need, memory);
   const Status st = planner.set_map(std::move(map), params);
   if (st == Status::out_of_memory) {
     throw UsageError{path + ": not enough memory to plan on " + std::to_string(geo.cell_count()) +

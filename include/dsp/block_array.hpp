@@ -153,21 +153,8 @@ class BlockArray {
     const std::int32_t wx = 1 << bx_, wy = 1 << by_, wz = 1 << bz_;
     if ((x0 >> bx_) == (x1 >> bx_) && (y0 >> by_) == (y1 >> by_) && (z0 >> bz_) == (z1 >> bz_) &&
         (x1 - x0 + 1 < wx || y1 - y0 + 1 < wy || z1 - z0 + 1 < wz)) {
-      // A small box inside one block (most leaves of an octree): its rows written directly.
-      const std::size_t b = block_of(x0, y0, z0);
-      std::uint32_t slot = table_[b];
-      if (shared_[slot] != 0) {
-        if (pool_[static_cast<std::size_t>(slot) * cells_] == value)
-          return;
-        slot = own_slot(b);
-      }
-      T* data = pool_.data() + static_cast<std::size_t>(slot) * cells_;
-      for (std::int32_t z = z0; z <= z1; ++z) {
-        for (std::int32_t y = y0; y <= y1; ++y) {
-          T* row = data + offset_of(x0, y, z);
-          std::fill(row, row + (x1 - x0 + 1), value);
-        }
-      }
+      // A small box inside one block (most leaves of an octree): no walk over blocks.
+      fill_part(block_of(x0, y0, z0), x0, y0, z0, x1, y1, z1, value);
       return;
     }
     for (std::int32_t kz = z0 >> bz_; kz <= z1 >> bz_; ++kz) {
@@ -180,21 +167,7 @@ class BlockArray {
             table_[block_index(kx, ky, kz)] = shared_slot(value);
             continue;
           }
-          // Part of the block: its own slot (none needed when it is uniform with the value).
-          const std::size_t b = block_index(kx, ky, kz);
-          std::uint32_t slot = table_[b];
-          if (shared_[slot] != 0) {
-            if (pool_[static_cast<std::size_t>(slot) * cells_] == value)
-              continue;
-            slot = own_slot(b);
-          }
-          T* data = pool_.data() + static_cast<std::size_t>(slot) * cells_;
-          for (std::int32_t z = az; z <= bz; ++z) {
-            for (std::int32_t y = ay; y <= by; ++y) {
-              T* row = data + offset_of(ax, y, z);
-              std::fill(row, row + (bx - ax + 1), value);
-            }
-          }
+          fill_part(block_index(kx, ky, kz), ax, ay, az, bx, by, bz, value);
         }
       }
     }
@@ -263,6 +236,24 @@ class BlockArray {
     return static_cast<std::size_t>(x) +
            static_cast<std::size_t>(sx_) *
                (static_cast<std::size_t>(y) + static_cast<std::size_t>(sy_) * z);
+  }
+  /// Sets the cells [x0, x1] x [y0, y1] x [z0, z1] of block b to value, through a slot of its own
+  /// (none needed when the block is uniform with the value).
+  void fill_part(std::size_t b, std::int32_t x0, std::int32_t y0, std::int32_t z0, std::int32_t x1,
+                 std::int32_t y1, std::int32_t z1, T value) {
+    std::uint32_t slot = table_[b];
+    if (shared_[slot] != 0) {
+      if (pool_[static_cast<std::size_t>(slot) * cells_] == value)
+        return;
+      slot = own_slot(b);
+    }
+    T* data = pool_.data() + static_cast<std::size_t>(slot) * cells_;
+    for (std::int32_t z = z0; z <= z1; ++z) {
+      for (std::int32_t y = y0; y <= y1; ++y) {
+        T* row = data + offset_of(x0, y, z);
+        std::fill(row, row + (x1 - x0 + 1), value);
+      }
+    }
   }
   /// Moves the pool to a buffer of `capacity` values, huge pages asked for before the first
   /// value is written into it (a reserve() would copy the old values in first).

@@ -168,8 +168,7 @@ Grid wrap(const OccupancyGrid& grid) {
   shape.push_back(g.size_y);
   shape.push_back(g.size_x);
   auto* data = reinterpret_cast<std::uint8_t*>(owned->data());
-  py::capsule base(owned.get(),
-                   [](void* p) { delete static_cast<std::vector<CellState>*>(p); });
+  py::capsule base(owned.get(), [](void* p) { delete static_cast<std::vector<CellState>*>(p); });
   owned.release();
   return Grid{py::array_t<std::uint8_t>(shape, data, base), g};
 }
@@ -217,9 +216,9 @@ OccupancyGrid copy_for_planner(const Grid& grid, const char* what) {
   // The grid shares its array with Python, which may have changed it since: check again.
   check_states(data, grid.geometry, what);
   return OccupancyGrid(grid.geometry,
-                       std::vector<CellState>(reinterpret_cast<const CellState*>(data),
-                                              reinterpret_cast<const CellState*>(data) +
-                                                  grid.geometry.cell_count()));
+                       std::vector<CellState>(
+                           reinterpret_cast<const CellState*>(data),
+                           reinterpret_cast<const CellState*>(data) + grid.geometry.cell_count()));
 }
 
 void bind_grid(py::module_& m) {
