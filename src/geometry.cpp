@@ -1,7 +1,6 @@
 #include "dsp/geometry.hpp"
 
 #include <cmath>
-#include <limits>
 
 namespace dsp {
 
@@ -13,10 +12,9 @@ bool GridGeometry::valid() const {
   if (!std::isfinite(origin_m.x) || !std::isfinite(origin_m.y) || !std::isfinite(origin_m.z)) {
     return false;
   }
-  // The planner pads the grid by one cell on each side and indexes it with 32-bit integers.
-  const double padded = (static_cast<double>(size_x) + 2.0) * (static_cast<double>(size_y) + 2.0) *
-                        (static_cast<double>(size_z) + 2.0);
-  return padded < static_cast<double>(std::numeric_limits<std::uint32_t>::max() - 1);
+  // The planner pads the grid by one cell on each side (its vertex numbering's bounds).
+  return padded_box_fits(std::int64_t{size_x} + 2, std::int64_t{size_y} + 2,
+                         std::int64_t{size_z} + 2);
 }
 
 Cell GridGeometry::cell(std::size_t i) const {

@@ -38,7 +38,8 @@ void check_geometry(const GridGeometry& geometry) {
   if (!geometry.valid()) {
     throw std::invalid_argument(
         "dsp::OccupancyGrid: invalid geometry (sizes must be positive, "
-        "resolution positive and finite, cell count below 2^32)");
+        "resolution positive and finite, with a one-cell border fewer than 2^40 cells and at "
+        "most 2^23 along each axis)");
   }
 }
 

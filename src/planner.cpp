@@ -85,7 +85,7 @@ struct Planner::Impl {
 
   /// The search's start at cell c of the current layout.
   void place_start(const Cell& c) {
-    const std::uint32_t v = layer.vertex(c);
+    const detail::Vertex v = layer.vertex(c);
     std::int32_t x, y, z;
     layer.decode(v, x, y, z);
     dstar.set_start(v, x, y, z);
@@ -166,10 +166,8 @@ struct Planner::Impl {
           new_org[a] = lo_pad;
           new_box[a] = lo_pad + new_size[a] + hi_pad;
         }
-        const double cells = static_cast<double>(new_box[0]) * static_cast<double>(new_box[1]) *
-                             static_cast<double>(new_box[2]);
-        if (cells < static_cast<double>(std::numeric_limits<std::uint32_t>::max()))
-          break;
+        if (GridGeometry::padded_box_fits(new_box[0], new_box[1], new_box[2]))
+          break;  // else without the slack: a valid geometry's box (size + 2) fits
       }
       const Cell t{new_org[0] - org[0], new_org[1] - org[1], axes == 3 ? new_org[2] - org[2] : 0};
       // Kept cells keep their costs, g, rhs and queue entries; the search relabels its vertices
@@ -210,7 +208,7 @@ struct Planner::Impl {
     const std::int32_t r = layer.params().risk_radius_cells;
     for (const detail::CellBox& b : difference(new_win, old_win))
       regions.push_back(detail::Region{b, r});
-    std::vector<std::uint32_t> seeds;
+    std::vector<detail::Vertex> seeds;
     for (const detail::CellBox& b : sides_that_shrank(new_win, old_win)) {
       regions.push_back(detail::Region{b, r});
       for_each_cell(b, [&](const Cell& c) { seeds.push_back(layer.vertex(c)); });
@@ -230,7 +228,7 @@ struct Planner::Impl {
       if (const std::optional<detail::CellBox> edge = intersect(b, seam))
         for_each_cell(*edge, [&](const Cell& c) { layer.clear_code(layer.vertex(c)); });
     }
-    std::vector<std::uint32_t> changed;
+    std::vector<detail::Vertex> changed;
     if (layer.recompute_regions(grid, regions, changed))
       dstar.note_weakened();
     (void)layer.take_lowered();  // the forward bound was dropped above
@@ -239,7 +237,7 @@ struct Planner::Impl {
     // to the new area for nothing. Only the seam between old and new cells is repaired.
     changed.erase(
         std::remove_if(changed.begin(), changed.end(),
-                       [&](std::uint32_t v) { return !contains(seam, layer.cell_of(v)); }),
+                       [&](detail::Vertex v) { return !contains(seam, layer.cell_of(v)); }),
         changed.end());
     dstar.repair(layer, changed, seeds);
   }
@@ -405,12 +403,14 @@ std::uint64_t Planner::memory_estimate(const GridGeometry& g) {
   const std::uint64_t box = (static_cast<std::uint64_t>(g.size_x) + 2) *
                             (static_cast<std::uint64_t>(g.size_y) + 2) *
                             (static_cast<std::uint64_t>(g.size_z) + pad_z);
-  // Per block of the grid and of the box a 4-byte table entry; the search state's page table
-  // per 64 cells of the box.
+  // Per block of the grid and of the box a 4-byte table entry; the page directories of the two
+  // search states (the backward search and the forward one it races), a pointer per 2^15 cells
+  // of the box each (their leaves and pages follow the vertices a search touches).
   const std::uint64_t block = g.is_2d() ? 256 : 512;
-  constexpr std::uint64_t page = detail::SearchState::kPageSize;
+  constexpr std::uint64_t leaf = std::uint64_t{detail::SearchState::kPageSize}
+                                 << detail::SearchState::kLeafBits;
   return (static_cast<std::uint64_t>(g.cell_count()) + box) / block * 4 + 8 +
-         (box + page - 1) / page * sizeof(void*);
+         2 * ((box + leaf - 1) / leaf) * sizeof(void*);
 }
 
 std::uint64_t Planner::memory_estimate(const OccupancyGrid& grid, const CostParams& params) {
@@ -464,7 +464,7 @@ Status Planner::update_cells(std::span<const CellUpdate> updates) {
       s.grid.set(u.cell, u.state);
       regions.push_back(s.layer.region_of_change(u.cell, old, u.state));
     }
-    std::vector<std::uint32_t> changed;
+    std::vector<detail::Vertex> changed;
     if (s.layer.recompute_regions(s.grid, regions, changed))
       s.dstar.note_weakened();
     if (s.layer.take_lowered())
@@ -562,7 +562,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
       d.reset(s.layer.box_size());
     d.stats() = SearchStats{};
     d.search().set_memory_limit(limit);
-    const std::uint32_t from = forward ? s.dstar.goal_v() : s.dstar.start_v();
+    const detail::Vertex from = forward ? s.dstar.goal_v() : s.dstar.start_v();
     std::int32_t x, y, z;
     s.layer.decode(from, x, y, z);
     d.set_start(from, x, y, z);

@@ -40,6 +40,7 @@ dsp_add_test(dsp_property_tests "property"
   property/crossing_bound_test.cpp
   property/smooth_property_test.cpp
   property/block_storage_test.cpp
+  property/large_box_test.cpp
 )
 
 # Readers, benchmark data and the command-line program.

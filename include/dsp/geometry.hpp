@@ -39,8 +39,21 @@ struct GridGeometry {
   double resolution_m = 1.0;  ///< edge length of a cell, metres, > 0
   Point origin_m{};           ///< world position of the minimum corner of cell (0, 0, 0)
 
-  /// True when every size is positive, the cell count fits in 32 bits and the resolution is a
-  /// positive finite number.
+  /// The planner pads a grid with a cell on every side (the padded box). Its cell count must be
+  /// below kMaxPaddedCells (2^40, about 1.1e12) and each of its sides at most kMaxPaddedSide
+  /// (2^23 cells): the bounds its vertex numbering is exact for. Memory is the nearer limit:
+  /// a box costs about 1/64 byte per cell of tables before any cell is mapped (README).
+  static constexpr std::uint64_t kMaxPaddedCells = std::uint64_t{1} << 40;
+  static constexpr std::int64_t kMaxPaddedSide = std::int64_t{1} << 23;
+  /// Whether a padded box of these sides is within kMaxPaddedCells and kMaxPaddedSide.
+  [[nodiscard]] static bool padded_box_fits(std::int64_t px, std::int64_t py, std::int64_t pz) {
+    return px > 0 && py > 0 && pz > 0 && px <= kMaxPaddedSide && py <= kMaxPaddedSide &&
+           pz <= kMaxPaddedSide &&
+           static_cast<std::uint64_t>(px * py) * static_cast<std::uint64_t>(pz) < kMaxPaddedCells;
+  }
+
+  /// True when every size is positive, the padded box (each size plus 2) fits padded_box_fits,
+  /// and the resolution and the origin are finite, the resolution positive.
   [[nodiscard]] bool valid() const;
   [[nodiscard]] bool is_2d() const { return size_z == 1; }
   [[nodiscard]] std::size_t cell_count() const {

@@ -28,7 +28,7 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
   for (const std::uint8_t a : active)
     count += a;
   blocks_.reserve(count);
-  std::vector<std::uint32_t> unused;
+  std::vector<Vertex> unused;
   bool weakened = false;
   const std::int32_t nbx = blocks_.blocks_x(), nby = blocks_.blocks_y(), nbz = blocks_.blocks_z();
   const std::int32_t wx = 1 << blocks_.bits_x(), wy = 1 << blocks_.bits_y(),
@@ -259,8 +259,8 @@ void CostLayer::make_moves() {
     return (x + 1) + 3 * (y + 1) + 9 * (z + pad_z_);
   };
   // The box has at least one cell of padding on each side, so px, py >= 3.
-  div_px_ = FastDivisor(static_cast<std::uint32_t>(px_));
-  div_py_ = FastDivisor(static_cast<std::uint32_t>(py_));
+  div_px_ = FastDivisor(static_cast<std::uint64_t>(px_));
+  div_py_ = FastDivisor(static_cast<std::uint64_t>(py_));
   hood_offsets_.fill(0);
   for (std::int32_t dz = -pad_z_; dz <= pad_z_; ++dz) {
     for (std::int32_t dy = -1; dy <= 1; ++dy) {
@@ -297,7 +297,7 @@ void CostLayer::make_moves() {
 }
 
 bool CostLayer::recompute_regions(const OccupancyGrid& grid, const std::vector<Region>& regions,
-                                  std::vector<std::uint32_t>& changed) {
+                                  std::vector<Vertex>& changed) {
   if (regions.empty())
     return false;
   const GridGeometry& geo = grid.geometry();
@@ -324,7 +324,7 @@ bool CostLayer::recompute_regions(const OccupancyGrid& grid, const std::vector<R
 }
 
 bool CostLayer::recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBox& region,
-                                         std::vector<std::uint32_t>& changed, bool record) {
+                                         std::vector<Vertex>& changed, bool record) {
   // Pieces of at most 2^20 cells (the risk passes hold two 32-bit values per cell of a piece
   // grown by the radius: 8 MB or so), cut across the longest side.
   constexpr std::size_t kPiece = std::size_t{1} << 20;
@@ -348,7 +348,7 @@ bool CostLayer::recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBo
 }
 
 bool CostLayer::recompute_costs(const OccupancyGrid& grid, const CellBox& region,
-                                std::vector<std::uint32_t>& changed, bool record) {
+                                std::vector<Vertex>& changed, bool record) {
   bool weakened = false;
   // The sink sees the region row by row, x ascending: the states and the old codes of a row are
   // read at once when its first cell comes.

@@ -9,9 +9,9 @@
 // Invariant: code(v) is the code of C(v) for the current grid and parameters, for every vertex of
 // the window; every other vertex of the box (the padding, at least one cell on each side along x
 // and y, and z in 3D) has code 0, cost +infinity, which makes every move into or across it
-// illegal, so that neighbours are found by adding a constant offset to a 32-bit vertex index,
-// with no bounds checks on the vertex. (The padding is not stored: a read outside the window
-// returns 0.)
+// illegal, so that neighbours are found by adding a constant offset to a vertex index
+// (detail/vertex.hpp), with no bounds checks on the vertex. (The padding is not stored: a read
+// outside the window returns 0.)
 //
 // Memory: 16-bit cost codes (C(v) is a function of the cell's state and its squared distance to
 // the nearest obstacle, a small set of values looked up in a table), in blocks of 8^3 (3D) or
@@ -30,6 +30,7 @@
 
 #include "detail/code_blocks.hpp"
 #include "detail/obstacle_distance.hpp"
+#include "detail/vertex.hpp"
 #include "dsp/cost_model.hpp"
 #include "dsp/grid.hpp"
 
@@ -121,25 +122,27 @@ struct Relayout {
            static_cast<std::size_t>(pz);
   }
   /// The new vertex of the old padded coordinates (x, y, z).
-  [[nodiscard]] std::uint32_t index(std::int32_t x, std::int32_t y, std::int32_t z) const {
-    return static_cast<std::uint32_t>(
+  [[nodiscard]] Vertex index(std::int32_t x, std::int32_t y, std::int32_t z) const {
+    return static_cast<Vertex>(
         static_cast<std::size_t>(x + t.x) +
         static_cast<std::size_t>(px) *
             (static_cast<std::size_t>(y + t.y) + static_cast<std::size_t>(py) * (z + t.z)));
   }
 };
 
-/// Division of 32-bit numerators by a fixed divisor d >= 2, as a multiplication by
-/// ceil(2^64 / d) keeping the high 64 bits of the 128-bit product: exact for every 32-bit
-/// numerator (Lemire, Kaser and Kurz 2019, "Faster remainder by direct computation", theorem 1
-/// with N = 32, F = 64).
+/// Division by a fixed divisor d >= 2, as a multiplication by c = ceil(2^64 / d) keeping the
+/// high 64 bits of the 128-bit product: exact for every numerator n < 2^N when d <= 2^(64 - N)
+/// (Lemire, Kaser and Kurz 2019, "Faster remainder by direct computation", theorem 1 with
+/// F = 64: c d - 2^64 < d <= 2^(64 - N)). The cost layer divides vertices (< box_size) by px and
+/// quotients (< py pz) by py; GridGeometry::valid() bounds the padded box (below 2^40 cells,
+/// sides at most 2^23) so that both hold.
 class FastDivisor {
  public:
   FastDivisor() = default;
-  explicit FastDivisor(std::uint32_t d) : m_(~std::uint64_t{0} / d + 1) {}
-  [[nodiscard]] std::uint32_t operator()(std::uint32_t n) const {
+  explicit FastDivisor(std::uint64_t d) : m_(~std::uint64_t{0} / d + 1) {}
+  [[nodiscard]] std::uint64_t operator()(std::uint64_t n) const {
     __extension__ using Wide = unsigned __int128;
-    return static_cast<std::uint32_t>((static_cast<Wide>(m_) * n) >> 64);
+    return static_cast<std::uint64_t>((static_cast<Wide>(m_) * n) >> 64);
   }
 
  private:
@@ -170,28 +173,28 @@ class CostLayer {
     return static_cast<std::size_t>(px_) * static_cast<std::size_t>(py_) *
            static_cast<std::size_t>(pz_);
   }
-  [[nodiscard]] std::uint32_t vertex(const Cell& c) const {
-    return static_cast<std::uint32_t>(
-        (c.x + ox_) + static_cast<std::int64_t>(px_) *
-                          ((c.y + oy_) + static_cast<std::int64_t>(py_) * (c.z + oz_)));
+  [[nodiscard]] Vertex vertex(const Cell& c) const {
+    return static_cast<Vertex>((c.x + ox_) +
+                               static_cast<std::int64_t>(px_) *
+                                   ((c.y + oy_) + static_cast<std::int64_t>(py_) * (c.z + oz_)));
   }
   /// The padded coordinates of v. Divisions by px and py as multiplications (FastDivisor): the
   /// search decodes every vertex it expands, and two hardware divisions were a tenth of a 2D
   /// expansion's time.
-  void decode(std::uint32_t v, std::int32_t& x, std::int32_t& y, std::int32_t& z) const {
-    const std::uint32_t t = div_px_(v);
-    const std::uint32_t w = div_py_(t);
-    x = static_cast<std::int32_t>(v - t * static_cast<std::uint32_t>(px_));
-    y = static_cast<std::int32_t>(t - w * static_cast<std::uint32_t>(py_));
+  void decode(Vertex v, std::int32_t& x, std::int32_t& y, std::int32_t& z) const {
+    const std::uint64_t t = div_px_(v);
+    const std::uint64_t w = div_py_(t);
+    x = static_cast<std::int32_t>(v - t * static_cast<std::uint64_t>(px_));
+    y = static_cast<std::int32_t>(t - w * static_cast<std::uint64_t>(py_));
     z = static_cast<std::int32_t>(w);
   }
-  [[nodiscard]] Cell cell_of(std::uint32_t v) const {
+  [[nodiscard]] Cell cell_of(Vertex v) const {
     std::int32_t x, y, z;
     decode(v, x, y, z);
     return Cell{x - ox_, y - oy_, z - oz_};
   }
   /// Whether v is a cell of the window (not padding).
-  [[nodiscard]] bool interior(std::uint32_t v) const {
+  [[nodiscard]] bool interior(Vertex v) const {
     std::int32_t x, y, z;
     decode(v, x, y, z);
     return x >= ox_ && y >= oy_ && z >= oz_ && x < ox_ + size_x_ && y < oy_ + size_y_ &&
@@ -200,7 +203,7 @@ class CostLayer {
 
   // ---- moves ----
   [[nodiscard]] const std::vector<Move>& moves() const { return moves_; }
-  void gather(std::uint32_t u, Hood& h) const {
+  void gather(Vertex u, Hood& h) const {
     if (pad_z_ == 0) {
       gather<2>(u, h);
     } else {
@@ -209,7 +212,7 @@ class CostLayer {
   }
   /// gather() for a box of dimension D (pad_z() == D - 2).
   template <int D>
-  void gather(std::uint32_t u, Hood& h) const {
+  void gather(Vertex u, Hood& h) const {
     std::int32_t x, y, z;
     decode(u, x, y, z);
     gather_at<D>(x, y, z, h);
@@ -299,18 +302,18 @@ class CostLayer {
       return kInf;
     return m.step * (h.c[hood_centre_] + h.c[m.hood]) * 0.5;
   }
-  [[nodiscard]] static std::uint32_t neighbour(std::uint32_t u, const Move& m) {
+  [[nodiscard]] static Vertex neighbour(Vertex u, const Move& m) {
     return neighbour(u, m.offset);
   }
-  [[nodiscard]] static std::uint32_t neighbour(std::uint32_t u, std::ptrdiff_t offset) {
-    return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(u) + offset);
+  [[nodiscard]] static Vertex neighbour(Vertex u, std::ptrdiff_t offset) {
+    return u + static_cast<Vertex>(offset);  // modulo 2^64: u + offset for a negative offset too
   }
 
   // ---- costs ----
-  [[nodiscard]] double cost_at(std::uint32_t v) const {
+  [[nodiscard]] double cost_at(Vertex v) const {
     return code_cost_[code(v)];
   }
-  [[nodiscard]] std::uint16_t code(std::uint32_t v) const {
+  [[nodiscard]] std::uint16_t code(Vertex v) const {
     std::int32_t x, y, z;
     decode(v, x, y, z);
     return code_at(x, y, z);
@@ -324,7 +327,7 @@ class CostLayer {
     return blocks_.get(x, y, z);
   }
   /// Whether C(v) >= C_u (see CrossingBound).
-  [[nodiscard]] bool heavy(std::uint32_t v) const {
+  [[nodiscard]] bool heavy(Vertex v) const {
     return heavy_code_[code(v)] != 0;
   }
   [[nodiscard]] std::uint16_t code_for(CellState s, std::int32_t d2) const {
@@ -347,14 +350,14 @@ class CostLayer {
   /// Recomputes C(v) around every region (one bounding box when the regions are dense, else box
   /// by box).
   bool recompute_regions(const OccupancyGrid& grid, const std::vector<Region>& regions,
-                         std::vector<std::uint32_t>& changed);
+                         std::vector<Vertex>& changed);
   /// recompute_costs over `region` cut into pieces of at most 2^20 cells, so that the scratch
   /// space of the risk passes stays small for large regions.
   bool recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBox& region,
-                                std::vector<std::uint32_t>& changed, bool record = true);
+                                std::vector<Vertex>& changed, bool record = true);
   /// Recomputes C(v) over `region`.
   bool recompute_costs(const OccupancyGrid& grid, const CellBox& region,
-                       std::vector<std::uint32_t>& changed, bool record = true);
+                       std::vector<Vertex>& changed, bool record = true);
 
   /// Whether a cost dropped (or a blocked cell opened) in a recomputation since the last call;
   /// clears the flag. After such a drop the forward bound may overestimate (forward_bound.hpp).
@@ -365,7 +368,7 @@ class CostLayer {
   // ---- map growth ----
   /// Stores code 0 for v (a cell about to enter the window: its old code, the padding's, is then
   /// what a recomputation compares with).
-  void clear_code(std::uint32_t v) {
+  void clear_code(Vertex v) {
     std::int32_t x, y, z;
     decode(v, x, y, z);
     blocks_.set(x, y, z, 0);

@@ -23,6 +23,8 @@
 #include <span>
 #include <vector>
 
+#include "detail/vertex.hpp"
+
 namespace dsp::detail {
 
 class CrossingBound {
@@ -35,8 +37,7 @@ class CrossingBound {
   /// L = D(start)), at level kMaxLevel, or when everything reachable is stored. Returns false,
   /// leaving the bound inactive, when it would be useless (K == 0).
   template <class Neighbours, class Heavy>
-  bool build(std::size_t n, std::uint32_t goal, std::uint32_t start, Neighbours&& neighbours,
-             Heavy&& heavy) {
+  bool build(std::size_t n, Vertex goal, Vertex start, Neighbours&& neighbours, Heavy&& heavy) {
     deactivate();
     level_.assign(n, kNone);
     visits_ = 0;
@@ -48,7 +49,7 @@ class CrossingBound {
     std::uint32_t d = 0;
     bool stopped_early = false;
     for (;; ++d) {
-      std::vector<std::uint32_t>& bucket = buckets_[d % 3];
+      std::vector<Vertex>& bucket = buckets_[d % 3];
       if (bucket.empty() && buckets_[(d + 1) % 3].empty() && buckets_[(d + 2) % 3].empty())
         break;  // everything reachable is stored
       if (d >= kMaxLevel) {
@@ -57,7 +58,7 @@ class CrossingBound {
       }
       // Vertices of level d, the 0-weight moves appending to the same bucket.
       for (std::size_t i = 0; i < bucket.size(); ++i) {
-        const std::uint32_t u = bucket[i];
+        const Vertex u = bucket[i];
         if (level_[u] != d)
           continue;  // reached at a lower level since it was queued
         if (u == start) {
@@ -66,7 +67,7 @@ class CrossingBound {
         }
         ++visits_;
         const std::uint32_t xu = heavy(u) ? 1 : 0;
-        neighbours(u, [&](std::uint32_t v) {
+        neighbours(u, [&](Vertex v) {
           const std::uint32_t w = xu + (heavy(v) ? 1 : 0);
           const std::uint32_t dv = d + w;
           if (dv < level_[v] && dv <= kMaxLevel) {
@@ -82,7 +83,7 @@ class CrossingBound {
     // Levels >= L were only tentative: drop them, so that a stored level is exact.
     limit_ = stopped_early ? d : kMaxLevel + 1;
     for (auto& b : buckets_) {
-      for (const std::uint32_t v : b) {
+      for (const Vertex v : b) {
         if (level_[v] >= limit_)
           level_[v] = kNone;
       }
@@ -96,12 +97,12 @@ class CrossingBound {
   }
   [[nodiscard]] bool active() const { return active_; }
   /// min(D(v), L), in half units; for the start vertex it is K.
-  [[nodiscard]] std::uint32_t cap(std::uint32_t v) const {
+  [[nodiscard]] std::uint32_t cap(Vertex v) const {
     const std::uint32_t l = level_[v];
     return l < limit_ ? l : limit_;
   }
   /// max(0, K - min(D(v), L)) in half units, for the K given.
-  [[nodiscard]] std::uint32_t deficit(std::uint32_t k, std::uint32_t v) const {
+  [[nodiscard]] std::uint32_t deficit(std::uint32_t k, Vertex v) const {
     const std::uint32_t c = cap(v);
     return k > c ? k - c : 0;
   }
@@ -117,7 +118,7 @@ class CrossingBound {
  private:
   bool active_ = false;
   std::vector<std::uint8_t> level_;
-  std::vector<std::uint32_t> buckets_[3];
+  std::vector<Vertex> buckets_[3];
   std::uint32_t limit_ = 0;  // L
   std::size_t visits_ = 0;
 };

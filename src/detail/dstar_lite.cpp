@@ -30,8 +30,8 @@ DStarLite::RunEnd DStarLite::compute_shortest_path(const CostLayer& layer,
 }
 
 template <int D>
-void DStarLite::lower_neighbours(const CostLayer& layer, std::uint32_t u, double gu,
-                                 std::int32_t ux, std::int32_t uy, std::int32_t uz) {
+void DStarLite::lower_neighbours(const CostLayer& layer, Vertex u, double gu, std::int32_t ux,
+                                 std::int32_t uy, std::int32_t uz) {
   using S = Stencil<D>;
   Hood h;
   layer.gather_at<D>(ux, uy, uz, h);
@@ -55,7 +55,7 @@ void DStarLite::lower_neighbours(const CostLayer& layer, std::uint32_t u, double
     // the vertices they touched on depot.yaml). rhs then stays within 2^-40 of the least
     // successor value, the cost within far less than the 1e-9 checked.
     if (c + gu < sx.rhs && (sx.rhs == kInf || sx.rhs - (c + gu) > kLowerTolerance * sx.rhs)) {
-      const std::uint32_t s = CostLayer::neighbour(u, layer.hood_offset(k));
+      const Vertex s = CostLayer::neighbour(u, layer.hood_offset(k));
       if (s == goal_v_)
         continue;  // rhs(goal) = 0
       sx.rhs = c + gu;
@@ -71,7 +71,7 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
   std::uint64_t iterations = 0;
   const std::uint64_t first_expansion = stats_.expansions;
   const std::uint64_t crossing_next = options.crossing_trigger;  // expansions before building it
-  const std::uint32_t start_v = h_.start_v();
+  const Vertex start_v = h_.start_v();
   const std::vector<Move>& moves = layer.moves();
   // The start's key, recomputed only when the start's values change (h, k_m and the forward
   // bound are fixed within a run, but for the crossing bound's construction, which resets it).
@@ -101,7 +101,7 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
           h_.build_crossing(layer, goal_v_, options.use_crossing, options.search_memory_limit);
       ks_of.g = std::numeric_limits<double>::quiet_NaN();  // h changed
     }
-    const std::uint32_t u = search_.top();
+    const Vertex u = search_.top();
     const Values ux = search_.top_values();
     std::int32_t ux_, uy_, uz_;
     layer.decode(u, ux_, uy_, uz_);
@@ -131,7 +131,7 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
         const double c = layer.edge(h, m);
         if (c == kInf)
           continue;
-        const std::uint32_t s = CostLayer::neighbour(u, m);
+        const Vertex s = CostLayer::neighbour(u, m);
         if (s == goal_v_)
           continue;
         Values sx = search_.values(s);
@@ -156,8 +156,8 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
   return RunEnd::finished;
 }
 
-void DStarLite::repair(const CostLayer& layer, const std::vector<std::uint32_t>& changed,
-                       const std::vector<std::uint32_t>& seeds) {
+void DStarLite::repair(const CostLayer& layer, const std::vector<Vertex>& changed,
+                       const std::vector<Vertex>& seeds) {
   if (fresh_ || (changed.empty() && seeds.empty()))
     return;
   if (has_start_)
@@ -165,16 +165,16 @@ void DStarLite::repair(const CostLayer& layer, const std::vector<std::uint32_t>&
   sync_start(layer);
   if (h_.crossing_weakened())
     drop_crossing(layer);
-  std::vector<std::uint32_t> affected = seeds;
+  std::vector<Vertex> affected = seeds;
   affected.reserve(seeds.size() + changed.size() * (layer.moves().size() + 1));
-  for (const std::uint32_t v : changed) {
+  for (const Vertex v : changed) {
     affected.push_back(v);
     for (const Move& m : layer.moves())
       affected.push_back(CostLayer::neighbour(v, m));
   }
   std::sort(affected.begin(), affected.end());
   affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
-  for (const std::uint32_t v : affected) {
+  for (const Vertex v : affected) {
     if (!layer.interior(v))
       continue;
     Values x = search_.values(v);
@@ -187,18 +187,18 @@ bool DStarLite::extract_path(const CostLayer& layer, const GridGeometry& geo,
                              PlanResult& out) const {
   out.cells.clear();
   out.cost = out.length_cells = 0.0;
-  std::uint32_t v = h_.start_v();
+  Vertex v = h_.start_v();
   out.cells.push_back(layer.cell_of(v));
   while (v != goal_v_) {
     double best = kInf, best_cost = kInf, best_step = 0.0;
-    std::uint32_t next = v;
+    Vertex next = v;
     Hood h;
     layer.gather(v, h);
     for (const Move& m : layer.moves()) {
       const double c = layer.edge(h, m);
       if (c == kInf)
         continue;
-      const std::uint32_t s = CostLayer::neighbour(v, m);
+      const Vertex s = CostLayer::neighbour(v, m);
       const double value = c + search_.g(s);
       if (value < best) {
         best = value;
@@ -227,14 +227,14 @@ bool DStarLite::extract_path(const CostLayer& layer, const GridGeometry& geo,
 }
 
 void DStarLite::relayout(const CostLayer& old_layer, const Relayout& to, const CellBox& kept) {
-  const auto map = [&](std::uint32_t v) {
+  const auto map = [&](Vertex v) {
     std::int32_t x, y, z;
     old_layer.decode(v, x, y, z);
     return to.index(x, y, z);
   };
   // Touched vertices that are kept keep their values and queue entries; the others were reset
   // by the caller (forget).
-  const auto keep = [&](std::uint32_t v) {
+  const auto keep = [&](Vertex v) {
     std::int32_t x, y, z;
     old_layer.decode(v, x, y, z);
     return x >= kept.lo.x && x <= kept.hi.x && y >= kept.lo.y && y <= kept.hi.y && z >= kept.lo.z &&

@@ -75,14 +75,14 @@ class DStarLite {
   }
   /// The start: vertex v at padded coordinates (x, y, z). A moved start is absorbed by k_m at
   /// the next sync_start().
-  void set_start(std::uint32_t v, std::int32_t x, std::int32_t y, std::int32_t z) {
+  void set_start(Vertex v, std::int32_t x, std::int32_t y, std::int32_t z) {
     h_.set_start(v, x, y, z);
     has_start_ = true;
   }
   void clear_start() { has_start_ = false; }
-  void set_goal(std::uint32_t v) { goal_v_ = v; }
-  [[nodiscard]] std::uint32_t start_v() const { return h_.start_v(); }
-  [[nodiscard]] std::uint32_t goal_v() const { return goal_v_; }
+  void set_goal(Vertex v) { goal_v_ = v; }
+  [[nodiscard]] Vertex start_v() const { return h_.start_v(); }
+  [[nodiscard]] Vertex goal_v() const { return goal_v_; }
 
   /// Whether the next search must start afresh (initialise()).
   [[nodiscard]] bool fresh() const { return fresh_; }
@@ -147,8 +147,8 @@ class DStarLite {
   /// After cost changes: every move whose cost or legality changed has both ends within one cell
   /// of a changed cell, so those vertices (and the `seeds`) get their rhs recomputed and their
   /// queue entries updated. Nothing to do before the first search.
-  void repair(const CostLayer& layer, const std::vector<std::uint32_t>& changed,
-              const std::vector<std::uint32_t>& seeds);
+  void repair(const CostLayer& layer, const std::vector<Vertex>& changed,
+              const std::vector<Vertex>& seeds);
   /// Follows the g values from the start to the goal: from each vertex, the move minimising
   /// c(s, s') + g(s'). After compute_shortest_path() this is a shortest path (D* Lite's theorem);
   /// the walk also checks it, so that rounding ties between a vertex on the path and a stale one
@@ -159,7 +159,7 @@ class DStarLite {
 
   // ---- map growth ----
   /// A cell that leaves the map loses its values.
-  void forget(std::uint32_t v) { search_.forget(v); }
+  void forget(Vertex v) { search_.forget(v); }
   /// The box is reallocated as `to`: the touched vertices of `kept` (padded coordinates of
   /// `old_layer`, the layout before the change) keep their values and queue entries, the others
   /// must have been forgotten; the start moves with them.
@@ -176,7 +176,7 @@ class DStarLite {
 
  private:
   /// The key of vertex v, at padded coordinates (x, y, z), with values n.
-  [[nodiscard]] Key calculate_key_at(const CostLayer& layer, std::uint32_t v, const Values& n,
+  [[nodiscard]] Key calculate_key_at(const CostLayer& layer, Vertex v, const Values& n,
                                      std::int32_t x, std::int32_t y, std::int32_t z) const {
     const double m = std::min(n.g, n.rhs);
     double h = h_.heuristic_at(layer, x, y, z);
@@ -199,11 +199,11 @@ class DStarLite {
   /// The expansion of an overconsistent u, made consistent with g = gu, at padded coordinates
   /// (ux, uy, uz): every neighbour whose rhs drops through u is updated.
   template <int D>
-  void lower_neighbours(const CostLayer& layer, std::uint32_t u, double gu, std::int32_t ux,
+  void lower_neighbours(const CostLayer& layer, Vertex u, double gu, std::int32_t ux,
                         std::int32_t uy, std::int32_t uz);
   // The hot steps of the loop are defined here, in the class (inline), as they were in the
   // planner's single class: the inner loop depends on their being inlined.
-  [[nodiscard]] double min_successor(const CostLayer& layer, std::uint32_t u) const {
+  [[nodiscard]] double min_successor(const CostLayer& layer, Vertex u) const {
     Hood h;
     layer.gather(u, h);
     double best = kInf;
@@ -215,14 +215,14 @@ class DStarLite {
     }
     return best;
   }
-  void update_vertex(const CostLayer& layer, std::uint32_t u, const Values& x) {
+  void update_vertex(const CostLayer& layer, Vertex u, const Values& x) {
     std::int32_t ux, uy, uz;
     layer.decode(u, ux, uy, uz);
     update_vertex_at(layer, u, x, ux, uy, uz);
   }
   /// UpdateVertex(u) with u's new values x (g and rhs) and padded coordinates: queued with its
   /// key when inconsistent, out of the queue (storing g = rhs) when consistent.
-  void update_vertex_at(const CostLayer& layer, std::uint32_t u, const Values& x, std::int32_t ux,
+  void update_vertex_at(const CostLayer& layer, Vertex u, const Values& x, std::int32_t ux,
                         std::int32_t uy, std::int32_t uz) {
     if (x.g != x.rhs) {
       search_.set_queued(u, x, calculate_key_at(layer, u, x, ux, uy, uz));
@@ -236,7 +236,7 @@ class DStarLite {
   SearchState search_;  // g, rhs and the queue U, for the touched vertices only
   StartHeuristic h_;
   ForwardBound forward_;  // exact costs from a forward search, when one finished first
-  std::uint32_t goal_v_ = 0;
+  Vertex goal_v_ = 0;
   bool has_start_ = false;
   double km_ = 0.0;
   std::uint64_t run_expansions_ = 0;  // since begin_plan() or initialise()

@@ -80,7 +80,7 @@ class ForwardBound {
   }
 
   /// h_B(v) at vertex v of padded coordinates (x, y, z). Precondition: active().
-  [[nodiscard]] Value at(const CostLayer& layer, std::uint32_t v, std::int32_t x, std::int32_t y,
+  [[nodiscard]] Value at(const CostLayer& layer, Vertex v, std::int32_t x, std::int32_t y,
                          std::int32_t z) const {
     const double d = state_.closed_g(v);
     if (d != kInf)
@@ -91,7 +91,7 @@ class ForwardBound {
 
   /// The start is now vertex v: returns by how much the bound can have dropped anywhere (what k_m
   /// must absorb). A start the forward search did not expand drops the bound.
-  [[nodiscard]] double move_start(std::uint32_t v) {
+  [[nodiscard]] double move_start(Vertex v) {
     if (!active_)
       return 0.0;
     const double d = state_.closed_g(v);

@@ -75,9 +75,9 @@ Escape StartHeuristic::make_escape(const CostLayer& layer, bool region) const {
       break;
     e.dist[i] = t;
     ++pops;
-    const std::uint32_t u = static_cast<std::uint32_t>(
-        static_cast<std::int64_t>(start_v_) + (lx - r) +
-        static_cast<std::int64_t>(px) * ((ly - r) + static_cast<std::int64_t>(py) * (lz - rz)));
+    const auto u = static_cast<Vertex>(static_cast<std::int64_t>(start_v_) + (lx - r) +
+                                       static_cast<std::int64_t>(px) *
+                                           ((ly - r) + static_cast<std::int64_t>(py) * (lz - rz)));
     Hood h;
     layer.gather(u, h);
     for (const Move& m : layer.moves()) {
@@ -135,9 +135,9 @@ double StartHeuristic::max_drop(const CostParams& params, const Escape& a, const
 }
 
 void StartHeuristic::note_changes_near_start(const CostLayer& layer,
-                                             const std::vector<std::uint32_t>& changed) {
+                                             const std::vector<Vertex>& changed) {
   const std::int32_t r = escape_radius(layer) + 1;
-  for (const std::uint32_t v : changed) {
+  for (const Vertex v : changed) {
     std::int32_t x, y, z;
     layer.decode(v, x, y, z);
     if (std::abs(x - start_px_) <= r && std::abs(y - start_py_) <= r &&
@@ -179,8 +179,8 @@ double StartHeuristic::sync_start(const CostLayer& layer) {
   return drop;
 }
 
-std::size_t StartHeuristic::build_crossing(const CostLayer& layer, std::uint32_t goal_v,
-                                           bool enabled, std::size_t search_memory_limit) {
+std::size_t StartHeuristic::build_crossing(const CostLayer& layer, Vertex goal_v, bool enabled,
+                                           std::size_t search_memory_limit) {
   crossing_weakened_ = false;
   crossing_tried_ = true;
   const CostParams& params = layer.params();
@@ -189,9 +189,11 @@ std::size_t StartHeuristic::build_crossing(const CostLayer& layer, std::uint32_t
   const std::size_t n = layer.box_size();
   if (search_memory_limit != 0 && n > search_memory_limit / 4)
     return 0;  // its byte per cell would crowd out the search
+  if (n > kMaxCrossingBox)
+    return 0;  // a byte per cell of the box: gigabytes for a mine whose box is mostly rock
   crossing_.build(
       n, goal_v, start_v_,
-      [&](std::uint32_t u, auto&& f) {
+      [&](Vertex u, auto&& f) {
         Hood h;
         layer.gather(u, h);
         for (const Move& m : layer.moves()) {
@@ -199,7 +201,7 @@ std::size_t StartHeuristic::build_crossing(const CostLayer& layer, std::uint32_t
             f(CostLayer::neighbour(u, m));
         }
       },
-      [&](std::uint32_t v) { return layer.heavy(v); });
+      [&](Vertex v) { return layer.heavy(v); });
   crossing_k_ = crossing_.active() ? crossing_.cap(start_v_) : 0;
   return crossing_.visits();
 }

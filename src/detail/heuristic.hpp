@@ -52,13 +52,13 @@ class StartHeuristic {
 
   /// The start: vertex v at padded coordinates (x, y, z). h changes with it; sync_start() says
   /// by how much.
-  void set_start(std::uint32_t v, std::int32_t x, std::int32_t y, std::int32_t z) {
+  void set_start(Vertex v, std::int32_t x, std::int32_t y, std::int32_t z) {
     start_v_ = v;
     start_px_ = x;
     start_py_ = y;
     start_pz_ = z;
   }
-  [[nodiscard]] std::uint32_t start_v() const { return start_v_; }
+  [[nodiscard]] Vertex start_v() const { return start_v_; }
   [[nodiscard]] std::int32_t start_x() const { return start_px_; }
   [[nodiscard]] std::int32_t start_y() const { return start_py_; }
   [[nodiscard]] std::int32_t start_z() const { return start_pz_; }
@@ -104,9 +104,8 @@ class StartHeuristic {
     }
     if (crossing_.active()) {
       // max(h, h_U): both are admissible and consistent, so their maximum is (crossing_bound.hpp).
-      const auto v =
-          static_cast<std::uint32_t>(x + static_cast<std::int64_t>(layer.px()) *
-                                             (y + static_cast<std::int64_t>(layer.py()) * z));
+      const auto v = static_cast<Vertex>(x + static_cast<std::int64_t>(layer.px()) *
+                                                 (y + static_cast<std::int64_t>(layer.py()) * z));
       const std::uint32_t deficit = crossing_.deficit(crossing_k_, v);
       if (deficit > 0)
         h = std::max(h, straight + crossing_weight(params) * deficit);
@@ -147,7 +146,7 @@ class StartHeuristic {
     return layer.pad_z() == 0 ? kEscapeRadius2d : kEscapeRadius3d;
   }
   /// Marks the start region stale when a changed cost lies in it (or next to it).
-  void note_changes_near_start(const CostLayer& layer, const std::vector<std::uint32_t>& changed);
+  void note_changes_near_start(const CostLayer& layer, const std::vector<Vertex>& changed);
   /// Brings h up to date with the start and the costs near it; returns by how much h can have
   /// dropped at any vertex (what k_m must absorb).
   ///
@@ -162,7 +161,9 @@ class StartHeuristic {
   /// crowd out a search memory limit). Raising h keeps every queued key a lower bound, so a
   /// search can go on with it at once (stale keys are fixed when they reach the top). Returns the
   /// vertices the bound's search visited.
-  std::size_t build_crossing(const CostLayer& layer, std::uint32_t goal_v, bool enabled,
+  /// The largest box the crossing bound is built for (it takes a byte per cell of the box).
+  static constexpr std::size_t kMaxCrossingBox = std::size_t{1} << 31;
+  std::size_t build_crossing(const CostLayer& layer, Vertex goal_v, bool enabled,
                              std::size_t search_memory_limit);
   /// Switches the crossing bound off (a change made it invalid); returns by how much h can have
   /// dropped anywhere: at most crossing_weight() * K.
@@ -196,7 +197,7 @@ class StartHeuristic {
   }
 
  private:
-  std::uint32_t start_v_ = 0;
+  Vertex start_v_ = 0;
   std::int32_t start_px_ = 0, start_py_ = 0, start_pz_ = 0;  // padded coordinates of the start
   std::int32_t last_px_ = 0, last_py_ = 0, last_pz_ = 0;     // the start at the last k_m update
   Escape escape_;

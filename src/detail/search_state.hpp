@@ -7,10 +7,13 @@
 //  - a queued vertex stores its heap position instead (a NaN bit pattern that no cost can take,
 //    since costs are never NaN), and its g and rhs live in its queue entry.
 // Vertices are numbered linearly; their slots live in pages of 64 consecutive vertices (a run
-// along x), allocated on the first write to one of them. A page table of one pointer per 64
-// vertices (an eighth of a byte per cell) finds them; a vertex whose page is absent has
-// g = rhs = infinity and is not queued. Pages come from chunks that never move, and clear() keeps
-// the chunks for the next search.
+// along x), allocated on the first write to one of them. A two-level page table finds them: a
+// directory of one pointer per 2^15 vertices (a 4 kB leaf of 512 page pointers each, allocated
+// when one of its pages is), so that the table follows the touched vertices too (a box of 7.5 G
+// cells has a 1.8 MB directory, where one pointer per page would take 940 MB). A directory entry
+// without a leaf points at a shared leaf of null pointers, so reads do not branch on it. A vertex
+// whose page is absent has g = rhs = infinity and is not queued. Pages come from chunks that never
+// move, and clear() keeps the chunks for the next search.
 //
 // The queue is a 4-ary min-heap, each vertex's slot holding its heap position, so that update and
 // remove are O(log n). Its entries are split in two arrays by heap position: the keys, which the
@@ -32,6 +35,8 @@
 #include <memory>
 #include <new>
 #include <vector>
+
+#include "detail/vertex.hpp"
 
 namespace dsp::detail {
 
@@ -98,6 +103,10 @@ class SearchState {
  public:
   static constexpr unsigned kPageBits = 6;
   static constexpr std::uint32_t kPageSize = 1u << kPageBits;
+  /// A leaf of the page table holds 2^9 page pointers (4 kB): one directory entry per 2^15
+  /// vertices.
+  static constexpr unsigned kLeafBits = 9;
+  static constexpr std::uint32_t kLeafSize = 1u << kLeafBits;
   /// Pages come in chunks of 8, 16, ... up to 1024 pages (512 kB), so that a short search on a
   /// fresh planner does not pay for a large block.
   static constexpr std::uint32_t kFirstChunkPages = 8;
@@ -120,7 +129,10 @@ class SearchState {
     clear_queue();
     keys_.shrink_to_fit();
     items_.shrink_to_fit();
-    table_.assign((n + kPageSize - 1) >> kPageBits, nullptr);
+    const std::size_t pages = (n + kPageSize - 1) >> kPageBits;
+    dir_.assign((pages + kLeafSize - 1) >> kLeafBits, empty_leaf());
+    leaves_.clear();
+    leaves_.shrink_to_fit();
     used_.clear();
     used_.shrink_to_fit();
     chunks_.clear();
@@ -128,8 +140,8 @@ class SearchState {
     chunk_ = 0;
     used_in_chunk_ = 0;
   }
-  /// Every vertex back to untouched and every page and the queue released; the page table (an
-  /// eighth of a byte per vertex) is kept.
+  /// Every vertex back to untouched and every page and the queue released; the page table (its
+  /// directory and leaves) is kept.
   void release_pages() {
     clear();
     keys_.shrink_to_fit();
@@ -142,21 +154,21 @@ class SearchState {
   /// use; the pages stay allocated for the next search.
   void clear() {
     clear_queue();
-    for (const std::uint32_t t : used_)
-      table_[t] = nullptr;
+    for (const std::uint64_t t : used_)
+      page_ref(t) = nullptr;
     used_.clear();
     chunk_ = 0;
     used_in_chunk_ = 0;
   }
 
   // ---- reading ----
-  [[nodiscard]] Values values(std::uint32_t v) const { return values_of(slot(v)); }
+  [[nodiscard]] Values values(Vertex v) const { return values_of(slot(v)); }
   /// values() of v - 1, v and v + 1 (a row of a neighbourhood): one page holds the three but at
   /// a page's two ends, so one page-table lookup serves them.
-  void row_values(std::uint32_t v, RowValues& out) const {
-    const std::uint32_t i = v & (kPageSize - 1);
+  void row_values(Vertex v, RowValues& out) const {
+    const auto i = static_cast<std::uint32_t>(v & (kPageSize - 1));
     if (i - 1 < kPageSize - 2) {
-      const std::uint64_t* page = table_[v >> kPageBits];
+      const std::uint64_t* page = page_of(v);
       if (page == nullptr) {
         for (int j = 0; j < 3; ++j)
           out.g[j] = out.rhs[j] = kInf;
@@ -166,18 +178,18 @@ class SearchState {
       }
     } else {
       for (int j = 0; j < 3; ++j)
-        out.set(j, values(v - 1 + static_cast<std::uint32_t>(j)));
+        out.set(j, values(v - 1 + static_cast<Vertex>(j)));
     }
   }
-  [[nodiscard]] double g(std::uint32_t v) const {
+  [[nodiscard]] double g(Vertex v) const {
     const std::uint64_t s = slot(v);
     return is_position(s) ? items_[position(s)].g : std::bit_cast<double>(s);
   }
-  [[nodiscard]] bool queued(std::uint32_t v) const { return is_position(slot(v)); }
+  [[nodiscard]] bool queued(Vertex v) const { return is_position(slot(v)); }
   /// g of a consistent vertex, +infinity for a queued or untouched one: in a search from scratch
   /// that only lowered values, the cost of the vertices it expanded. Also valid after
   /// release_queue().
-  [[nodiscard]] double closed_g(std::uint32_t v) const {
+  [[nodiscard]] double closed_g(Vertex v) const {
     const std::uint64_t s = slot(v);
     return is_position(s) ? kInf : std::bit_cast<double>(s);
   }
@@ -190,7 +202,7 @@ class SearchState {
 
   // ---- writing (UpdateVertex's two outcomes) ----
   /// g = rhs = `g`: the vertex leaves the queue if it was in it.
-  void set_consistent(std::uint32_t v, double g) {
+  void set_consistent(Vertex v, double g) {
     std::uint64_t* s = find(v);
     if (s == nullptr) {
       if (g == kInf)
@@ -202,7 +214,7 @@ class SearchState {
     *s = std::bit_cast<std::uint64_t>(g);
   }
   /// g != rhs: the vertex is queued with key k (inserted, or its entry updated).
-  void set_queued(std::uint32_t v, const Values& x, const Key& k) {
+  void set_queued(Vertex v, const Values& x, const Key& k) {
     std::uint64_t& s = at(v);
     if (is_position(s)) {
       const std::size_t i = position(s);
@@ -224,21 +236,23 @@ class SearchState {
   }
   /// New g and rhs of a queued vertex, its key kept (a later set_queued or set_consistent fixes
   /// the key). Precondition: queued(v).
-  void set_values(std::uint32_t v, const Values& x) {
+  void set_values(Vertex v, const Values& x) {
     Item& e = items_[position(slot(v))];
     e.g = x.g;
     e.rhs = x.rhs;
   }
   /// Back to untouched (no page is allocated).
-  void forget(std::uint32_t v) { set_consistent(v, kInf); }
+  void forget(Vertex v) { set_consistent(v, kInf); }
 
   /// Bytes the pages and the queue may take (0: no limit). A page chunk that would pass it is
   /// not allocated: the write throws std::bad_alloc instead, as when the allocation itself fails.
   /// The queue holds at most one entry per allocated vertex, so it is checked with the chunks.
   void set_memory_limit(std::size_t bytes) { memory_limit_ = bytes; }
   [[nodiscard]] std::size_t memory_bytes() const {
-    return table_.capacity() * sizeof(std::uint64_t*) + used_.capacity() * sizeof(std::uint32_t) +
-           chunk_bytes_ + keys_.capacity() * sizeof(Rank) + items_.capacity() * sizeof(Item);
+    return dir_.capacity() * sizeof(std::uint64_t**) +
+           leaves_.size() * (kLeafSize * sizeof(std::uint64_t*) + sizeof(leaves_[0])) +
+           used_.capacity() * sizeof(std::uint64_t) + chunk_bytes_ +
+           keys_.capacity() * sizeof(Rank) + items_.capacity() * sizeof(Item);
   }
 
   // ---- the queue ----
@@ -249,12 +263,12 @@ class SearchState {
   /// Vertex slots held (64 per allocated page): at least the number of touched vertices, hence
   /// of the vertices any search since clear() has expanded.
   /// The number of vertices this state has room for (reset()'s n, rounded up to a page).
-  [[nodiscard]] std::size_t capacity() const { return table_.size() << kPageBits; }
+  [[nodiscard]] std::size_t capacity() const { return dir_.size() << (kLeafBits + kPageBits); }
   [[nodiscard]] std::size_t slots() const { return used_.size() * std::size_t{kPageSize}; }
   [[nodiscard]] bool empty() const { return keys_.empty(); }
   [[nodiscard]] std::size_t size() const { return keys_.size(); }
   [[nodiscard]] Key top_key() const { return keys_.empty() ? Key{} : key_of(keys_.front()); }
-  [[nodiscard]] std::uint32_t top() const { return items_.front().vertex; }
+  [[nodiscard]] Vertex top() const { return items_.front().vertex; }
   /// values(top()), read from its queue entry.
   [[nodiscard]] Values top_values() const { return Values{items_.front().g, items_.front().rhs}; }
 
@@ -265,10 +279,10 @@ class SearchState {
   [[nodiscard]] SearchState relabelled(std::size_t n, Keep&& keep, Map&& map) const {
     SearchState out;
     out.reset(n);
-    for (const std::uint32_t t : used_) {
-      const std::uint64_t* page = table_[t];
+    for (const std::uint64_t t : used_) {
+      const std::uint64_t* page = page_ref(t);
       for (std::uint32_t i = 0; i < kPageSize; ++i) {
-        const std::uint32_t v = (t << kPageBits) | i;
+        const Vertex v = (t << kPageBits) | i;
         if (page[i] != kUntouched && keep(v))
           out.at(map(v)) = page[i];  // a heap position stays valid: the heap keeps its order
       }
@@ -286,7 +300,7 @@ class SearchState {
   struct Item {
     double g;
     double rhs;
-    std::uint32_t vertex;
+    Vertex vertex;
   };
   static constexpr std::size_t kArity = 4;
 
@@ -328,25 +342,47 @@ class SearchState {
     const double g = std::bit_cast<double>(s);
     return Values{g, g};
   }
-  [[nodiscard]] std::uint64_t slot(std::uint32_t v) const {
-    const std::uint64_t* page = table_[v >> kPageBits];
+  /// The leaf of a directory entry that has none: every page absent. Never written.
+  static std::uint64_t** empty_leaf() {
+    static std::uint64_t* leaf[kLeafSize] = {};
+    return leaf;
+  }
+  /// The page pointer of page number t (nullptr: absent).
+  [[nodiscard]] std::uint64_t*& page_ref(std::uint64_t t) const {
+    return dir_[t >> kLeafBits][t & (kLeafSize - 1)];
+  }
+  [[nodiscard]] const std::uint64_t* page_of(Vertex v) const { return page_ref(v >> kPageBits); }
+  [[nodiscard]] std::uint64_t slot(Vertex v) const {
+    const std::uint64_t* page = page_of(v);
     return page != nullptr ? page[v & (kPageSize - 1)] : kUntouched;
   }
-  [[nodiscard]] std::uint64_t* find(std::uint32_t v) {
-    std::uint64_t* page = table_[v >> kPageBits];
+  [[nodiscard]] std::uint64_t* find(Vertex v) {
+    std::uint64_t* page = page_ref(v >> kPageBits);
     return page != nullptr ? page + (v & (kPageSize - 1)) : nullptr;
   }
-  /// The slot of v for writing; allocates its page.
-  [[nodiscard]] std::uint64_t& at(std::uint32_t v) {
-    std::uint64_t*& page = table_[v >> kPageBits];
+  /// The slot of v for writing; allocates its page (and its leaf).
+  [[nodiscard]] std::uint64_t& at(Vertex v) {
+    const std::uint64_t t = v >> kPageBits;
+    std::uint64_t**& leaf = dir_[t >> kLeafBits];
+    if (leaf == empty_leaf())
+      leaf = new_leaf();
+    std::uint64_t*& page = leaf[t & (kLeafSize - 1)];
     if (page == nullptr)
-      page = new_page(v >> kPageBits);
+      page = new_page(t);
     return page[v & (kPageSize - 1)];
   }
   /// A vertex known to have a page.
-  std::uint64_t& slot_ref(std::uint32_t v) { return table_[v >> kPageBits][v & (kPageSize - 1)]; }
+  std::uint64_t& slot_ref(Vertex v) { return page_ref(v >> kPageBits)[v & (kPageSize - 1)]; }
 
-  std::uint64_t* new_page(std::uint32_t t) {
+  std::uint64_t** new_leaf() {
+    const std::size_t bytes = kLeafSize * sizeof(std::uint64_t*);
+    if (memory_limit_ != 0 && memory_bytes() + bytes > memory_limit_)
+      throw std::bad_alloc();
+    leaves_.push_back(std::make_unique<std::uint64_t*[]>(kLeafSize));  // all nullptr
+    return leaves_.back().get();
+  }
+
+  std::uint64_t* new_page(std::uint64_t t) {
     if (chunk_ < chunks_.size() && used_in_chunk_ == chunks_[chunk_].pages) {
       ++chunk_;
       used_in_chunk_ = 0;
@@ -369,11 +405,10 @@ class SearchState {
   }
 
   void copy_from(const SearchState& other) {
-    reset(other.table_.size() << kPageBits);
-    for (const std::uint32_t t : other.used_) {
-      std::uint64_t* page = new_page(t);
-      table_[t] = page;
-      std::copy_n(other.table_[t], kPageSize, page);
+    reset(other.capacity());
+    for (const std::uint64_t t : other.used_) {
+      std::uint64_t* page = &at(t << kPageBits);  // allocates the page (and its leaf)
+      std::copy_n(other.page_ref(t), kPageSize, page);
     }
     keys_ = other.keys_;
     items_ = other.items_;
@@ -450,8 +485,11 @@ class SearchState {
     std::unique_ptr<std::uint64_t[]> slots;
     std::uint32_t pages = 0;
   };
-  std::vector<std::uint64_t*> table_;  // one entry per page of vertices; nullptr: untouched
-  std::vector<std::uint32_t> used_;    // table entries with a page, in allocation order
+  // The page table: dir_[t >> kLeafBits][t & (kLeafSize - 1)] is page t (vertices 64 t ...), or
+  // nullptr when untouched; an entry of dir_ without a leaf is empty_leaf().
+  std::vector<std::uint64_t**> dir_;
+  std::vector<std::unique_ptr<std::uint64_t*[]>> leaves_;
+  std::vector<std::uint64_t> used_;  // page numbers with a page, in allocation order
   std::vector<Chunk> chunks_;
   std::size_t chunk_bytes_ = 0;
   std::size_t chunk_ = 0;            // the chunk new pages come from

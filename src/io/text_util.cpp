@@ -143,7 +143,7 @@ std::optional<std::string> grid_size_problem(std::string_view declared, std::str
   } else {
     text +=
         "more than a grid can index (with a one-cell border on every side it must have "
-        "fewer than 2^32 cells)";
+        "fewer than 2^40 cells and at most 2^23 along each axis)";
   }
   return text;
 }

@@ -26,7 +26,7 @@ void expect_layer_matches(const CostLayer& layer, const OccupancyGrid& grid,
   const GridGeometry& g = grid.geometry();
   std::size_t window = 0;
   for (const Cell& c : all_cells(g)) {
-    const std::uint32_t v = layer.vertex(c);
+    const detail::Vertex v = layer.vertex(c);
     ASSERT_TRUE(layer.interior(v)) << describe(c);
     ASSERT_EQ(layer.cell_of(v), c);
     ASSERT_EQ(layer.cost_at(v), costs[linear_index(g, c)]) << describe(c);
@@ -34,7 +34,7 @@ void expect_layer_matches(const CostLayer& layer, const OccupancyGrid& grid,
     ++window;
   }
   std::size_t padding = 0;
-  for (std::uint32_t v = 0; v < layer.box_size(); ++v) {
+  for (detail::Vertex v = 0; v < layer.box_size(); ++v) {
     if (!layer.interior(v)) {
       ASSERT_EQ(layer.code(v), 0u) << "padding vertex " << v;
       ++padding;
@@ -123,7 +123,7 @@ TEST(CostLayer, DecodeInvertsTheVertexIndex) {
   g.size_z = 11;
   CostLayer layer;
   layer.build(OccupancyGrid(g), CostParams{});
-  for (std::uint32_t v = 0; v < layer.box_size(); ++v) {
+  for (detail::Vertex v = 0; v < layer.box_size(); ++v) {
     std::int32_t x, y, z;
     layer.decode(v, x, y, z);
     ASSERT_EQ(x + static_cast<std::int64_t>(layer.px()) * (y + layer.py() * z), v);
@@ -155,7 +155,7 @@ TEST(CostLayer, LocalUpdatesKeepEveryCodeExactAndReportTheChanges) {
     for (int round = 0; round < 4; ++round) {
       std::vector<std::uint16_t> before(layer.box_size());
       std::vector<double> cost_before(layer.box_size());
-      for (std::uint32_t v = 0; v < layer.box_size(); ++v) {
+      for (detail::Vertex v = 0; v < layer.box_size(); ++v) {
         before[v] = layer.code(v);
         cost_before[v] = layer.cost_at(v);
       }
@@ -169,13 +169,13 @@ TEST(CostLayer, LocalUpdatesKeepEveryCodeExactAndReportTheChanges) {
         w.grid.set(c, now);
         regions.push_back(layer.region_of_change(c, old, now));
       }
-      std::vector<std::uint32_t> changed;
+      std::vector<detail::Vertex> changed;
       const bool weakened = layer.recompute_regions(w.grid, regions, changed);
       expect_layer_matches(layer, w.grid, w.params);
       // `changed` lists exactly the vertices whose code changed, each once.
-      std::vector<std::uint32_t> expected_changed;
+      std::vector<detail::Vertex> expected_changed;
       bool expected_weakened = false;
-      for (std::uint32_t v = 0; v < layer.box_size(); ++v) {
+      for (detail::Vertex v = 0; v < layer.box_size(); ++v) {
         if (layer.code(v) == before[v])
           continue;
         expected_changed.push_back(v);

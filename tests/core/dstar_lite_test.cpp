@@ -30,7 +30,7 @@ void place_start(DStarLite& d, const CostLayer& layer, const Cell& c) {
 /// D* Lite's invariant over every vertex of the window.
 void expect_invariant(const DStarLite& d, const CostLayer& layer, const OccupancyGrid& grid) {
   for (const Cell& c : all_cells(grid.geometry())) {
-    const std::uint32_t v = layer.vertex(c);
+    const detail::Vertex v = layer.vertex(c);
     const detail::Values x = d.search().values(v);
     double rhs = 0.0;
     if (v != d.goal_v()) {
@@ -145,7 +145,7 @@ TEST(DStarLite, RepairAfterChangesEqualsAFreshSearch) {
         k.w.grid.set(c, now);
         regions.push_back(layer.region_of_change(c, old, now));
       }
-      std::vector<std::uint32_t> changed;
+      std::vector<detail::Vertex> changed;
       if (layer.recompute_regions(k.w.grid, regions, changed))
         d.note_weakened();
       d.repair(layer, changed, {});
@@ -221,7 +221,7 @@ TEST(SearchState, QueuePopsInKeyOrderThroughUpdatesAndRemovals) {
   ASSERT_EQ(q.size(), left);
   detail::Key last{-1.0, -2.0};
   while (!q.empty()) {
-    const std::uint32_t v = q.top();
+    const detail::Vertex v = q.top();
     ASSERT_TRUE(queued[v]);
     const detail::Key k = q.top_key();
     ASSERT_EQ(std::bit_cast<std::uint64_t>(k.k1), std::bit_cast<std::uint64_t>(key[v].k1));

@@ -194,7 +194,7 @@ TEST(ForwardBound, RisingCostsKeepItAdmissibleAndConsistent) {
       else if (raised.at(c) == CellState::unknown)
         raised.set(c, CellState::occupied);
     }
-    std::vector<std::uint32_t> changed;
+    std::vector<detail::Vertex> changed;
     layer.recompute_costs(
         raised,
         {Cell{0, 0, 0}, Cell{raised.geometry().size_x - 1, raised.geometry().size_y - 1,

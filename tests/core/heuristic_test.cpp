@@ -158,7 +158,7 @@ TEST(StartHeuristic, ReturnedDropsCoverEveryDropOfH) {
           k.w.grid.set(c, now);
           regions.push_back(layer.region_of_change(c, old, now));
         }
-        std::vector<std::uint32_t> changed;
+        std::vector<detail::Vertex> changed;
         const bool weakened = layer.recompute_regions(k.w.grid, regions, changed);
         h.note_changes_near_start(layer, changed);
         drop = h.sync_start(layer);

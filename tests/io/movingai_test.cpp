@@ -300,12 +300,20 @@ TEST(MovingAiMap, SmallMapsPassTheDefaultLimitAndACustomLimitRefusesThem) {
 }
 
 TEST(MovingAiMap, SizesTheGridCannotIndexAreRefusedEvenUnderALargerLimit) {
-  // 40000 x 40000 is below the 2 GiB default, but the planner's padded grid would need 2^32
-  // cells or more.
+  // A row of 2^23 - 1 cells is below the 2 GiB default, but with its border the planner's box
+  // is 2^23 + 1 cells long, more than its vertex numbering allows along an axis.
   TempDir dir("dsp_movingai_");
-  const std::string path = dir.write("wide.map", "type octile\nheight 40000\nwidth 40000\nmap\n");
+  const std::string path = dir.write("wide.map", "type octile\nheight 2\nwidth 8388607\nmap\n");
   expect_failure(read_movingai_map(path), path, "more than a grid can index");
-  expect_failure(read_movingai_map(path, ReadOptions{std::uint64_t{1} << 40}), path,
+  // One cell shorter, the row fits: the refusal is then the missing rows.
+  const std::string fits = dir.write("fits.map", "type octile\nheight 2\nwidth 8388606\nmap\n");
+  const auto r = read_movingai_map(fits);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().find("more than a grid can index"), std::string::npos) << r.error();
+  // 2^20 x 2^20 cells (2^40 with a border) is refused under any byte limit.
+  const std::string square =
+      dir.write("square.map", "type octile\nheight 1048576\nwidth 1048576\nmap\n");
+  expect_failure(read_movingai_map(square, ReadOptions{std::uint64_t{1} << 42}), square,
                  "more than a grid can index");
 }
 

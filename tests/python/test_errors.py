@@ -277,7 +277,7 @@ def test_out_of_memory_is_an_exception_not_a_crash() -> None:
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
     assert p.stdout.splitlines() == [
-        "MemoryError: not enough memory to plan on 36000000 cells (about 78.6 MB)",
+        "MemoryError: not enough memory to plan on 36000000 cells (about 74.1 MB)",
         "MemoryError: update_map: not enough memory (the planner was emptied)",
         "RuntimeError: the planner holds no map: an earlier update ran out of memory",
     ]
