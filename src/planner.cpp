@@ -11,12 +11,13 @@
 //
 // Layout: the grid is a window in a padded box (the capacity), with at least one cell of padding
 // on each side (x and y; z too in 3D), so that neighbours are found by adding a constant offset
-// to a 32-bit vertex index, with no bounds checks: the padding has cost +infinity, which makes
-// every move into or across it illegal.
+// to a 64-bit vertex index (detail/vertex.hpp), with no bounds checks: the padding has cost
+// +infinity, which makes every move into or across it illegal.
 //
 // Memory: per cell of the box the planner keeps a 16-bit cost code (C(v) is a function of the
 // cell's state and its squared distance to the nearest obstacle, a small set of values looked up
-// in a table), plus the 1-byte state of the grid copy and an eighth of a byte of page table.
+// in a table), plus the 1-byte state of the grid copy, in blocks allocated where the map is known
+// (include/dsp/block_array.hpp), and per search a page directory of 8 bytes per 2^15 cells.
 // The search state exists only for the vertices a search touched, 8 bytes each, in pages of 64:
 // g for a consistent vertex, its queue position for a queued one, whose g and rhs are in its queue
 // entry (detail/search_state.hpp). Nothing is allocated per edge.
@@ -64,7 +65,7 @@ struct Planner::Impl {
   detail::CostLayer layer;  // C(v) of `grid`, in the padded box
   detail::DStarLite dstar;  // the search, its heuristic and k_m
   /// The fresh search that plan() races against a repair; between plans it holds only its page
-  /// table (an eighth of a byte per cell).
+  /// table.
   detail::DStarLite spare;
   /// The forward search that plan() races against the backward ones (from the goal: D* Lite with
   /// start and goal swapped); released after each plan, or moved into the winner's forward bound.
@@ -403,14 +404,15 @@ std::uint64_t Planner::memory_estimate(const GridGeometry& g) {
   const std::uint64_t box = (static_cast<std::uint64_t>(g.size_x) + 2) *
                             (static_cast<std::uint64_t>(g.size_y) + 2) *
                             (static_cast<std::uint64_t>(g.size_z) + pad_z);
-  // Per block of the grid and of the box a 4-byte table entry; the page directories of the two
-  // search states (the backward search and the forward one it races), a pointer per 2^15 cells
-  // of the box each (their leaves and pages follow the vertices a search touches).
+  // Per block of the grid and of the box a 4-byte table entry; the page directories of the three
+  // search states (the backward search, the fresh one raced against a repair and the forward
+  // one), a pointer per 2^15 cells of the box each (their leaves and pages follow the vertices a
+  // search touches).
   const std::uint64_t block = g.is_2d() ? 256 : 512;
   constexpr std::uint64_t leaf = std::uint64_t{detail::SearchState::kPageSize}
                                  << detail::SearchState::kLeafBits;
   return (static_cast<std::uint64_t>(g.cell_count()) + box) / block * 4 + 8 +
-         2 * ((box + leaf - 1) / leaf) * sizeof(void*);
+         3 * ((box + leaf - 1) / leaf) * sizeof(void*);
 }
 
 std::uint64_t Planner::memory_estimate(const OccupancyGrid& grid, const CostParams& params) {

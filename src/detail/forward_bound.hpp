@@ -41,7 +41,7 @@
 // (DStarLite::extract_path) as before.
 //
 // Memory: the forward search's state (8 bytes per vertex it touched, in pages, plus its page
-// table, an eighth of a byte per cell) with its queue released.
+// table) with its queue released.
 #pragma once
 
 #include <algorithm>
@@ -68,8 +68,8 @@ class ForwardBound {
 
   /// The result of a finished forward search: its state (from the planner's start), its
   /// heuristic (towards the planner's goal) and C*, the cost it found. `state` is swapped with
-  /// the bound's previous state, so that the forward search reuses its page table (an eighth of a
-  /// byte per cell) instead of allocating one for every race.
+  /// the bound's previous state, so that the forward search reuses its page table instead of
+  /// allocating one for every race.
   void install(SearchState& state, const StartHeuristic& towards_goal, double c_star) {
     std::swap(state_, state);
     state_.release_queue();

@@ -122,11 +122,11 @@ TEST(OutOfMemory, EstimateCoversTheArrays) {
   g.size_y = 100;
   g.size_z = 10;
   // From the geometry alone: a 4-byte table entry per block of 8^3 cells of the grid and of the
-  // 102 x 102 x 12 padded box, and for each of the two searches (backward and forward) one
-  // 8-byte page-directory entry per 2^15 cells of the box.
+  // 102 x 102 x 12 padded box, and for each of the three searches (backward, the fresh one raced
+  // against a repair, forward) one 8-byte page-directory entry per 2^15 cells of the box.
   const std::uint64_t box = 102u * 102u * 12u;
   EXPECT_EQ(Planner::memory_estimate(g),
-            (100'000u + box) / 512u * 4u + 8u + 2u * ((box + 32767u) / 32768u) * 8u);
+            (100'000u + box) / 512u * 4u + 8u + 3u * ((box + 32767u) / 32768u) * 8u);
   EXPECT_EQ(Planner::memory_estimate(GridGeometry{}), 0u);  // invalid geometry
   // A grid of known space: every block of codes is allocated, and the estimate covers them.
   const OccupancyGrid known(g, CellState::free);
