@@ -91,3 +91,12 @@ if(DSP_BUILD_TESTS AND TARGET dsp)
     set_tests_properties(MineBench.Quick PROPERTIES LABELS "integration" TIMEOUT 300)
   endif()
 endif()
+
+# A changed map message to a new path on the mine (issue 19's target: 1% of the mapped blocks
+# changed, <= 1/20 of read + build + fresh plan): the fresh pipeline on M' against decode +
+# update_map + replan on a planner that planned on M, interleaved, costs checked equal. liboctomap
+# (linked directly, as dsp_mine_gen does) writes M' in a forked child, untimed.
+add_executable(dsp_map_message map_message_bench.cpp)
+target_include_directories(dsp_map_message SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+target_link_libraries(dsp_map_message PRIVATE dsp::core dsp::io ${OCTOMAP_LIBRARIES})
+target_compile_options(dsp_map_message PRIVATE ${DSP_WARNINGS})
