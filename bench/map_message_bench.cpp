@@ -1,23 +1,28 @@
 // A changed map message to a new path (issue 19's target: on the 0.2 m mine, with 1% of the
 // mapped blocks changed, <= 1/20 of read + build + fresh plan). In one process, interleaved:
-//  A. the fresh pipeline on the changed map M': read_map(M'.bt), Planner::set_map, plan(start,
-//  goal); B. the message pipeline on a planner that has planned on M (set up untimed in each
-//  round):
+//  A. the fresh pipeline on the changed map M': read_map(M'.bt), Planner::set_map,
+//     plan(start, goal);
+//  B. the message pipeline on a planner that has planned on M (set up untimed in each round):
 //     decode_octomap_message(M' body) -> Planner::update_map -> plan() from the same start.
 // B's cost must equal A's (a fresh planner on M') to 1e-9 relative, else the exit status is 1.
+// With --diagnose 1 also C: the same changes through update_cells (no decode, no compare) and
+// plan(), on a planner set up as B's (its cost is checked too): what the message path costs
+// over the planner's own repair.
 //
 //   dsp_map_message [--map build/mines/mine_0.2.bt] [--query "sx sy sz gx gy gz"]
 //                   [--rounds 5] [--fraction 0.01] [--boulder 2] [--seed 19]
-//                   [--variants random,path] [--dir /tmp]
+//                   [--variants random,path] [--raise-only 0] [--diagnose 0] [--dir /tmp]
 //
 // The query defaults to the first line of <map without .bt>.queries. M' is made untimed in a
 // forked child with liboctomap (so the parent's peak RSS is the pipelines' alone): of the grid's
 // 8^3 blocks that hold a known cell ("mapped"), a fraction is chosen; in each, a boulder-sized
 // cube (side --boulder cells, from a random known cell of the block, clipped to the block) has
 // its free cells made occupied when that cell is free, or its occupied cells made free (a hole
-// in the wall) when it is occupied. Known cells stay known, so the bounding box is kept. Blocks
-// within one block of the start's or the goal's are never chosen. Variants: "random" chooses
-// among all mapped blocks; "path" among the mapped blocks within one block of M's path.
+// in the wall) when it is occupied (--raise-only 1: boulders only, so no cost drops). Known cells
+// stay known, so the bounding box is kept. Blocks within one block of the start's or the goal's
+// are never chosen. Variants: "random" chooses among all mapped blocks; "path" among the mapped
+// blocks within one block of a block that M's path crosses. The set-up checks that M', decoded
+// from the body and read from the file, is M with exactly these changes.
 #include <octomap/OcTree.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
