@@ -184,7 +184,8 @@ long write_variants(const std::string& bt, const dsp::GridGeometry& geo,
   if (pid < 0)
     fail("fork failed");
   if (pid == 0) {
-    if (!std::freopen("/dev/null", "w", stdout))  // liboctomap reports its reads on std::cout
+    // liboctomap reports its reads on std::cout and std::cerr; failures are the exit status.
+    if (!std::freopen("/dev/null", "w", stdout) || !std::freopen("/dev/null", "w", stderr))
       _exit(6);
     for (std::size_t v = 0; v < variants.size(); ++v) {
       octomap::OcTree tree(0.1);
