@@ -34,11 +34,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <random>
-#include <set>
 #include <sstream>
 #include <string>
 #include <unordered_set>
