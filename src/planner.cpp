@@ -17,7 +17,7 @@
 // Memory: per cell of the box the planner keeps a 16-bit cost code (C(v) is a function of the
 // cell's state and its squared distance to the nearest obstacle, a small set of values looked up
 // in a table), plus the 1-byte state of the grid copy, in blocks allocated where the map is known
-// (include/dsp/block_array.hpp), and per search a page directory of 8 bytes per 2^15 cells.
+// (include/dsp/block_array.hpp), and per search a page table committed where it is written.
 // The search state exists only for the vertices a search touched, 8 bytes each, in pages of 64:
 // g for a consistent vertex, its queue position for a queued one, whose g and rhs are in its queue
 // entry (detail/search_state.hpp). Nothing is allocated per edge.
@@ -134,7 +134,10 @@ struct Planner::Impl {
     if (!dstar.fresh() && start)
       dstar.sync_start(layer);  // k_m is brought up to date while the start's coordinates are valid
     dstar.drop_crossing(layer);  // its vertex numbering and its cells change
-    dstar.drop_forward();        // likewise (and new cells open)
+    // The forward bound stays while the box keeps its layout (a window moving inside the box
+    // keeps every cell's vertex) and no cost drops: costs that only rise keep it a consistent
+    // lower bound (forward_bound.hpp). A relayout or a drop (a cell entering the window opens)
+    // drops it below.
 
     // 1. Cells that leave the map lose their values (still in the old layout). Their costs need
     //    no clearing: the layer reads every cell outside its window as blocked.
@@ -174,6 +177,7 @@ struct Planner::Impl {
       // Kept cells keep their costs, g, rhs and queue entries; the search relabels its vertices
       // while the layer still has the old layout.
       const detail::Relayout to{new_box[0], new_box[1], new_box[2], t};
+      dstar.drop_forward();  // its vertex numbering changes
       dstar.relayout(layer, to, layer.padded_box(*overlap, shift));
       layer.relayout(to, *overlap, shift);
       layer.place_window(new_org[0], new_org[1], axes == 3 ? new_org[2] : 0, ng);
@@ -232,7 +236,8 @@ struct Planner::Impl {
     std::vector<detail::Vertex> changed;
     if (layer.recompute_regions(grid, regions, changed))
       dstar.note_weakened();
-    (void)layer.take_lowered();  // the forward bound was dropped above
+    if (layer.take_lowered())
+      dstar.drop_forward();  // a cost dropped: the forward bound may overestimate
     // A new cell more than one cell away from the old map has only new neighbours, all with
     // g = rhs = infinity: it stays consistent, and repairing it would cost time in proportion
     // to the new area for nothing. Only the seam between old and new cells is repaired.
@@ -404,15 +409,14 @@ std::uint64_t Planner::memory_estimate(const GridGeometry& g) {
   const std::uint64_t box = (static_cast<std::uint64_t>(g.size_x) + 2) *
                             (static_cast<std::uint64_t>(g.size_y) + 2) *
                             (static_cast<std::uint64_t>(g.size_z) + pad_z);
-  // Per block of the grid and of the box a 4-byte table entry; the page directories of the three
-  // search states (the backward search, the fresh one raced against a repair and the forward
-  // one), a pointer per 2^15 cells of the box each (their leaves and pages follow the vertices a
-  // search touches).
+  // Per block of the grid and of the box a 4-byte table entry; the bitmaps of the page tables of
+  // the three search states (the backward search, the fresh one raced against a repair and the
+  // forward one), a bit per 4 kB of table (their written parts and pages follow the vertices a
+  // search touches: detail/page_table.hpp).
   const std::uint64_t block = g.is_2d() ? 256 : 512;
-  constexpr std::uint64_t leaf = std::uint64_t{detail::SearchState::kPageSize}
-                                 << detail::SearchState::kLeafBits;
+  constexpr std::uint64_t page = detail::SearchState::kPageSize;
   return (static_cast<std::uint64_t>(g.cell_count()) + box) / block * 4 + 8 +
-         3 * ((box + leaf - 1) / leaf) * sizeof(void*);
+         3 * detail::PageTable::bitmap_bytes((box + page - 1) / page);
 }
 
 std::uint64_t Planner::memory_estimate(const OccupancyGrid& grid, const CostParams& params) {

@@ -64,8 +64,8 @@ class DStarLite {
     km_ = 0.0;
     fresh_ = true;
   }
-  /// Releases the search state's pages and queue (its page table, a directory of 8 bytes per 2^15
-  /// vertices and the leaves it had, is kept) and the heuristic's tables; the next search must
+  /// Releases the search state's pages and queue (its page table, committed where it was
+  /// written, is kept) and the heuristic's tables; the next search must
   /// start afresh.
   void release() {
     search_.release_pages();

@@ -7,13 +7,11 @@
 //  - a queued vertex stores its heap position instead (a NaN bit pattern that no cost can take,
 //    since costs are never NaN), and its g and rhs live in its queue entry.
 // Vertices are numbered linearly; their slots live in pages of 64 consecutive vertices (a run
-// along x), allocated on the first write to one of them. A two-level page table finds them: a
-// directory of one pointer per 2^15 vertices (a 4 kB leaf of 512 page pointers each, allocated
-// when one of its pages is), so that the table follows the touched vertices too (a box of 7.5 G
-// cells has a 1.8 MB directory, where one pointer per page would take 940 MB). A directory entry
-// without a leaf points at a shared leaf of null pointers, so reads do not branch on it. A vertex
-// whose page is absent has g = rhs = infinity and is not queued. Pages come from chunks that never
-// move, and clear() keeps the chunks for the next search.
+// along x), allocated on the first write to one of them. A page table of one pointer per page
+// finds them, in memory committed only where it is written (detail/page_table.hpp), so that it
+// follows the touched vertices too (a box of 7.5 G cells has a 940 MB table, of which a search
+// writes a few MB). A vertex whose page is absent has g = rhs = infinity and is not queued. Pages
+// come from chunks that never move, and clear() keeps the chunks for the next search.
 //
 // The queue is a 4-ary min-heap, each vertex's slot holding its heap position, so that update and
 // remove are O(log n). Its entries are split in two arrays by heap position: the keys, which the
@@ -36,6 +34,7 @@
 #include <new>
 #include <vector>
 
+#include "detail/page_table.hpp"
 #include "detail/vertex.hpp"
 
 namespace dsp::detail {
@@ -103,10 +102,6 @@ class SearchState {
  public:
   static constexpr unsigned kPageBits = 6;
   static constexpr std::uint32_t kPageSize = 1u << kPageBits;
-  /// A leaf of the page table holds 2^9 page pointers (4 kB): one directory entry per 2^15
-  /// vertices.
-  static constexpr unsigned kLeafBits = 9;
-  static constexpr std::uint32_t kLeafSize = 1u << kLeafBits;
   /// Pages come in chunks of 8, 16, ... up to 1024 pages (512 kB), so that a short search on a
   /// fresh planner does not pay for a large block.
   static constexpr std::uint32_t kFirstChunkPages = 8;
@@ -129,10 +124,8 @@ class SearchState {
     clear_queue();
     keys_.shrink_to_fit();
     items_.shrink_to_fit();
-    const std::size_t pages = (n + kPageSize - 1) >> kPageBits;
-    dir_.assign((pages + kLeafSize - 1) >> kLeafBits, empty_leaf());
-    leaves_.clear();
-    leaves_.shrink_to_fit();
+    table_ = PageTable();  // the old mapping goes before the new one is made
+    table_ = PageTable((n + kPageSize - 1) >> kPageBits);
     used_.clear();
     used_.shrink_to_fit();
     chunks_.clear();
@@ -140,8 +133,8 @@ class SearchState {
     chunk_ = 0;
     used_in_chunk_ = 0;
   }
-  /// Every vertex back to untouched and every page and the queue released; the page table (its
-  /// directory and leaves) is kept.
+  /// Every vertex back to untouched and every page and the queue released; the page table is
+  /// kept.
   void release_pages() {
     clear();
     keys_.shrink_to_fit();
@@ -155,7 +148,7 @@ class SearchState {
   void clear() {
     clear_queue();
     for (const std::uint64_t t : used_)
-      page_ref(t) = nullptr;
+      table_.clear(t);
     used_.clear();
     chunk_ = 0;
     used_in_chunk_ = 0;
@@ -168,7 +161,7 @@ class SearchState {
   void row_values(Vertex v, RowValues& out) const {
     const auto i = static_cast<std::uint32_t>(v & (kPageSize - 1));
     if (i - 1 < kPageSize - 2) {
-      const std::uint64_t* page = page_of(v);
+      const std::uint64_t* page = table_.get(v >> kPageBits);
       if (page == nullptr) {
         for (int j = 0; j < 3; ++j)
           out.g[j] = out.rhs[j] = kInf;
@@ -249,9 +242,7 @@ class SearchState {
   /// The queue holds at most one entry per allocated vertex, so it is checked with the chunks.
   void set_memory_limit(std::size_t bytes) { memory_limit_ = bytes; }
   [[nodiscard]] std::size_t memory_bytes() const {
-    return dir_.capacity() * sizeof(std::uint64_t**) +
-           leaves_.size() * (kLeafSize * sizeof(std::uint64_t*) + sizeof(leaves_[0])) +
-           used_.capacity() * sizeof(std::uint64_t) + chunk_bytes_ +
+    return table_.memory_bytes() + used_.capacity() * sizeof(std::uint64_t) + chunk_bytes_ +
            keys_.capacity() * sizeof(Rank) + items_.capacity() * sizeof(Item);
   }
 
@@ -263,7 +254,7 @@ class SearchState {
   /// Vertex slots held (64 per allocated page): at least the number of touched vertices, hence
   /// of the vertices any search since clear() has expanded.
   /// The number of vertices this state has room for (reset()'s n, rounded up to a page).
-  [[nodiscard]] std::size_t capacity() const { return dir_.size() << (kLeafBits + kPageBits); }
+  [[nodiscard]] std::size_t capacity() const { return table_.size() << kPageBits; }
   [[nodiscard]] std::size_t slots() const { return used_.size() * std::size_t{kPageSize}; }
   [[nodiscard]] bool empty() const { return keys_.empty(); }
   [[nodiscard]] std::size_t size() const { return keys_.size(); }
@@ -280,7 +271,7 @@ class SearchState {
     SearchState out;
     out.reset(n);
     for (const std::uint64_t t : used_) {
-      const std::uint64_t* page = page_ref(t);
+      const std::uint64_t* page = table_.get(t);
       for (std::uint32_t i = 0; i < kPageSize; ++i) {
         const Vertex v = (t << kPageBits) | i;
         if (page[i] != kUntouched && keep(v))
@@ -342,45 +333,25 @@ class SearchState {
     const double g = std::bit_cast<double>(s);
     return Values{g, g};
   }
-  /// The leaf of a directory entry that has none: every page absent. Never written.
-  static std::uint64_t** empty_leaf() {
-    static std::uint64_t* leaf[kLeafSize] = {};
-    return leaf;
-  }
-  /// The page pointer of page number t (nullptr: absent).
-  [[nodiscard]] std::uint64_t*& page_ref(std::uint64_t t) const {
-    return dir_[t >> kLeafBits][t & (kLeafSize - 1)];
-  }
-  [[nodiscard]] const std::uint64_t* page_of(Vertex v) const { return page_ref(v >> kPageBits); }
   [[nodiscard]] std::uint64_t slot(Vertex v) const {
-    const std::uint64_t* page = page_of(v);
+    const std::uint64_t* page = table_.get(v >> kPageBits);
     return page != nullptr ? page[v & (kPageSize - 1)] : kUntouched;
   }
   [[nodiscard]] std::uint64_t* find(Vertex v) {
-    std::uint64_t* page = page_ref(v >> kPageBits);
+    std::uint64_t* page = table_.get(v >> kPageBits);
     return page != nullptr ? page + (v & (kPageSize - 1)) : nullptr;
   }
-  /// The slot of v for writing; allocates its page (and its leaf).
+  /// The slot of v for writing; allocates its page.
   [[nodiscard]] std::uint64_t& at(Vertex v) {
-    const std::uint64_t t = v >> kPageBits;
-    std::uint64_t**& leaf = dir_[t >> kLeafBits];
-    if (leaf == empty_leaf())
-      leaf = new_leaf();
-    std::uint64_t*& page = leaf[t & (kLeafSize - 1)];
-    if (page == nullptr)
-      page = new_page(t);
+    std::uint64_t* page = table_.get(v >> kPageBits);
+    if (page == nullptr) {
+      page = new_page(v >> kPageBits);
+      table_.set(v >> kPageBits) = page;
+    }
     return page[v & (kPageSize - 1)];
   }
   /// A vertex known to have a page.
-  std::uint64_t& slot_ref(Vertex v) { return page_ref(v >> kPageBits)[v & (kPageSize - 1)]; }
-
-  std::uint64_t** new_leaf() {
-    const std::size_t bytes = kLeafSize * sizeof(std::uint64_t*);
-    if (memory_limit_ != 0 && memory_bytes() + bytes > memory_limit_)
-      throw std::bad_alloc();
-    leaves_.push_back(std::make_unique<std::uint64_t*[]>(kLeafSize));  // all nullptr
-    return leaves_.back().get();
-  }
+  std::uint64_t& slot_ref(Vertex v) { return table_.get(v >> kPageBits)[v & (kPageSize - 1)]; }
 
   std::uint64_t* new_page(std::uint64_t t) {
     if (chunk_ < chunks_.size() && used_in_chunk_ == chunks_[chunk_].pages) {
@@ -407,8 +378,8 @@ class SearchState {
   void copy_from(const SearchState& other) {
     reset(other.capacity());
     for (const std::uint64_t t : other.used_) {
-      std::uint64_t* page = &at(t << kPageBits);  // allocates the page (and its leaf)
-      std::copy_n(other.page_ref(t), kPageSize, page);
+      std::uint64_t* page = &at(t << kPageBits);  // allocates the page
+      std::copy_n(other.table_.get(t), kPageSize, page);
     }
     keys_ = other.keys_;
     items_ = other.items_;
@@ -485,10 +456,7 @@ class SearchState {
     std::unique_ptr<std::uint64_t[]> slots;
     std::uint32_t pages = 0;
   };
-  // The page table: dir_[t >> kLeafBits][t & (kLeafSize - 1)] is page t (vertices 64 t ...), or
-  // nullptr when untouched; an entry of dir_ without a leaf is empty_leaf().
-  std::vector<std::uint64_t**> dir_;
-  std::vector<std::unique_ptr<std::uint64_t*[]>> leaves_;
+  PageTable table_;                  // page t (vertices 64 t ...), or nullptr when untouched
   std::vector<std::uint64_t> used_;  // page numbers with a page, in allocation order
   std::vector<Chunk> chunks_;
   std::size_t chunk_bytes_ = 0;

@@ -123,10 +123,12 @@ TEST(OutOfMemory, EstimateCoversTheArrays) {
   g.size_z = 10;
   // From the geometry alone: a 4-byte table entry per block of 8^3 cells of the grid and of the
   // 102 x 102 x 12 padded box, and for each of the three searches (backward, the fresh one raced
-  // against a repair, forward) one 8-byte page-directory entry per 2^15 cells of the box.
+  // against a repair, forward) the bitmap of its page table: a bit per 4 kB of the table (8 bytes
+  // per 64 cells of the box), in 8-byte words.
   const std::uint64_t box = 102u * 102u * 12u;
+  const std::uint64_t table_parts = ((box + 63u) / 64u * 8u + 4095u) / 4096u;
   EXPECT_EQ(Planner::memory_estimate(g),
-            (100'000u + box) / 512u * 4u + 8u + 3u * ((box + 32767u) / 32768u) * 8u);
+            (100'000u + box) / 512u * 4u + 8u + 3u * ((table_parts + 63u) / 64u) * 8u);
   EXPECT_EQ(Planner::memory_estimate(GridGeometry{}), 0u);  // invalid geometry
   // A grid of known space: every block of codes is allocated, and the estimate covers them.
   const OccupancyGrid known(g, CellState::free);
