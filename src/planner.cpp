@@ -409,14 +409,14 @@ std::uint64_t Planner::memory_estimate(const GridGeometry& g) {
   const std::uint64_t box = (static_cast<std::uint64_t>(g.size_x) + 2) *
                             (static_cast<std::uint64_t>(g.size_y) + 2) *
                             (static_cast<std::uint64_t>(g.size_z) + pad_z);
-  // Per block of the grid and of the box a 4-byte table entry; the bitmaps of the page tables of
-  // the three search states (the backward search, the fresh one raced against a repair and the
-  // forward one), a bit per 4 kB of table (their written parts and pages follow the vertices a
-  // search touches: detail/page_table.hpp).
+  // Per block of the grid and of the box a 4-byte table entry; the page tables of the three
+  // search states (the backward search, the fresh one raced against a repair and the forward
+  // one): 8 bytes per 64 cells of the box when small, else only a bit per 4 kB of table (their
+  // written parts and pages follow the vertices a search touches: detail/page_table.hpp).
   const std::uint64_t block = g.is_2d() ? 256 : 512;
   constexpr std::uint64_t page = detail::SearchState::kPageSize;
   return (static_cast<std::uint64_t>(g.cell_count()) + box) / block * 4 + 8 +
-         3 * detail::PageTable::bitmap_bytes((box + page - 1) / page);
+         3 * detail::PageTable::bytes_when_made((box + page - 1) / page);
 }
 
 std::uint64_t Planner::memory_estimate(const OccupancyGrid& grid, const CostParams& params) {

@@ -123,12 +123,13 @@ TEST(OutOfMemory, EstimateCoversTheArrays) {
   g.size_z = 10;
   // From the geometry alone: a 4-byte table entry per block of 8^3 cells of the grid and of the
   // 102 x 102 x 12 padded box, and for each of the three searches (backward, the fresh one raced
-  // against a repair, forward) the bitmap of its page table: a bit per 4 kB of the table (8 bytes
-  // per 64 cells of the box), in 8-byte words.
+  // against a repair, forward) its page table, 8 bytes per 64 cells of the box in 4 kB parts (a
+  // small table is committed when made), and its bitmap, a bit per part in 8-byte words.
   const std::uint64_t box = 102u * 102u * 12u;
   const std::uint64_t table_parts = ((box + 63u) / 64u * 8u + 4095u) / 4096u;
   EXPECT_EQ(Planner::memory_estimate(g),
-            (100'000u + box) / 512u * 4u + 8u + 3u * ((table_parts + 63u) / 64u) * 8u);
+            (100'000u + box) / 512u * 4u + 8u +
+                3u * (table_parts * 4096u + (table_parts + 63u) / 64u * 8u));
   EXPECT_EQ(Planner::memory_estimate(GridGeometry{}), 0u);  // invalid geometry
   // A grid of known space: every block of codes is allocated, and the estimate covers them.
   const OccupancyGrid known(g, CellState::free);
@@ -143,7 +144,7 @@ TEST(OutOfMemory, EstimateCoversTheArrays) {
   rock.set(Cell{50, 50, 5}, CellState::occupied);
   ASSERT_EQ(planner.set_map(rock), Status::ok);
   EXPECT_LE(planner.memory_bytes() + planner.grid().memory_bytes(), Planner::memory_estimate(rock));
-  EXPECT_LT(Planner::memory_estimate(rock), box * 2u / 4u);
+  EXPECT_LT(Planner::memory_estimate(rock), Planner::memory_estimate(known) / 4u);
 }
 
 }  // namespace

@@ -88,7 +88,7 @@ TEST(BadInput, Maps) {
       {"B07", "plan --map " + kSimple3d + " --start 56,76,52 --goal 48,85,45 --max-memory 1",
        "(1455300 bytes as a grid), more than the limit of 1000000 bytes"},
       {"B08", "plan --map " + kSimple3d + " --start 56,76,52 --goal 48,85,45 --max-memory 3",
-       "needs about 3.46 MB, more than the memory limit of 3.00 MB (--max-memory)"},
+       "needs about 4.03 MB, more than the memory limit of 3.00 MB (--max-memory)"},
   };
   for (const Row& row : rows)
     expect_bad_argument(row);
