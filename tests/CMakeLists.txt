@@ -27,6 +27,7 @@ dsp_add_test(dsp_core_tests "unit"
   core/forward_bound_test.cpp
   core/smooth_test.cpp
   core/code_blocks_test.cpp
+  core/block_array_test.cpp
 )
 # The planner's parts (src/detail) are tested directly.
 target_include_directories(dsp_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -20,8 +20,10 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace dsp {
@@ -80,7 +82,7 @@ class BlockArray {
           if (uniform) {
             table_[b] = shared_slot(first);
           } else {
-            table_[b] = new_slot(0);
+            table_[b] = new_slot(0, first);
             std::copy(block.begin(), block.end(),
                       pool_.begin() + static_cast<std::ptrdiff_t>(table_[b] * cells_));
           }
@@ -184,6 +186,30 @@ class BlockArray {
       }
     }
   }
+  /// Writes a brick of one block's shape, whose minimum corner (x0, y0, z0) need not be aligned
+  /// with the blocks and may lie outside the box: `brick` holds block_cells() values, the value
+  /// of cell (x0 + dx, y0 + dy, z0 + dz) at the offset offset_of(dx, dy, dz); its cells outside
+  /// the box are not written. The same as set() of each of its cells inside the box (a shared
+  /// block keeps its slot when the brick writes only the value it holds into it), at the cost of
+  /// at most 8 block lookups: the OctoMap reader writes the leaves of a tree node of one block's
+  /// size this way, whose corner is aligned with the tree's keys, not with the box's.
+  void paste_brick(std::int32_t x0, std::int32_t y0, std::int32_t z0, const T* brick) {
+    if constexpr (sizeof(T) == 1) {
+      if (bx_ == 3 && by_ == 3 && bz_ == 3) {
+        paste_brick_rows(x0, y0, z0, brick);
+        return;
+      }
+    }
+    for (std::int32_t dz = 0; dz < (1 << bz_); ++dz) {
+      for (std::int32_t dy = 0; dy < (1 << by_); ++dy) {
+        for (std::int32_t dx = 0; dx < (1 << bx_); ++dx) {
+          const std::int32_t x = x0 + dx, y = y0 + dy, z = z0 + dz;
+          if (x >= 0 && x < sx_ && y >= 0 && y < sy_ && z >= 0 && z < sz_)
+            set(x, y, z, brick[offset_of(dx, dy, dz)]);
+        }
+      }
+    }
+  }
   /// Copies the n values of the row (x0 .. x0 + n - 1, y, z) to out. Precondition: inside.
   void read_row(std::int32_t x0, std::int32_t y, std::int32_t z, std::int32_t n, T* out) const {
     const std::int32_t wx = 1 << bx_;
@@ -248,6 +274,25 @@ class BlockArray {
       slot = own_slot(b);
     }
     T* data = pool_.data() + static_cast<std::size_t>(slot) * cells_;
+    if constexpr (sizeof(T) == 1) {
+      if (bx_ == 3) {
+        // A row of the block is one 64-bit word: a masked write instead of a fill of a few bytes.
+        const int lo = x0 & 7, n = x1 - x0 + 1;
+        const std::uint64_t m = (n == 8 ? ~0ull : (1ull << (8 * n)) - 1) << (8 * lo);
+        const std::uint64_t v = (kOnes * static_cast<std::uint8_t>(value)) & m;
+        T* layer = data + offset_of(0, y0, z0);
+        for (std::int32_t z = z0; z <= z1; ++z, layer += 64) {
+          T* row = layer;
+          for (std::int32_t y = y0; y <= y1; ++y, row += 8) {
+            std::uint64_t w = 0;
+            std::memcpy(&w, row, 8);
+            w = (w & ~m) | v;
+            std::memcpy(row, &w, 8);
+          }
+        }
+        return;
+      }
+    }
     for (std::int32_t z = z0; z <= z1; ++z) {
       for (std::int32_t y = y0; y <= y1; ++y) {
         T* row = data + offset_of(x0, y, z);
@@ -255,6 +300,68 @@ class BlockArray {
       }
     }
   }
+  /// paste_brick() for 1-byte values in blocks of 8 x 8 x 8: a block row is 8 values, one 64-bit
+  /// word, and the brick's row r = dy + 8 dz falls into the rows of at most two blocks along x,
+  /// shifted. Per block of the (up to) 2 x 2 x 2 the brick overlaps: whether a shared block must
+  /// get a slot of its own, then a masked write of each of its rows the brick covers.
+  void paste_brick_rows(std::int32_t x0, std::int32_t y0, std::int32_t z0, const T* brick) {
+    std::uint64_t words[64];
+    std::memcpy(words, brick, sizeof words);
+    const std::int32_t kx0 = x0 >> 3, ky0 = y0 >> 3, kz0 = z0 >> 3;  // floor, also below 0
+    const int shift = 8 * (x0 & 7);  // bits: brick byte dx is byte dx + (x0 & 7) of block kx0's
+    for (int h = 0; h < (shift != 0 ? 2 : 1); ++h) {
+      const std::int32_t kx = kx0 + h;
+      if (kx < 0 || kx >= nbx_)
+        continue;
+      // A brick row w lands in block column kx as w << shift (h = 0) or w >> (64 - shift), into
+      // the bytes of `mask` (those of the brick, inside the box).
+      const int left = h == 0 ? shift : 0;
+      const int right = h == 0 ? 0 : 64 - shift;
+      const std::int32_t inside = std::min(8, sx_ - kx * 8);
+      const std::uint64_t mask =
+          (inside >= 8 ? ~0ull : (1ull << (8 * inside)) - 1) & (~0ull << left >> right);
+      for (std::int32_t kz = std::max(kz0, 0); kz <= std::min(kz0 + 1, nbz_ - 1); ++kz) {
+        // The brick's layers and rows in block (kx, ky, kz) and inside the box.
+        const std::int32_t dz0 = std::max(kz * 8 - z0, 0);
+        const std::int32_t dz1 = std::min({7, kz * 8 + 7 - z0, sz_ - 1 - z0});
+        for (std::int32_t ky = std::max(ky0, 0); ky <= std::min(ky0 + 1, nby_ - 1); ++ky) {
+          const std::int32_t dy0 = std::max(ky * 8 - y0, 0);
+          const std::int32_t dy1 = std::min({7, ky * 8 + 7 - y0, sy_ - 1 - y0});
+          if (dz0 > dz1 || dy0 > dy1)
+            continue;
+          const std::size_t b = block_index(kx, ky, kz);
+          std::uint32_t slot = table_[b];
+          if (shared_[slot] != 0) {
+            // Only the value the shared block holds: it stays shared.
+            const std::uint64_t value_word =
+                kOnes * static_cast<std::uint8_t>(pool_[std::size_t{slot} * cells_]);
+            std::uint64_t differ = 0;
+            for (std::int32_t dz = dz0; dz <= dz1; ++dz) {
+              for (std::int32_t dy = dy0; dy <= dy1; ++dy)
+                differ |= ((words[8 * dz + dy] << left >> right) ^ value_word) & mask;
+            }
+            if (differ == 0)
+              continue;
+            slot = own_slot(b);
+          }
+          // Brick row r is row r + delta of the block.
+          const std::ptrdiff_t delta = (y0 - ky * 8) + 8 * (z0 - kz * 8);
+          auto* data = reinterpret_cast<unsigned char*>(pool_.data() + std::size_t{slot} * cells_);
+          for (std::int32_t dz = dz0; dz <= dz1; ++dz) {
+            for (std::int32_t dy = dy0; dy <= dy1; ++dy) {
+              const int r = 8 * dz + dy;
+              unsigned char* row = data + 8 * (r + delta);
+              std::uint64_t old = 0;
+              std::memcpy(&old, row, 8);
+              old = (old & ~mask) | ((words[r] << left >> right) & mask);
+              std::memcpy(row, &old, 8);
+            }
+          }
+        }
+      }
+    }
+  }
+  static constexpr std::uint64_t kOnes = 0x0101010101010101ull;
   /// Moves the pool to a buffer of `capacity` values, huge pages asked for before the first
   /// value is written into it (a reserve() would copy the old values in first).
   void grow_pool(std::size_t capacity) {
@@ -264,7 +371,8 @@ class BlockArray {
     bigger.insert(bigger.end(), pool_.begin(), pool_.end());
     pool_.swap(bigger);
   }
-  std::uint32_t new_slot(std::uint8_t shared) {
+  /// A slot at the pool's end, every value `fill` (written once: no zeroing first).
+  std::uint32_t new_slot(std::uint8_t shared, T fill) {
     const auto slot = static_cast<std::uint32_t>(pool_.size() / cells_);
     if (pool_.size() + cells_ > pool_.capacity()) {
       // Doubling, as the vector would, with huge pages asked for the new buffer.
@@ -273,16 +381,13 @@ class BlockArray {
       grow_pool(std::max(
           {2 * pool_.capacity(), pool_.size() + cells_, (std::size_t{4} << 20) / sizeof(T)}));
     }
-    pool_.resize(pool_.size() + cells_);
+    pool_.insert(pool_.end(), cells_, fill);
     shared_.push_back(shared);
     return slot;
   }
+  /// Gives block b, whose slot is shared (uniform), a slot of its own holding the same values.
   std::uint32_t own_slot(std::size_t b) {
-    const std::size_t from = static_cast<std::size_t>(table_[b]) * cells_;
-    const std::uint32_t slot = new_slot(0);
-    std::copy_n(
-        pool_.begin() + static_cast<std::ptrdiff_t>(from), cells_,
-        pool_.begin() + static_cast<std::ptrdiff_t>(slot) * static_cast<std::ptrdiff_t>(cells_));
+    const std::uint32_t slot = new_slot(0, pool_[static_cast<std::size_t>(table_[b]) * cells_]);
     table_[b] = slot;
     return slot;
   }
@@ -291,10 +396,7 @@ class BlockArray {
       if (shared_value_[i] == value)
         return shared_slot_[i];
     }
-    const std::uint32_t slot = new_slot(1);
-    std::fill_n(
-        pool_.begin() + static_cast<std::ptrdiff_t>(slot) * static_cast<std::ptrdiff_t>(cells_),
-        cells_, value);
+    const std::uint32_t slot = new_slot(1, value);
     shared_slot_.push_back(slot);
     shared_value_.push_back(value);
     return slot;

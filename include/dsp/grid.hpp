@@ -42,6 +42,13 @@ class OccupancyGrid {
   void fill(const Cell& lo, const Cell& hi, CellState s) {
     cells_.fill_box(lo.x, lo.y, lo.z, hi.x, hi.y, hi.z, s);
   }
+  /// Sets the cells of the 8 x 8 x 8 box from `corner` on (which may lie outside the grid, and
+  /// need not be aligned with the blocks) to the states of `brick` (x fastest, then y, then z),
+  /// except those outside the grid; at most 8 block lookups. Precondition: a 3D grid (blocks of
+  /// 8 x 8 x 8). See BlockArray::paste_brick.
+  void paste_brick(const Cell& corner, const CellState* brick) {
+    cells_.paste_brick(corner.x, corner.y, corner.z, brick);
+  }
   /// Copies the n states of the row of cells (x0, y, z) .. (x0 + n - 1, y, z) to out.
   void read_row(std::int32_t x0, std::int32_t y, std::int32_t z, std::int32_t n,
                 CellState* out) const {

@@ -302,13 +302,50 @@ struct BoundsVisitor {
 static_assert(static_cast<unsigned>(CellState::free) == 0 &&
               static_cast<unsigned>(CellState::occupied) == 2);
 
+/// Per 4 children of a node that share a z half and a y half (2 bits each: child x = 0, 1) and
+/// which of them are occupied leaves, the states of a row of their cells for children of side s
+/// (absent children unknown): `s` bytes per child, in a word of 2 s bytes (little-endian).
+template <unsigned kSide>
+constexpr std::array<std::uint64_t, 16> make_child_rows() {
+  std::array<std::uint64_t, 16> rows{};
+  for (unsigned code = 0; code < 16; ++code) {
+    for (unsigned child = 0; child < 2; ++child) {
+      const bool leaf = (code >> child) & 1u;
+      const bool occupied = (code >> (2 + child)) & 1u;
+      const CellState state = !leaf      ? CellState::unknown
+                              : occupied ? CellState::occupied
+                                         : CellState::free;
+      for (unsigned i = 0; i < kSide; ++i) {
+        rows[code] |= std::uint64_t{static_cast<std::uint8_t>(state)} << (8 * (child * kSide + i));
+      }
+    }
+  }
+  return rows;
+}
+
 /// Pass 2: writes every leaf's box of cells into a grid of the bounds' size, whose cells are
-/// unknown to start with. The grid is held in blocks (dsp/block_array.hpp): a leaf box that
-/// covers whole blocks makes them uniform without storage, and unknown space, which the tree
-/// does not hold, costs nothing.
+/// unknown to start with. The grid is held in blocks of 8^3 cells (dsp/block_array.hpp) aligned
+/// with the box's corner, which is a leaf's corner, not a multiple of 8 keys: a tree node of 8^3
+/// voxels (depth 13) overlaps up to 8 blocks. So the leaves of 4^3 voxels and less are written
+/// into a brick of their depth-13 node's cells (unknown where no leaf is) on the stack, and the
+/// brick goes into the grid when the walk leaves the node (a node's nodes are contiguous in the
+/// stream): BlockArray::paste_brick, at most 8 block lookups instead of one or more per leaf.
+/// Writing a brick's unknown cells changes nothing (no other leaf holds them), and a block that
+/// only unknown cells of a brick fall into keeps its shared slot, as with leaf-by-leaf writes.
+/// Larger leaves fill their boxes: a box that covers whole blocks makes them uniform without
+/// storage, and unknown space, which the tree does not hold, costs nothing. A grid of another
+/// block shape (a box one voxel high: 16 x 16 x 1) is filled leaf by leaf.
 struct FillVisitor {
+  static constexpr unsigned kBrickDepth = kTreeDepth - 3;  ///< a node of 8^3 voxels
+  static constexpr std::uint32_t kNoBrick = std::numeric_limits<std::uint32_t>::max();
+
   OccupancyGrid* grid;
   std::array<std::uint32_t, 3> lo;
+  bool bricks =
+      grid->blocks().bits_x() == 3 && grid->blocks().bits_y() == 3 && grid->blocks().bits_z() == 3;
+  /// The key of the open brick's minimum corner (kNoBrick: none open) and its cells, x fastest.
+  std::array<std::uint32_t, 3> brick_key{kNoBrick, kNoBrick, kNoBrick};
+  alignas(8) std::array<CellState, 512> brick{};
 
   /// The grid cell of key (x, y, z). A node's corner may lie outside the grid (only its leaves
   /// are inside): the subtraction wraps, and is only used for cells that are inside.
@@ -323,13 +360,86 @@ struct FillVisitor {
     }
     grid->fill(c, Cell{c.x + side - 1, c.y + side - 1, c.z + side - 1}, state);
   }
-  void leaf_node(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
-                 bool occupied) const {
-    fill_box(cell(x, y, z), std::int32_t{1} << (kTreeDepth - depth),
-             occupied ? CellState::occupied : CellState::free);
+  /// Writes the open brick into the grid.
+  void flush() {
+    if (brick_key[0] == kNoBrick) {
+      return;
+    }
+    // The brick's corner may lie below the box (by less than 8 cells): a negative cell.
+    grid->paste_brick(cell(brick_key[0], brick_key[1], brick_key[2]), brick.data());
+    brick_key[0] = kNoBrick;
+  }
+  /// The cells of key (x, y, z) on in the brick of its depth-13 node, which is opened (flushing
+  /// the one before) if it is not the open one.
+  CellState* in_brick(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    const std::uint32_t bx = x & ~7u;
+    const std::uint32_t by = y & ~7u;
+    const std::uint32_t bz = z & ~7u;
+    if (bx != brick_key[0] || by != brick_key[1] || bz != brick_key[2]) {
+      flush();
+      brick.fill(CellState::unknown);
+      brick_key = {bx, by, bz};
+    }
+    return brick.data() + ((x & 7u) | ((y & 7u) << 3) | ((z & 7u) << 6));
+  }
+  /// A box of kSide^3 cells from `at` in a brick.
+  template <unsigned kSide>
+  static void put(CellState* at, CellState state) {
+    for (unsigned dz = 0; dz < kSide; ++dz) {
+      for (unsigned dy = 0; dy < kSide; ++dy) {
+        std::fill_n(at + 8 * dy + 64 * dz, kSide, state);
+      }
+    }
+  }
+  /// The children of a node of side 2 kSide from `at` in a brick: leaves as they are, absent
+  /// children unknown (no other leaf holds their cells); row by row, 2 kSide cells at a time.
+  template <unsigned kSide>
+  static void put_children(CellState* at, unsigned leaves, unsigned occupied) {
+    static constexpr std::array<std::uint64_t, 16> kRows = make_child_rows<kSide>();
+    for (unsigned half = 0; half < 4; ++half) {  // child bits 2 half, 2 half + 1: y, z halves
+      const std::uint64_t row =
+          kRows[((leaves >> (2 * half)) & 3u) | (((occupied >> (2 * half)) & 3u) << 2)];
+      CellState* first = at + 8 * kSide * (half & 1u) + 64 * kSide * (half >> 1);
+      for (unsigned dz = 0; dz < kSide; ++dz) {
+        for (unsigned dy = 0; dy < kSide; ++dy) {
+          std::memcpy(first + 8 * dy + 64 * dz, &row, 2 * kSide);
+        }
+      }
+    }
+  }
+  void leaf_node(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth, bool occupied) {
+    const CellState state = occupied ? CellState::occupied : CellState::free;
+    if (bricks && depth > kBrickDepth) {
+      // Only odd streams have childless nodes below depth 13 that are not voxels.
+      switch (kTreeDepth - depth) {
+        case 0:
+          put<1>(in_brick(x, y, z), state);
+          return;
+        case 1:
+          put<2>(in_brick(x, y, z), state);
+          return;
+        default:
+          put<4>(in_brick(x, y, z), state);
+          return;
+      }
+    }
+    fill_box(cell(x, y, z), std::int32_t{1} << (kTreeDepth - depth), state);
   }
   void leaf_children(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
-                     unsigned leaves, unsigned occupied) const {
+                     unsigned leaves, unsigned occupied) {
+    if (bricks && depth >= kBrickDepth) {
+      switch (kTreeDepth - 1 - depth) {
+        case 0:
+          put_children<1>(in_brick(x, y, z), leaves, occupied);
+          return;
+        case 1:
+          put_children<2>(in_brick(x, y, z), leaves, occupied);
+          return;
+        default:
+          put_children<4>(in_brick(x, y, z), leaves, occupied);
+          return;
+      }
+    }
     const std::uint32_t side = std::uint32_t{1} << (kTreeDepth - depth - 1);
     for (unsigned rest = leaves; rest != 0; rest &= rest - 1) {
       const auto child = static_cast<unsigned>(std::countr_zero(rest));
@@ -393,6 +503,7 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
   if (auto error = walk(data, layout, filled_nodes, fill)) {
     return failure(*error);  // unreachable: the same walk succeeded above
   }
+  fill.flush();
   return grid;
 }
 
