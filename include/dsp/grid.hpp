@@ -49,6 +49,9 @@ class OccupancyGrid {
   void paste_brick(const Cell& corner, const CellState* brick) {
     cells_.paste_brick(corner.x, corner.y, corner.z, brick);
   }
+  /// Room for `blocks` more blocks with storage of their own without moving the others (an
+  /// optimisation for a reader that knows how many it will write).
+  void reserve_blocks(std::size_t blocks) { cells_.reserve(blocks); }
   /// Copies the n states of the row of cells (x0, y, z) .. (x0 + n - 1, y, z) to out.
   void read_row(std::int32_t x0, std::int32_t y, std::int32_t z, std::int32_t n,
                 CellState* out) const {

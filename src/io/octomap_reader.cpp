@@ -262,19 +262,49 @@ constexpr ChildExtents make_child_extents() {
 
 constexpr ChildExtents kChildExtents = make_child_extents();
 
-/// Pass 1: the keys of the bounding box of the leaves' voxels.
+/// A node of 8^3 voxels (depth 13): its leaves are written into the grid together (FillVisitor).
+constexpr unsigned kBrickDepth = kTreeDepth - 3;
+
+/// A box of the tree that pass 2 writes: a leaf of 8^3 voxels or more, or a depth-13 node holding
+/// smaller leaves (a brick). Key of the minimum corner, side in voxels.
+struct WrittenBox {
+  std::uint32_t x = 0;
+  std::uint32_t y = 0;
+  std::uint32_t z = 0;
+  std::uint32_t side = 0;
+  bool brick = false;
+};
+
+/// Pass 1: the keys of the bounding box of the leaves' voxels, and the boxes pass 2 will write
+/// (so that the grid's pool is sized once, not doubled and copied as it fills).
 struct BoundsVisitor {
   std::array<std::uint32_t, 3> lo{std::numeric_limits<std::uint32_t>::max(),
                                   std::numeric_limits<std::uint32_t>::max(),
                                   std::numeric_limits<std::uint32_t>::max()};
   std::array<std::uint32_t, 3> hi{};
+  std::vector<WrittenBox> boxes;
 
   void leaf_node(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth, bool) {
     const std::uint32_t last = (std::uint32_t{1} << (kTreeDepth - depth)) - 1;
     include(x, y, z, x + last, y + last, z + last);
+    if (depth > kBrickDepth) {
+      brick(x, y, z);
+    } else {
+      boxes.push_back(WrittenBox{x, y, z, last + 1, false});
+    }
   }
   void leaf_children(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
                      unsigned leaves, unsigned) {
+    if (depth >= kBrickDepth) {
+      brick(x, y, z);
+    } else {
+      const std::uint32_t side = std::uint32_t{1} << (kTreeDepth - depth - 1);
+      for (unsigned rest = leaves; rest != 0; rest &= rest - 1) {
+        const auto child = static_cast<unsigned>(std::countr_zero(rest));
+        boxes.push_back(WrittenBox{x + (child & 1u) * side, y + ((child >> 1) & 1u) * side,
+                                   z + ((child >> 2) & 1u) * side, side, false});
+      }
+    }
     const std::uint32_t half = std::uint32_t{1} << (kTreeDepth - depth - 1);
     const unsigned high_only = kChildExtents.high_only[leaves];
     const unsigned reaches = kChildExtents.reaches_high[leaves];
@@ -288,6 +318,19 @@ struct BoundsVisitor {
   }
 
  private:
+  /// The brick of key (x, y, z), recorded once (its nodes are contiguous in the stream).
+  void brick(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    x &= ~7u;
+    y &= ~7u;
+    z &= ~7u;
+    if (!boxes.empty()) {
+      const WrittenBox& last = boxes.back();
+      if (last.brick && last.x == x && last.y == y && last.z == z) {
+        return;
+      }
+    }
+    boxes.push_back(WrittenBox{x, y, z, 8, true});
+  }
   void include(std::uint32_t x0, std::uint32_t y0, std::uint32_t z0, std::uint32_t x1,
                std::uint32_t y1, std::uint32_t z1) {
     lo[0] = std::min(lo[0], x0);
@@ -336,7 +379,6 @@ constexpr std::array<std::uint64_t, 16> make_child_rows() {
 /// storage, and unknown space, which the tree does not hold, costs nothing. A grid of another
 /// block shape (a box one voxel high: 16 x 16 x 1) is filled leaf by leaf.
 struct FillVisitor {
-  static constexpr unsigned kBrickDepth = kTreeDepth - 3;  ///< a node of 8^3 voxels
   static constexpr std::uint32_t kNoBrick = std::numeric_limits<std::uint32_t>::max();
 
   OccupancyGrid* grid;
@@ -451,6 +493,50 @@ struct FillVisitor {
   }
 };
 
+/// An upper bound of the blocks of `grid` that writing `boxes` gives slots of their own: those
+/// a brick overlaps, and those a leaf overlaps without covering them (one bit per block).
+std::size_t own_blocks_bound(const OccupancyGrid& grid, const std::vector<WrittenBox>& boxes,
+                             const std::array<std::uint32_t, 3>& lo) {
+  const BlockArray<CellState>& blocks = grid.blocks();
+  const GridGeometry& g = grid.geometry();
+  const std::array<int, 3> bits{blocks.bits_x(), blocks.bits_y(), blocks.bits_z()};
+  const std::array<std::int64_t, 3> size{g.size_x, g.size_y, g.size_z};
+  std::vector<bool> marked(blocks.block_count(), false);
+  std::size_t count = 0;
+  for (const WrittenBox& box : boxes) {
+    // The box in cells, clipped to the grid (a brick's corner may lie outside it), in blocks.
+    const std::array<std::uint32_t, 3> key{box.x, box.y, box.z};
+    std::array<std::int64_t, 3> a{};
+    std::array<std::int64_t, 3> b{};
+    for (int i = 0; i < 3; ++i) {
+      a[i] = std::max<std::int64_t>(0, std::int64_t{key[i]} - lo[i]);
+      b[i] = std::min<std::int64_t>(size[i] - 1, std::int64_t{key[i]} - lo[i] + box.side - 1);
+    }
+    if (a[0] > b[0] || a[1] > b[1] || a[2] > b[2]) {
+      continue;
+    }
+    for (std::int64_t kz = a[2] >> bits[2]; kz <= b[2] >> bits[2]; ++kz) {
+      for (std::int64_t ky = a[1] >> bits[1]; ky <= b[1] >> bits[1]; ++ky) {
+        for (std::int64_t kx = a[0] >> bits[0]; kx <= b[0] >> bits[0]; ++kx) {
+          const std::array<std::int64_t, 3> k{kx, ky, kz};
+          bool covered = !box.brick;
+          for (int i = 0; i < 3 && covered; ++i) {
+            covered = a[i] <= (k[i] << bits[i]) && ((k[i] + 1) << bits[i]) - 1 <= b[i];
+          }
+          const std::size_t index =
+              blocks.block_index(static_cast<std::int32_t>(kx), static_cast<std::int32_t>(ky),
+                                 static_cast<std::int32_t>(kz));
+          if (!covered && !marked[index]) {
+            marked[index] = true;
+            ++count;
+          }
+        }
+      }
+    }
+  }
+  return count;
+}
+
 /// The grid of a node stream, whose nodes must number `expected_nodes` when given.
 Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& layout,
                                     double resolution, std::optional<std::uint64_t> expected_nodes,
@@ -498,6 +584,12 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
 
   // Pass 2: fill each leaf's box.
   OccupancyGrid grid(geometry, CellState::unknown);
+  // Room for every block of its own and the shared slots of free and occupied, so the pool is
+  // not moved as it fills; at least the 4 MiB the pool's first buffer has anyway (BlockArray), so
+  // that small maps get huge pages too (asked for on buffers of 4 MiB or more).
+  const std::size_t block_bytes = grid.blocks().block_cells() * sizeof(CellState);
+  grid.reserve_blocks(std::max(own_blocks_bound(grid, bounds.boxes, lo) + 2,
+                               ((std::size_t{4} << 20) + block_bytes - 1) / block_bytes));
   FillVisitor fill{&grid, lo};
   std::uint64_t filled_nodes = 0;
   if (auto error = walk(data, layout, filled_nodes, fill)) {
