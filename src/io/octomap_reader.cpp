@@ -320,17 +320,13 @@ struct BoundsVisitor {
  private:
   /// The brick of key (x, y, z), recorded once (its nodes are contiguous in the stream).
   void brick(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-    x &= ~7u;
-    y &= ~7u;
-    z &= ~7u;
-    if (!boxes.empty()) {
-      const WrittenBox& last = boxes.back();
-      if (last.brick && last.x == x && last.y == y && last.z == z) {
-        return;
-      }
+    if (((x ^ last_brick[0]) | (y ^ last_brick[1]) | (z ^ last_brick[2])) >= 8) {
+      last_brick = {x & ~7u, y & ~7u, z & ~7u};
+      boxes.push_back(WrittenBox{last_brick[0], last_brick[1], last_brick[2], 8, true});
     }
-    boxes.push_back(WrittenBox{x, y, z, 8, true});
   }
+  /// The key of the last brick recorded (at first none: keys are below 2^16).
+  std::array<std::uint32_t, 3> last_brick{std::numeric_limits<std::uint32_t>::max(), 0, 0};
   void include(std::uint32_t x0, std::uint32_t y0, std::uint32_t z0, std::uint32_t x1,
                std::uint32_t y1, std::uint32_t z1) {
     lo[0] = std::min(lo[0], x0);
@@ -414,15 +410,15 @@ struct FillVisitor {
   /// The cells of key (x, y, z) on in the brick of its depth-13 node, which is opened (flushing
   /// the one before) if it is not the open one.
   CellState* in_brick(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
-    const std::uint32_t bx = x & ~7u;
-    const std::uint32_t by = y & ~7u;
-    const std::uint32_t bz = z & ~7u;
-    if (bx != brick_key[0] || by != brick_key[1] || bz != brick_key[2]) {
-      flush();
-      brick.fill(CellState::unknown);
-      brick_key = {bx, by, bz};
+    if (((x ^ brick_key[0]) | (y ^ brick_key[1]) | (z ^ brick_key[2])) >= 8) {
+      open_brick(x & ~7u, y & ~7u, z & ~7u);
     }
     return brick.data() + ((x & 7u) | ((y & 7u) << 3) | ((z & 7u) << 6));
+  }
+  void open_brick(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    flush();
+    brick.fill(CellState::unknown);
+    brick_key = {x, y, z};
   }
   /// A box of kSide^3 cells from `at` in a brick.
   template <unsigned kSide>
@@ -470,15 +466,16 @@ struct FillVisitor {
   void leaf_children(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
                      unsigned leaves, unsigned occupied) {
     if (bricks && depth >= kBrickDepth) {
+      CellState* at = in_brick(x, y, z);
       switch (kTreeDepth - 1 - depth) {
         case 0:
-          put_children<1>(in_brick(x, y, z), leaves, occupied);
+          put_children<1>(at, leaves, occupied);
           return;
         case 1:
-          put_children<2>(in_brick(x, y, z), leaves, occupied);
+          put_children<2>(at, leaves, occupied);
           return;
         default:
-          put_children<4>(in_brick(x, y, z), leaves, occupied);
+          put_children<4>(at, leaves, occupied);
           return;
       }
     }
