@@ -296,7 +296,9 @@ struct BoundsVisitor {
   void leaf_children(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
                      unsigned leaves, unsigned) {
     if (depth >= kBrickDepth) {
-      brick(x, y, z);
+      if (brick(x, y, z)) {
+        return;  // inside the bounds already
+      }
     } else {
       const std::uint32_t side = std::uint32_t{1} << (kTreeDepth - depth - 1);
       for (unsigned rest = leaves; rest != 0; rest &= rest - 1) {
@@ -318,15 +320,23 @@ struct BoundsVisitor {
   }
 
  private:
-  /// The brick of key (x, y, z), recorded once (its nodes are contiguous in the stream).
-  void brick(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  /// Records the brick of key (x, y, z) once (its nodes are contiguous in the stream). Whether
+  /// it lay inside the bounds when recorded: then its leaves cannot widen them.
+  bool brick(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
     if (((x ^ last_brick[0]) | (y ^ last_brick[1]) | (z ^ last_brick[2])) >= 8) {
       last_brick = {x & ~7u, y & ~7u, z & ~7u};
       boxes.push_back(WrittenBox{last_brick[0], last_brick[1], last_brick[2], 8, true});
+      brick_inside = true;
+      for (unsigned axis = 0; axis < 3; ++axis) {
+        brick_inside = brick_inside && lo[axis] <= last_brick[axis] &&
+                       last_brick[axis] + 7 <= hi[axis] && lo[axis] <= hi[axis];
+      }
     }
+    return brick_inside;
   }
   /// The key of the last brick recorded (at first none: keys are below 2^16).
   std::array<std::uint32_t, 3> last_brick{std::numeric_limits<std::uint32_t>::max(), 0, 0};
+  bool brick_inside = false;
   void include(std::uint32_t x0, std::uint32_t y0, std::uint32_t z0, std::uint32_t x1,
                std::uint32_t y1, std::uint32_t z1) {
     lo[0] = std::min(lo[0], x0);
