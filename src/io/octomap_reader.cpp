@@ -262,19 +262,51 @@ constexpr ChildExtents make_child_extents() {
 
 constexpr ChildExtents kChildExtents = make_child_extents();
 
-/// Pass 1: the keys of the bounding box of the leaves' voxels.
+/// A node of 8^3 voxels (depth 13): its leaves are written into the grid together (FillVisitor).
+constexpr unsigned kBrickDepth = kTreeDepth - 3;
+
+/// A box of the tree that pass 2 writes: a leaf of 8^3 voxels or more, or a depth-13 node holding
+/// smaller leaves (a brick). Key of the minimum corner, side in voxels.
+struct WrittenBox {
+  std::uint32_t x = 0;
+  std::uint32_t y = 0;
+  std::uint32_t z = 0;
+  std::uint32_t side = 0;
+  bool brick = false;
+};
+
+/// Pass 1: the keys of the bounding box of the leaves' voxels, and the boxes pass 2 will write
+/// (so that the grid's pool is sized once, not doubled and copied as it fills).
 struct BoundsVisitor {
   std::array<std::uint32_t, 3> lo{std::numeric_limits<std::uint32_t>::max(),
                                   std::numeric_limits<std::uint32_t>::max(),
                                   std::numeric_limits<std::uint32_t>::max()};
   std::array<std::uint32_t, 3> hi{};
+  std::vector<WrittenBox> boxes;
 
   void leaf_node(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth, bool) {
     const std::uint32_t last = (std::uint32_t{1} << (kTreeDepth - depth)) - 1;
     include(x, y, z, x + last, y + last, z + last);
+    if (depth > kBrickDepth) {
+      brick(x, y, z);
+    } else {
+      boxes.push_back(WrittenBox{x, y, z, last + 1, false});
+    }
   }
   void leaf_children(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
                      unsigned leaves, unsigned) {
+    if (depth >= kBrickDepth) {
+      if (brick(x, y, z)) {
+        return;  // inside the bounds already
+      }
+    } else {
+      const std::uint32_t side = std::uint32_t{1} << (kTreeDepth - depth - 1);
+      for (unsigned rest = leaves; rest != 0; rest &= rest - 1) {
+        const auto child = static_cast<unsigned>(std::countr_zero(rest));
+        boxes.push_back(WrittenBox{x + (child & 1u) * side, y + ((child >> 1) & 1u) * side,
+                                   z + ((child >> 2) & 1u) * side, side, false});
+      }
+    }
     const std::uint32_t half = std::uint32_t{1} << (kTreeDepth - depth - 1);
     const unsigned high_only = kChildExtents.high_only[leaves];
     const unsigned reaches = kChildExtents.reaches_high[leaves];
@@ -288,6 +320,23 @@ struct BoundsVisitor {
   }
 
  private:
+  /// Records the brick of key (x, y, z) once (its nodes are contiguous in the stream). Whether
+  /// it lay inside the bounds when recorded: then its leaves cannot widen them.
+  bool brick(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    if (((x ^ last_brick[0]) | (y ^ last_brick[1]) | (z ^ last_brick[2])) >= 8) {
+      last_brick = {x & ~7u, y & ~7u, z & ~7u};
+      boxes.push_back(WrittenBox{last_brick[0], last_brick[1], last_brick[2], 8, true});
+      brick_inside = true;
+      for (unsigned axis = 0; axis < 3; ++axis) {
+        brick_inside = brick_inside && lo[axis] <= last_brick[axis] &&
+                       last_brick[axis] + 7 <= hi[axis] && lo[axis] <= hi[axis];
+      }
+    }
+    return brick_inside;
+  }
+  /// The key of the last brick recorded (at first none: keys are below 2^16).
+  std::array<std::uint32_t, 3> last_brick{std::numeric_limits<std::uint32_t>::max(), 0, 0};
+  bool brick_inside = false;
   void include(std::uint32_t x0, std::uint32_t y0, std::uint32_t z0, std::uint32_t x1,
                std::uint32_t y1, std::uint32_t z1) {
     lo[0] = std::min(lo[0], x0);
@@ -302,13 +351,49 @@ struct BoundsVisitor {
 static_assert(static_cast<unsigned>(CellState::free) == 0 &&
               static_cast<unsigned>(CellState::occupied) == 2);
 
+/// Per 4 children of a node that share a z half and a y half (2 bits each: child x = 0, 1) and
+/// which of them are occupied leaves, the states of a row of their cells for children of side s
+/// (absent children unknown): `s` bytes per child, in a word of 2 s bytes (little-endian).
+template <unsigned kSide>
+constexpr std::array<std::uint64_t, 16> make_child_rows() {
+  std::array<std::uint64_t, 16> rows{};
+  for (unsigned code = 0; code < 16; ++code) {
+    for (unsigned child = 0; child < 2; ++child) {
+      const bool leaf = (code >> child) & 1u;
+      const bool occupied = (code >> (2 + child)) & 1u;
+      const CellState state = !leaf      ? CellState::unknown
+                              : occupied ? CellState::occupied
+                                         : CellState::free;
+      for (unsigned i = 0; i < kSide; ++i) {
+        rows[code] |= std::uint64_t{static_cast<std::uint8_t>(state)} << (8 * (child * kSide + i));
+      }
+    }
+  }
+  return rows;
+}
+
 /// Pass 2: writes every leaf's box of cells into a grid of the bounds' size, whose cells are
-/// unknown to start with. The grid is held in blocks (dsp/block_array.hpp): a leaf box that
-/// covers whole blocks makes them uniform without storage, and unknown space, which the tree
-/// does not hold, costs nothing.
+/// unknown to start with. The grid is held in blocks of 8^3 cells (dsp/block_array.hpp) aligned
+/// with the box's corner, which is a leaf's corner, not a multiple of 8 keys: a tree node of 8^3
+/// voxels (depth 13) overlaps up to 8 blocks. So the leaves of 4^3 voxels and less are written
+/// into a brick of their depth-13 node's cells (unknown where no leaf is) on the stack, and the
+/// brick goes into the grid when the walk leaves the node (a node's nodes are contiguous in the
+/// stream): BlockArray::paste_brick, at most 8 block lookups instead of one or more per leaf.
+/// Writing a brick's unknown cells changes nothing (no other leaf holds them), and a block that
+/// only unknown cells of a brick fall into keeps its shared slot, as with leaf-by-leaf writes.
+/// Larger leaves fill their boxes: a box that covers whole blocks makes them uniform without
+/// storage, and unknown space, which the tree does not hold, costs nothing. A grid of another
+/// block shape (a box one voxel high: 16 x 16 x 1) is filled leaf by leaf.
 struct FillVisitor {
+  static constexpr std::uint32_t kNoBrick = std::numeric_limits<std::uint32_t>::max();
+
   OccupancyGrid* grid;
   std::array<std::uint32_t, 3> lo;
+  bool bricks =
+      grid->blocks().bits_x() == 3 && grid->blocks().bits_y() == 3 && grid->blocks().bits_z() == 3;
+  /// The key of the open brick's minimum corner (kNoBrick: none open) and its cells, x fastest.
+  std::array<std::uint32_t, 3> brick_key{kNoBrick, kNoBrick, kNoBrick};
+  alignas(8) std::array<CellState, 512> brick{};
 
   /// The grid cell of key (x, y, z). A node's corner may lie outside the grid (only its leaves
   /// are inside): the subtraction wraps, and is only used for cells that are inside.
@@ -323,13 +408,87 @@ struct FillVisitor {
     }
     grid->fill(c, Cell{c.x + side - 1, c.y + side - 1, c.z + side - 1}, state);
   }
-  void leaf_node(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
-                 bool occupied) const {
-    fill_box(cell(x, y, z), std::int32_t{1} << (kTreeDepth - depth),
-             occupied ? CellState::occupied : CellState::free);
+  /// Writes the open brick into the grid.
+  void flush() {
+    if (brick_key[0] == kNoBrick) {
+      return;
+    }
+    // The brick's corner may lie below the box (by less than 8 cells): a negative cell.
+    grid->paste_brick(cell(brick_key[0], brick_key[1], brick_key[2]), brick.data());
+    brick_key[0] = kNoBrick;
+  }
+  /// The cells of key (x, y, z) on in the brick of its depth-13 node, which is opened (flushing
+  /// the one before) if it is not the open one.
+  CellState* in_brick(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    if (((x ^ brick_key[0]) | (y ^ brick_key[1]) | (z ^ brick_key[2])) >= 8) {
+      open_brick(x & ~7u, y & ~7u, z & ~7u);
+    }
+    return brick.data() + ((x & 7u) | ((y & 7u) << 3) | ((z & 7u) << 6));
+  }
+  void open_brick(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+    flush();
+    brick.fill(CellState::unknown);
+    brick_key = {x, y, z};
+  }
+  /// A box of kSide^3 cells from `at` in a brick.
+  template <unsigned kSide>
+  static void put(CellState* at, CellState state) {
+    for (unsigned dz = 0; dz < kSide; ++dz) {
+      for (unsigned dy = 0; dy < kSide; ++dy) {
+        std::fill_n(at + 8 * dy + 64 * dz, kSide, state);
+      }
+    }
+  }
+  /// The children of a node of side 2 kSide from `at` in a brick: leaves as they are, absent
+  /// children unknown (no other leaf holds their cells); row by row, 2 kSide cells at a time.
+  template <unsigned kSide>
+  static void put_children(CellState* at, unsigned leaves, unsigned occupied) {
+    static constexpr std::array<std::uint64_t, 16> kRows = make_child_rows<kSide>();
+    for (unsigned half = 0; half < 4; ++half) {  // child bits 2 half, 2 half + 1: y, z halves
+      const std::uint64_t row =
+          kRows[((leaves >> (2 * half)) & 3u) | (((occupied >> (2 * half)) & 3u) << 2)];
+      CellState* first = at + 8 * kSide * (half & 1u) + 64 * kSide * (half >> 1);
+      for (unsigned dz = 0; dz < kSide; ++dz) {
+        for (unsigned dy = 0; dy < kSide; ++dy) {
+          std::memcpy(first + 8 * dy + 64 * dz, &row, 2 * kSide);
+        }
+      }
+    }
+  }
+  void leaf_node(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth, bool occupied) {
+    const CellState state = occupied ? CellState::occupied : CellState::free;
+    if (bricks && depth > kBrickDepth) {
+      // Only odd streams have childless nodes below depth 13 that are not voxels.
+      switch (kTreeDepth - depth) {
+        case 0:
+          put<1>(in_brick(x, y, z), state);
+          return;
+        case 1:
+          put<2>(in_brick(x, y, z), state);
+          return;
+        default:
+          put<4>(in_brick(x, y, z), state);
+          return;
+      }
+    }
+    fill_box(cell(x, y, z), std::int32_t{1} << (kTreeDepth - depth), state);
   }
   void leaf_children(std::uint32_t x, std::uint32_t y, std::uint32_t z, unsigned depth,
-                     unsigned leaves, unsigned occupied) const {
+                     unsigned leaves, unsigned occupied) {
+    if (bricks && depth >= kBrickDepth) {
+      CellState* at = in_brick(x, y, z);
+      switch (kTreeDepth - 1 - depth) {
+        case 0:
+          put_children<1>(at, leaves, occupied);
+          return;
+        case 1:
+          put_children<2>(at, leaves, occupied);
+          return;
+        default:
+          put_children<4>(at, leaves, occupied);
+          return;
+      }
+    }
     const std::uint32_t side = std::uint32_t{1} << (kTreeDepth - depth - 1);
     for (unsigned rest = leaves; rest != 0; rest &= rest - 1) {
       const auto child = static_cast<unsigned>(std::countr_zero(rest));
@@ -340,6 +499,50 @@ struct FillVisitor {
     }
   }
 };
+
+/// An upper bound of the blocks of `grid` that writing `boxes` gives slots of their own: those
+/// a brick overlaps, and those a leaf overlaps without covering them (one bit per block).
+std::size_t own_blocks_bound(const OccupancyGrid& grid, const std::vector<WrittenBox>& boxes,
+                             const std::array<std::uint32_t, 3>& lo) {
+  const BlockArray<CellState>& blocks = grid.blocks();
+  const GridGeometry& g = grid.geometry();
+  const std::array<int, 3> bits{blocks.bits_x(), blocks.bits_y(), blocks.bits_z()};
+  const std::array<std::int64_t, 3> size{g.size_x, g.size_y, g.size_z};
+  std::vector<bool> marked(blocks.block_count(), false);
+  std::size_t count = 0;
+  for (const WrittenBox& box : boxes) {
+    // The box in cells, clipped to the grid (a brick's corner may lie outside it), in blocks.
+    const std::array<std::uint32_t, 3> key{box.x, box.y, box.z};
+    std::array<std::int64_t, 3> a{};
+    std::array<std::int64_t, 3> b{};
+    for (int i = 0; i < 3; ++i) {
+      a[i] = std::max<std::int64_t>(0, std::int64_t{key[i]} - lo[i]);
+      b[i] = std::min<std::int64_t>(size[i] - 1, std::int64_t{key[i]} - lo[i] + box.side - 1);
+    }
+    if (a[0] > b[0] || a[1] > b[1] || a[2] > b[2]) {
+      continue;
+    }
+    for (std::int64_t kz = a[2] >> bits[2]; kz <= b[2] >> bits[2]; ++kz) {
+      for (std::int64_t ky = a[1] >> bits[1]; ky <= b[1] >> bits[1]; ++ky) {
+        for (std::int64_t kx = a[0] >> bits[0]; kx <= b[0] >> bits[0]; ++kx) {
+          const std::array<std::int64_t, 3> k{kx, ky, kz};
+          bool covered = !box.brick;
+          for (int i = 0; i < 3 && covered; ++i) {
+            covered = a[i] <= (k[i] << bits[i]) && ((k[i] + 1) << bits[i]) - 1 <= b[i];
+          }
+          const std::size_t index =
+              blocks.block_index(static_cast<std::int32_t>(kx), static_cast<std::int32_t>(ky),
+                                 static_cast<std::int32_t>(kz));
+          if (!covered && !marked[index]) {
+            marked[index] = true;
+            ++count;
+          }
+        }
+      }
+    }
+  }
+  return count;
+}
 
 /// The grid of a node stream, whose nodes must number `expected_nodes` when given.
 Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& layout,
@@ -388,11 +591,18 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
 
   // Pass 2: fill each leaf's box.
   OccupancyGrid grid(geometry, CellState::unknown);
+  // Room for every block of its own and the shared slots of free and occupied, so the pool is
+  // not moved as it fills; at least the 4 MiB the pool's first buffer has anyway (BlockArray), so
+  // that small maps get huge pages too (asked for on buffers of 4 MiB or more).
+  const std::size_t block_bytes = grid.blocks().block_cells() * sizeof(CellState);
+  grid.reserve_blocks(std::max(own_blocks_bound(grid, bounds.boxes, lo) + 2,
+                               ((std::size_t{4} << 20) + block_bytes - 1) / block_bytes));
   FillVisitor fill{&grid, lo};
   std::uint64_t filled_nodes = 0;
   if (auto error = walk(data, layout, filled_nodes, fill)) {
     return failure(*error);  // unreachable: the same walk succeeded above
   }
+  fill.flush();
   return grid;
 }
 
