@@ -8,7 +8,7 @@ import numpy as np
 
 import dsp
 
-N = 900
+N = 1300
 
 
 def flood_planner() -> dsp.Planner:
