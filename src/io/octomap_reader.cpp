@@ -500,6 +500,17 @@ struct FillVisitor {
   }
 };
 
+/// The bytes of the block table of a grid of `size` cells (dsp/block_array.hpp: blocks of 8^3
+/// cells, or 16^2 when the grid has one layer; 4 bytes each).
+std::uint64_t block_table_bytes(const std::array<std::int64_t, 3>& size) {
+  const bool flat = size[2] == 1;
+  const std::int64_t bx = flat ? 16 : 8, bz = flat ? 1 : 8;
+  const auto blocks = [](std::int64_t n, std::int64_t b) {
+    return static_cast<std::uint64_t>((n + b - 1) / b);
+  };
+  return blocks(size[0], bx) * blocks(size[1], bx) * blocks(size[2], bz) * 4;
+}
+
 /// An upper bound of the blocks of `grid` that writing `boxes` gives slots of their own: those
 /// a brick overlaps, and those a leaf overlaps without covering them (one bit per block).
 std::size_t own_blocks_bound(const OccupancyGrid& grid, const std::vector<WrittenBox>& boxes,
@@ -568,9 +579,23 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
   const std::array<std::int64_t, 3> size{std::int64_t{hi[0]} - lo[0] + 1,
                                          std::int64_t{hi[1]} - lo[1] + 1,
                                          std::int64_t{hi[2]} - lo[2] + 1};
+  // The box must be one a grid can index; options.max_grid_bytes bounds what its blocks need
+  // (below), not the box: a mine's box is mostly unknown rock, which costs only table entries.
+  ReadOptions index_only;
+  index_only.max_grid_bytes = std::numeric_limits<std::uint64_t>::max();
   if (const auto problem = detail::grid_size_problem("the tree's bounding box is", "voxels",
-                                                     size[0], size[1], size[2], true, options)) {
+                                                     size[0], size[1], size[2], true, index_only)) {
     return failure(*problem);
+  }
+  const std::string box_text = "the tree's bounding box is " + std::to_string(size[0]) + " x " +
+                               std::to_string(size[1]) + " x " + std::to_string(size[2]) +
+                               " voxels";
+  const std::uint64_t limit = options.max_grid_bytes;
+  const std::uint64_t table = block_table_bytes(size);
+  if (table > limit) {
+    return failure(box_text + " (" + std::to_string(table) +
+                   " bytes of block table before any cell is known), more than the limit of " +
+                   std::to_string(limit) + " bytes");
   }
   GridGeometry geometry;
   geometry.size_x = static_cast<std::int32_t>(size[0]);
@@ -595,8 +620,16 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
   // not moved as it fills; at least the 4 MiB the pool's first buffer has anyway (BlockArray), so
   // that small maps get huge pages too (asked for on buffers of 4 MiB or more).
   const std::size_t block_bytes = grid.blocks().block_cells() * sizeof(CellState);
-  grid.reserve_blocks(std::max(own_blocks_bound(grid, bounds.boxes, lo) + 2,
-                               ((std::size_t{4} << 20) + block_bytes - 1) / block_bytes));
+  const std::size_t own = own_blocks_bound(grid, bounds.boxes, lo);
+  // What the grid can take at most: the table, and per slot (the blocks of their own and the
+  // shared ones of unknown, free and occupied) its cells and at most 8 bytes of bookkeeping.
+  const std::uint64_t need = table + (std::uint64_t{own} + 3) * (block_bytes + 8);
+  if (need > limit) {
+    return failure(box_text + ", whose known cells need up to " + std::to_string(need) +
+                   " bytes (blocks of their own and the block table), more than the limit of " +
+                   std::to_string(limit) + " bytes");
+  }
+  grid.reserve_blocks(std::max(own + 2, ((std::size_t{4} << 20) + block_bytes - 1) / block_bytes));
   FillVisitor fill{&grid, lo};
   std::uint64_t filled_nodes = 0;
   if (auto error = walk(data, layout, filled_nodes, fill)) {

@@ -466,10 +466,31 @@ TEST(OctomapMessage, GridLimitIsAppliedBeforeAllocating) {
   const OctomapMessage m{"OcTree", e.resolution, true, e.binary_data};
   const auto full_size = dsp::io::decode_octomap_message(m, "/map");
   ASSERT_TRUE(full_size.ok()) << full_size.error();
-  const std::uint64_t bytes = full_size.value().size();
-  EXPECT_TRUE(dsp::io::decode_octomap_message(m, "/map", dsp::io::ReadOptions{bytes}).ok());
-  expect_one_line_error(dsp::io::decode_octomap_message(m, "/map", dsp::io::ReadOptions{bytes - 1}),
-                        "/map", "more than the limit of " + std::to_string(bytes - 1) + " bytes");
+  // The limit bounds what the blocks need; a limit of one byte is refused, saying how many bytes
+  // the blocks need (after the table's, which a one-byte limit refuses first).
+  const auto one = dsp::io::decode_octomap_message(m, "/map", dsp::io::ReadOptions{1});
+  ASSERT_FALSE(one.ok());
+  EXPECT_NE(one.error().find("bytes of block table before any cell is known), more than the "
+                             "limit of 1 bytes"),
+            std::string::npos)
+      << one.error();
+  std::uint64_t limit = 1;
+  std::string error = one.error();
+  const std::string need_text = "need up to ";
+  for (int step = 0; step < 2 && error.find(need_text) == std::string::npos; ++step) {
+    const std::size_t open = error.find(" (");
+    ASSERT_NE(open, std::string::npos) << error;
+    limit = std::stoull(error.substr(open + 2));  // the table's bytes
+    const auto r = dsp::io::decode_octomap_message(m, "/map", dsp::io::ReadOptions{limit});
+    ASSERT_FALSE(r.ok());
+    error = r.error();
+  }
+  const std::size_t at = error.find(need_text);
+  ASSERT_NE(at, std::string::npos) << error;
+  const std::uint64_t need = std::stoull(error.substr(at + need_text.size()));
+  EXPECT_TRUE(dsp::io::decode_octomap_message(m, "/map", dsp::io::ReadOptions{need}).ok());
+  expect_one_line_error(dsp::io::decode_octomap_message(m, "/map", dsp::io::ReadOptions{need - 1}),
+                        "/map", "more than the limit of " + std::to_string(need - 1) + " bytes");
 }
 
 }  // namespace

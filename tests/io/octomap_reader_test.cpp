@@ -594,31 +594,50 @@ TEST(OctomapReader, HugeExtentIsRefusedWithoutAllocating) {
   write_bytes(file, "# Octomap OcTree binary file\nid OcTree\nsize 9\nres 0.1\ndata\n\xaa\xaa");
   const std::string error = read_fails(file);
   EXPECT_NE(error.find("the tree's bounding box is 65536 x 65536 x 65536 voxels "
-                       "(281474976710656 bytes as a grid), more than the limit of 2147483648 "
-                       "bytes"),
+                       "(281474976710656 bytes as a grid), more than a grid can index"),
             std::string::npos)
       << error;
 }
 
 TEST(OctomapReader, CustomGridLimitRefusesARealTree) {
-  const std::string path = data_path("geb079.bt");
-  const OccupancyGrid grid = read_ok(path);
-  const GridGeometry& g = grid.geometry();
-  const std::uint64_t bytes = grid.size();
-  OutputCapture capture;
-  const auto exact = dsp::io::read_octomap(path, dsp::io::ReadOptions{bytes});
-  const auto below = dsp::io::read_octomap(path, dsp::io::ReadOptions{bytes - 1});
-  const std::string printed = capture.finish();
-  EXPECT_EQ(printed, "");
-  ASSERT_TRUE(exact.ok()) << exact.error();
-  EXPECT_TRUE(exact.value() == grid);
-  ASSERT_FALSE(below.ok());
-  const std::string expected = path + ": the tree's bounding box is " + std::to_string(g.size_x) +
-                               " x " + std::to_string(g.size_y) + " x " + std::to_string(g.size_z) +
-                               " voxels (" + std::to_string(bytes) +
-                               " bytes as a grid), more than the limit of " +
-                               std::to_string(bytes - 1) + " bytes";
-  EXPECT_EQ(below.error(), expected);
+  // The limit bounds what the blocks need: the table first, then the blocks the leaves give
+  // storage of their own; the error gives the bytes, and that many are exactly enough.
+  for (const char* name : {"geb079.bt", "freiburg1_360.bt"}) {
+    SCOPED_TRACE(name);
+    const std::string path = data_path(name);
+    const OccupancyGrid grid = read_ok(path);
+    const GridGeometry& g = grid.geometry();
+    const std::string box = path + ": the tree's bounding box is " + std::to_string(g.size_x) +
+                            " x " + std::to_string(g.size_y) + " x " + std::to_string(g.size_z) +
+                            " voxels";
+    OutputCapture capture;
+    const auto tiny = dsp::io::read_octomap(path, dsp::io::ReadOptions{100});
+    ASSERT_FALSE(tiny.ok());
+    const std::uint64_t blocks = ((g.size_x + 7) / 8) * ((g.size_y + 7) / 8) * ((g.size_z + 7) / 8);
+    EXPECT_EQ(tiny.error(), box + " (" + std::to_string(blocks * 4) +
+                                " bytes of block table before any cell is known), more than the "
+                                "limit of 100 bytes");
+    const auto tables = dsp::io::read_octomap(path, dsp::io::ReadOptions{blocks * 4});
+    ASSERT_FALSE(tables.ok());
+    const std::string need_text = ", whose known cells need up to ";
+    const std::size_t at = tables.error().find(need_text);
+    ASSERT_NE(at, std::string::npos) << tables.error();
+    const std::uint64_t need = std::stoull(tables.error().substr(at + need_text.size()));
+    EXPECT_EQ(tables.error(), box + need_text + std::to_string(need) +
+                                  " bytes (blocks of their own and the block table), more than "
+                                  "the limit of " +
+                                  std::to_string(blocks * 4) + " bytes");
+    const auto exact = dsp::io::read_octomap(path, dsp::io::ReadOptions{need});
+    const auto below = dsp::io::read_octomap(path, dsp::io::ReadOptions{need - 1});
+    EXPECT_EQ(capture.finish(), "");
+    ASSERT_TRUE(exact.ok()) << exact.error();
+    EXPECT_TRUE(exact.value() == grid);
+    EXPECT_GE(need, exact.value().memory_bytes());  // an upper bound of what the grid takes
+    ASSERT_FALSE(below.ok());
+    EXPECT_NE(below.error().find("more than the limit of " + std::to_string(need - 1) + " bytes"),
+              std::string::npos)
+        << below.error();
+  }
 }
 
 TEST(OctomapReader, RandomlyDamagedFilesNeverCrashOrPrint) {

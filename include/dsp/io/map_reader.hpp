@@ -12,9 +12,14 @@ namespace dsp::io {
 
 /// Limits a reader applies before it allocates anything.
 struct ReadOptions {
-  /// Largest grid a reader agrees to build, in bytes (one byte per cell). A header (or an
-  /// OctoMap's bounding box) declaring more is refused before allocation, with an error that
-  /// says how many cells and bytes the map would need and what the limit is.
+  /// Largest grid a reader agrees to build, in bytes. For the text and image formats a byte per
+  /// cell of the declared size: a header declaring more is refused before allocation, with an
+  /// error that says how many cells and bytes the map would need and what the limit is. For an
+  /// OctoMap (a file or a message) what its blocks need (dsp/block_array.hpp): the block table of
+  /// the bounding box, then, from the first pass over the tree, an upper bound of the blocks its
+  /// leaves give storage of their own; either above the limit is refused before the cells are
+  /// written, with an error giving the bytes. The 0.1 m mine of BENCHMARKS.md (a
+  /// box of 7.5 G voxels, 1.4% known) needs up to 141 MB.
   std::uint64_t max_grid_bytes = std::uint64_t{1} << 31;
 };
 

@@ -32,8 +32,9 @@ struct OctomapMessage {
 ///
 /// `name` names the source in errors (e.g. the topic). Never throws; errors are one line starting
 /// with `name`: empty or truncated streams, nodes below the tree's 16 levels, a resolution that is
-/// not a positive finite number, a bounding box larger than options.max_grid_bytes (refused before
-/// allocating). Costs the grid's bytes and two passes over the stream; nothing else is allocated.
+/// not a positive finite number, a tree whose blocks would need more than options.max_grid_bytes
+/// (refused before its cells are written; see ReadOptions). Costs the grid's blocks, two passes
+/// over the stream and the first pass's list of the boxes it will write.
 [[nodiscard]] Result<OccupancyGrid> decode_octomap_message(const OctomapMessage& message,
                                                            const std::string& name,
                                                            const ReadOptions& options = {});
