@@ -269,6 +269,11 @@ struct Planner::Impl {
             const CellState* db = bb.block_data(b);
             if (ba.uniform(a) && bb.uniform(b) && da[0] == db[0])
               continue;
+            // Most non-uniform blocks of a new message are unchanged: one compare of the whole
+            // block (its cells beyond the box too, so "equal" is conclusive and "different" is
+            // checked cell by cell below).
+            if (std::memcmp(da, db, ba.block_cells() * sizeof(CellState)) == 0)
+              continue;
             for (std::int32_t z = std::max(overlap.lo.z, kz * wz);
                  z <= std::min(overlap.hi.z, kz * wz + wz - 1); ++z) {
               for (std::int32_t y = std::max(overlap.lo.y, ky * wy);

@@ -156,6 +156,57 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
   return RunEnd::finished;
 }
 
+std::vector<Vertex> DStarLite::affected_vertices(const CostLayer& layer,
+                                                 const std::vector<Vertex>& changed,
+                                                 const std::vector<Vertex>& seeds) {
+  // The changed vertices, sorted and unique (a recomputation appends them box by box, each box
+  // in order); then each move's copy of them, shifted by its offset, is sorted too, and a merge
+  // of the sorted lists (a heap of one head per list) gives the union in order without sorting
+  // 27 times as many vertices.
+  std::vector<Vertex> base = changed;
+  if (!std::is_sorted(base.begin(), base.end()))
+    std::sort(base.begin(), base.end());
+  base.erase(std::unique(base.begin(), base.end()), base.end());
+  std::vector<Vertex> extra = seeds;
+  std::sort(extra.begin(), extra.end());
+  std::vector<std::ptrdiff_t> offsets{0};
+  for (const Move& m : layer.moves())
+    offsets.push_back(m.offset);
+  // A head: the next vertex of list i (i < offsets.size(): base shifted by offsets[i]; else the
+  // seeds) at position p.
+  struct Head {
+    Vertex v;
+    std::size_t list;
+    std::size_t p;
+  };
+  const auto later = [](const Head& a, const Head& b) { return a.v > b.v; };
+  std::vector<Head> heads;
+  if (!base.empty()) {
+    for (std::size_t i = 0; i < offsets.size(); ++i)
+      heads.push_back(Head{CostLayer::neighbour(base[0], offsets[i]), i, 0});
+  }
+  if (!extra.empty())
+    heads.push_back(Head{extra[0], offsets.size(), 0});
+  std::make_heap(heads.begin(), heads.end(), later);
+  std::vector<Vertex> out;
+  out.reserve(base.size() * 4 + extra.size());
+  while (!heads.empty()) {
+    std::pop_heap(heads.begin(), heads.end(), later);
+    Head& h = heads.back();
+    if (out.empty() || out.back() != h.v)
+      out.push_back(h.v);
+    const bool seed = h.list == offsets.size();
+    const std::vector<Vertex>& list = seed ? extra : base;
+    if (++h.p < list.size()) {
+      h.v = seed ? list[h.p] : CostLayer::neighbour(list[h.p], offsets[h.list]);
+      std::push_heap(heads.begin(), heads.end(), later);
+    } else {
+      heads.pop_back();
+    }
+  }
+  return out;
+}
+
 void DStarLite::repair(const CostLayer& layer, const std::vector<Vertex>& changed,
                        const std::vector<Vertex>& seeds) {
   if (fresh_ || (changed.empty() && seeds.empty()))
@@ -165,15 +216,7 @@ void DStarLite::repair(const CostLayer& layer, const std::vector<Vertex>& change
   sync_start(layer);
   if (h_.crossing_weakened())
     drop_crossing(layer);
-  std::vector<Vertex> affected = seeds;
-  affected.reserve(seeds.size() + changed.size() * (layer.moves().size() + 1));
-  for (const Vertex v : changed) {
-    affected.push_back(v);
-    for (const Move& m : layer.moves())
-      affected.push_back(CostLayer::neighbour(v, m));
-  }
-  std::sort(affected.begin(), affected.end());
-  affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+  const std::vector<Vertex> affected = affected_vertices(layer, changed, seeds);
   for (const Vertex v : affected) {
     if (!layer.interior(v))
       continue;

@@ -150,6 +150,10 @@ class DStarLite {
   /// queue entries updated. Nothing to do before the first search.
   void repair(const CostLayer& layer, const std::vector<Vertex>& changed,
               const std::vector<Vertex>& seeds);
+  /// The vertices repair() updates: `changed`, their neighbours and `seeds`, sorted and unique.
+  [[nodiscard]] static std::vector<Vertex> affected_vertices(const CostLayer& layer,
+                                                             const std::vector<Vertex>& changed,
+                                                             const std::vector<Vertex>& seeds);
   /// Follows the g values from the start to the goal: from each vertex, the move minimising
   /// c(s, s') + g(s'). After compute_shortest_path() this is a shortest path (D* Lite's theorem);
   /// the walk also checks it, so that rounding ties between a vertex on the path and a stale one

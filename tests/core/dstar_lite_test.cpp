@@ -243,3 +243,49 @@ TEST(SearchState, QueuePopsInKeyOrderThroughUpdatesAndRemovals) {
 
 }  // namespace
 }  // namespace dsp
+
+namespace dsp {
+namespace {
+
+TEST(DStarLiteRepair, AffectedVerticesAreTheSortedUniqueUnion) {
+  // The merge of the shifted lists against a plain sort and unique of every changed vertex, its
+  // neighbours and the seeds: unsorted input with repeats, empty lists, 2D and 3D.
+  std::mt19937 rng(1812);
+  for (const std::int32_t sz : {1, 9}) {
+    GridGeometry g;
+    g.size_x = 23;
+    g.size_y = 17;
+    g.size_z = sz;
+    const OccupancyGrid grid(g, CellState::free);
+    CostLayer layer;
+    layer.build(grid, CostParams{});
+    for (int round = 0; round < 40; ++round) {
+      std::vector<detail::Vertex> changed, seeds;
+      const int n = round % 5 == 0 ? 0 : static_cast<int>(rng() % 200);
+      for (int i = 0; i < n; ++i) {
+        const Cell c{static_cast<std::int32_t>(rng() % 23), static_cast<std::int32_t>(rng() % 17),
+                     static_cast<std::int32_t>(rng() % static_cast<std::uint32_t>(sz))};
+        changed.push_back(layer.vertex(c));
+        if (rng() % 4 == 0)
+          changed.push_back(layer.vertex(c));  // a repeat
+      }
+      if (round % 2 == 1)
+        std::sort(changed.begin(), changed.end());
+      for (int i = 0; i < static_cast<int>(rng() % 20); ++i)
+        seeds.push_back(layer.vertex(Cell{static_cast<std::int32_t>(rng() % 23), 0, 0}));
+      std::vector<detail::Vertex> want = seeds;
+      for (const detail::Vertex v : changed) {
+        want.push_back(v);
+        for (const detail::Move& m : layer.moves())
+          want.push_back(CostLayer::neighbour(v, m));
+      }
+      std::sort(want.begin(), want.end());
+      want.erase(std::unique(want.begin(), want.end()), want.end());
+      EXPECT_EQ(DStarLite::affected_vertices(layer, changed, seeds), want)
+          << "sz " << sz << " round " << round;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dsp
