@@ -56,6 +56,14 @@ if(TARGET dsp_node_logic)
   target_compile_definitions(dsp_ros_node_bench PRIVATE
     DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   target_compile_options(dsp_ros_node_bench PRIVATE ${DSP_WARNINGS})
+
+  # The node's logic on a growing mine stream at 1 Hz (issue 19's target: follows every message,
+  # memory within 20% of `dsp plan` on the same map). liboctomap (through the oracle target)
+  # writes the messages in a forked child, untimed.
+  add_executable(dsp_ros_stream_bench ros_stream_bench.cpp)
+  target_link_libraries(dsp_ros_stream_bench PRIVATE dsp::core dsp::io dsp_node_logic
+    dsp_octomap_oracle nlohmann_json::nlohmann_json)
+  target_compile_options(dsp_ros_stream_bench PRIVATE ${DSP_WARNINGS})
 endif()
 
 # First plans timed query by query against the textbook A* on every shipped real map (issue 18):
