@@ -284,6 +284,7 @@ int main(int argc, char** argv) {
   std::printf("%3s %9s %22s %9s %9s %9s %9s %7s %11s %14s %11s %9s\n", "msg", "body_KB",
               "box (cells)", "lat_ms", "decode", "on_map", "replan", "follows", "expansions",
               "cost", "fresh_exp", "fresh_ms");
+  std::printf("(fresh_exp, fresh_ms: a fresh planner on the same message, 0 with --check 0)\n");
   std::vector<double> latency;
   int followed = 0, mismatches = 0;
   double res = resolution;
