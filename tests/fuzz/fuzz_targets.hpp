@@ -46,6 +46,14 @@ inline io::ReadOptions options() {
   return io::ReadOptions{kMaxGridBytes};
 }
 
+/// The liboctomap oracle's limit: the box of the grid the decoder read (its limit bounds the box
+/// where the decoder's bounds the blocks).
+inline io::ReadOptions oracle_options(const io::Result<OccupancyGrid>& decoded) {
+  return io::ReadOptions{decoded.ok()
+                             ? std::max<std::uint64_t>(kMaxGridBytes, decoded.value().size())
+                             : kMaxGridBytes};
+}
+
 /// The geometries the update-file target checks its cells against (2D, then 3D).
 inline GridGeometry updates_geometry(bool three_d) {
   GridGeometry g;
@@ -91,7 +99,10 @@ std::string error_violation(const io::Result<T>& r, const std::string& name) {
   return "";
 }
 
-inline std::string grid_violation(const io::Result<OccupancyGrid>& r, const std::string& name) {
+/// `blocks`: the limit bounds what the grid's blocks take (the OctoMap readers, whose box is mostly
+/// unknown space), not its cells.
+inline std::string grid_violation(const io::Result<OccupancyGrid>& r, const std::string& name,
+                                  bool blocks = false) {
   if (!r.ok()) {
     return error_violation(r, name);
   }
@@ -100,13 +111,20 @@ inline std::string grid_violation(const io::Result<OccupancyGrid>& r, const std:
   if (!g.valid()) {
     return "ok grid with an invalid geometry";
   }
-  if (grid.size() != g.cell_count() || grid.size() > kMaxGridBytes) {
+  if (grid.size() != g.cell_count() ||
+      (blocks ? grid.memory_bytes() : grid.size()) > kMaxGridBytes) {
     return "ok grid of " + std::to_string(grid.size()) + " cells for a geometry of " +
            std::to_string(g.cell_count()) + " (limit " + std::to_string(kMaxGridBytes) + ")";
   }
-  for (const CellState s : grid.dense()) {
-    if (static_cast<unsigned>(s) > static_cast<unsigned>(CellState::occupied)) {
+  if (grid.size() > kMaxGridBytes) {
+    if (!grid.states_valid()) {  // a box too big to scan densely on every input
       return "ok grid with a cell state outside free/unknown/occupied";
+    }
+  } else {
+    for (const CellState s : grid.dense()) {
+      if (static_cast<unsigned>(s) > static_cast<unsigned>(CellState::occupied)) {
+        return "ok grid with a cell state outside free/unknown/occupied";
+      }
     }
   }
   return "";
@@ -238,6 +256,10 @@ inline std::string ros_map(std::string_view input) {
 /// same input: both must fail, or both give the same grid (geometry and cells). "" when they agree.
 inline std::string oracle_difference(const io::Result<OccupancyGrid>& decoded,
                                      const io::Result<OccupancyGrid>& oracle) {
+  // The decoder's limit bounds its blocks, the oracle's the box: a refusal for size is not
+  // compared (the oracle is run with the decoded box as its limit: oracle_options).
+  if (!decoded.ok() && decoded.error().find("more than the limit") != std::string::npos)
+    return "";
   if (decoded.ok() != oracle.ok()) {
     return decoded.ok() ? "the decoder reads a grid where liboctomap fails: " + oracle.error()
                         : "the decoder fails where liboctomap reads a grid: " + decoded.error();
@@ -258,10 +280,10 @@ inline std::string octomap(std::string_view input) {
   std::string violation;
   const std::string printed = printed_by([&] {
     const auto decoded = io::detail::parse_octomap(input, name, options());
-    violation = grid_violation(decoded, name);
+    violation = grid_violation(decoded, name, true);
     if (violation.empty()) {
       violation = oracle_difference(
-          decoded, io::detail::parse_octomap_with_liboctomap(input, name, options()));
+          decoded, io::detail::parse_octomap_with_liboctomap(input, name, oracle_options(decoded)));
     }
   });
   if (violation.empty() && !printed.empty()) {
@@ -324,7 +346,7 @@ inline std::string octomap_message(std::string_view input) {
   std::string violation;
   const std::string printed = printed_by([&] {
     const auto decoded = io::decode_octomap_message(message, name, options());
-    violation = grid_violation(decoded, name);
+    violation = grid_violation(decoded, name, true);
     if (!violation.empty()) {
       return;
     }
@@ -334,7 +356,8 @@ inline std::string octomap_message(std::string_view input) {
          << message.id << "\nsize " << (message.binary ? binary_node_count(message.data) : 1)
          << "\nres " << message.resolution << "\ndata\n"
          << message.data;
-    const auto oracle = io::detail::parse_octomap_with_liboctomap(file.str(), name, options());
+    const auto oracle =
+        io::detail::parse_octomap_with_liboctomap(file.str(), name, oracle_options(decoded));
     violation = oracle_difference(decoded, oracle);
   });
   if (violation.empty() && !printed.empty()) {
