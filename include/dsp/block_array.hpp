@@ -102,6 +102,16 @@ class BlockArray {
   [[nodiscard]] std::int32_t blocks_y() const { return nby_; }
   [[nodiscard]] std::int32_t blocks_z() const { return nbz_; }
   [[nodiscard]] std::size_t block_cells() const { return cells_; }
+  /// The bytes of the block table of a box of sx x sy x sz cells (4 per block), without making
+  /// it: what a box costs before any of its blocks has storage of its own.
+  [[nodiscard]] static std::uint64_t table_bytes(std::int64_t sx, std::int64_t sy,
+                                                 std::int64_t sz) {
+    const int b = sz == 1 ? 4 : 3, bz = sz == 1 ? 0 : 3;
+    const auto blocks = [](std::int64_t n, int bits) {
+      return static_cast<std::uint64_t>((n + (std::int64_t{1} << bits) - 1) >> bits);
+    };
+    return blocks(sx, b) * blocks(sy, b) * blocks(sz, bz) * sizeof(std::uint32_t);
+  }
   [[nodiscard]] std::size_t block_count() const {
     return static_cast<std::size_t>(nbx_) * static_cast<std::size_t>(nby_) *
            static_cast<std::size_t>(nbz_);

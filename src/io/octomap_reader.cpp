@@ -500,17 +500,6 @@ struct FillVisitor {
   }
 };
 
-/// The bytes of the block table of a grid of `size` cells (dsp/block_array.hpp: blocks of 8^3
-/// cells, or 16^2 when the grid has one layer; 4 bytes each).
-std::uint64_t block_table_bytes(const std::array<std::int64_t, 3>& size) {
-  const bool flat = size[2] == 1;
-  const std::int64_t bx = flat ? 16 : 8, bz = flat ? 1 : 8;
-  const auto blocks = [](std::int64_t n, std::int64_t b) {
-    return static_cast<std::uint64_t>((n + b - 1) / b);
-  };
-  return blocks(size[0], bx) * blocks(size[1], bx) * blocks(size[2], bz) * 4;
-}
-
 /// An upper bound of the blocks of `grid` that writing `boxes` gives slots of their own: those
 /// a brick overlaps, and those a leaf overlaps without covering them (one bit per block).
 std::size_t own_blocks_bound(const OccupancyGrid& grid, const std::vector<WrittenBox>& boxes,
@@ -591,7 +580,7 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
                                std::to_string(size[1]) + " x " + std::to_string(size[2]) +
                                " voxels";
   const std::uint64_t limit = options.max_grid_bytes;
-  const std::uint64_t table = block_table_bytes(size);
+  const std::uint64_t table = BlockArray<CellState>::table_bytes(size[0], size[1], size[2]);
   if (table > limit) {
     return failure(box_text + " (" + std::to_string(table) +
                    " bytes of block table before any cell is known), more than the limit of " +
