@@ -1,6 +1,7 @@
 #include "dsp/grid.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -109,6 +110,83 @@ std::size_t OccupancyGrid::count(CellState s) const {
     }
   }
   return n;
+}
+
+OccupancyGrid OccupancyGrid::grown(const GridGeometry& bigger) const {
+  check_geometry(bigger);
+  const GridGeometry& g = geometry_;
+  const double res = g.resolution_m;
+  const bool same_kind =
+      g.is_2d() == bigger.is_2d() && std::abs(bigger.resolution_m - res) <= 1e-9 * res;
+  // The shift, in cells, of this grid's cell (0, 0, 0) in the bigger one.
+  std::int64_t shift[3] = {0, 0, 0};
+  const double delta[3] = {g.origin_m.x - bigger.origin_m.x, g.origin_m.y - bigger.origin_m.y,
+                           g.origin_m.z - bigger.origin_m.z};
+  const std::int32_t width[3] = {1 << cells_.bits_x(), 1 << cells_.bits_y(), 1 << cells_.bits_z()};
+  const std::int64_t size[3] = {g.size_x, g.size_y, g.size_z};
+  const std::int64_t big[3] = {bigger.size_x, bigger.size_y, bigger.size_z};
+  bool fits = same_kind;
+  for (int a = 0; a < 3 && fits; ++a) {
+    if (a == 2 && g.is_2d())
+      break;  // a 2D grid's z origin is free
+    const double t = delta[a] / res;
+    const double r = std::round(t);
+    fits = std::abs(t - r) <= 1e-6 && r >= 0.0 && r <= 1e9;
+    if (fits) {
+      shift[a] = static_cast<std::int64_t>(r);
+      fits = shift[a] % width[a] == 0 && shift[a] + size[a] <= big[a];
+    }
+  }
+  if (!fits) {
+    throw std::invalid_argument(
+        "dsp::OccupancyGrid::grown: the geometry " + size_string(bigger) +
+        " does not hold the grid at a shift of whole blocks with the same resolution");
+  }
+  OccupancyGrid out;
+  out.geometry_ = bigger;
+  out.cells_ = cells_.embedded(bigger.size_x, bigger.size_y, bigger.size_z,
+                               static_cast<std::int32_t>(shift[0] / width[0]),
+                               static_cast<std::int32_t>(shift[1] / width[1]),
+                               static_cast<std::int32_t>(shift[2] / width[2]), CellState::unknown);
+  return out;
+}
+
+std::optional<GridGeometry> grown_geometry(const GridGeometry& g, std::span<const Point> points) {
+  if (!g.valid())
+    return std::nullopt;
+  const int axes = g.is_2d() ? 2 : 3;
+  const std::int64_t width = g.is_2d() ? 16 : 8;
+  std::int64_t lo[3] = {0, 0, 0};
+  std::int64_t hi[3] = {std::int64_t{g.size_x} - 1, std::int64_t{g.size_y} - 1,
+                        std::int64_t{g.size_z} - 1};
+  const double origin[3] = {g.origin_m.x, g.origin_m.y, g.origin_m.z};
+  for (const Point& p : points) {
+    const double at[3] = {p.x, p.y, p.z};
+    for (int a = 0; a < axes; ++a) {
+      const double f = std::floor((at[a] - origin[a]) / g.resolution_m);
+      if (!std::isfinite(f) || std::abs(f) > 1e12)
+        return std::nullopt;  // not finite, or far past any box a grid can index
+      lo[a] = std::min(lo[a], static_cast<std::int64_t>(f));
+      hi[a] = std::max(hi[a], static_cast<std::int64_t>(f));
+    }
+  }
+  GridGeometry out = g;
+  std::int64_t size[3] = {g.size_x, g.size_y, g.size_z};
+  double* out_origin[3] = {&out.origin_m.x, &out.origin_m.y, &out.origin_m.z};
+  for (int a = 0; a < axes; ++a) {
+    // Down to a whole block below the old origin (floor division of a negative index).
+    const std::int64_t first = lo[a] >= 0 ? 0 : -((-lo[a] + width - 1) / width) * width;
+    size[a] = hi[a] - first + 1;
+    if (size[a] + 2 > GridGeometry::kMaxPaddedSide)
+      return std::nullopt;
+    *out_origin[a] = origin[a] + static_cast<double>(first) * g.resolution_m;
+  }
+  if (!GridGeometry::padded_box_fits(size[0] + 2, size[1] + 2, g.is_2d() ? 3 : size[2] + 2))
+    return std::nullopt;
+  out.size_x = static_cast<std::int32_t>(size[0]);
+  out.size_y = static_cast<std::int32_t>(size[1]);
+  out.size_z = static_cast<std::int32_t>(size[2]);
+  return out;
 }
 
 bool operator==(const OccupancyGrid& a, const OccupancyGrid& b) {

@@ -211,8 +211,11 @@ struct Planner::Impl {
     //    the sides that shrank (their risk from cells that left), and changed states.
     std::vector<detail::Region> regions;
     const std::int32_t r = layer.params().risk_radius_cells;
+    // The new cells' boxes are recomputed each on its own (below): merged with the rest into one
+    // bounding box they would recompute the whole old map with them.
+    std::vector<detail::Region> growth;
     for (const detail::CellBox& b : difference(new_win, old_win))
-      regions.push_back(detail::Region{b, r});
+      growth.push_back(detail::Region{b, r});
     std::vector<detail::Vertex> seeds;
     for (const detail::CellBox& b : sides_that_shrank(new_win, old_win)) {
       regions.push_back(detail::Region{b, r});
@@ -223,21 +226,51 @@ struct Planner::Impl {
                           [&](const Cell& c, CellState before, CellState after) {
                             regions.push_back(layer.region_of_change(c, before, after));
                           });
-    // New cells next to the old map are repaired (below) when their cost changed from the
-    // padding's: the layer stores whatever such a cell held last (or unknown rock), so it is
-    // set to the padding's code first.
+    // New cells next to the old map were padding (blocked) to the search: their moves to old
+    // cells open. Only a new cell next to an old one the search has touched can get a finite
+    // rhs (the others' neighbours all have g = infinity), and no move between two old cells
+    // spans a new cell (the old window is a box), so those new cells are the repair's seeds:
+    // found from the touched vertices, not from the seam's cells (millions for a map grown
+    // into unknown space, Planner::grow_to_include).
     const std::int32_t pad_z = layer.pad_z();
     const detail::CellBox seam{Cell{old_win.lo.x - 1, old_win.lo.y - 1, old_win.lo.z - pad_z},
                                Cell{old_win.hi.x + 1, old_win.hi.y + 1, old_win.hi.z + pad_z}};
-    for (const detail::CellBox& b : difference(new_win, old_win)) {
-      if (const std::optional<detail::CellBox> edge = intersect(b, seam))
-        for_each_cell(*edge, [&](const Cell& c) { layer.clear_code(layer.vertex(c)); });
+    const std::vector<detail::CellBox> added = difference(new_win, old_win);
+    bool opened = false;
+    for (const detail::CellBox& b : added) {
+      if (const std::optional<detail::CellBox> edge = intersect(b, seam)) {
+        opened = true;
+        const detail::Vertex lo = layer.vertex(edge->lo), hi = layer.vertex(edge->hi);
+        Cell plo, phi;
+        layer.decode(lo, plo.x, plo.y, plo.z);
+        layer.decode(hi, phi.x, phi.y, phi.z);
+        dstar.note_opened(layer, plo, phi);
+      }
+    }
+    if (opened && !dstar.fresh()) {
+      dstar.search().for_each_touched([&](detail::Vertex u) {
+        const Cell c = layer.cell_of(u);
+        if (!contains(old_win, c) || (c.x > old_win.lo.x && c.x < old_win.hi.x &&
+                                      c.y > old_win.lo.y && c.y < old_win.hi.y &&
+                                      (pad_z == 0 || (c.z > old_win.lo.z && c.z < old_win.hi.z))))
+          return;  // not on the old window's boundary
+        for (const detail::Move& m : layer.moves()) {
+          const detail::Vertex w = detail::CostLayer::neighbour(u, m);
+          const Cell n = layer.cell_of(w);
+          if (contains(new_win, n) && !contains(old_win, n))
+            seeds.push_back(w);
+        }
+      });
     }
     std::vector<detail::Vertex> changed;
     if (layer.recompute_regions(grid, regions, changed))
       dstar.note_weakened();
-    if (layer.take_lowered())
-      dstar.drop_forward();  // a cost dropped: the forward bound may overestimate
+    for (const detail::Region& g : growth) {
+      if (layer.recompute_regions(grid, {g}, changed))
+        dstar.note_weakened();
+    }
+    if (layer.take_lowered() || opened)
+      dstar.drop_forward();  // a cost dropped or cells opened: the bound may overestimate
     // A new cell more than one cell away from the old map has only new neighbours, all with
     // g = rhs = infinity: it stays consistent, and repairing it would cost time in proportion
     // to the new area for nothing. Only the seam between old and new cells is repaired.
@@ -495,6 +528,22 @@ Status Planner::update_map(OccupancyGrid grid) {
   if (!shift)
     return Status::map_mismatch;
   return guarded([&] { s.resize(std::move(grid), *shift); });
+}
+
+Status Planner::grow_to_include(std::span<const Point> points) {
+  Impl& s = *impl_;
+  if (!s.has_map)
+    return Status::no_map;
+  const std::optional<GridGeometry> bigger = grown_geometry(s.grid.geometry(), points);
+  if (!bigger)
+    return Status::invalid_parameters;
+  if (*bigger == s.grid.geometry())
+    return Status::ok;
+  return guarded([&] {
+    OccupancyGrid grown = s.grid.grown(*bigger);
+    const std::optional<Cell> shift = Impl::alignment(s.grid.geometry(), *bigger);
+    s.resize(std::move(grown), *shift);
+  });
 }
 
 PlanResult Planner::plan(const StopCondition& stop) {

@@ -52,11 +52,15 @@ Cell parse_cell(const std::string& text, const std::string& flag, bool three_d) 
 }
 
 /// A world point to its cell; a point outside the map is a usage error naming the map's extent.
-Cell parse_world(const std::string& text, const std::string& flag, const GridGeometry& geo) {
+Point parse_point(const std::string& text, const std::string& flag, const GridGeometry& geo) {
   const std::vector<double> v = parse_numbers(text, flag);
   if (!geo.is_2d() && v.size() != 3)
     throw UsageError{flag + ": the map is 3D, give x,y,z"};
-  const Point p{v[0], v[1], v.size() == 3 ? v[2] : geo.to_world(Cell{}).z};
+  return Point{v[0], v[1], v.size() == 3 ? v[2] : geo.to_world(Cell{}).z};
+}
+
+Cell parse_world(const std::string& text, const std::string& flag, const GridGeometry& geo) {
+  const Point p = parse_point(text, flag, geo);
   const std::optional<Cell> c = geo.to_cell(p);
   if (!c) {
     std::ostringstream os;

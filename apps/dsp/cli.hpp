@@ -135,6 +135,9 @@ void check_endpoint_flags(const std::string& cell, const std::string& world,
 [[nodiscard]] Cell endpoint(const std::string& cell, const std::string& world,
                             const std::string& name, const GridGeometry& geo);
 
+/// "x,y" or "x,y,z" in metres (a 2D map's z is its layer's); throws UsageError.
+[[nodiscard]] Point parse_point(const std::string& text, const std::string& flag,
+                                const GridGeometry& geo);
 /// "X,Y" or "X,Y,Z" as numbers (finite); throws UsageError.
 [[nodiscard]] std::vector<double> parse_numbers(const std::string& text, const std::string& flag);
 /// Integer cell indices; a 3D map needs all three.

@@ -109,6 +109,49 @@ std::string format_result(const dsp::io::Query& q, std::size_t index, const Plan
   return os.str();
 }
 
+/// Unbounded maps: a --start-world or --goal-world outside the map grows it with unknown cells
+/// (grown_geometry), said on stderr, so that the query plans into unknown space.
+OccupancyGrid grow_to_endpoints(OccupancyGrid map, const PlanOptions& o) {
+  const GridGeometry& geo = map.geometry();
+  std::vector<Point> outside;
+  std::vector<std::string> named;
+  for (const auto& [text, flag] :
+       {std::pair{o.start_world, "--start-world"}, std::pair{o.goal_world, "--goal-world"}}) {
+    if (text.empty())
+      continue;
+    const Point p = parse_point(text, flag, geo);
+    if (!geo.to_cell(p)) {
+      outside.push_back(p);
+      named.push_back(std::string(flag) + " (" + text + ")");
+    }
+  }
+  if (outside.empty())
+    return map;
+  const std::optional<GridGeometry> bigger = grown_geometry(geo, outside);
+  std::string what = named.front();
+  if (named.size() == 2)
+    what += " and " + named.back();
+  if (!bigger) {
+    throw UsageError{what + (named.size() == 2 ? " lie" : " lies") +
+                     " too far outside the map: a grid holding the map and " +
+                     (named.size() == 2 ? "them" : "it") +
+                     " would be more than a grid can index (with a one-cell border, fewer than "
+                     "2^40 cells and at most 2^23 along each axis)"};
+  }
+  std::ostringstream os;
+  const double r = bigger->resolution_m;
+  os << "dsp: " << what << (named.size() == 2 ? " lie" : " lies")
+     << " outside the map: it is grown with unknown cells from " << size_string(geo) << " to "
+     << size_string(*bigger) << " cells (x [" << bigger->origin_m.x << ", "
+     << bigger->origin_m.x + bigger->size_x * r << ") y [" << bigger->origin_m.y << ", "
+     << bigger->origin_m.y + bigger->size_y * r << ")";
+  if (!bigger->is_2d())
+    os << " z [" << bigger->origin_m.z << ", " << bigger->origin_m.z + bigger->size_z * r << ")";
+  os << "); cell indices in the output are the grown map's\n";
+  std::fputs(os.str().c_str(), stderr);
+  return map.grown(*bigger);
+}
+
 int run_plan(const PlanOptions& o) {
   const int sources =
       !o.queries.empty() + !o.scen.empty() +
@@ -134,11 +177,14 @@ int run_plan(const PlanOptions& o) {
   const CostParams params = to_params(o.cost);
   const std::optional<SmoothOptions> smoothing = smooth_options(o.smooth, o.smooth_spacing_m);
 
+  const bool single = o.queries.empty() && o.scen.empty();
   OccupancyGrid map = load_map(o.map, o.memory);
+  const GridGeometry loaded = map.geometry();
+  if (single)
+    map = grow_to_endpoints(std::move(map), o);
   const GridGeometry geo = map.geometry();
   const bool three_d = !geo.is_2d();
 
-  const bool single = o.queries.empty() && o.scen.empty();
   std::vector<dsp::io::Query> queries;
   if (!o.queries.empty() || !o.scen.empty()) {
     auto read = o.scen.empty() ? dsp::io::read_queries(o.queries) : dsp::io::read_scenario(o.scen);
@@ -176,10 +222,21 @@ int run_plan(const PlanOptions& o) {
 
   std::vector<dsp::io::UpdateBatch> batches;
   if (!o.updates.empty()) {
-    auto read = dsp::io::read_updates(o.updates, geo);
+    auto read = dsp::io::read_updates(o.updates, loaded);  // cells of the map as read
     if (!read)
       throw UsageError{read.error()};
     batches = std::move(read.value());
+    // A map grown below its origin holds the read map's cells further on.
+    const auto cells = [&](double to, double from) {
+      return static_cast<std::int32_t>(std::lround((from - to) / geo.resolution_m));
+    };
+    const Cell shift{cells(geo.origin_m.x, loaded.origin_m.x),
+                     cells(geo.origin_m.y, loaded.origin_m.y),
+                     three_d ? cells(geo.origin_m.z, loaded.origin_m.z) : 0};
+    for (dsp::io::UpdateBatch& batch : batches) {
+      for (CellUpdate& u : batch)
+        u.cell = Cell{u.cell.x + shift.x, u.cell.y + shift.y, u.cell.z + shift.z};
+    }
   }
   const std::size_t stages = 1 + batches.size();
   const bool staged = !o.updates.empty();
@@ -323,8 +380,12 @@ Command add_plan_command(CLI::App& parent) {
       ->required();
   plan->add_option("--start", o->start, "Start cell X,Y or X,Y,Z");
   plan->add_option("--goal", o->goal, "Goal cell X,Y or X,Y,Z");
-  plan->add_option("--start-world", o->start_world, "Start position x,y[,z] in metres");
-  plan->add_option("--goal-world", o->goal_world, "Goal position x,y[,z] in metres");
+  plan->add_option("--start-world", o->start_world,
+                   "Start position x,y[,z] in metres; outside the map, the map is grown with "
+                   "unknown cells to hold it");
+  plan->add_option("--goal-world", o->goal_world,
+                   "Goal position x,y[,z] in metres; outside the map, the map is grown with "
+                   "unknown cells to hold it");
   plan->add_option("--queries", o->queries,
                    "File of queries: lines 'sx sy gx gy' or 'sx sy sz gx gy gz'");
   plan->add_option("--scen", o->scen, "Moving AI scenario file (.scen or .3dscen)");

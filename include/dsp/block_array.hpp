@@ -220,6 +220,54 @@ class BlockArray {
       }
     }
   }
+  /// This array placed in a larger box of sx x sy x sz cells (the same block shape: 2D stays
+  /// 2D), its cell (x, y, z) becoming cell (x + kx0 * wx, y + ky0 * wy, z + kz0 * wz) of the new
+  /// box for the block widths w, every other cell `fill`. Uniform blocks stay shared and a block
+  /// of its own is copied whole, so the work follows the blocks, not the cells; the cells of an
+  /// edge block beyond this box become `fill`. Precondition: block offsets >= 0 and the placed
+  /// box inside the new one.
+  [[nodiscard]] BlockArray embedded(std::int32_t sx, std::int32_t sy, std::int32_t sz,
+                                    std::int32_t kx0, std::int32_t ky0, std::int32_t kz0,
+                                    T fill) const {
+    BlockArray out;
+    out.reset(sx, sy, sz, fill);
+    const std::int32_t wx = 1 << bx_, wy = 1 << by_, wz = 1 << bz_;
+    const auto edge = [&](std::int32_t kx, std::int32_t ky, std::int32_t kz) {
+      return (kx + 1) * wx > sx_ || (ky + 1) * wy > sy_ || (kz + 1) * wz > sz_;
+    };
+    std::size_t own = own_blocks();
+    own += static_cast<std::size_t>(nby_) * nbz_ + static_cast<std::size_t>(nbx_) * nbz_ +
+           static_cast<std::size_t>(nbx_) * nby_;  // at most this many edge blocks more
+    out.reserve(own);
+    for (std::int32_t kz = 0; kz < nbz_; ++kz) {
+      for (std::int32_t ky = 0; ky < nby_; ++ky) {
+        for (std::int32_t kx = 0; kx < nbx_; ++kx) {
+          const std::size_t b = block_index(kx, ky, kz);
+          const std::size_t ob = out.block_index(kx + kx0, ky + ky0, kz + kz0);
+          const T* src = block_data(b);
+          const bool at_edge = edge(kx, ky, kz);
+          if (uniform(b) && (!at_edge || src[0] == fill)) {
+            out.table_[ob] = out.shared_slot(src[0]);
+            continue;
+          }
+          const std::uint32_t slot = out.new_slot(0, fill);
+          T* dst = out.pool_.data() + static_cast<std::size_t>(slot) * cells_;
+          if (!at_edge) {
+            std::copy(src, src + cells_, dst);
+          } else {
+            for (std::int32_t z = kz * wz; z < std::min(sz_, (kz + 1) * wz); ++z) {
+              for (std::int32_t y = ky * wy; y < std::min(sy_, (ky + 1) * wy); ++y) {
+                for (std::int32_t x = kx * wx; x < std::min(sx_, (kx + 1) * wx); ++x)
+                  dst[offset_of(x, y, z)] = src[offset_of(x, y, z)];
+              }
+            }
+          }
+          out.table_[ob] = slot;
+        }
+      }
+    }
+    return out;
+  }
   /// Copies the n values of the row (x0 .. x0 + n - 1, y, z) to out. Precondition: inside.
   void read_row(std::int32_t x0, std::int32_t y, std::int32_t z, std::int32_t n, T* out) const {
     const std::int32_t wx = 1 << bx_;

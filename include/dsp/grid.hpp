@@ -4,6 +4,8 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -57,6 +59,12 @@ class OccupancyGrid {
                 CellState* out) const {
     cells_.read_row(x0, y, z, n, out);
   }
+  /// This grid in the larger geometry `bigger` (from grown_geometry()): its cells keep their
+  /// world positions and states, every other cell is unknown. Work and memory follow the blocks
+  /// (uniform blocks stay shared), not the cells. Throws std::invalid_argument when `bigger` is
+  /// invalid, of another resolution or dimensionality, or does not hold this grid at a shift of
+  /// whole blocks (a programmer error: grown_geometry() gives such geometries).
+  [[nodiscard]] OccupancyGrid grown(const GridGeometry& bigger) const;
   /// Every state, in linear order (a dense copy: geometry().cell_count() bytes).
   [[nodiscard]] std::vector<CellState> dense() const;
   /// The blocks the states are held in.
@@ -75,5 +83,13 @@ class OccupancyGrid {
   GridGeometry geometry_{};
   BlockArray<CellState> cells_;
 };
+
+/// Unbounded maps: the geometry of the smallest grid that holds `g` and the cells of the world
+/// `points` (2D grids ignore z), its origin moved from g's by whole blocks (8 cells, 16 in 2D)
+/// so that OccupancyGrid::grown() can place g's blocks as they are. The same geometry when every
+/// point is inside. nullopt when a point is not finite or the grown box would be more than a grid
+/// can index (GridGeometry::kMaxPaddedCells, kMaxPaddedSide).
+[[nodiscard]] std::optional<GridGeometry> grown_geometry(const GridGeometry& g,
+                                                         std::span<const Point> points);
 
 }  // namespace dsp

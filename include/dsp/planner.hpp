@@ -159,6 +159,16 @@ class Planner {
   /// out_of_memory when growing fails (the planner then holds no map).
   Status update_map(OccupancyGrid grid);
 
+  /// Unbounded maps: grows the grid with unknown cells so that it holds the world points (a goal
+  /// past the mapped area, a robot that left it; 2D maps ignore z), as update_map() would with
+  /// grown_geometry() and OccupancyGrid::grown(): start, goal and the search are kept, and the
+  /// work follows the grid's blocks. Nothing changes when every point is inside. Then
+  /// grid().geometry().to_cell(p) is p's cell (cell indices shift when the origin moves: read
+  /// start() and goal()). Fails with no_map, invalid_parameters when a point is not finite or
+  /// the grown box would be more than a grid can index (GridGeometry::kMaxPaddedCells), and
+  /// out_of_memory (the planner then holds no map).
+  Status grow_to_include(std::span<const Point> points);
+
   /// Computes (or repairs) the shortest path from the start to the goal. Status out_of_memory
   /// when the queue cannot grow; the map is kept and the next plan() searches afresh.
   [[nodiscard]] PlanResult plan(const StopCondition& stop = {});

@@ -323,8 +323,45 @@ bool CostLayer::recompute_regions(const OccupancyGrid& grid, const std::vector<R
   return weakened;
 }
 
+bool CostLayer::inert(const OccupancyGrid& grid, const CellBox& region) const {
+  const GridGeometry& geo = grid.geometry();
+  const CellBox reach = grow_and_clip(region, params_.risk_radius_cells, geo);
+  const CellBox own = grow_and_clip(region, 0, geo);
+  if (own.lo.x > own.hi.x || own.lo.y > own.hi.y || own.lo.z > own.hi.z)
+    return true;
+  const BlockArray<CellState>& cells = grid.blocks();
+  const int gx = cells.bits_x(), gy = cells.bits_y(), gz = cells.bits_z();
+  for (std::int32_t kz = reach.lo.z >> gz; kz <= reach.hi.z >> gz; ++kz) {
+    for (std::int32_t ky = reach.lo.y >> gy; ky <= reach.hi.y >> gy; ++ky) {
+      for (std::int32_t kx = reach.lo.x >> gx; kx <= reach.hi.x >> gx; ++kx) {
+        const std::size_t b = cells.block_index(kx, ky, kz);
+        if (!cells.uniform(b) || cells.block_data(b)[0] != CellState::unknown)
+          return false;
+      }
+    }
+  }
+  const std::uint16_t rock = code_for(CellState::unknown, kNoObstacle);
+  const int lx = blocks_.bits_x(), ly = blocks_.bits_y(), lz = blocks_.bits_z();
+  const Cell lo{own.lo.x + ox_, own.lo.y + oy_, own.lo.z + oz_};
+  const Cell hi{own.hi.x + ox_, own.hi.y + oy_, own.hi.z + oz_};
+  for (std::int32_t kz = lo.z >> lz; kz <= hi.z >> lz; ++kz) {
+    for (std::int32_t ky = lo.y >> ly; ky <= hi.y >> ly; ++ky) {
+      for (std::int32_t kx = lo.x >> lx; kx <= hi.x >> lx; ++kx) {
+        const std::size_t b = blocks_.block_index(kx, ky, kz);
+        if (!blocks_.uniform(b) || blocks_.block_data(b)[0] != rock)
+          return false;
+      }
+    }
+  }
+  return true;
+}
+
 bool CostLayer::recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBox& region,
                                          std::vector<Vertex>& changed, bool record) {
+  // Unknown rock out of reach of any known cell costs what it holds: nothing to compute (its
+  // check looks at blocks, and a region of mixed parts is split below and checked by parts).
+  if (volume(region) > 4 * blocks_.block_cells() && inert(grid, region))
+    return false;
   // Pieces of at most 2^20 cells (the risk passes hold two 32-bit values per cell of a piece
   // grown by the radius: 8 MB or so), cut across the longest side.
   constexpr std::size_t kPiece = std::size_t{1} << 20;

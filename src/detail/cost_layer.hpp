@@ -358,6 +358,11 @@ class CostLayer {
   /// Recomputes C(v) over `region`.
   bool recompute_costs(const OccupancyGrid& grid, const CellBox& region,
                        std::vector<Vertex>& changed, bool record = true);
+  /// Whether recomputing `region` would change nothing because it is unknown rock: every grid
+  /// block within the risk radius of it uniformly unknown and every layer block over it uniformly
+  /// the rock's code. Work in proportion to the blocks, not the cells: a map grown into unknown
+  /// space (Planner::grow_to_include) adds millions of such cells.
+  [[nodiscard]] bool inert(const OccupancyGrid& grid, const CellBox& region) const;
 
   /// Whether a cost dropped (or a blocked cell opened) in a recomputation since the last call;
   /// clears the flag. After such a drop the forward bound may overestimate (forward_bound.hpp).

@@ -170,6 +170,13 @@ class DStarLite {
   /// must have been forgotten; the start moves with them.
   void relayout(const CostLayer& old_layer, const Relayout& to, const CellBox& kept);
 
+  /// Cells of the padded box [lo, hi] opened (a grown map's new cells, blocked padding before):
+  /// the start region is stale when they are near it. Their moves to the old cells are repaired
+  /// through repair()'s seeds.
+  void note_opened(const CostLayer& layer, const Cell& lo, const Cell& hi) {
+    if (has_start_)
+      h_.note_box_near_start(layer, lo, hi);
+  }
   [[nodiscard]] const SearchState& search() const { return search_; }
   [[nodiscard]] SearchState& search() { return search_; }
   [[nodiscard]] const StartHeuristic& heuristic() const { return h_; }

@@ -147,6 +147,13 @@ class StartHeuristic {
   }
   /// Marks the start region stale when a changed cost lies in it (or next to it).
   void note_changes_near_start(const CostLayer& layer, const std::vector<Vertex>& changed);
+  /// The same for every cell of a box (padded coordinates), such as cells a grown map opened.
+  void note_box_near_start(const CostLayer& layer, const Cell& lo, const Cell& hi) {
+    const std::int32_t r = escape_radius(layer) + 1;
+    if (start_px_ >= lo.x - r && start_px_ <= hi.x + r && start_py_ >= lo.y - r &&
+        start_py_ <= hi.y + r && start_pz_ >= lo.z - r && start_pz_ <= hi.z + r)
+      escape_dirty_ = true;
+  }
   /// Brings h up to date with the start and the costs near it; returns by how much h can have
   /// dropped at any vertex (what k_m must absorb).
   ///

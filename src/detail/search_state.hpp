@@ -263,6 +263,18 @@ class SearchState {
   /// values(top()), read from its queue entry.
   [[nodiscard]] Values top_values() const { return Values{items_.front().g, items_.front().rhs}; }
 
+  /// Calls f(v) for every touched vertex (one with values or a queue entry), page by page.
+  template <class F>
+  void for_each_touched(F&& f) const {
+    for (const std::uint64_t t : used_) {
+      const std::uint64_t* page = table_.get(t);
+      for (std::uint32_t i = 0; i < kPageSize; ++i) {
+        if (page[i] != kUntouched)
+          f((t << kPageBits) | i);
+      }
+    }
+  }
+
   /// This state moved to a new numbering of n vertices: every touched vertex v becomes map(v)
   /// when keep(v), with its values, key and heap position; the others are dropped (a dropped
   /// vertex must not be queued).

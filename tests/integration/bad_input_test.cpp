@@ -147,7 +147,7 @@ TEST(BadInput, CommandLineValues) {
       {"B13", p + " --start 100,1 --goal 4,12", "is outside the map, which has 49 x 49 cells"},
       {"B13", p + " --start 1,11 --goal 4,12,3", "--goal: cell (4,12,3) is outside the map"},
       {"B14", p + " --start 0,0 --goal 4,12", "--start: cell (0,0) is occupied"},
-      {"B15", p + " --start-world 100,1 --goal 4,12", "spans x [0, 49) y [0, 49)"},
+      {"B15", p + " --start-world 1e9,1 --goal 4,12", "lies too far outside the map"},
       {"B15", p + " --start-world nan,1 --goal 4,12", "is not a number"},
       {"B16", p + ok + " --free-cost 0", "invalid cost parameters"},
       {"B16", p + ok + " --free-cost nan", "invalid cost parameters"},

@@ -6,11 +6,14 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "dsp/io/map_reader.hpp"
+#include "dsp/planner.hpp"
 #include "integration/cli_test_util.hpp"
 
 namespace {
@@ -95,6 +98,72 @@ TEST(Cli, WorldCoordinatesOnARosMap) {
   }
 }
 
+/// Unbounded maps: a world point past the map's edge grows the map with unknown cells (said on
+/// stderr) and plans on it as a planner does on the grown grid; an update file keeps the cells of
+/// the map as read, and its changes land at their world positions.
+TEST(Cli, AWorldPointPastTheEdgeGrowsTheMap) {
+  const std::string map = kData + "/rosmap/depot.yaml";
+  const std::string args =
+      "plan --map " + map + " --start-world 1,1 --goal-world -5,-3 --output json";
+  const Output r = run(args);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("--goal-world (-5,-3) lies outside the map: it is grown with unknown cells"),
+            std::string::npos)
+      << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out_lines().at(0));
+  ASSERT_EQ(j.at("status"), "ok");
+  // The oracle: a planner on the grown grid, made here from the library's pieces.
+  auto read = dsp::io::read_map(map);
+  ASSERT_TRUE(read);
+  const dsp::Point points[2] = {{1.0, 1.0, 0.0}, {-5.0, -3.0, 0.0}};
+  const std::optional<dsp::GridGeometry> bigger =
+      dsp::grown_geometry(read.value().geometry(), points);
+  ASSERT_TRUE(bigger);
+  dsp::Planner planner;
+  ASSERT_EQ(planner.set_map(read.value().grown(*bigger)), dsp::Status::ok);
+  const dsp::Cell s = *bigger->to_cell(points[0]), g = *bigger->to_cell(points[1]);
+  EXPECT_EQ(j.at("start"), nlohmann::json::array({s.x, s.y}));
+  EXPECT_EQ(j.at("goal"), nlohmann::json::array({g.x, g.y}));
+  const dsp::PlanResult oracle = planner.plan(s, g);
+  ASSERT_TRUE(oracle.ok());
+  EXPECT_NEAR(j.at("cost").get<double>(), oracle.cost, 1e-9 * oracle.cost);
+  // Block a cell of the path, named in the read map's cells (the grown map's minus the shift).
+  const int shift_x = static_cast<int>(std::lround(
+      (read.value().geometry().origin_m.x - bigger->origin_m.x) / bigger->resolution_m));
+  const int shift_y = static_cast<int>(std::lround(
+      (read.value().geometry().origin_m.y - bigger->origin_m.y) / bigger->resolution_m));
+  ASSERT_GT(shift_x, 0);
+  ASSERT_GT(shift_y, 0);
+  dsp::Cell on_path{};
+  bool found = false;
+  for (const auto& c : j.at("cells")) {
+    const dsp::Cell cell{c[0].get<int>(), c[1].get<int>(), 0};
+    if (cell.x >= shift_x + 5 && cell.y >= shift_y + 5 && cell.x < shift_x + 40 && !(cell == s)) {
+      on_path = cell;  // a cell of the map as read, away from its edge
+      found = true;
+      break;
+    }
+  }
+  ASSERT_TRUE(found);
+  Scratch scratch;
+  const std::string updates =
+      scratch.write("block.txt", std::to_string(on_path.x - shift_x) + " " +
+                                     std::to_string(on_path.y - shift_y) + " occupied\n");
+  const Output u = run(args + " --updates " + updates);
+  ASSERT_EQ(u.exit_code, 0) << u.err;
+  const auto lines = u.out_lines();
+  ASSERT_EQ(lines.size(), 2u);
+  const nlohmann::json after = nlohmann::json::parse(lines[1]);
+  ASSERT_EQ(after.at("status"), "ok");
+  for (const auto& c : after.at("cells"))
+    EXPECT_FALSE(c[0].get<int>() == on_path.x && c[1].get<int>() == on_path.y);
+  ASSERT_EQ(planner.update_cells(std::vector<dsp::CellUpdate>{{on_path, dsp::CellState::occupied}}),
+            dsp::Status::ok);
+  const dsp::PlanResult oracle2 = planner.plan();
+  ASSERT_TRUE(oracle2.ok());
+  EXPECT_NEAR(after.at("cost").get<double>(), oracle2.cost, 1e-9 * oracle2.cost);
+}
+
 TEST(Cli, HumanSummary) {
   const std::string map = kData + "/movingai/2d/den201d.map";
   const Output r = run("plan --map " + map + " --scen " + map + ".scen --every 50 --risk-radius 0");
@@ -144,7 +213,7 @@ TEST(Cli, BadArgumentsGiveOneLineOnStderr) {
       "plan --map " + arena + " --start 1.5,11 --goal 4,12",
       "plan --map " + arena + " --scen " + arena + ".scen --every 0",
       "plan --map " + arena + " --start 1,11 --goal 4,12 --output xml",
-      "plan --map " + arena + " --start-world 1000,1000 --goal 4,12",
+      "plan --map " + arena + " --start-world 1e9,1000 --goal 4,12",
       "plan --map " + arena + " --start 1,11 --goal 49,12",
       "plan --map " + arena + " --start 1,11,1 --goal 4,12",
       "plan --map " + kData + "/movingai/3d/Simple.3dmap --start 1,2 --goal 3,4",

@@ -284,6 +284,200 @@ TEST(MapUpdate, LongGrowthKeepsTheSearchOptimal) {
   }
 }
 
+// ---- unbounded maps: grown_geometry, OccupancyGrid::grown, Planner::grow_to_include ----------
+
+/// The world point at the centre of cell c of g (c may lie outside g).
+Point centre(const GridGeometry& g, const Cell& c) {
+  return Point{g.origin_m.x + (c.x + 0.5) * g.resolution_m,
+               g.origin_m.y + (c.y + 0.5) * g.resolution_m,
+               g.origin_m.z + (c.z + 0.5) * g.resolution_m};
+}
+
+/// A cell of g's cell coordinates up to `reach` cells outside g on some sides.
+Cell random_cell_around(std::mt19937& rng, const GridGeometry& g, std::int32_t reach) {
+  return Cell{uniform_int(rng, -reach, g.size_x - 1 + reach),
+              uniform_int(rng, -reach, g.size_y - 1 + reach),
+              g.size_z == 1 ? 0 : uniform_int(rng, -reach, g.size_z - 1 + reach)};
+}
+
+/// The grown geometry against its definition (written here): the smallest box holding g and
+/// the points' cells whose origin is g's moved by whole blocks, every cell of the grown grid the
+/// old grid's state at the same world position or unknown.
+void check_growth(const OccupancyGrid& grid, const std::vector<Cell>& cells_outside) {
+  const GridGeometry& g = grid.geometry();
+  std::vector<Point> points;
+  for (const Cell& c : cells_outside)
+    points.push_back(centre(g, c));
+  const std::optional<GridGeometry> big = grown_geometry(g, points);
+  ASSERT_TRUE(big.has_value());
+  const std::int32_t width = g.size_z == 1 ? 16 : 8;
+  const int axes = g.size_z == 1 ? 2 : 3;
+  std::int32_t lo[3] = {0, 0, 0};
+  std::int32_t hi[3] = {g.size_x - 1, g.size_y - 1, g.size_z - 1};
+  for (const Cell& c : cells_outside) {
+    const std::int32_t v[3] = {c.x, c.y, c.z};
+    for (int a = 0; a < axes; ++a) {
+      lo[a] = std::min(lo[a], v[a]);
+      hi[a] = std::max(hi[a], v[a]);
+    }
+  }
+  std::int32_t shift[3] = {0, 0, 0};  // the old cell 0's index in the grown grid
+  for (int a = 0; a < axes; ++a) {
+    while (shift[a] < -lo[a] || shift[a] % width != 0)
+      ++shift[a];
+  }
+  EXPECT_EQ(big->size_x, hi[0] + shift[0] + 1);
+  EXPECT_EQ(big->size_y, hi[1] + shift[1] + 1);
+  EXPECT_EQ(big->size_z, hi[2] + shift[2] + 1);
+  EXPECT_NEAR(big->origin_m.x, g.origin_m.x - shift[0] * g.resolution_m, 1e-9);
+  EXPECT_NEAR(big->origin_m.y, g.origin_m.y - shift[1] * g.resolution_m, 1e-9);
+  EXPECT_NEAR(big->origin_m.z, g.origin_m.z - shift[2] * g.resolution_m, 1e-9);
+  for (const Point& p : points)
+    EXPECT_TRUE(big->to_cell(p).has_value());
+  const OccupancyGrid grown = grid.grown(*big);
+  ASSERT_EQ(grown.geometry(), *big);
+  for (const Cell& c : all_cells(*big)) {
+    const Cell old{c.x - shift[0], c.y - shift[1], c.z - shift[2]};
+    const CellState expected = inside(g, old) ? state_at(grid, old) : CellState::unknown;
+    if (grown.at(c) != expected) {
+      ADD_FAILURE() << "grown cell " << describe(c) << " (old " << describe(old) << ")";
+      return;
+    }
+  }
+  EXPECT_EQ(grown.count(CellState::free), grid.count(CellState::free));
+  EXPECT_EQ(grown.count(CellState::occupied), grid.count(CellState::occupied));
+}
+
+TEST(UnboundedMap, GrownGridHoldsTheMapAndUnknownAround) {
+  std::mt19937 rng(777);
+  for (int k = 0; k < 60 && !HasFailure(); ++k) {
+    const bool three_d = k % 2 == 1;
+    const GridGeometry g =
+        three_d ? random_geometry(rng, uniform_int(rng, 1, 20), uniform_int(rng, 1, 20),
+                                  uniform_int(rng, 2, 19))
+                : random_geometry(rng, uniform_int(rng, 1, 40), uniform_int(rng, 1, 40), 1);
+    // Sparse or dense: some blocks uniform, some own, edge blocks cut by the box.
+    const OccupancyGrid grid =
+        chance(rng, 0.5) ? random_grid(rng, g, 0.2, 0.3) : OccupancyGrid(g, CellState::free);
+    SCOPED_TRACE("case " + std::to_string(k) + " " + describe(g));
+    std::vector<Cell> cells;
+    for (int i = uniform_int(rng, 0, 3); i > 0; --i)
+      cells.push_back(random_cell_around(rng, g, 40));
+    check_growth(grid, cells);
+  }
+}
+
+TEST(UnboundedMap, RefusesPointsPastWhatAGridCanIndex) {
+  GridGeometry g;
+  g.size_x = 10;
+  g.size_y = 10;
+  g.size_z = 10;
+  const std::vector<Point> nan{Point{std::nan(""), 0.0, 0.0}};
+  EXPECT_FALSE(grown_geometry(g, nan).has_value());
+  // 2^23 cells along x (the padded side's limit) is too far; a box of 2^40 cells too.
+  const std::vector<Point> far_x{Point{8388608.0, 0.0, 0.0}};
+  EXPECT_FALSE(grown_geometry(g, far_x).has_value());
+  const std::vector<Point> big_box{Point{-120000.0, -120000.0, -120000.0}};
+  EXPECT_FALSE(grown_geometry(g, big_box).has_value());
+  const std::vector<Point> fits{Point{-100000.0, 5.0, 5.0}};
+  const std::optional<GridGeometry> ok = grown_geometry(g, fits);
+  ASSERT_TRUE(ok.has_value());
+  EXPECT_EQ(ok->size_x, 100010);  // from -100000 (a whole number of blocks) to 9
+  Planner planner;
+  EXPECT_EQ(planner.grow_to_include(fits), Status::no_map);
+  ASSERT_EQ(planner.set_map(OccupancyGrid(g)), Status::ok);
+  ASSERT_EQ(planner.set_goal(Cell{3, 3, 3}), Status::ok);
+  EXPECT_EQ(planner.grow_to_include(far_x), Status::invalid_parameters);
+  EXPECT_EQ(planner.grow_to_include(nan), Status::invalid_parameters);
+  EXPECT_EQ(planner.grid().geometry(), g);  // nothing changed
+  EXPECT_EQ(planner.goal(), std::optional<Cell>(Cell{3, 3, 3}));
+  // A 2D grid ignores z.
+  GridGeometry flat = g;
+  flat.size_z = 1;
+  const std::vector<Point> high{Point{5.0, 5.0, 1e30}};
+  EXPECT_EQ(grown_geometry(flat, high), std::optional<GridGeometry>(flat));
+}
+
+/// A robot's map with goals past its edge and a robot that drives out of it: after every growth
+/// the incremental plan costs what the oracle and a fresh planner find on the grown map, the
+/// cost layer equals a fresh one's, and start and goal keep their world positions.
+void run_unbounded_case(std::uint32_t seed, bool three_d, int steps, int& failing_cases) {
+  std::mt19937 rng(seed);
+  const GridGeometry g =
+      three_d ? random_geometry(rng, uniform_int(rng, 4, 12), uniform_int(rng, 4, 12),
+                                uniform_int(rng, 2, 6))
+              : random_geometry(rng, uniform_int(rng, 6, 24), uniform_int(rng, 6, 24), 1);
+  CostParams params = random_params(rng, 3);
+  params.unknown_cost = std::min(params.unknown_cost, 40.0);  // paths into unknown space
+  SCOPED_TRACE("seed " + std::to_string(seed) + " map " + describe(g) + " " + describe(params));
+  const bool had_failure = ::testing::Test::HasFailure();
+  Planner planner;
+  ASSERT_EQ(planner.set_map(random_grid(rng, g, 0.15, 0.2), params), Status::ok);
+  // Start and goal as world points.
+  const auto free_point = [&](const GridGeometry& at) {
+    for (;;) {
+      const Cell c = random_cell(rng, at);
+      if (planner.grid().at(c) != CellState::occupied)
+        return centre(at, c);
+    }
+  };
+  Point start = free_point(g);
+  Point goal = free_point(g);
+  std::vector<Cell> path;
+  for (int step = 0; step < steps && !::testing::Test::HasFailure(); ++step) {
+    const GridGeometry before = planner.grid().geometry();
+    const OccupancyGrid old_grid = planner.grid();
+    const auto world_of = [&](const std::optional<Cell>& c) {
+      return c ? std::optional<Point>(before.to_world(*c)) : std::nullopt;
+    };
+    const std::optional<Point> goal_was = world_of(planner.goal());
+    const std::optional<Point> start_was = world_of(planner.start());
+    const int action = uniform_int(rng, 0, 2);
+    if (step > 0 && action == 0)
+      goal = centre(before, random_cell_around(rng, before, 20));  // a goal past the edge
+    else if (step > 0 && action == 1)
+      start = centre(before, random_cell_around(rng, before, 12));  // the robot left the map
+    const std::vector<Point> points{start, goal};
+    ASSERT_EQ(planner.grow_to_include(points), Status::ok);
+    const GridGeometry& now = planner.grid().geometry();
+    SCOPED_TRACE("step " + std::to_string(step) + ": " + describe(before) + " -> " + describe(now));
+    // The grown map is the old one where it was, unknown elsewhere.
+    ASSERT_EQ(std::optional<GridGeometry>(now), grown_geometry(before, points));
+    ASSERT_TRUE(planner.grid() == old_grid.grown(now));
+    const std::optional<Cell> s = now.to_cell(start);
+    const std::optional<Cell> t = now.to_cell(goal);
+    ASSERT_TRUE(s && t);
+    // The planner's goal and start kept their world positions.
+    for (const auto& [was, is] :
+         {std::pair{goal_was, planner.goal()}, std::pair{start_was, planner.start()}}) {
+      ASSERT_EQ(was.has_value(), is.has_value());
+      if (was) {
+        const Point a = now.to_world(*is);
+        EXPECT_NEAR(a.x, was->x, 1e-6 * now.resolution_m);
+        EXPECT_NEAR(a.y, was->y, 1e-6 * now.resolution_m);
+        EXPECT_NEAR(a.z, was->z, 1e-6 * now.resolution_m);
+      }
+    }
+    if (planner.goal() != t) {
+      ASSERT_EQ(planner.set_goal(*t), Status::ok);
+    }
+    ASSERT_EQ(planner.set_start(*s), Status::ok);
+    check_cost_layer(planner, params);
+    plan_and_check(planner, params, *s, *t, path);
+    if (path.size() > 1 && chance(rng, 0.5))
+      start = now.to_world(path[1]);
+    // Sometimes the world changes inside the map.
+    if (chance(rng, 0.3)) {
+      std::vector<CellUpdate> updates;
+      for (int i = uniform_int(rng, 1, 6); i > 0; --i)
+        updates.push_back(CellUpdate{random_cell(rng, now), random_state(rng, 0.3, 0.3)});
+      ASSERT_EQ(planner.update_cells(updates), Status::ok);
+    }
+  }
+  if (!had_failure && ::testing::Test::HasFailure())
+    ++failing_cases;
+}
+
 TEST(MapUpdate, RefusesMapsThatDoNotAlign) {
   GridGeometry g;
   g.size_x = 6;
@@ -315,6 +509,18 @@ TEST(MapUpdate, RefusesMapsThatDoNotAlign) {
   ASSERT_EQ(planner.update_map(OccupancyGrid(moved)), Status::ok);
   EXPECT_EQ(planner.goal(), std::optional<Cell>(Cell{7, 3, 0}));  // same world position
   EXPECT_EQ(planner.grid().geometry().origin_m, moved.origin_m);
+}
+
+TEST(UnboundedMap, GoalsAndRobotPastTheEdgeStayOptimal2d) {
+  int failing_cases = 0;
+  for (std::uint32_t k = 0; k < 80 && failing_cases < 3; ++k)
+    run_unbounded_case(60000u + k, false, 8, failing_cases);
+}
+
+TEST(UnboundedMap, GoalsAndRobotPastTheEdgeStayOptimal3d) {
+  int failing_cases = 0;
+  for (std::uint32_t k = 0; k < 30 && failing_cases < 3; ++k)
+    run_unbounded_case(61000u + k, true, 6, failing_cases);
 }
 
 }  // namespace

@@ -200,10 +200,10 @@ def test_cells_outside_the_map(planner: dsp.Planner) -> None:
         planner.plan("3,3", (5, 5))
 
 
-def test_world_points_outside_the_map(planner: dsp.Planner) -> None:
+def test_world_points_too_far_outside_the_map(planner: dsp.Planner) -> None:
     with pytest.raises(ValueError) as e:
-        planner.plan_world((1.5, 1.5), (60.0, 2.0))
-    cli = cli_error(["plan", "--map", str(ARENA), "--start-world", "1.5,1.5", "--goal-world", "60, 2"])
+        planner.plan_world((1.5, 1.5), (1e9, 2.0))
+    cli = cli_error(["plan", "--map", str(ARENA), "--start-world", "1.5,1.5", "--goal-world", "1e+09, 2"])
     assert one_line(e) == cli.replace("--goal-world", "goal_m")
     with pytest.raises(ValueError, match="not a finite number"):
         planner.plan_world((float("nan"), 1.0), (2.0, 2.0))

@@ -1,6 +1,8 @@
 """Costs from Python equal the C++ planner's: the published optima of the shipped Moving AI
 scenarios, and `dsp plan` on the same queries (Moving AI maps with risk, OctoMaps, ROS maps)."""
 
+import json
+import subprocess
 from pathlib import Path
 from typing import List, Tuple
 
@@ -8,7 +10,15 @@ import numpy as np
 import pytest
 
 import dsp
-from support import DATA, cli_plans, movingai_states, random_free_pairs, same_cost, scenario
+from support import (
+    DATA,
+    cli_plans,
+    movingai_states,
+    need_binary,
+    random_free_pairs,
+    same_cost,
+    scenario,
+)
 
 # (map, every k-th problem of its scenario file)
 MAPS_2D = [
@@ -120,3 +130,23 @@ def test_3d_numpy_grid_equals_the_file() -> None:
         assert ra.status == rb.status and ra.cost == rb.cost
         assert ra.cells.shape[1] == 3 and ra.points.shape[1] == 3
         np.testing.assert_array_equal(ra.cells, rb.cells)
+
+
+def test_world_points_past_the_edge_grow_the_map_as_the_cli_does() -> None:
+    # An unbounded map: a goal past the map's edge is unknown space, not an error, in the Python
+    # package as in `dsp plan --goal-world`; both plan on the same grown map.
+    path = DATA / "rosmap" / "depot.yaml"
+    planner = dsp.Planner(dsp.read_map(path))
+    assert planner.shape == (307, 604)
+    result = planner.plan_world((1.0, 1.0), (-5.0, -3.0))
+    assert planner.shape == (371, 716)  # grown by whole 16-cell blocks to hold the goal
+    cli = subprocess.run(
+        [need_binary(), "plan", "--map", str(path), "--start-world", "1,1", "--goal-world", "-5,-3",
+         "--output", "json"],
+        capture_output=True, text=True, check=True,
+    )
+    assert "lies outside the map: it is grown with unknown cells" in cli.stderr
+    line = json.loads(cli.stdout)
+    assert result.status == line["status"] == "ok"
+    assert result.cost == pytest.approx(line["cost"], rel=1e-12)
+    np.testing.assert_array_equal(result.cells, np.array(line["cells"]))

@@ -370,7 +370,7 @@ TEST(Replanner, BadInputIsRejectedAndChangesNothing) {
   const Replan before = r.replan();
   ASSERT_TRUE(before.result.ok());
 
-  const Outcome outside = r.on_goal({-50.0, 3.0, 0.0});
+  const Outcome outside = r.on_goal({-1e7, 3.0, 0.0});  // too far to grow the map to
   EXPECT_FALSE(outside.accepted);
   EXPECT_NE(outside.message.find("outside"), std::string::npos) << outside.message;
   Cell wall{};
@@ -392,6 +392,54 @@ TEST(Replanner, BadInputIsRejectedAndChangesNothing) {
   ASSERT_TRUE(after.result.ok());
   EXPECT_FALSE(after.changed);
   EXPECT_EQ(after.result.cells, before.result.cells);
+}
+
+TEST(Replanner, AGoalPastTheMapGrowsItAndLaterMapsKeepIt) {
+  DepotQuery q;
+  Replanner r{NodeParams{}};
+  const CostParams params = cost_params(NodeParams{});
+  ASSERT_TRUE(r.on_map(q.grid).accepted);
+  ASSERT_TRUE(r.on_start(centre(q.grid, q.start)).accepted);
+  const GridGeometry& g = q.grid.geometry();
+  // 4 m past the map's west edge and 3 m past its north edge.
+  const Point past{g.origin_m.x - 4.0, g.origin_m.y + g.size_y * g.resolution_m + 3.0, 0.0};
+  const Outcome o = r.on_goal(past);
+  ASSERT_TRUE(o.accepted) << o.message;
+  EXPECT_NE(o.message.find("grown with unknown cells"), std::string::npos) << o.message;
+  const OccupancyGrid grown = r.planner().grid();
+  ASSERT_TRUE(grown.geometry().to_cell(past).has_value());
+  EXPECT_EQ(grown.count(CellState::free), q.grid.count(CellState::free));
+  EXPECT_EQ(grown.count(CellState::occupied), q.grid.count(CellState::occupied));
+  const Replan first = r.replan();
+  const Cell start = *grown.geometry().to_cell(centre(q.grid, q.start));
+  const Cell goal = *grown.geometry().to_cell(past);
+  const PlanResult oracle = fresh_plan(grown, start, goal, params);
+  ASSERT_EQ(first.result.status, oracle.status) << first.status;
+  if (oracle.ok()) {
+    expect_same_cost(first.result.cost, oracle.cost);
+    EXPECT_EQ(first.result.cells.back(), goal);
+  }
+  // The next map is the original box again: it is grown to hold the goal, which stays.
+  const Outcome again = r.on_map(q.grid);
+  ASSERT_TRUE(again.accepted) << again.message;
+  EXPECT_EQ(r.planner().grid().geometry(), grown.geometry());
+  EXPECT_EQ(r.planner().goal(), std::optional<Cell>(goal));
+  const Replan second = r.replan();
+  ASSERT_EQ(second.result.status, oracle.status) << second.status;
+  if (oracle.ok()) {
+    expect_same_cost(second.result.cost, oracle.cost);
+  }
+  // path_between() grows the map for its points too.
+  const Point east{g.origin_m.x + g.size_x * g.resolution_m + 2.0, g.origin_m.y + 1.0, 0.0};
+  const PlanResult between = r.path_between(centre(q.grid, q.start), east);
+  const GridGeometry& now = r.planner().grid().geometry();
+  ASSERT_TRUE(now.to_cell(east).has_value());
+  const PlanResult oracle2 = fresh_plan(r.planner().grid(), *now.to_cell(centre(q.grid, q.start)),
+                                        *now.to_cell(east), params);
+  ASSERT_EQ(between.status, oracle2.status);
+  if (oracle2.ok()) {
+    expect_same_cost(between.cost, oracle2.cost);
+  }
 }
 
 TEST(Replanner, AnotherResolutionRebuildsAndSaysSo) {
@@ -445,7 +493,7 @@ TEST(Replanner, PathBetweenIsAFreshPlanAndKeepsTheNodesQuery) {
   DepotQuery q;
   Replanner r{NodeParams{}};
   ASSERT_TRUE(r.on_map(q.grid).accepted);
-  EXPECT_EQ(r.path_between(centre(q.grid, q.start), {-9.0, 0.0, 0.0}).status,
+  EXPECT_EQ(r.path_between(centre(q.grid, q.start), {-1e7, 0.0, 0.0}).status,  // too far
             Status::goal_out_of_map);
   // Before the node has a goal: the query must not become the node's goal.
   const Cell other = free_cell_near(q.grid, {300, 40, 0});

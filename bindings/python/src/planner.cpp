@@ -381,6 +381,46 @@ class PyPlanner {
         smoothing);
   }
 
+  /// Unbounded maps: world points outside the map grow it with unknown cells first
+  /// (Planner::grow_to_include), as `dsp plan --start-world/--goal-world` does. False, with the
+  /// CLI's message in `error`, when they lie too far for a grid (or growing ran out of memory).
+  bool grow_to_points(const std::vector<double>& s, const std::vector<double>& g,
+                      std::string& error) {
+    const GridGeometry& geo = planner_.grid().geometry();
+    std::vector<Point> outside;
+    std::string named;
+    for (const auto& [v, name] : {std::pair{&s, "start_m"}, std::pair{&g, "goal_m"}}) {
+      if (v->size() != (geo.is_2d() ? 2u : 3u))
+        continue;  // checked_world says why
+      const Point p{(*v)[0], (*v)[1], v->size() == 3 ? (*v)[2] : geo.to_world(Cell{}).z};
+      if (geo.to_cell(p))
+        continue;
+      std::ostringstream os;
+      os << (named.empty() ? "" : " and ") << name << " (" << (*v)[0] << ", " << (*v)[1];
+      if (v->size() == 3)
+        os << ", " << (*v)[2];
+      os << ")";
+      named += os.str();
+      outside.push_back(p);
+    }
+    if (outside.empty())
+      return true;
+    const bool both = outside.size() == 2;
+    if (!grown_geometry(geo, outside)) {
+      error = named + (both ? " lie" : " lies") + " too far outside the map: a grid holding the " +
+              "map and " + (both ? "them" : "it") +
+              " would be more than a grid can index (with a one-cell border, fewer than 2^40 "
+              "cells and at most 2^23 along each axis)";
+      return false;
+    }
+    const Status st = planner_.grow_to_include(outside);
+    if (st != Status::ok) {
+      error = named + ": growing the map failed: " + std::string(to_string(st));
+      return false;
+    }
+    return true;
+  }
+
   Result plan_world(const py::object& start_m, const py::object& goal_m, const py::object& max_time,
                     const py::object& smooth, double smooth_spacing) {
     const std::optional<SmoothOptions> smoothing = smooth_options(smooth, smooth_spacing);
@@ -389,6 +429,8 @@ class PyPlanner {
     const std::optional<double> limit = max_time_s(max_time);
     return run(
         [&](std::string& error) -> std::optional<PlanResult> {
+          if (!grow_to_points(s, g, error))
+            return std::nullopt;
           const GridGeometry& geo = planner_.grid().geometry();
           auto sc = checked_world(s, "start_m", geo);
           auto gc = checked_world(g, "goal_m", geo);
@@ -718,7 +760,9 @@ ValueError for a cell outside the map or of the wrong dimension, or a bad smooth
            py::arg("max_time") = py::none(), py::arg("smooth") = py::none(),
            py::arg("smooth_spacing") = 0.0,
            R"doc(plan() between the cells containing two world points (metres; (x, y) or (x, y, z)).
-ValueError for a point outside the map, naming the map's extent.
+A point outside the map grows the map with unknown cells (an unbounded map, as dsp plan
+--goal-world does; the grid's shape and origin change and the cells of the Result are the grown
+map's). ValueError for a point too far outside for a grid (2^23 cells along an axis).
 )doc")
       .def(
           "set_start", [](PyPlanner& p, const py::object& c) { p.set_endpoint(c, true); },

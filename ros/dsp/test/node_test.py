@@ -362,7 +362,8 @@ class Grid2D(Base):
         self.assertEqual(path_cells(grid, res.path)[-1], goal)
 
         # 4. Bad messages are survived and change nothing: a data size that does not match
-        # info, a goal outside the map, a goal in an obstacle, a start outside the map.
+        # info, a goal too far outside the map to grow it to (a goal past its edge grows it), a
+        # goal in an obstacle, a start too far outside.
         # Each one is sent after the node has logged the one before (the node keeps only the
         # newest goal of those waiting, by design).
         published = self.paths.count()
@@ -370,19 +371,19 @@ class Grid2D(Base):
         bad.data = bad.data[:-7]
         map_pub.publish(bad)
         self.wait_logged("data holds")
-        self.goal_pub.publish(Point(-100.0, 5.0, 0.0))
-        self.wait_logged("goal (-100.000, 5.000, 0.000) is outside the map")
+        self.goal_pub.publish(Point(-1e9, 5.0, 0.0))
+        self.wait_logged("goal (-1000000000.000, 5.000, 0.000) is outside the map")
         self.goal_pub.publish(grid.centre(block[40]))
         self.wait_logged("occupied cell")
-        self.start_pub.publish(Point(1e6, 0.0, 0.0))
-        self.wait_logged("start (1000000.000, 0.000, 0.000) is outside the map")
+        self.start_pub.publish(Point(1e9, 0.0, 0.0))
+        self.wait_logged("start (1000000000.000, 0.000, 0.000) is outside the map")
         time.sleep(1.0)  # two timer ticks
         self.assertTrue(self.node.alive())
         self.assertEqual(self.paths.count(), published, "a bad message changed the path")
         res2 = self.path_cost(grid.centre(start), grid.centre(goal))
         self.assertAlmostEqual(res2.cost, fresh["cost"], delta=1e-6 * fresh["cost"])
         with self.assertRaises(rospy.ServiceException):
-            self.path_cost(Point(-100.0, 0.0, 0.0), grid.centre(goal))
+            self.path_cost(Point(-1e9, 0.0, 0.0), grid.centre(goal))
 
 
 class Launch2D(Grid2D):

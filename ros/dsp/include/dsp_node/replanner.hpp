@@ -8,8 +8,11 @@
 //    another resolution (or one not a whole number of cells away) rebuilds, and says so.
 //  - A start goes to Planner::set_start (the search is kept); a goal to Planner::set_goal (the
 //    search is reset: the only reset). Before the first map both are kept and applied to it.
-//  - Bad input (a goal outside the map or in an obstacle, a start outside, a map the planner
-//    refuses) is rejected with a one-line reason and changes nothing.
+//  - A goal or start past the map's edge grows the map with unknown cells (Planner::
+//    grow_to_include: unbounded maps), and every later map is grown to hold them too, so that
+//    the robot can be sent into unmapped space; the log says so.
+//  - Bad input (a goal in an obstacle, a point too far to grow the map to or not finite, a map
+//    the planner refuses) is rejected with a one-line reason and changes nothing.
 //  - replan() plans and tells whether the path differs from the last one it returned
 //    (publish only then; an unavailable path counts as a change once, to an empty path).
 #pragma once
@@ -61,6 +64,9 @@ class Replanner {
  private:
   /// The cell of p on the current map (2D maps ignore p.z), or nullopt outside.
   [[nodiscard]] std::optional<Cell> cell_of(const Point& p) const;
+  /// Grows the planner's map with unknown cells to hold p (the node's `name`: "goal", "start"),
+  /// within max_memory_mb; the message says what happened.
+  Outcome grow_to(const Point& p, const std::string& name);
   Outcome apply_goal(const Point& p);
   Outcome apply_start(const Point& p);
   /// After a new map: re-applies a start or goal the planner lost (or never had).

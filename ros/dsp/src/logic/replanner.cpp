@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace dsp::node {
 
@@ -94,6 +95,20 @@ std::optional<Cell> Replanner::cell_of(const Point& p) const {
 }
 
 Outcome Replanner::on_map(OccupancyGrid grid) {
+  // Unbounded maps: a goal (or start) past the map's edge stays in the map as unknown space, so
+  // that a new map does not drop it and the next grow it back.
+  std::vector<Point> keep;
+  for (const std::optional<Point>& p : {goal_, start_}) {
+    if (p) {
+      keep.push_back(*p);
+    }
+  }
+  if (!keep.empty() && grid.geometry().valid()) {
+    const std::optional<GridGeometry> bigger = grown_geometry(grid.geometry(), keep);
+    if (bigger && !(*bigger == grid.geometry())) {
+      grid = grid.grown(*bigger);
+    }
+  }
   const GridGeometry geometry = grid.geometry();
   if (params_.max_memory_mb > 0.0) {
     const std::uint64_t need = Planner::memory_estimate(grid, cost_params(params_));
@@ -141,40 +156,78 @@ void Replanner::reapply(std::string& message) {
   }
 }
 
-Outcome Replanner::apply_goal(const Point& p) {
-  const std::optional<Cell> c = cell_of(p);
-  const GridGeometry& g = planner_.grid().geometry();
-  if (!c) {
-    return {false, "goal " + to_string(p) + " is outside the map (" + bounds_string(g) + ")"};
+Outcome Replanner::grow_to(const Point& p, const std::string& name) {
+  const GridGeometry before = planner_.grid().geometry();
+  const Point points[1] = {p};
+  const std::optional<GridGeometry> bigger = grown_geometry(before, points);
+  const std::string where =
+      name + " " + to_string(p) + " is outside the map (" + bounds_string(before) + ")";
+  if (!bigger) {
+    return {false, where +
+                       " and too far from it to grow the map to it (a grid holds fewer than "
+                       "2^40 cells, at most 2^23 along each axis)"};
   }
+  if (params_.max_memory_mb > 0.0) {
+    const std::uint64_t need = Planner::memory_estimate(*bigger) + planner_.grid().memory_bytes() +
+                               planner_.memory_bytes();
+    if (static_cast<double>(need) > params_.max_memory_mb * 1e6) {
+      return {false, where + ": growing the map to it would need about " + megabytes(need) +
+                         ", max_memory_mb is " + std::to_string(params_.max_memory_mb)};
+    }
+  }
+  const Status s = planner_.grow_to_include(points);
+  if (s != Status::ok) {
+    return {false, where + ": growing the map failed: " + std::string(dsp::to_string(s))};
+  }
+  return {true, name + " " + to_string(p) + " lies outside the map: grown with unknown cells to " +
+                    size_string(*bigger) + " cells (" + bounds_string(*bigger) + ")"};
+}
+
+Outcome Replanner::apply_goal(const Point& p) {
+  std::optional<Cell> c = cell_of(p);
+  std::string grown;
+  if (!c) {
+    Outcome o = grow_to(p, "goal");
+    if (!o.accepted) {
+      return o;
+    }
+    grown = std::move(o.message);
+    c = cell_of(p);
+  }
+  const GridGeometry& g = planner_.grid().geometry();
   if (planner_.grid().at(*c) == CellState::occupied) {
     return {false,
             "goal " + to_string(p) + " is in an occupied cell " + dsp::to_string(*c, !g.is_2d())};
   }
   if (planner_.goal() && *planner_.goal() == *c) {
-    return {};  // the same cell: keep the search
+    return {true, grown};  // the same cell: keep the search
   }
   const Status s = planner_.set_goal(*c);
   if (s != Status::ok) {
     return {false, "goal " + to_string(p) + " refused: " + std::string(dsp::to_string(s))};
   }
-  return {};
+  return {true, grown};
 }
 
 Outcome Replanner::apply_start(const Point& p) {
-  const std::optional<Cell> c = cell_of(p);
+  std::optional<Cell> c = cell_of(p);
+  std::string grown;
   if (!c) {
-    return {false, "start " + to_string(p) + " is outside the map (" +
-                       bounds_string(planner_.grid().geometry()) + ")"};
+    Outcome o = grow_to(p, "start");
+    if (!o.accepted) {
+      return o;
+    }
+    grown = std::move(o.message);
+    c = cell_of(p);
   }
   if (planner_.start() && *planner_.start() == *c) {
-    return {};
+    return {true, grown};
   }
   const Status s = planner_.set_start(*c);
   if (s != Status::ok) {
     return {false, "start " + to_string(p) + " refused: " + std::string(dsp::to_string(s))};
   }
-  return {};
+  return {true, grown};
 }
 
 Outcome Replanner::on_goal(const Point& p) {
@@ -257,6 +310,16 @@ PlanResult Replanner::path_between(const Point& start, const Point& stop) {
   if (!planner_.has_map()) {
     r.status = Status::no_map;
     return r;
+  }
+  // Points past the map's edge grow it (unknown space), as a goal does.
+  const Point both[2] = {start, stop};
+  const std::optional<GridGeometry> bigger = grown_geometry(planner_.grid().geometry(), both);
+  if (bigger && !(*bigger == planner_.grid().geometry())) {
+    const Status grown = planner_.grow_to_include(both);
+    if (grown != Status::ok) {
+      r.status = grown;  // out_of_memory: the planner holds no map now
+      return r;
+    }
   }
   const std::optional<Cell> a = cell_of(start);
   const std::optional<Cell> b = cell_of(stop);
