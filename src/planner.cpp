@@ -250,9 +250,9 @@ struct Planner::Impl {
     if (opened && !dstar.fresh()) {
       dstar.search().for_each_touched([&](detail::Vertex u) {
         const Cell c = layer.cell_of(u);
-        if (!contains(old_win, c) || (c.x > old_win.lo.x && c.x < old_win.hi.x &&
-                                      c.y > old_win.lo.y && c.y < old_win.hi.y &&
-                                      (pad_z == 0 || (c.z > old_win.lo.z && c.z < old_win.hi.z))))
+        if (!contains(old_win, c) ||
+            (c.x > old_win.lo.x && c.x < old_win.hi.x && c.y > old_win.lo.y && c.y < old_win.hi.y &&
+             (pad_z == 0 || (c.z > old_win.lo.z && c.z < old_win.hi.z))))
           return;  // not on the old window's boundary
         for (const detail::Move& m : layer.moves()) {
           const detail::Vertex w = detail::CostLayer::neighbour(u, m);
