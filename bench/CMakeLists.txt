@@ -108,3 +108,9 @@ add_executable(dsp_map_message map_message_bench.cpp)
 target_include_directories(dsp_map_message SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(dsp_map_message PRIVATE dsp::core dsp::io ${OCTOMAP_LIBRARIES})
 target_compile_options(dsp_map_message PRIVATE ${DSP_WARNINGS})
+
+# Unbounded maps: Planner::grow_to_include into unknown space after a plan, timed, the replan's
+# cost checked against a fresh planner on the grown grid.
+add_executable(dsp_grow_bench grow_bench.cpp)
+target_link_libraries(dsp_grow_bench PRIVATE dsp::core dsp::io)
+target_compile_options(dsp_grow_bench PRIVATE ${DSP_WARNINGS})
