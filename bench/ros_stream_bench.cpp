@@ -10,13 +10,13 @@
 // --resolution when PREFIX.bt is missing) as the robot explores it. Message s of K keeps the
 // known voxels of the mine whose centre lies within R_s = R * s / K (xy distance) of the robot's
 // start (query 0 of PREFIX.json), R reaching every voxel: each message holds the last one's
-// voxels and more, the last is the whole mine. The node refuses a goal outside the map's bounds,
-// so the goal (query 0's, the lower level's far corner, a known free cell of the mine) is in
-// every message as that known free voxel (a surveyed waypoint): the bounding box spans start to
-// goal from the first message and grows from there to the mine's box. Unknown elsewhere.
-// The messages (OctoMap binary node streams, liboctomap's writeBinaryData) and the last one as a
-// .bt are written to --dir in a forked child, untimed, before the stream, so liboctomap's trees
-// are not in this process's peak RSS.
+// voxels and more, the last is the whole mine. The node used to refuse a goal outside the map's
+// bounds (it now grows its map to hold one), so the goal (query 0's, the lower level's far corner,
+// a known free cell of the mine) is in every message as that known free voxel (a surveyed
+// waypoint): the bounding box spans start to goal from the first message and grows from there to
+// the mine's box. Unknown elsewhere. The messages (OctoMap binary node streams, liboctomap's
+// writeBinaryData) and the last one as a .bt are written to --dir in a forked child, untimed,
+// before the stream, so liboctomap's trees are not in this process's peak RSS.
 //
 // Per message, one per simulated second: decode (dsp::node::grid_from_octomap, the node's
 // conversion) + Replanner::on_map + replan(), timed together; "follows" when below 1 s. The start
