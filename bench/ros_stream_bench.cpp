@@ -4,7 +4,7 @@
 //
 //   dsp_ros_stream_bench [--mine build/mines/stream_0.2] [--resolution 0.2] [--messages 10]
 //                        [--gen build/bench/dsp_mine_gen] [--dsp build/dsp] [--dir /tmp]
-//                        [--check 1]
+//                        [--check 1] [--crossing-bound 0]
 //
 // The stream: the mine of bench/mine_gen.cpp (PREFIX.bt and PREFIX.json; generated with --gen at
 // --resolution when PREFIX.bt is missing) as the robot explores it. Message s of K keeps the
@@ -225,6 +225,7 @@ int main(int argc, char** argv) {
   double resolution = 0.2;
   int messages = 10;
   int check = 1;
+  bool crossing = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--mine")
@@ -241,6 +242,8 @@ int main(int argc, char** argv) {
       dir = argv[i + 1];
     else if (a == "--check")
       check = std::atoi(argv[i + 1]);
+    else if (a == "--crossing-bound")
+      crossing = std::atoi(argv[i + 1]) != 0;
     else
       fail("unknown option " + a);
   }
@@ -276,7 +279,9 @@ int main(int argc, char** argv) {
   std::printf("before the stream: VmHWM %.1f MB, VmRSS %.1f MB\n", proc_status_mb("VmHWM"),
               proc_status_mb("VmRSS"));
 
-  dsp::node::Replanner node{dsp::node::NodeParams{}};
+  dsp::node::NodeParams node_params;
+  node_params.crossing_bound = crossing;  // the node's crossing_bound parameter
+  dsp::node::Replanner node{node_params};
   if (!node.on_start({start_m[0], start_m[1], start_m[2]}).accepted ||
       !node.on_goal({goal_m[0], goal_m[1], goal_m[2]}).accepted)
     fail("start or goal refused before the first map");

@@ -442,6 +442,24 @@ TEST(Replanner, AGoalPastTheMapGrowsItAndLaterMapsKeepIt) {
   }
 }
 
+TEST(Replanner, TheCrossingBoundParameterReachesThePlannerAndKeepsCosts) {
+  DepotQuery q;
+  NodeParams with;
+  with.crossing_bound = true;
+  Replanner a{with};
+  Replanner b{NodeParams{}};
+  for (Replanner* r : {&a, &b}) {
+    ASSERT_TRUE(r->on_map(q.grid).accepted);
+    ASSERT_TRUE(r->on_start(centre(q.grid, q.start)).accepted);
+    ASSERT_TRUE(r->on_goal(centre(q.grid, q.goal)).accepted);
+  }
+  EXPECT_TRUE(a.planner().crossing_bound());
+  EXPECT_FALSE(b.planner().crossing_bound());
+  const Replan pa = a.replan(), pb = b.replan();
+  ASSERT_TRUE(pa.result.ok() && pb.result.ok());
+  expect_same_cost(pa.result.cost, pb.result.cost);
+}
+
 TEST(Replanner, AnotherResolutionRebuildsAndSaysSo) {
   DepotQuery q;
   Replanner r{NodeParams{}};

@@ -40,6 +40,7 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   pnh.param("max_memory_mb", p.max_memory_mb, p.max_memory_mb);
   pnh.param("marker_period", p.marker_period_s, p.marker_period_s);
   pnh.param("smooth", p.smooth, p.smooth);
+  pnh.param("crossing_bound", p.crossing_bound, p.crossing_bound);
   return p;
 }
 

@@ -34,6 +34,10 @@ struct NodeParams {
   /// "none" (not published). Both never touch an obstacle nor cost more than the grid path
   /// (dsp/smooth.hpp).
   std::string smooth = "curve";
+  /// The heuristic's crossing bound (Planner::set_crossing_bound): counts the unknown cells a path
+  /// to a goal behind unknown space must cross. Off by default, as in the library: it costs a
+  /// byte per cell and a breadth-first search from the goal (README, "Goals behind unknown space").
+  bool crossing_bound = false;
 
   /// nullopt, or a one-line reason naming the parameter ("risk must be in [0, 64], got -1").
   [[nodiscard]] std::optional<std::string> validate() const;

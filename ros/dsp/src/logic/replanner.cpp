@@ -77,6 +77,7 @@ void append(std::string& out, const std::string& line) {
 }  // namespace
 
 Replanner::Replanner(const NodeParams& params) : params_(params) {
+  planner_.set_crossing_bound(params_.crossing_bound);
   if (params_.max_memory_mb > 0.0) {
     planner_.set_search_memory_limit(static_cast<std::size_t>(params_.max_memory_mb * 1e6));
   }
