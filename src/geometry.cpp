@@ -43,6 +43,25 @@ std::optional<Cell> GridGeometry::to_cell(const Point& p) const {
               static_cast<std::int32_t>(fz)};
 }
 
+std::optional<Cell> cell_offset(const GridGeometry& from, const GridGeometry& to) {
+  if (from.is_2d() != to.is_2d())
+    return std::nullopt;
+  const double res = from.resolution_m;
+  if (std::abs(to.resolution_m - res) > 1e-9 * res)
+    return std::nullopt;
+  std::int32_t d[3] = {0, 0, 0};
+  const double delta[3] = {to.origin_m.x - from.origin_m.x, to.origin_m.y - from.origin_m.y,
+                           to.origin_m.z - from.origin_m.z};
+  for (int axis = 0; axis < (from.is_2d() ? 2 : 3); ++axis) {
+    const double t = delta[axis] / res;
+    const double r = std::round(t);
+    if (!(std::abs(t - r) <= 1e-6) || std::abs(r) > 1e9)
+      return std::nullopt;
+    d[axis] = static_cast<std::int32_t>(r);
+  }
+  return Cell{d[0], d[1], d[2]};
+}
+
 std::string to_string(const Cell& c, bool with_z) {
   std::string s = "(";
   s.append(std::to_string(c.x)).append(",").append(std::to_string(c.y));

@@ -115,27 +115,16 @@ std::size_t OccupancyGrid::count(CellState s) const {
 OccupancyGrid OccupancyGrid::grown(const GridGeometry& bigger) const {
   check_geometry(bigger);
   const GridGeometry& g = geometry_;
-  const double res = g.resolution_m;
-  const bool same_kind =
-      g.is_2d() == bigger.is_2d() && std::abs(bigger.resolution_m - res) <= 1e-9 * res;
-  // The shift, in cells, of this grid's cell (0, 0, 0) in the bigger one.
-  std::int64_t shift[3] = {0, 0, 0};
-  const double delta[3] = {g.origin_m.x - bigger.origin_m.x, g.origin_m.y - bigger.origin_m.y,
-                           g.origin_m.z - bigger.origin_m.z};
+  // `bigger`'s cell of this grid's cell (0, 0, 0): whole blocks on, the grid inside.
+  const std::optional<Cell> at = cell_offset(bigger, g);
   const std::int32_t width[3] = {1 << cells_.bits_x(), 1 << cells_.bits_y(), 1 << cells_.bits_z()};
-  const std::int64_t size[3] = {g.size_x, g.size_y, g.size_z};
-  const std::int64_t big[3] = {bigger.size_x, bigger.size_y, bigger.size_z};
-  bool fits = same_kind;
-  for (int a = 0; a < 3 && fits; ++a) {
-    if (a == 2 && g.is_2d())
-      break;  // a 2D grid's z origin is free
-    const double t = delta[a] / res;
-    const double r = std::round(t);
-    fits = std::abs(t - r) <= 1e-6 && r >= 0.0 && r <= 1e9;
-    if (fits) {
-      shift[a] = static_cast<std::int64_t>(r);
-      fits = shift[a] % width[a] == 0 && shift[a] + size[a] <= big[a];
-    }
+  bool fits = at.has_value();
+  if (fits) {
+    const std::int64_t shift[3] = {at->x, at->y, at->z};
+    const std::int64_t size[3] = {g.size_x, g.size_y, g.size_z};
+    const std::int64_t big[3] = {bigger.size_x, bigger.size_y, bigger.size_z};
+    for (int a = 0; a < 3; ++a)
+      fits = fits && shift[a] >= 0 && shift[a] % width[a] == 0 && shift[a] + size[a] <= big[a];
   }
   if (!fits) {
     throw std::invalid_argument(
@@ -144,10 +133,8 @@ OccupancyGrid OccupancyGrid::grown(const GridGeometry& bigger) const {
   }
   OccupancyGrid out;
   out.geometry_ = bigger;
-  out.cells_ = cells_.embedded(bigger.size_x, bigger.size_y, bigger.size_z,
-                               static_cast<std::int32_t>(shift[0] / width[0]),
-                               static_cast<std::int32_t>(shift[1] / width[1]),
-                               static_cast<std::int32_t>(shift[2] / width[2]), CellState::unknown);
+  out.cells_ = cells_.embedded(bigger.size_x, bigger.size_y, bigger.size_z, at->x / width[0],
+                               at->y / width[1], at->z / width[2], CellState::unknown);
   return out;
 }
 
@@ -177,8 +164,6 @@ std::optional<GridGeometry> grown_geometry(const GridGeometry& g, std::span<cons
     // Down to a whole block below the old origin (floor division of a negative index).
     const std::int64_t first = lo[a] >= 0 ? 0 : -((-lo[a] + width - 1) / width) * width;
     size[a] = hi[a] - first + 1;
-    if (size[a] + 2 > GridGeometry::kMaxPaddedSide)
-      return std::nullopt;
     *out_origin[a] = origin[a] + static_cast<double>(first) * g.resolution_m;
   }
   if (!GridGeometry::padded_box_fits(size[0] + 2, size[1] + 2, g.is_2d() ? 3 : size[2] + 2))

@@ -92,28 +92,6 @@ struct Planner::Impl {
     dstar.set_start(v, x, y, z);
   }
 
-  /// The shift, in whole cells, from `from`'s cells to `to`'s (to's cell c is from's cell
-  /// c + shift), or nullopt when the resolutions, the dimensionality or the cell alignment
-  /// differ (origins must be whole cells apart, within 1e-6 of a cell).
-  static std::optional<Cell> alignment(const GridGeometry& from, const GridGeometry& to) {
-    if (from.is_2d() != to.is_2d())
-      return std::nullopt;
-    const double res = from.resolution_m;
-    if (std::abs(to.resolution_m - res) > 1e-9 * res)
-      return std::nullopt;
-    std::int32_t d[3] = {0, 0, 0};
-    const double delta[3] = {to.origin_m.x - from.origin_m.x, to.origin_m.y - from.origin_m.y,
-                             to.origin_m.z - from.origin_m.z};
-    for (int axis = 0; axis < (from.is_2d() ? 2 : 3); ++axis) {
-      const double t = delta[axis] / res;
-      const double r = std::round(t);
-      if (!(std::abs(t - r) <= 1e-6) || std::abs(r) > 1e9)
-        return std::nullopt;
-      d[axis] = static_cast<std::int32_t>(r);
-    }
-    return Cell{d[0], d[1], d[2]};
-  }
-
   /// update_map(): `shift` is the old cell index of the new cell (0, 0, 0). Same bounds are the
   /// special case with nothing added or dropped.
   void resize(OccupancyGrid new_grid, const Cell& shift) {
@@ -213,8 +191,9 @@ struct Planner::Impl {
     const std::int32_t r = layer.params().risk_radius_cells;
     // The new cells' boxes are recomputed each on its own (below): merged with the rest into one
     // bounding box they would recompute the whole old map with them.
+    const std::vector<detail::CellBox> added = difference(new_win, old_win);
     std::vector<detail::Region> growth;
-    for (const detail::CellBox& b : difference(new_win, old_win))
+    for (const detail::CellBox& b : added)
       growth.push_back(detail::Region{b, r});
     std::vector<detail::Vertex> seeds;
     for (const detail::CellBox& b : sides_that_shrank(new_win, old_win)) {
@@ -235,7 +214,6 @@ struct Planner::Impl {
     const std::int32_t pad_z = layer.pad_z();
     const detail::CellBox seam{Cell{old_win.lo.x - 1, old_win.lo.y - 1, old_win.lo.z - pad_z},
                                Cell{old_win.hi.x + 1, old_win.hi.y + 1, old_win.hi.z + pad_z}};
-    const std::vector<detail::CellBox> added = difference(new_win, old_win);
     bool opened = false;
     for (const detail::CellBox& b : added) {
       if (const std::optional<detail::CellBox> edge = intersect(b, seam)) {
@@ -524,7 +502,7 @@ Status Planner::update_map(OccupancyGrid grid) {
   const GridGeometry& ng = grid.geometry();
   if (!ng.valid() || grid.size() != ng.cell_count() || !all_states_valid(grid))
     return Status::invalid_parameters;
-  const std::optional<Cell> shift = Impl::alignment(s.grid.geometry(), ng);
+  const std::optional<Cell> shift = cell_offset(s.grid.geometry(), ng);
   if (!shift)
     return Status::map_mismatch;
   return guarded([&] { s.resize(std::move(grid), *shift); });
@@ -541,7 +519,7 @@ Status Planner::grow_to_include(std::span<const Point> points) {
     return Status::ok;
   return guarded([&] {
     OccupancyGrid grown = s.grid.grown(*bigger);
-    const std::optional<Cell> shift = Impl::alignment(s.grid.geometry(), *bigger);
+    const std::optional<Cell> shift = cell_offset(s.grid.geometry(), *bigger);
     s.resize(std::move(grown), *shift);
   });
 }

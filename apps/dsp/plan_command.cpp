@@ -227,12 +227,7 @@ int run_plan(const PlanOptions& o) {
       throw UsageError{read.error()};
     batches = std::move(read.value());
     // A map grown below its origin holds the read map's cells further on.
-    const auto cells = [&](double to, double from) {
-      return static_cast<std::int32_t>(std::lround((from - to) / geo.resolution_m));
-    };
-    const Cell shift{cells(geo.origin_m.x, loaded.origin_m.x),
-                     cells(geo.origin_m.y, loaded.origin_m.y),
-                     three_d ? cells(geo.origin_m.z, loaded.origin_m.z) : 0};
+    const Cell shift = *cell_offset(geo, loaded);
     for (dsp::io::UpdateBatch& batch : batches) {
       for (CellUpdate& u : batch)
         u.cell = Cell{u.cell.x + shift.x, u.cell.y + shift.y, u.cell.z + shift.z};

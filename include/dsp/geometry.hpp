@@ -80,6 +80,12 @@ struct GridGeometry {
   friend bool operator==(const GridGeometry&, const GridGeometry&) = default;
 };
 
+/// The shift, in whole cells, from `from`'s cells to `to`'s (to's cell c is from's cell
+/// c + shift; z is 0 for 2D grids, whose z origin is free), or nullopt when the resolutions (within
+/// 1e-9), the dimensionality or the cell alignment differ (origins must be whole cells apart,
+/// within 1e-6 of a cell, and at most 1e9 cells). Planner::update_map's map_mismatch rule.
+[[nodiscard]] std::optional<Cell> cell_offset(const GridGeometry& from, const GridGeometry& to);
+
 /// "(x,y)", or "(x,y,z)" when `with_z`: how cells are written in messages.
 [[nodiscard]] std::string to_string(const Cell& c, bool with_z);
 /// "sx x sy" for a 2D geometry, "sx x sy x sz" for a 3D one.

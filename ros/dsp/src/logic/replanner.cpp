@@ -40,30 +40,6 @@ std::string megabytes(std::uint64_t bytes) {
   return buf;
 }
 
-/// Whether Planner::update_map accepts a map of geometry `to` after one of `from`: the same rule
-/// as its map_mismatch (same dimensionality and resolution within 1e-9, origins whole cells
-/// apart within 1e-6 of a cell). Checked here first so that the new grid can be moved into
-/// update_map (a copy would cost a grid's bytes, 33 MB on freiburg1_360) and still go to set_map
-/// when it does not fit.
-bool aligned(const GridGeometry& from, const GridGeometry& to) {
-  if (from.is_2d() != to.is_2d()) {
-    return false;
-  }
-  const double res = from.resolution_m;
-  if (std::abs(to.resolution_m - res) > 1e-9 * res) {
-    return false;
-  }
-  const double delta[3] = {to.origin_m.x - from.origin_m.x, to.origin_m.y - from.origin_m.y,
-                           to.origin_m.z - from.origin_m.z};
-  for (int axis = 0; axis < (from.is_2d() ? 2 : 3); ++axis) {
-    const double t = delta[axis] / res;
-    if (!(std::abs(t - std::round(t)) <= 1e-6) || std::abs(std::round(t)) > 1e9) {
-      return false;
-    }
-  }
-  return true;
-}
-
 void append(std::string& out, const std::string& line) {
   if (line.empty()) {
     return;
@@ -122,7 +98,10 @@ Outcome Replanner::on_map(OccupancyGrid grid) {
   std::string message;
   if (planner_.has_map()) {
     const double old_resolution = planner_.grid().geometry().resolution_m;
-    if (aligned(planner_.grid().geometry(), geometry))
+    // Checked here first (Planner::update_map's map_mismatch rule) so that the new grid can be
+    // moved into update_map (a copy would cost a grid's bytes, 33 MB on freiburg1_360) and still
+    // go to set_map when it does not fit.
+    if (cell_offset(planner_.grid().geometry(), geometry))
       return applied(planner_.update_map(std::move(grid)), geometry, message);
     message = "map resolution " + std::to_string(geometry.resolution_m) + " m differs from " +
               std::to_string(old_resolution) +
@@ -312,15 +291,12 @@ PlanResult Replanner::path_between(const Point& start, const Point& stop) {
     r.status = Status::no_map;
     return r;
   }
-  // Points past the map's edge grow it (unknown space), as a goal does.
+  // Points past the map's edge grow it (unknown space), as a goal does; points too far for a
+  // grid (invalid_parameters) leave it as it is and are reported as outside below.
   const Point both[2] = {start, stop};
-  const std::optional<GridGeometry> bigger = grown_geometry(planner_.grid().geometry(), both);
-  if (bigger && !(*bigger == planner_.grid().geometry())) {
-    const Status grown = planner_.grow_to_include(both);
-    if (grown != Status::ok) {
-      r.status = grown;  // out_of_memory: the planner holds no map now
-      return r;
-    }
+  if (const Status grown = planner_.grow_to_include(both); grown == Status::out_of_memory) {
+    r.status = grown;  // the planner holds no map now
+    return r;
   }
   const std::optional<Cell> a = cell_of(start);
   const std::optional<Cell> b = cell_of(stop);
