@@ -133,7 +133,10 @@ int main(int argc, char** argv) {
         p.x, p.y, p.z, std::string(dsp::to_string(st)).c_str(), grow_s, geo.size_x, geo.size_y,
         geo.size_z, static_cast<double>(geo.cell_count()),
         static_cast<double>(planner.memory_bytes()) / 1e6);
-    if (st != dsp::Status::ok || !cells(s, g)) {
+    // The planner keeps its start and goal cells' world positions; a point on a cell's border
+    // may fall in the neighbouring cell of the moved origin, so the fresh planner is given the
+    // planner's own cells, not the points' cells again.
+    if (st != dsp::Status::ok || !planner.start() || !planner.goal()) {
       std::printf("\n");
       ++failures;
       continue;
@@ -145,7 +148,8 @@ int main(int argc, char** argv) {
     if (check) {
       dsp::Planner fresh;
       const bool set = fresh.set_map(planner.grid(), planner.params()) == dsp::Status::ok;
-      const dsp::PlanResult f = set ? fresh.plan(s, g) : dsp::PlanResult{};
+      const dsp::PlanResult f =
+          set ? fresh.plan(*planner.start(), *planner.goal()) : dsp::PlanResult{};
       const bool same = set && f.status == r.status &&
                         (!r.ok() || std::abs(f.cost - r.cost) <= 1e-9 * std::max(1.0, f.cost));
       std::printf("; fresh planner %s, cost %.6f: %s",
