@@ -18,6 +18,12 @@ option(DSP_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instrum
 option(DSP_BUILD_ROS "Build the ROS 1 node of ros/ (its catkin packages when ROS 1 is found)"
   ${DSP_IS_TOP_LEVEL})
 
+# The storage blocks' sides (include/dsp/block_array.hpp): 8^3 cells in 3D, 16^2 in 2D. Other
+# values build the same planner with other blocks, for measuring the choice (BENCHMARKS.md,
+# "Block size"); every target that includes dsp's headers gets the same values (PUBLIC below).
+set(DSP_BLOCK_BITS_3D 3 CACHE STRING "log2 of a 3D storage block's side, 1 to 5 (3: 8^3 cells)")
+set(DSP_BLOCK_BITS_2D 4 CACHE STRING "log2 of a 2D storage block's side, 1 to 7 (4: 16^2 cells)")
+
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -58,6 +64,8 @@ target_include_directories(dsp_core PUBLIC
 # The planner's parts (src/detail/*.hpp) include each other as "detail/...".
 target_include_directories(dsp_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_options(dsp_core PRIVATE ${DSP_WARNINGS})
+target_compile_definitions(dsp_core PUBLIC DSP_BLOCK_BITS_3D=${DSP_BLOCK_BITS_3D}
+  DSP_BLOCK_BITS_2D=${DSP_BLOCK_BITS_2D})
 set_target_properties(dsp_core PROPERTIES EXPORT_NAME core OUTPUT_NAME dsp_core
   POSITION_INDEPENDENT_CODE ON)
 

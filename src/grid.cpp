@@ -142,7 +142,7 @@ std::optional<GridGeometry> grown_geometry(const GridGeometry& g, std::span<cons
   if (!g.valid())
     return std::nullopt;
   const int axes = g.is_2d() ? 2 : 3;
-  const std::int64_t width = g.is_2d() ? 16 : 8;
+  const std::int64_t width = block_side(g.is_2d());
   std::int64_t lo[3] = {0, 0, 0};
   std::int64_t hi[3] = {std::int64_t{g.size_x} - 1, std::int64_t{g.size_y} - 1,
                         std::int64_t{g.size_z} - 1};

@@ -26,7 +26,28 @@
 #include <cstring>
 #include <vector>
 
+// The block sides, as powers of two: 8 x 8 x 8 in 3D, 16 x 16 in 2D. Configurable at build time
+// (CMake DSP_BLOCK_BITS_3D / DSP_BLOCK_BITS_2D, for measuring other sizes: BENCHMARKS.md,
+// "Block size"); everything that depends on the block shape reads these.
+#ifndef DSP_BLOCK_BITS_3D
+#define DSP_BLOCK_BITS_3D 3
+#endif
+#ifndef DSP_BLOCK_BITS_2D
+#define DSP_BLOCK_BITS_2D 4
+#endif
+
 namespace dsp {
+
+/// log2 of a block's side in a 3D box (blocks of side^3 cells).
+inline constexpr int kBlockBits3d = DSP_BLOCK_BITS_3D;
+/// log2 of a block's side in a 2D box (blocks of side^2 cells, one cell high).
+inline constexpr int kBlockBits2d = DSP_BLOCK_BITS_2D;
+static_assert(kBlockBits3d >= 1 && kBlockBits3d <= 5 && kBlockBits2d >= 1 && kBlockBits2d <= 7,
+              "block sides from 2 to 32 cells (3D) or 128 (2D)");
+/// A block's side in cells along x and y (and z in 3D).
+[[nodiscard]] constexpr std::int32_t block_side(bool is_2d) {
+  return std::int32_t{1} << (is_2d ? kBlockBits2d : kBlockBits3d);
+}
 
 namespace detail {
 /// Asks the system to back [p, p + bytes) with transparent huge pages where it grants them on
@@ -106,7 +127,7 @@ class BlockArray {
   /// it: what a box costs before any of its blocks has storage of its own.
   [[nodiscard]] static std::uint64_t table_bytes(std::int64_t sx, std::int64_t sy,
                                                  std::int64_t sz) {
-    const int b = sz == 1 ? 4 : 3, bz = sz == 1 ? 0 : 3;
+    const int b = sz == 1 ? kBlockBits2d : kBlockBits3d, bz = sz == 1 ? 0 : kBlockBits3d;
     const auto blocks = [](std::int64_t n, int bits) {
       return static_cast<std::uint64_t>((n + (std::int64_t{1} << bits) - 1) >> bits);
     };
@@ -305,9 +326,9 @@ class BlockArray {
 
  private:
   void shape(std::int32_t sx, std::int32_t sy, std::int32_t sz) {
-    bx_ = sz == 1 ? 4 : 3;
+    bx_ = sz == 1 ? kBlockBits2d : kBlockBits3d;
     by_ = bx_;
-    bz_ = sz == 1 ? 0 : 3;
+    bz_ = sz == 1 ? 0 : kBlockBits3d;
     sx_ = sx;
     sy_ = sy;
     sz_ = sz;

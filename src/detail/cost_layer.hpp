@@ -91,12 +91,12 @@ struct Stencil {
 };
 
 /// The blocks of the code store (code_blocks.hpp) at compile time: 16 x 16 cells in 2D, 8 x 8 x 8
-/// in 3D, as CodeBlocks::reset chooses them.
+/// in 3D (kBlockBits2d, kBlockBits3d), as BlockArray chooses them.
 template <int D>
 struct BlockShape {
-  static constexpr int kBitsX = D == 2 ? 4 : 3;
+  static constexpr int kBitsX = D == 2 ? kBlockBits2d : kBlockBits3d;
   static constexpr int kBitsY = kBitsX;
-  static constexpr int kBitsZ = D == 2 ? 0 : 3;
+  static constexpr int kBitsZ = D == 2 ? 0 : kBlockBits3d;
   static constexpr std::int32_t kX = 1 << kBitsX, kY = 1 << kBitsY, kZ = 1 << kBitsZ;
   static constexpr std::int32_t kMaskX = kX - 1, kMaskY = kY - 1, kMaskZ = kZ - 1;
   /// The offset in a block from a cell to its neighbour (dx, dy, dz) in the same block.

@@ -36,9 +36,11 @@ const Box kBoxes[] = {{1, 1, 1},   {17, 5, 1},  {16, 16, 1}, {33, 1, 1}, {1, 40,
                       {50, 37, 1}, {70, 20, 1}, {9, 9, 9},   {8, 8, 8},  {23, 17, 11},
                       {23, 9, 17}, {5, 26, 9},  {5, 4, 2},   {1, 1, 19}, {17, 9, 3}};
 
-/// The block sizes the header documents: 16 x 16 x 1 in 2D, 8 x 8 x 8 in 3D.
+/// The block sizes the header documents: 16 x 16 x 1 in 2D, 8 x 8 x 8 in 3D (the defaults of
+/// kBlockBits2d and kBlockBits3d, which a build may set to others).
 Box block_size(const Box& b) {
-  return b.sz == 1 ? Box{16, 16, 1} : Box{8, 8, 8};
+  const std::int32_t side = dsp::block_side(b.sz == 1);
+  return b.sz == 1 ? Box{side, side, 1} : Box{side, side, side};
 }
 
 std::int32_t ceil_div(std::int32_t a, std::int32_t b) {

@@ -310,7 +310,7 @@ void check_growth(const OccupancyGrid& grid, const std::vector<Cell>& cells_outs
     points.push_back(centre(g, c));
   const std::optional<GridGeometry> big = grown_geometry(g, points);
   ASSERT_TRUE(big.has_value());
-  const std::int32_t width = g.size_z == 1 ? 16 : 8;
+  const std::int32_t width = dsp::block_side(g.size_z == 1);
   const int axes = g.size_z == 1 ? 2 : 3;
   std::int32_t lo[3] = {0, 0, 0};
   std::int32_t hi[3] = {g.size_x - 1, g.size_y - 1, g.size_z - 1};
