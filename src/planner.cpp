@@ -560,9 +560,10 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // runs alone until it has done alone_factor times the work W of the last fresh search of this
   // planner (most repairs end there and pay nothing), then the fresh backward search and the
   // forward search join. Racers take turns of `turn` expansions, the one that has done the
-  // least work so far (DStarLite::work(); the forward search's divided by forward_weight) going
-  // next, so a plan costs at most its alone part plus a few times the work of the cheapest: when
-  // the forward search wins, (1 + racers / weight) times its own work. The safety net (a repair
+  // least work so far (DStarLite::work(); the forward search's divided by forward_weight, or
+  // the backward searches' when the goal lies in unknown space: choose_shares) going next, so a
+  // plan costs at most its alone part plus a few times the work of the cheapest: when the
+  // favoured search wins, (1 + racers / weight) times its own work. The safety net (a repair
   // past twice the vertex slots it holds, which D* Lite never needs) abandons the repair. The turn,
   // the first plan's alone part and the repair's alone factor are RaceOptions (planner.hpp), their
   // defaults measured (BENCHMARKS.md). The factor: 1x and 2x doubled the median replan near the
@@ -632,6 +633,23 @@ PlanResult Planner::plan(const StopCondition& stop) {
     s.dstar.search().set_memory_limit(used + part);
     return part;
   };
+  // The racers' shares once the forward search has begun: a backward search's work counts
+  // times `backward_share`, the forward search's times `forward_share`, and the one with the
+  // least goes next. Each search pays first the costs near its own root: the backward search
+  // those near the goal, the forward one those near the start (forward_bound.hpp). The forward
+  // search gets forward_weight times the work, unless the goal lies in unknown space (C(goal) >=
+  // C_u) and the start does not: a goal past the frontier, where the forward search would first
+  // expand every known cell cheaper than the crossing while the backward search crosses first;
+  // then the backward searches get it. (Comparing the two start regions' escape costs instead
+  // moved as many shipped-map plans the wrong way as the right one: BENCHMARKS.md.)
+  std::uint64_t backward_share = forward_weight, forward_share = 1;
+  const auto choose_shares = [&] {
+    const double unknown = s.layer.params().unknown_cost;
+    const bool goal_behind = s.layer.cost_at(s.dstar.goal_v()) >= unknown &&
+                             s.layer.cost_at(s.dstar.start_v()) < unknown;
+    backward_share = goal_behind ? 1 : forward_weight;
+    forward_share = goal_behind ? forward_weight : 1;
+  };
   // A first plan: the backward search, raced by the forward search after first_alone expansions.
   std::uint64_t forward_work = 0;  // the forward search's work in a first plan
   const auto first_plan = [&]() -> Status {
@@ -647,11 +665,12 @@ PlanResult Planner::plan(const StopCondition& stop) {
     bool forward_alive = true;
     try {
       begin_fresh(s.forward, true, extra_limit(1));
+      choose_shares();
     } catch (const std::bad_alloc&) {
       forward_alive = false;
     }
     while (true) {
-      if (!forward_alive || s.dstar.work() * forward_weight <= s.forward.work()) {
+      if (!forward_alive || s.dstar.work() * backward_share <= s.forward.work() * forward_share) {
         e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, false,
                                           forward_alive ? turn : 0);
         if (e != RunEnd::budget)
@@ -704,8 +723,10 @@ PlanResult Planner::plan(const StopCondition& stop) {
       spare_alive = false;
     }
     try {
-      if (forward_alive)
+      if (forward_alive) {
         begin_fresh(s.forward, true, limit);
+        choose_shares();
+      }
     } catch (const std::bad_alloc&) {
       forward_alive = false;
     }
@@ -723,15 +744,14 @@ PlanResult Planner::plan(const StopCondition& stop) {
           throw std::bad_alloc();  // the repair ran away and no fresh search found room
         return repair_alone();
       }
-      // The racer with the least work so far (the forward search's divided by its weight) goes
-      // next.
+      // The racer with the least work so far, counted with its share, goes next.
       enum { kRepair, kSpare, kForward } next = kRepair;
-      std::uint64_t least = repair_alive ? s.dstar.work() * forward_weight : ~std::uint64_t{0};
-      if (spare_alive && s.spare.work() * forward_weight < least) {
+      std::uint64_t least = repair_alive ? s.dstar.work() * backward_share : ~std::uint64_t{0};
+      if (spare_alive && s.spare.work() * backward_share < least) {
         next = kSpare;
-        least = s.spare.work() * forward_weight;
+        least = s.spare.work() * backward_share;
       }
-      if (forward_alive && s.forward.work() < least)
+      if (forward_alive && s.forward.work() * forward_share < least)
         next = kForward;
       if (next == kRepair) {
         const RunEnd r = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, turn);

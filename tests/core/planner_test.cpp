@@ -240,6 +240,38 @@ TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
   EXPECT_EQ(planner.memory_bytes(), flooded);
 }
 
+// A goal in unknown space past the frontier: the forward search from the start would expand
+// every known cell cheaper than the crossing before it, while the backward search crosses first
+// and wins. So the race gives the backward search the larger share there (planner.cpp,
+// choose_shares): the plan costs at most (1 + 1/forward_weight) times the backward search alone,
+// plus a turn. With the shares the other way round (the rule for goals in known space) the
+// forward search would take forward_weight times the backward search's work on this map, about
+// 3.5 times the bound below.
+TEST(PlannerRace, AGoalInUnknownSpaceLetsTheBackwardSearchLead) {
+  GridGeometry g;
+  g.size_x = 400;
+  g.size_y = 300;
+  OccupancyGrid grid(g, CellState::unknown);
+  grid.fill(Cell{0, 0, 0}, Cell{199, 299, 0}, CellState::free);  // the known part, x < 200
+  const Cell start{20, 150, 0}, goal{260, 140, 0};               // 61 cells past the frontier
+  Planner backward_only, raced;
+  RaceOptions alone;
+  alone.forward_search = false;
+  ASSERT_EQ(backward_only.set_race_options(alone), Status::ok);
+  ASSERT_EQ(backward_only.set_map(grid), Status::ok);
+  ASSERT_EQ(raced.set_map(grid), Status::ok);
+  const PlanResult a = backward_only.plan(start, goal);
+  const PlanResult b = raced.plan(start, goal);
+  ASSERT_TRUE(a.ok());
+  ASSERT_TRUE(b.ok());
+  EXPECT_NEAR(a.cost, b.cost, 1e-9 * a.cost);
+  EXPECT_EQ(b.stats.forward_wins, 0u);
+  const RaceOptions& o = raced.race_options();
+  ASSERT_GT(a.stats.expansions, 4 * o.first_alone_expansions);  // a race, not a plan alone
+  EXPECT_LE(b.stats.expansions,
+            a.stats.expansions + a.stats.expansions / o.forward_weight + o.turn_expansions);
+}
+
 }  // namespace
 }  // namespace dsp
 
