@@ -429,8 +429,8 @@ std::uint64_t Planner::memory_estimate(const GridGeometry& g) {
   // search states (the backward search, the fresh one raced against a repair and the forward
   // one): 8 bytes per 64 cells of the box when small, else only a bit per 4 kB of table (their
   // written parts and pages follow the vertices a search touches: detail/page_table.hpp).
-  const std::uint64_t block = g.is_2d() ? std::uint64_t{1} << (2 * kBlockBits2d)
-                                         : std::uint64_t{1} << (3 * kBlockBits3d);
+  const std::uint64_t block =
+      g.is_2d() ? std::uint64_t{1} << (2 * kBlockBits2d) : std::uint64_t{1} << (3 * kBlockBits3d);
   constexpr std::uint64_t page = detail::SearchState::kPageSize;
   return (static_cast<std::uint64_t>(g.cell_count()) + box) / block * 4 + 8 +
          3 * detail::PageTable::bytes_when_made((box + page - 1) / page);

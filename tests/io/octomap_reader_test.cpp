@@ -614,8 +614,8 @@ TEST(OctomapReader, CustomGridLimitRefusesARealTree) {
     const auto tiny = dsp::io::read_octomap(path, dsp::io::ReadOptions{100});
     ASSERT_FALSE(tiny.ok());
     const std::uint64_t w = dsp::block_side(false);
-    const std::uint64_t blocks = ((g.size_x + w - 1) / w) * ((g.size_y + w - 1) / w) *
-                                 ((g.size_z + w - 1) / w);
+    const std::uint64_t blocks =
+        ((g.size_x + w - 1) / w) * ((g.size_y + w - 1) / w) * ((g.size_z + w - 1) / w);
     EXPECT_EQ(tiny.error(), box + " (" + std::to_string(blocks * 4) +
                                 " bytes of block table before any cell is known), more than the "
                                 "limit of 100 bytes");
