@@ -608,6 +608,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
     d.set_start(from, x, y, z);
     d.set_goal(forward ? s.dstar.start_v() : s.dstar.goal_v());
     d.set_lazy_escape(!forward);  // the bound needs the forward search's final h from the start
+    d.set_island(forward);        // a fresh search each plan, from the goal (heuristic.hpp)
     d.initialise(s.layer);
   };
   // The forward search finished first: no path (it expanded everything the start reaches), or
@@ -637,16 +638,24 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // times `backward_share`, the forward search's times `forward_share`, and the one with the
   // least goes next. Each search pays first the costs near its own root: the backward search
   // those near the goal, the forward one those near the start (forward_bound.hpp). The forward
-  // search gets forward_weight times the work, unless the goal lies in unknown space (C(goal) >=
-  // C_u) and the start does not: a goal past the frontier, where the forward search would first
-  // expand every known cell cheaper than the crossing while the backward search crosses first;
-  // then the backward searches get it. (Comparing the two start regions' escape costs instead
-  // moved as many shipped-map plans the wrong way as the right one: BENCHMARKS.md.)
+  // search gets forward_weight times the work, unless the goal is behind unknown space and the
+  // start is not: the goal's cell costs at least C_u, or leaving the goal's start region does
+  // (the forward search's E, StartHeuristic::heuristic_at). There the forward search would
+  // first expand every known cell cheaper than the crossing while the backward search crosses
+  // first, so the backward searches get the larger share; the forward search, whose heuristic
+  // then has the island bound (heuristic.hpp), still wins long crossings. (Comparing the two
+  // regions' E for any cost moved as many shipped-map plans the wrong way as the right one, and
+  // favouring the forward search whenever it has the island bound tripled plans to goals just
+  // past the frontier: BENCHMARKS.md.)
   std::uint64_t backward_share = forward_weight, forward_share = 1;
   const auto choose_shares = [&] {
     const double unknown = s.layer.params().unknown_cost;
-    const bool goal_behind = s.layer.cost_at(s.dstar.goal_v()) >= unknown &&
-                             s.layer.cost_at(s.dstar.start_v()) < unknown;
+    // Leaving the goal's region (the forward search's start region) costs at least an unknown
+    // cell more than a free path would, and leaving the start's does not.
+    const auto behind = [&](const detail::DStarLite& d) {
+      return s.layer.cost_at(d.start_v()) >= unknown || d.heuristic().escape().extra >= unknown;
+    };
+    const bool goal_behind = behind(s.forward) && !behind(s.dstar);
     backward_share = goal_behind ? 1 : forward_weight;
     forward_share = goal_behind ? forward_weight : 1;
   };
@@ -701,7 +710,11 @@ PlanResult Planner::plan(const StopCondition& stop) {
   };
   // A replan: the repair, raced by a fresh backward search and the forward search.
   const auto race = [&]() -> Status {
-    const std::uint64_t alone = alone_factor * s.last_fresh_work;
+    // A repair that lost its forward bound to this change (a cost dropped, the box grew) searches
+    // with the octile heuristic alone, as the fresh search the bound had saved: it runs alone
+    // for one such search's work only.
+    const std::uint64_t alone =
+        (s.dstar.take_lost_forward() ? 1 : alone_factor) * s.last_fresh_work;
     RunEnd e = RunEnd::budget;
     do {
       e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, turn);

@@ -87,10 +87,11 @@ struct RaceOptions {
   /// How many times the work of a backward search the forward search may do before the backward
   /// search's next turn. The forward search is the one a textbook A* runs, so a plan that the
   /// forward search wins then costs (1 + 1 / weight) times it (plus the alone part); one that a
-  /// backward search wins costs up to (1 + weight) times that search. When the goal lies in
-  /// unknown space (its cost at least C_u) and the start does not, the shares are the other way
-  /// round: the backward searches may do `weight` times the forward search's work, since there
-  /// the forward search would expand every known cell cheaper than the crossing first.
+  /// backward search wins costs up to (1 + weight) times that search. When the goal is behind
+  /// unknown space (its cell, or every way out of its neighbourhood, costs at least C_u) and the
+  /// start is not, the shares are the other way round: the backward searches may do `weight`
+  /// times the forward search's work, since there the forward search would expand every known
+  /// cell cheaper than the crossing first.
   std::uint64_t forward_weight = 3;
 
   /// Status::ok, or Status::invalid_parameters when turn_expansions or forward_weight is 0.

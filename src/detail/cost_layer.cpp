@@ -457,4 +457,59 @@ void CostLayer::relayout(const Relayout& to, const CellBox& overlap, const Cell&
   make_moves();
 }
 
+double CostLayer::nearest_light_cell(const Cell& lo, const Cell& hi,
+                                     const std::vector<Vertex>& skip) const {
+  // Per axis, the gap between [a0, a1] and [lo, hi]: 0 when they overlap.
+  const auto gap = [](std::int32_t a0, std::int32_t a1, std::int32_t b0, std::int32_t b1) {
+    return std::max({0, b0 - a1, a0 - b1});
+  };
+  const std::int32_t wx = 1 << blocks_.bits_x(), wy = 1 << blocks_.bits_y(),
+                     wz = 1 << blocks_.bits_z();
+  // The blocks that may hold a light cell, nearest first (a block's gap bounds its cells').
+  struct Candidate {
+    double bound;
+    std::int32_t kx, ky, kz;
+  };
+  std::vector<Candidate> candidates;
+  for (std::int32_t kz = 0; kz < blocks_.blocks_z(); ++kz) {
+    for (std::int32_t ky = 0; ky < blocks_.blocks_y(); ++ky) {
+      for (std::int32_t kx = 0; kx < blocks_.blocks_x(); ++kx) {
+        const std::size_t b = blocks_.block_index(kx, ky, kz);
+        if (blocks_.uniform(b) && !light_code(blocks_.block_data(b)[0]))
+          continue;
+        const double bound = octile_distance(gap(kx * wx, kx * wx + wx - 1, lo.x, hi.x),
+                                             gap(ky * wy, ky * wy + wy - 1, lo.y, hi.y),
+                                             gap(kz * wz, kz * wz + wz - 1, lo.z, hi.z));
+        candidates.push_back(Candidate{bound, kx, ky, kz});
+      }
+    }
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
+  double best = kInf;
+  for (const Candidate& c : candidates) {
+    if (c.bound >= best)
+      break;
+    for (std::int32_t z = c.kz * wz; z < std::min(pz_, c.kz * wz + wz); ++z) {
+      for (std::int32_t y = c.ky * wy; y < std::min(py_, c.ky * wy + wy); ++y) {
+        for (std::int32_t x = c.kx * wx; x < std::min(px_, c.kx * wx + wx); ++x) {
+          // Outside the window a cell reads as code 0 (code_at), whatever the block holds.
+          if (!light_code(code_at(x, y, z)))
+            continue;
+          const double d =
+              octile_distance(gap(x, x, lo.x, hi.x), gap(y, y, lo.y, hi.y), gap(z, z, lo.z, hi.z));
+          if (d >= best)
+            continue;
+          const auto v = static_cast<Vertex>(x + static_cast<std::int64_t>(px_) *
+                                                     (y + static_cast<std::int64_t>(py_) * z));
+          if (std::binary_search(skip.begin(), skip.end(), v))
+            continue;
+          best = d;
+        }
+      }
+    }
+  }
+  return best;
+}
+
 }  // namespace dsp::detail

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "detail/cost_layer.hpp"
@@ -55,6 +56,8 @@ class DStarLite {
   /// consistency needs d(u) + h(u) <= C* for every vertex it expanded with the final h, which a
   /// region built after u's expansion can break (forward_bound.hpp).
   void set_lazy_escape(bool lazy) { h_.set_lazy_escape(lazy); }
+  /// Whether the heuristic has the island bound (StartHeuristic::set_island; default off).
+  void set_island(bool on) { h_.set_island(on); }
 
   /// A search over a box of n vertices, with no start or goal yet: fresh.
   void reset(std::size_t n) {
@@ -108,10 +111,14 @@ class DStarLite {
   /// Switches the forward bound off (a cost dropped, or the box was relaid): k_m absorbs the
   /// drop of h.
   void drop_forward() {
+    lost_forward_ = lost_forward_ || forward_.active();
     const double drop = forward_.drop();
     if (!fresh_)
       km_ += drop;
   }
+  /// Whether a forward bound was dropped since the last call (the repair then searches with
+  /// the octile heuristic alone, which the bound had made up for); clears the flag.
+  [[nodiscard]] bool take_lost_forward() { return std::exchange(lost_forward_, false); }
   [[nodiscard]] const ForwardBound& forward() const { return forward_; }
   /// Switches the crossing bound off (a change made it invalid): h drops by at most
   /// crossing_weight() * K anywhere, which k_m absorbs.
@@ -247,7 +254,8 @@ class DStarLite {
 
   SearchState search_;  // g, rhs and the queue U, for the touched vertices only
   StartHeuristic h_;
-  ForwardBound forward_;  // exact costs from a forward search, when one finished first
+  ForwardBound forward_;       // exact costs from a forward search, when one finished first
+  bool lost_forward_ = false;  // see take_lost_forward
   Vertex goal_v_ = 0;
   bool has_start_ = false;
   double km_ = 0.0;

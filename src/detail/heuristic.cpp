@@ -2,8 +2,10 @@
 // and drop (see heuristic.hpp for what the heuristic owns and its invariant).
 #include "detail/heuristic.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <unordered_set>
 #include <utility>
 
 namespace dsp::detail {
@@ -19,6 +21,51 @@ void StartHeuristic::restart(const CostLayer& layer) {
   escape_ = make_escape(layer, !lazy_);
   escape_pending_ = lazy_ && escape_.side == 0 && wants_region(layer);
   escape_dirty_ = false;
+  island_ = island_enabled_ ? make_island(layer) : Island{};
+}
+
+Island StartHeuristic::make_island(const CostLayer& layer) const {
+  Island island;
+  const CostParams& params = layer.params();
+  if (!(params.unknown_cost > params.free_cost))
+    return island;
+  // I: the start and the light cells its legal moves reach through light cells (from a heavy
+  // start too: a goal cell in unknown space beside a surveyed voxel).
+  std::vector<Vertex> cells{start_v_};
+  std::unordered_set<Vertex> seen(2 * kIslandCells);
+  seen.insert(start_v_);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const Vertex u = cells[i];
+    Hood h;
+    layer.gather(u, h);
+    for (const Move& m : layer.moves()) {
+      if (h.blocked & m.mask)
+        continue;
+      const Vertex v = CostLayer::neighbour(u, m);
+      if (layer.heavy(v) || !seen.insert(v).second)
+        continue;
+      if (cells.size() == kIslandCells)
+        return island;  // not an island: a large region of light cells
+      cells.push_back(v);
+    }
+  }
+  Cell lo{start_px_, start_py_, start_pz_}, hi = lo;
+  for (const Vertex v : cells) {
+    std::int32_t x, y, z;
+    layer.decode(v, x, y, z);
+    lo = Cell{std::min(lo.x, x), std::min(lo.y, y), std::min(lo.z, z)};
+    hi = Cell{std::max(hi.x, x), std::max(hi.y, y), std::max(hi.z, z)};
+  }
+  std::sort(cells.begin(), cells.end());
+  const double longest = layer.pad_z() == 0 ? std::sqrt(2.0) : std::sqrt(3.0);
+  const double r = layer.nearest_light_cell(lo, hi, cells);
+  island.lo = lo;
+  island.hi = hi;
+  island.near = longest / 2;
+  // No other light cell (r infinite): psi is octile(v, B) - m / 2, below the box's diagonal.
+  island.reach = std::min(r, octile_distance(layer.px(), layer.py(), layer.pz())) - longest;
+  island.active = island.reach > 0.0;
+  return island;
 }
 
 bool StartHeuristic::wants_region(const CostLayer& layer) const {
@@ -151,6 +198,13 @@ void StartHeuristic::note_changes_near_start(const CostLayer& layer,
 double StartHeuristic::sync_start(const CostLayer& layer) {
   const CostParams& params = layer.params();
   double drop = 0.0;
+  if (island_.active) {
+    // Made for one start and one map (a light cell anywhere may lower R): only a search that
+    // lives within one plan() uses it (set_island), so a sync forgets it, and h drops by at
+    // most its largest term.
+    drop = (params.unknown_cost - params.free_cost) * island_.reach;
+    island_ = Island{};
+  }
   if (last_px_ != start_px_ || last_py_ != start_py_ || last_pz_ != start_pz_) {
     // With the crossing bound, h_U drops by at most C_f octile(a, b) + w (K(a) - K(b))^+, and
     // the maximum of two heuristics by at most the larger of their drops.
@@ -161,9 +215,10 @@ double StartHeuristic::sync_start(const CostLayer& layer) {
         extra = std::max(extra, crossing_weight(params) * (crossing_k_ - k_new));
       crossing_k_ = k_new;
     }
-    drop = params.free_cost *
-               octile_distance(last_px_ - start_px_, last_py_ - start_py_, last_pz_ - start_pz_) +
-           extra;
+    drop = std::max(drop,
+                    params.free_cost * octile_distance(last_px_ - start_px_, last_py_ - start_py_,
+                                                       last_pz_ - start_pz_) +
+                        extra);
     last_px_ = start_px_;
     last_py_ = start_py_;
     last_pz_ = start_pz_;
@@ -172,7 +227,7 @@ double StartHeuristic::sync_start(const CostLayer& layer) {
   } else if (escape_dirty_) {
     Escape next = make_escape(layer, !lazy_);
     escape_pending_ = lazy_ && wants_region(layer);
-    drop = std::max(0.0, max_drop(params, escape_, next));
+    drop = std::max(drop, max_drop(params, escape_, next));
     escape_ = std::move(next);
   }
   escape_dirty_ = false;

@@ -38,6 +38,15 @@ struct Escape {
   double extra = 0.0;  // E
 };
 
+/// The island bound of the heuristic (see StartHeuristic::heuristic_at): the bounding box of the
+/// start's island and how far it lies from any other light cell.
+struct Island {
+  bool active = false;
+  Cell lo{}, hi{};     // padded coordinates of the island's bounding box
+  double near = 0.0;   // c1: half the longest move
+  double reach = 0.0;  // R - c2: the largest psi
+};
+
 class StartHeuristic {
  public:
   static constexpr double kInf = CostLayer::kInf;
@@ -102,6 +111,16 @@ class StartHeuristic {
         h = std::min(escape_.dist[escape_.index(lx, ly, lz)], f);
       }
     }
+    if (island_.active) {
+      const double psi =
+          std::min(octile_distance(std::max({0, island_.lo.x - x, x - island_.hi.x}),
+                                   std::max({0, island_.lo.y - y, y - island_.hi.y}),
+                                   std::max({0, island_.lo.z - z, z - island_.hi.z})) -
+                       island_.near,
+                   island_.reach);
+      if (psi > 0.0)
+        h = std::max(h, straight + (params.unknown_cost - params.free_cost) * psi);
+    }
     if (crossing_.active()) {
       // max(h, h_U): both are admissible and consistent, so their maximum is (crossing_bound.hpp).
       const auto v = static_cast<Vertex>(x + static_cast<std::int64_t>(layer.px()) *
@@ -112,6 +131,39 @@ class StartHeuristic {
     }
     return h;
   }
+  /// The island bound, for a start in a small island of light cells (passable, costing less than
+  /// C_u) in heavy space: a goal past the frontier, a surveyed waypoint in unknown space, as the
+  /// forward search's start region around the planner's goal. Let I be the start's island (the
+  /// start and the light cells its legal moves reach through light cells, at most kIslandCells),
+  /// B its bounding box, R the least octile distance from B to a light cell outside I, and m the
+  /// longest move (sqrt 3 in 3D, sqrt 2 in 2D). Then
+  ///     h_I(v) = C_f octile(s, v) + (C_u - C_f) psi(v),
+  ///     psi(v) = max(0, min(octile(v, B) - m / 2, R - m)),
+  /// and h is max(h, h_I).
+  ///  - Admissible: take a path from s to v and its last cell p in I. If every cell after p is
+  ///    heavy, the part after p is at least octile(v, B) long, and each of its moves costs
+  ///    |step| C_u except the first, which costs at least |step| (C_f + C_u) / 2: its cost is at
+  ///    least C_f |part| + (C_u - C_f) (octile(v, B) - m / 2). Else it reaches a light cell q
+  ///    outside I through heavy cells (a legal move from I to a light cell puts that cell in I),
+  ///    at least R away, the first and last moves costing half the extra: C_f |part| +
+  ///    (C_u - C_f) (R - m). Moves cost at least C_f |step| elsewhere, and the parts add up to at
+  ///    least octile(s, v).
+  ///  - Consistent: octile(v, B) changes by at most |step| along a move, and psi can rise from u
+  ///    to v by more than (C(u) + C(v) - 2 C_f) |step| / (2 (C_u - C_f)) only if both cells are
+  ///    light; but a light cell outside I has psi = R - m, its light neighbours too, and a cell
+  ///    of I has psi = 0. (Across a light-heavy move psi changes by at most |step| - m / 2 <=
+  ///    |step| / 2.)
+  /// Only the forward search uses it (set_island): a fresh search each plan, never synced, whose
+  /// start (the planner's goal) is the one most likely to lie in unknown space. Finding R reads
+  /// the cost layer's blocks (CostLayer::nearest_light_cell), so it is made only when the island
+  /// is small.
+  /// The largest island: its search runs at every forward search's start, and a goal in a
+  /// large region of light cells (most goals) stops it here.
+  static constexpr std::size_t kIslandCells = 256;
+  void set_island(bool on) { island_enabled_ = on; }
+  [[nodiscard]] const Island& island() const { return island_; }
+  [[nodiscard]] Island make_island(const CostLayer& layer) const;
+
   /// (C_u - C_f) / 2: the least extra cost of a half unit of the crossing bound.
   [[nodiscard]] static double crossing_weight(const CostParams& params) {
     return 0.5 * (params.unknown_cost - params.free_cost);
@@ -193,10 +245,13 @@ class StartHeuristic {
     last_px_ += t.x;
     last_py_ += t.y;
     last_pz_ += t.z;
+    island_.lo = Cell{island_.lo.x + t.x, island_.lo.y + t.y, island_.lo.z + t.z};
+    island_.hi = Cell{island_.hi.x + t.x, island_.hi.y + t.y, island_.hi.z + t.z};
   }
   [[nodiscard]] std::size_t memory_bytes() const { return crossing_.memory_bytes(); }
   /// Frees the crossing bound and the start region's table (until the next restart()).
   void release() {
+    island_ = Island{};
     crossing_.deactivate();
     crossing_k_ = 0;
     escape_ = Escape{};
@@ -211,6 +266,8 @@ class StartHeuristic {
   bool escape_dirty_ = false;    // costs changed within the start region since `escape_` was made
   bool lazy_ = false;            // see set_lazy_escape
   bool escape_pending_ = false;  // a region is wanted but not built yet
+  bool island_enabled_ = false;  // see set_island
+  Island island_;
   /// The start costs more than C_f, so a region could raise h.
   [[nodiscard]] bool wants_region(const CostLayer& layer) const;
   /// The heuristic's crossing bound (see heuristic_at and detail/crossing_bound.hpp), built

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <string>
 #include <vector>
@@ -98,6 +99,96 @@ TEST(StartHeuristic, AdmissibleAndConsistentWithAndWithoutStartRegionAndCrossing
   // Both parts of h were exercised.
   EXPECT_GT(regions, 5);
   EXPECT_GT(crossings, 5);
+}
+
+/// A world of unknown space with small patches of free cells (islands), a few occupied cells and
+/// risk: the case of the island bound (a goal past the frontier, a surveyed waypoint). The start
+/// is in a patch, or an unknown cell beside one or anywhere.
+Case island_case(std::mt19937& rng, bool three_d) {
+  const std::int32_t side = three_d ? uniform_int(rng, 6, 14) : uniform_int(rng, 10, 30);
+  const GridGeometry g = random_geometry(rng, side, uniform_int(rng, side / 2, side),
+                                         three_d ? uniform_int(rng, 2, 6) : 1);
+  OccupancyGrid grid(g, CellState::unknown);
+  const int patches = uniform_int(rng, 1, 5);
+  std::vector<Cell> corners;
+  for (int i = 0; i < patches; ++i) {
+    const Cell lo = random_cell(rng, g);
+    const Cell hi{std::min(g.size_x - 1, lo.x + uniform_int(rng, 0, 3)),
+                  std::min(g.size_y - 1, lo.y + uniform_int(rng, 0, 3)),
+                  std::min(g.size_z - 1, lo.z + uniform_int(rng, 0, three_d ? 2 : 0))};
+    grid.fill(lo, hi, CellState::free);
+    corners.push_back(lo);
+  }
+  for (int i = 0; i < uniform_int(rng, 0, 4); ++i)
+    grid.set(random_cell(rng, g), CellState::occupied);
+  CostParams params = random_params(rng, 2);
+  if (chance(rng, 0.5))
+    params.unknown_cost = 10000.0;
+  Case k{SmallWorld{std::move(grid), params}, {}, {}};
+  const Cell c = corners[static_cast<std::size_t>(uniform_int(rng, 0, patches - 1))];
+  k.start = chance(rng, 0.6) ? c : random_cell(rng, g);
+  if (state_at(k.w.grid, k.start) == CellState::occupied)
+    k.w.grid.set(k.start, CellState::unknown);
+  return k;
+}
+
+TEST(StartHeuristic, TheIslandBoundIsAdmissibleAndConsistent) {
+  int active = 0, stronger = 0;
+  for (std::uint32_t seed = 1; seed <= 300; ++seed) {
+    std::mt19937 rng(seed);
+    const Case k = island_case(rng, seed % 2 == 0);
+    SCOPED_TRACE("seed " + std::to_string(seed) + " " + describe(k.w.params) + " start " +
+                 describe(k.start) + "\n" + render(k.w.grid));
+    CostLayer layer;
+    layer.build(k.w.grid, k.w.params);
+    StartHeuristic plain, island;
+    place(plain, layer, k.start);
+    place(island, layer, k.start);
+    island.set_island(true);
+    plain.restart(layer);
+    island.restart(layer);
+    if (!island.island().active)
+      continue;
+    ++active;
+    expect_admissible_and_consistent(island, layer, k.w.grid, k.w.params, k.start);
+    // It is what the heuristic gains: higher than without it somewhere, never lower.
+    const std::vector<double> a = all_h(plain, layer, k.w.grid), b = all_h(island, layer, k.w.grid);
+    bool higher = false;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_GE(b[i], a[i]);
+      higher = higher || b[i] > a[i];
+    }
+    stronger += higher ? 1 : 0;
+    if (HasFatalFailure())
+      return;
+  }
+  EXPECT_GT(active, 200) << active;
+  EXPECT_GT(stronger, 180) << stronger;
+}
+
+TEST(StartHeuristic, NoIslandInALargeRegionOfLightCells) {
+  // The start's light cells reach more than kIslandCells: no island bound, h as without it.
+  std::mt19937 rng(3);
+  const GridGeometry g = random_geometry(rng, 40, 40, 1);
+  OccupancyGrid grid(g, CellState::unknown);
+  grid.fill(Cell{0, 0, 0}, Cell{19, 19, 0}, CellState::free);  // 400 cells
+  CostLayer layer;
+  layer.build(grid, CostParams{});
+  StartHeuristic h;
+  place(h, layer, Cell{5, 5, 0});
+  h.set_island(true);
+  h.restart(layer);
+  EXPECT_FALSE(h.island().active);
+  // 16 x 16 = 256 cells: at the limit, still not an island; 15 x 15: an island.
+  grid.fill(Cell{0, 0, 0}, Cell{39, 39, 0}, CellState::unknown);
+  grid.fill(Cell{0, 0, 0}, Cell{14, 14, 0}, CellState::free);
+  grid.set(Cell{30, 30, 0}, CellState::free);
+  layer.build(grid, CostParams{});
+  h.restart(layer);
+  ASSERT_TRUE(h.island().active);
+  // R: from the island's box (padded 1..15) to the lone free cell (padded 31): 16 cells on
+  // each axis, octile 16 sqrt 2; psi is capped at R - sqrt 2.
+  EXPECT_NEAR(h.island().reach, 16 * std::sqrt(2.0) - std::sqrt(2.0), 1e-12);
 }
 
 TEST(StartHeuristic, WithoutTheRegionTheExtraIsHalfTheStartsExcessCost) {

@@ -153,6 +153,30 @@ TEST(DijkstraOracle, RandomGrids3dEagerRace) {
   EXPECT_GT(forward_wins, 200) << "the forward search won too few plans to test its bound";
 }
 
+/// Mostly unknown space with scattered known cells: most goals lie in a small island of light
+/// cells or in unknown space beside some, where the forward search has the island bound
+/// (heuristic.hpp) and its exact costs become the backward search's bound.
+MapCase island_map_case(std::uint32_t seed, bool three_d) {
+  std::mt19937 rng(seed);
+  const GridGeometry g =
+      three_d ? random_geometry(rng, uniform_int(rng, 4, 12), uniform_int(rng, 4, 12),
+                                uniform_int(rng, 2, 6))
+              : random_geometry(rng, uniform_int(rng, 8, 40), uniform_int(rng, 8, 40), 1);
+  static constexpr double kUnknown[] = {0.7, 0.85, 0.95};
+  OccupancyGrid grid = random_grid(rng, g, 0.05, kUnknown[uniform_int(rng, 0, 2)]);
+  CostParams params = random_params(rng, 2);
+  if (chance(rng, 0.5))
+    params.unknown_cost = 10000.0;
+  return MapCase{seed, std::move(grid), params};
+}
+
+TEST(DijkstraOracle, IslandWorldsEagerRace) {
+  int failing_cases = 0, forward_wins = 0;
+  for (std::uint32_t k = 0; k < 800 && failing_cases < 3; ++k)
+    run_map_case(island_map_case(35000u + k, k % 2 == 1), failing_cases, true, &forward_wins);
+  EXPECT_GT(forward_wins, 200) << "the forward search won too few plans to test its bound";
+}
+
 TEST(DijkstraOracle, WithoutRiskAndUnknownCellsTheCostIsTheLength) {
   int failing_cases = 0;
   for (std::uint32_t k = 0; k < 300 && failing_cases < 3; ++k) {
