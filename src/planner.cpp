@@ -642,11 +642,13 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // start is not: the goal's cell costs at least C_u, or leaving the goal's start region does
   // (the forward search's E, StartHeuristic::heuristic_at). There the forward search would
   // first expand every known cell cheaper than the crossing while the backward search crosses
-  // first, so the backward searches get the larger share; the forward search, whose heuristic
-  // then has the island bound (heuristic.hpp), still wins long crossings. (Comparing the two
-  // regions' E for any cost moved as many shipped-map plans the wrong way as the right one, and
-  // favouring the forward search whenever it has the island bound tripled plans to goals just
-  // past the frontier: BENCHMARKS.md.)
+  // first, so the backward searches get the larger share. Unless the crossing is long: with the
+  // island bound (heuristic.hpp) the forward search floods at most the light cells, the
+  // backward one the unknown cells around the goal up to the crossing's length. (Comparing the
+  // two regions' E for any cost moved as many shipped-map plans the wrong way as the right
+  // one; favouring the forward search whenever it has the island bound tripled plans to goals
+  // just past the frontier, and favouring the backward one sextupled the stream's replans to a
+  // goal 450 m into unknown space: BENCHMARKS.md.)
   std::uint64_t backward_share = forward_weight, forward_share = 1;
   const auto choose_shares = [&] {
     const double unknown = s.layer.params().unknown_cost;
@@ -655,7 +657,12 @@ PlanResult Planner::plan(const StopCondition& stop) {
     const auto behind = [&](const detail::DStarLite& d) {
       return s.layer.cost_at(d.start_v()) >= unknown || d.heuristic().escape().extra >= unknown;
     };
-    const bool goal_behind = behind(s.forward) && !behind(s.dstar);
+    // A long crossing (the island bound's ball around the goal, which the backward search
+    // floods, holds more cells than every light cell of the map, which the forward one floods
+    // at most) is the forward search's.
+    const detail::Island& island = s.forward.heuristic().island();
+    const bool long_crossing = island.active && island.ball > island.light;
+    const bool goal_behind = behind(s.forward) && !behind(s.dstar) && !long_crossing;
     backward_share = goal_behind ? 1 : forward_weight;
     forward_share = goal_behind ? forward_weight : 1;
   };

@@ -458,7 +458,7 @@ void CostLayer::relayout(const Relayout& to, const CellBox& overlap, const Cell&
 }
 
 double CostLayer::nearest_light_cell(const Cell& lo, const Cell& hi,
-                                     const std::vector<Vertex>& skip) const {
+                                     const std::vector<Vertex>& skip, std::uint64_t* room) const {
   // Per axis, the gap between [a0, a1] and [lo, hi]: 0 when they overlap.
   const auto gap = [](std::int32_t a0, std::int32_t a1, std::int32_t b0, std::int32_t b1) {
     return std::max({0, b0 - a1, a0 - b1});
@@ -484,6 +484,8 @@ double CostLayer::nearest_light_cell(const Cell& lo, const Cell& hi,
       }
     }
   }
+  if (room != nullptr)
+    *room = candidates.size() * blocks_.block_cells();
   std::sort(candidates.begin(), candidates.end(),
             [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; });
   double best = kInf;

@@ -333,11 +333,15 @@ class CostLayer {
   /// The least octile distance from the box [lo, hi] (padded coordinates) to a light cell (one
   /// that is passable and costs less than C_u) that is not in `skip` (vertices, sorted); +infinity
   /// when there is none. Work in proportion to the blocks of the box (a uniform block is one
-  /// read) plus the cells of the non-uniform blocks nearer than the answer.
+  /// read) plus the cells of the non-uniform blocks nearer than the answer. `room`, when given,
+  /// gets the cells of the blocks that may hold a light cell (an upper bound of their number).
   [[nodiscard]] double nearest_light_cell(const Cell& lo, const Cell& hi,
-                                          const std::vector<Vertex>& skip) const;
+                                          const std::vector<Vertex>& skip,
+                                          std::uint64_t* room = nullptr) const;
   /// Whether the cell of code c is light: passable and costing less than C_u.
-  [[nodiscard]] bool light_code(std::uint16_t c) const { return c != 0 && heavy_code_[c] == 0; }
+  [[nodiscard]] bool light_code(std::uint16_t c) const {
+    return c != 0 && heavy_code_[c] == 0;
+  }
   [[nodiscard]] std::uint16_t code_for(CellState s, std::int32_t d2) const {
     if (s == CellState::occupied)
       return 0;

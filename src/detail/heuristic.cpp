@@ -58,13 +58,20 @@ Island StartHeuristic::make_island(const CostLayer& layer) const {
   }
   std::sort(cells.begin(), cells.end());
   const double longest = layer.pad_z() == 0 ? std::sqrt(2.0) : std::sqrt(3.0);
-  const double r = layer.nearest_light_cell(lo, hi, cells);
+  const double r = layer.nearest_light_cell(lo, hi, cells, &island.light);
   island.lo = lo;
   island.hi = hi;
   island.near = longest / 2;
   // No other light cell (r infinite): psi is octile(v, B) - m / 2, below the box's diagonal.
   island.reach = std::min(r, octile_distance(layer.px(), layer.py(), layer.pz())) - longest;
   island.active = island.reach > 0.0;
+  const auto within = [&](std::int32_t a0, std::int32_t a1, std::int32_t n) {
+    const double reach = std::min(r, static_cast<double>(n));
+    return static_cast<std::uint64_t>(std::min<double>(n - 1, a1 + reach) -
+                                      std::max<double>(0, a0 - reach) + 1);
+  };
+  island.ball = within(lo.x, hi.x, layer.px()) * within(lo.y, hi.y, layer.py()) *
+                within(lo.z, hi.z, layer.pz());
   return island;
 }
 

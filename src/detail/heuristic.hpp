@@ -45,6 +45,10 @@ struct Island {
   Cell lo{}, hi{};     // padded coordinates of the island's bounding box
   double near = 0.0;   // c1: half the longest move
   double reach = 0.0;  // R - c2: the largest psi
+  /// How many cells a search from the start would flood before the bound lets it leave: the box
+  /// cells within R (Chebyshev) of the island's box; and an upper bound of the light cells of the
+  /// map (the cells of the blocks that may hold one). See Planner's choose_shares.
+  std::uint64_t ball = 0, light = 0;
 };
 
 class StartHeuristic {
