@@ -717,11 +717,12 @@ PlanResult Planner::plan(const StopCondition& stop) {
   };
   // A replan: the repair, raced by a fresh backward search and the forward search.
   const auto race = [&]() -> Status {
-    // A repair that lost its forward bound to this change (a cost dropped, the box grew) searches
-    // with the octile heuristic alone, as the fresh search the bound had saved: it runs alone
-    // for one such search's work only.
+    // A repair that lost its forward bound to this change (a cost dropped, the box grew)
+    // searches with the octile heuristic alone, like the fresh search the bound had saved: it
+    // runs alone for at most twice that search's work.
     const std::uint64_t alone =
-        (s.dstar.take_lost_forward() ? 1 : alone_factor) * s.last_fresh_work;
+        (s.dstar.take_lost_forward() ? std::min<std::uint64_t>(alone_factor, 2) : alone_factor) *
+        s.last_fresh_work;
     RunEnd e = RunEnd::budget;
     do {
       e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, turn);
