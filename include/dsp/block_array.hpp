@@ -13,7 +13,7 @@
 // around it (a drift 26 cells across covers 4 or 5 blocks a side), and large so that the table
 // stays small (4 bytes per 512 cells, 59 MB for the 7.5 G cells of a 0.1 m mine) and most of a
 // search's reads of a vertex's 3 x 3 x 3 neighbourhood fall in one block. 2D maps use 16 x 16 for
-// the same reasons. BENCHMARKS.md ("Mine-scale maps") measures the choice.
+// the same reasons. BENCHMARKS.md ("Block size") measures the choice against 4^3 and 16^3.
 //
 // Slots are never freed while the array lives: a block that becomes uniform again keeps its own
 // slot until the array is rebuilt (reset, assign).
