@@ -155,7 +155,7 @@ struct Planner::Impl {
       // Kept cells keep their costs, g, rhs and queue entries; the search relabels its vertices
       // while the layer still has the old layout.
       const detail::Relayout to{new_box[0], new_box[1], new_box[2], t};
-      dstar.drop_forward();  // its vertex numbering changes
+      dstar.drop_forward(/*relayout=*/true);  // its vertex numbering changes
       dstar.relayout(layer, to, layer.padded_box(*overlap, shift));
       layer.relayout(to, *overlap, shift);
       layer.place_window(new_org[0], new_org[1], axes == 3 ? new_org[2] : 0, ng);
@@ -717,12 +717,15 @@ PlanResult Planner::plan(const StopCondition& stop) {
   };
   // A replan: the repair, raced by a fresh backward search and the forward search.
   const auto race = [&]() -> Status {
-    // A repair that lost its forward bound to this change (a cost dropped, the box grew)
-    // searches with the octile heuristic alone, like the fresh search the bound had saved: it
-    // runs alone for at most twice that search's work.
-    const std::uint64_t alone =
-        (s.dstar.take_lost_forward() ? std::min<std::uint64_t>(alone_factor, 2) : alone_factor) *
-        s.last_fresh_work;
+    // A repair that lost its forward bound to this change searches with the octile heuristic
+    // alone, like the fresh search the bound had saved: after a cost drop it runs alone for at
+    // most twice that search's work, after the box grew (its cells opened all along the seam)
+    // for one turn.
+    const std::uint8_t lost = s.dstar.take_lost_forward();
+    const std::uint64_t alone = (lost == 2   ? 0
+                                 : lost == 1 ? std::min<std::uint64_t>(alone_factor, 2)
+                                             : alone_factor) *
+                                s.last_fresh_work;
     RunEnd e = RunEnd::budget;
     do {
       e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, turn);

@@ -110,15 +110,17 @@ class DStarLite {
   }
   /// Switches the forward bound off (a cost dropped, or the box was relaid): k_m absorbs the
   /// drop of h.
-  void drop_forward() {
-    lost_forward_ = lost_forward_ || forward_.active();
+  void drop_forward(bool relayout = false) {
+    if (forward_.active())
+      lost_forward_ = std::max<std::uint8_t>(lost_forward_, relayout ? 2 : 1);
     const double drop = forward_.drop();
     if (!fresh_)
       km_ += drop;
   }
   /// Whether a forward bound was dropped since the last call (the repair then searches with
-  /// the octile heuristic alone, which the bound had made up for); clears the flag.
-  [[nodiscard]] bool take_lost_forward() { return std::exchange(lost_forward_, false); }
+  /// the octile heuristic alone, which the bound had made up for): 0 no, 1 for a cost drop,
+  /// 2 for a relayout of the box (a map that grew); clears it.
+  [[nodiscard]] std::uint8_t take_lost_forward() { return std::exchange(lost_forward_, 0); }
   [[nodiscard]] const ForwardBound& forward() const { return forward_; }
   /// Switches the crossing bound off (a change made it invalid): h drops by at most
   /// crossing_weight() * K anywhere, which k_m absorbs.
@@ -254,8 +256,8 @@ class DStarLite {
 
   SearchState search_;  // g, rhs and the queue U, for the touched vertices only
   StartHeuristic h_;
-  ForwardBound forward_;       // exact costs from a forward search, when one finished first
-  bool lost_forward_ = false;  // see take_lost_forward
+  ForwardBound forward_;           // exact costs from a forward search, when one finished first
+  std::uint8_t lost_forward_ = 0;  // see take_lost_forward
   Vertex goal_v_ = 0;
   bool has_start_ = false;
   double km_ = 0.0;
