@@ -296,31 +296,77 @@ void CostLayer::make_moves() {
   }
 }
 
+namespace {
+
+bool empty(const CellBox& b) {
+  return b.lo.x > b.hi.x || b.lo.y > b.hi.y || b.lo.z > b.hi.z;
+}
+
+}  // namespace
+
 bool CostLayer::recompute_regions(const OccupancyGrid& grid, const std::vector<Region>& regions,
                                   std::vector<Vertex>& changed) {
-  if (regions.empty())
-    return false;
-  const GridGeometry& geo = grid.geometry();
-  CellBox bounds = grow_and_clip(regions.front().box, regions.front().margin, geo);
-  std::size_t separate_volume = 0;
+  std::vector<CellBox> boxes;
+  boxes.reserve(regions.size());
   for (const Region& r : regions) {
-    const CellBox b = grow_and_clip(r.box, r.margin, geo);
+    const CellBox b = grow_and_clip(r.box, r.margin, grid.geometry());
+    if (!empty(b))
+      boxes.push_back(b);
+  }
+  return recompute_boxes(grid, std::move(boxes), changed);
+}
+
+bool CostLayer::recompute_boxes(const OccupancyGrid& grid, std::vector<CellBox> boxes,
+                                std::vector<Vertex>& changed) {
+  if (boxes.empty())
+    return false;
+  CellBox bounds = boxes.front();
+  std::size_t separate_volume = 0;
+  for (const CellBox& b : boxes) {
     separate_volume += volume(b);
     bounds.lo = Cell{std::min(bounds.lo.x, b.lo.x), std::min(bounds.lo.y, b.lo.y),
                      std::min(bounds.lo.z, b.lo.z)};
     bounds.hi = Cell{std::max(bounds.hi.x, b.hi.x), std::max(bounds.hi.y, b.hi.y),
                      std::max(bounds.hi.z, b.hi.z)};
   }
-  bool weakened = false;
-  if (volume(bounds) <= 4 * separate_volume) {
-    weakened = recompute_costs_in_slabs(grid, bounds, changed);
-  } else {
-    for (const Region& r : regions) {
-      if (recompute_costs_in_slabs(grid, grow_and_clip(r.box, r.margin, geo), changed))
-        weakened = true;
+  // Dense enough (the boxes fill half their bounds, or there is one): the bounding box at once.
+  // Recomputing a cell twice, or one that did not change, only finds its code already right, so any
+  // cover of the boxes is exact.
+  if (boxes.size() == 1 || volume(bounds) <= 2 * separate_volume)
+    return recompute_costs_in_slabs(grid, bounds, changed, /*record=*/true, /*fine=*/true);
+  // Else the bounds are cut in two across their longest side, a box across the cut in two
+  // pieces, and each half handled the same way: clusters of changes (a newly mapped stretch of
+  // tunnel: thousands of cells, each with its risk radius) are recomputed once each, as a few
+  // boxes, instead of cell by cell with their overlaps, while changes far apart stay apart.
+  std::int32_t Cell::*axis = &Cell::x;
+  std::int32_t longest = bounds.hi.x - bounds.lo.x;
+  for (std::int32_t Cell::*a : {&Cell::y, &Cell::z}) {
+    if (bounds.hi.*a - bounds.lo.*a > longest) {
+      longest = bounds.hi.*a - bounds.lo.*a;
+      axis = a;
     }
   }
-  return weakened;
+  // longest > 0: a single-cell bounds has volume 1 <= 4 * separate_volume.
+  const std::int32_t cut = bounds.lo.*axis + longest / 2;  // the low half ends at cut
+  std::vector<CellBox> low, high;
+  for (const CellBox& b : boxes) {
+    if (b.hi.*axis <= cut) {
+      low.push_back(b);
+    } else if (b.lo.*axis > cut) {
+      high.push_back(b);
+    } else {
+      CellBox l = b, h = b;
+      l.hi.*axis = cut;
+      h.lo.*axis = cut + 1;
+      low.push_back(l);
+      high.push_back(h);
+    }
+  }
+  boxes.clear();
+  boxes.shrink_to_fit();
+  const bool a = recompute_boxes(grid, std::move(low), changed);
+  const bool b = recompute_boxes(grid, std::move(high), changed);
+  return a || b;
 }
 
 bool CostLayer::inert(const OccupancyGrid& grid, const CellBox& region) const {
@@ -356,18 +402,38 @@ bool CostLayer::inert(const OccupancyGrid& grid, const CellBox& region) const {
   return true;
 }
 
+bool CostLayer::holds_rock_block(const CellBox& region) const {
+  const std::uint16_t rock = code_for(CellState::unknown, kNoObstacle);
+  const int lx = blocks_.bits_x(), ly = blocks_.bits_y(), lz = blocks_.bits_z();
+  const Cell lo{region.lo.x + ox_, region.lo.y + oy_, region.lo.z + oz_};
+  const Cell hi{region.hi.x + ox_, region.hi.y + oy_, region.hi.z + oz_};
+  for (std::int32_t kz = lo.z >> lz; kz <= hi.z >> lz; ++kz) {
+    for (std::int32_t ky = lo.y >> ly; ky <= hi.y >> ly; ++ky) {
+      for (std::int32_t kx = lo.x >> lx; kx <= hi.x >> lx; ++kx) {
+        const std::size_t b = blocks_.block_index(kx, ky, kz);
+        if (blocks_.uniform(b) && blocks_.block_data(b)[0] == rock)
+          return true;
+      }
+    }
+  }
+  return false;
+}
+
 bool CostLayer::recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBox& region,
-                                         std::vector<Vertex>& changed, bool record) {
+                                         std::vector<Vertex>& changed, bool record, bool fine) {
   // Unknown rock out of reach of any known cell costs what it holds: nothing to compute (its
   // check looks at blocks, and a region of mixed parts is split below and checked by parts).
   if (volume(region) > 4 * blocks_.block_cells() && inert(grid, region))
     return false;
   // Pieces of at most 2^20 cells (the risk passes hold two 32-bit values per cell of a piece
-  // grown by the radius: 8 MB or so), cut across the longest side.
+  // grown by the radius: 8 MB or so), cut across the longest side. With `fine`, a piece that is
+  // not inert as a whole but holds blocks of unknown rock is cut further, down to 64 layer
+  // blocks, so that the inert parts of a region that reaches a few known cells (a box grown
+  // above a mine's upper level, a cluster of changes at a frontier) are skipped too.
   constexpr std::size_t kPiece = std::size_t{1} << 20;
-  if (volume(region) <= kPiece) {
+  const std::size_t v = volume(region);
+  if (v <= kPiece && (!fine || v <= 64 * blocks_.block_cells() || !holds_rock_block(region)))
     return recompute_costs(grid, region, changed, record);
-  }
   std::int32_t Cell::*axis = &Cell::x;
   std::int32_t longest = region.hi.x - region.lo.x;
   for (std::int32_t Cell::*a : {&Cell::y, &Cell::z}) {
@@ -379,8 +445,8 @@ bool CostLayer::recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBo
   CellBox low = region, high = region;
   low.hi.*axis = region.lo.*axis + longest / 2;
   high.lo.*axis = low.hi.*axis + 1;
-  const bool a = recompute_costs_in_slabs(grid, low, changed, record);
-  const bool b = recompute_costs_in_slabs(grid, high, changed, record);
+  const bool a = recompute_costs_in_slabs(grid, low, changed, record, fine);
+  const bool b = recompute_costs_in_slabs(grid, high, changed, record, fine);
   return a || b;
 }
 

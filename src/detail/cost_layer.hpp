@@ -359,14 +359,22 @@ class CostLayer {
     const bool occupancy = (before == CellState::occupied) != (after == CellState::occupied);
     return Region{CellBox{c, c}, occupancy ? params_.risk_radius_cells : 0};
   }
-  /// Recomputes C(v) around every region (one bounding box when the regions are dense, else box
-  /// by box).
+  /// Recomputes C(v) around every region: over their bounding box when the regions fill a
+  /// quarter of it, else over each half of it (recursively), so that dense clusters are done
+  /// once each and scattered regions one by one.
   bool recompute_regions(const OccupancyGrid& grid, const std::vector<Region>& regions,
                          std::vector<Vertex>& changed);
+  /// recompute_regions over boxes already grown and clipped (none empty).
+  bool recompute_boxes(const OccupancyGrid& grid, std::vector<CellBox> boxes,
+                       std::vector<Vertex>& changed);
   /// recompute_costs over `region` cut into pieces of at most 2^20 cells, so that the scratch
-  /// space of the risk passes stays small for large regions.
+  /// space of the risk passes stays small for large regions, skipping inert pieces; with
+  /// `fine`, pieces holding blocks of unknown rock are cut down to 64 layer blocks.
   bool recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBox& region,
-                                std::vector<Vertex>& changed, bool record = true);
+                                std::vector<Vertex>& changed, bool record = true,
+                                bool fine = false);
+  /// Whether a layer block over `region` (cells of the window) uniformly holds unknown rock.
+  [[nodiscard]] bool holds_rock_block(const CellBox& region) const;
   /// Recomputes C(v) over `region`.
   bool recompute_costs(const OccupancyGrid& grid, const CellBox& region,
                        std::vector<Vertex>& changed, bool record = true);

@@ -221,6 +221,12 @@ void DStarLite::repair(const CostLayer& layer, const std::vector<Vertex>& change
     if (!layer.interior(v))
       continue;
     Values x = search_.values(v);
+    // Untouched (g = rhs = infinity) with no successor of finite g: its rhs stays infinite and
+    // it stays consistent. Most cells a growing map adds are such, far from the search's reach.
+    if (x.g == kInf && x.rhs == kInf && v != goal_v_ && !search_.queued(v) &&
+        std::none_of(layer.moves().begin(), layer.moves().end(),
+                     [&](const Move& m) { return search_.g(CostLayer::neighbour(v, m)) != kInf; }))
+      continue;
     x.rhs = v == goal_v_ ? 0.0 : min_successor(layer, v);  // the goal's rhs is 0 by definition
     update_vertex(layer, v, x);  // also re-keys a queued vertex for the current k_m
   }

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
@@ -144,6 +145,38 @@ TEST(CostLayer, FastDivisorIsExact) {
   }
 }
 
+/// Recomputes `regions` (the grid already changed) and checks the result: every code exact,
+/// `changed` exactly the vertices whose code changed, each once, and the weakened flag exactly
+/// whether a cell lost its block or its weight (C >= C_u, not occupied). Returns the flag.
+bool recompute_and_check(CostLayer& layer, const OccupancyGrid& grid, const CostParams& params,
+                         const std::vector<detail::Region>& regions) {
+  std::vector<std::uint16_t> before(layer.box_size());
+  std::vector<double> cost_before(layer.box_size());
+  for (detail::Vertex v = 0; v < layer.box_size(); ++v) {
+    before[v] = layer.code(v);
+    cost_before[v] = layer.cost_at(v);
+  }
+  std::vector<detail::Vertex> changed;
+  const bool weakened = layer.recompute_regions(grid, regions, changed);
+  expect_layer_matches(layer, grid, params);
+  std::vector<detail::Vertex> expected_changed;
+  bool expected_weakened = false;
+  for (detail::Vertex v = 0; v < layer.box_size(); ++v) {
+    if (layer.code(v) == before[v])
+      continue;
+    expected_changed.push_back(v);
+    const double cu = params.unknown_cost;
+    const bool heavy_before = before[v] != 0 && cost_before[v] >= cu;
+    const bool heavy_now = layer.code(v) != 0 && layer.cost_at(v) >= cu;
+    if (before[v] == 0 || (heavy_before && !heavy_now))
+      expected_weakened = true;
+  }
+  std::sort(changed.begin(), changed.end());
+  EXPECT_EQ(changed, expected_changed);
+  EXPECT_EQ(weakened, expected_weakened);
+  return weakened;
+}
+
 TEST(CostLayer, LocalUpdatesKeepEveryCodeExactAndReportTheChanges) {
   int weakened_seen = 0;
   for (std::uint32_t seed = 1; seed <= 60; ++seed) {
@@ -153,12 +186,6 @@ TEST(CostLayer, LocalUpdatesKeepEveryCodeExactAndReportTheChanges) {
     CostLayer layer;
     layer.build(w.grid, w.params);
     for (int round = 0; round < 4; ++round) {
-      std::vector<std::uint16_t> before(layer.box_size());
-      std::vector<double> cost_before(layer.box_size());
-      for (detail::Vertex v = 0; v < layer.box_size(); ++v) {
-        before[v] = layer.code(v);
-        cost_before[v] = layer.cost_at(v);
-      }
       std::vector<detail::Region> regions;
       for (int k = uniform_int(rng, 1, 5); k > 0; --k) {
         const Cell c = random_cell(rng, w.grid.geometry());
@@ -169,30 +196,96 @@ TEST(CostLayer, LocalUpdatesKeepEveryCodeExactAndReportTheChanges) {
         w.grid.set(c, now);
         regions.push_back(layer.region_of_change(c, old, now));
       }
-      std::vector<detail::Vertex> changed;
-      const bool weakened = layer.recompute_regions(w.grid, regions, changed);
-      expect_layer_matches(layer, w.grid, w.params);
-      // `changed` lists exactly the vertices whose code changed, each once.
-      std::vector<detail::Vertex> expected_changed;
-      bool expected_weakened = false;
-      for (detail::Vertex v = 0; v < layer.box_size(); ++v) {
-        if (layer.code(v) == before[v])
-          continue;
-        expected_changed.push_back(v);
-        // A block lost, or a weight (C >= C_u, not occupied) lost.
-        const double cu = w.params.unknown_cost;
-        const bool heavy_before = before[v] != 0 && cost_before[v] >= cu;
-        const bool heavy_now = layer.code(v) != 0 && layer.cost_at(v) >= cu;
-        if (before[v] == 0 || (heavy_before && !heavy_now))
-          expected_weakened = true;
-      }
-      std::sort(changed.begin(), changed.end());
-      EXPECT_EQ(changed, expected_changed);
-      EXPECT_EQ(weakened, expected_weakened);
-      weakened_seen += weakened ? 1 : 0;
+      weakened_seen += recompute_and_check(layer, w.grid, w.params, regions) ? 1 : 0;
     }
   }
   EXPECT_GT(weakened_seen, 0);
+}
+
+/// Carves a tunnel along one axis into `grid`: a free core (3 cells across, 1 in 2D) in an
+/// occupied shell, over cells still unknown; appends the regions of its changes.
+void carve_tunnel(std::mt19937& rng, OccupancyGrid& grid, const CostLayer& layer,
+                  std::vector<detail::Region>& regions) {
+  const GridGeometry& g = grid.geometry();
+  const Cell a = random_cell(rng, g);
+  const int axis = uniform_int(rng, 0, g.is_2d() ? 1 : 2);
+  const std::int32_t length = uniform_int(rng, 20, 90);
+  const std::int32_t across = g.is_2d() ? 0 : 1;
+  for (std::int32_t t = 0; t < length; ++t) {
+    for (std::int32_t u = -2; u <= 2; ++u) {
+      for (std::int32_t w = -2 * across; w <= 2 * across; ++w) {
+        Cell c = a;
+        std::int32_t* along[3] = {&c.x, &c.y, &c.z};
+        *along[axis] += t;
+        *along[(axis + 1) % (g.is_2d() ? 2 : 3)] += u;
+        if (!g.is_2d())
+          *along[(axis + 2) % 3] += w;
+        if (!g.contains(c))
+          continue;
+        const bool core = std::abs(u) <= 1 && std::abs(w) <= across;
+        const CellState old = grid.at(c);
+        const CellState now = core ? CellState::free : CellState::occupied;
+        if (old == now || (!core && old != CellState::unknown))
+          continue;
+        grid.set(c, now);
+        regions.push_back(layer.region_of_change(c, old, now));
+      }
+    }
+  }
+}
+
+// Maps the size of a small mine: clusters of changes (new tunnels: thousands of cells), changes
+// scattered far apart, and one large region holding a few changes in a box of mostly unknown
+// space (what a grown map recomputes), alone and together in one call, so that the split of
+// the regions' bounds and the cut of large pieces around their inert parts are both taken.
+TEST(CostLayer, ClusteredScatteredAndLargeRegionsAreRecomputedExactly) {
+  for (std::uint32_t seed = 1; seed <= 4; ++seed) {
+    std::mt19937 rng(seed);
+    const bool three_d = seed <= 2;
+    const GridGeometry g = three_d ? GridGeometry{150, 120, 20} : GridGeometry{480, 360, 1};
+    OccupancyGrid grid(g, CellState::unknown);
+    const CostParams params = random_params(rng, 3);
+    SCOPED_TRACE("seed " + std::to_string(seed) + " " + describe(params));
+    CostLayer layer;
+    {
+      std::vector<detail::Region> unused;
+      for (int k = 0; k < 12; ++k)
+        carve_tunnel(rng, grid, layer, unused);
+    }
+    layer.build(grid, params);
+    expect_layer_matches(layer, grid, params);
+    for (int round = 0; round < 4; ++round) {
+      std::vector<detail::Region> regions;
+      if (round == 0 || round == 3) {
+        for (int k = 0; k < 3; ++k)
+          carve_tunnel(rng, grid, layer, regions);
+      }
+      if (round == 1 || round == 3) {
+        for (int k = 0; k < 150; ++k) {
+          const Cell c = random_cell(rng, g);
+          const CellState old = grid.at(c);
+          const CellState now = random_state(rng, 0.3, 0.3);
+          if (old == now)
+            continue;
+          grid.set(c, now);
+          regions.push_back(layer.region_of_change(c, old, now));
+        }
+      }
+      if (round == 2 || round == 3) {
+        const Cell lo{uniform_int(rng, 0, g.size_x / 2), uniform_int(rng, 0, g.size_y / 2), 0};
+        const Cell hi{lo.x + g.size_x / 2 - 1, lo.y + g.size_y / 2 - 1, g.size_z - 1};
+        for (int k = 0; k < 5; ++k) {
+          const Cell c{uniform_int(rng, lo.x, hi.x), uniform_int(rng, lo.y, hi.y),
+                       uniform_int(rng, lo.z, hi.z)};
+          grid.set(c, random_state(rng, 0.5, 0.0));
+        }
+        regions.push_back(detail::Region{detail::CellBox{lo, hi}, params.risk_radius_cells});
+      }
+      SCOPED_TRACE("round " + std::to_string(round) + ", " + std::to_string(regions.size()) +
+                   " regions");
+      recompute_and_check(layer, grid, params, regions);
+    }
+  }
 }
 
 TEST(CostLayer, RelayoutKeepsTheCodesOfTheKeptCells) {
