@@ -4,7 +4,7 @@
 //
 //   dsp_ros_stream_bench [--mine build/mines/stream_0.2] [--resolution 0.2] [--messages 10]
 //                        [--gen build/bench/dsp_mine_gen] [--dsp build/dsp] [--dir /tmp]
-//                        [--check 1] [--crossing-bound 0]
+//                        [--check 1] [--crossing-bound 0] [--cli-every 0]
 //
 // The stream: the mine of bench/mine_gen.cpp (PREFIX.bt and PREFIX.json; generated with --gen at
 // --resolution when PREFIX.bt is missing) as the robot explores it. Message s of K keeps the
@@ -24,7 +24,10 @@
 // --check 1 a forked child decodes the same body into a fresh Planner and plans start to goal;
 // the costs must agree to 1e-9 relative (else exit status 1). After the stream: this process's
 // peak RSS (VmHWM), then `dsp plan` on the last message's .bt with the same start and goal, under
-// /usr/bin/time -v, its peak RSS and cost.
+// /usr/bin/time -v, its peak RSS and cost. With --cli-every 1, every message is also written as a
+// .bt and `dsp plan` runs on each after the node's replan (untimed): its peak RSS per message
+// and the largest, against which the node's peak is compared too (the node's peak comes from the
+// message whose search was largest, which need not be the last; the costs must agree to 1e-6).
 #include <octomap/OcTree.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -86,16 +89,21 @@ std::string body_path(const std::string& dir, int s) {
   return dir + "/ros_stream_msg_" + std::to_string(s) + ".body";
 }
 
+std::string bt_path(const std::string& dir, int s) {
+  return dir + "/ros_stream_msg_" + std::to_string(s) + ".bt";
+}
+
 struct KeyState {
   octomap::OcTreeKey key;
   bool occupied;
 };
 
-/// In a forked child: the K messages of the stream as body files, and the last as a .bt.
+/// In a forked child: the K messages of the stream as body files, and the last as a .bt (with
+/// `every_bt`, every message as a .bt too).
 /// Returns the child's peak RSS in MB.
 long write_stream(const std::string& bt, const std::array<double, 3>& start_m,
                   const std::array<double, 3>& goal_m, int messages, const std::string& dir,
-                  const std::string& last_bt) {
+                  const std::string& last_bt, bool every_bt) {
   std::fflush(stdout);
   const pid_t pid = fork();
   if (pid < 0)
@@ -156,6 +164,8 @@ long write_stream(const std::string& bt, const std::array<double, 3>& start_m,
       tree.prune();
       std::ofstream out(body_path(dir, s), std::ios::binary);
       if (!tree.writeBinaryData(out) || !out)
+        _exit(5);
+      if (every_bt && !tree.writeBinary(bt_path(dir, s)))
         _exit(5);
     }
     if (!tree.writeBinary(last_bt))
@@ -218,6 +228,46 @@ Fresh fresh_plan(const std::string& body, double res, const dsp::Cell& start,
   return f;
 }
 
+struct Cli {
+  double peak_mb = -1.0, cost = -1.0, wall = -1.0;
+  int rc = -1;
+};
+
+/// `dsp plan` on `bt` from start to goal, under /usr/bin/time -v: its peak RSS, wall time and cost.
+Cli run_cli(const std::string& dsp_cli, const std::string& bt, const std::string& dir,
+            const dsp::Cell& start_cell, const dsp::Cell& goal_cell) {
+  const std::string qfile = dir + "/ros_stream_cli.queries";
+  {
+    std::ofstream qf(qfile);
+    qf << start_cell.x << ' ' << start_cell.y << ' ' << start_cell.z << ' ' << goal_cell.x << ' '
+       << goal_cell.y << ' ' << goal_cell.z << '\n';
+  }
+  const std::string cmd = "/usr/bin/time -v " + dsp_cli + " plan --map " + bt + " --queries " +
+                          qfile + " --output json 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe)
+    fail("cannot run " + cmd);
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, pipe))
+    out += buf;
+  Cli c;
+  c.rc = pclose(pipe);
+  if (const auto at = out.find("Maximum resident set size (kbytes):"); at != std::string::npos)
+    c.peak_mb = std::atof(out.c_str() + at + 35) / 1024.0;
+  if (const auto at = out.find("\"cost\":"); at != std::string::npos)
+    c.cost = std::atof(out.c_str() + at + 7);
+  if (const auto at = out.find("Elapsed (wall clock) time (h:mm:ss or m:ss):");
+      at != std::string::npos) {
+    const std::string t = out.substr(at + 45, out.find('\n', at) - at - 45);
+    const auto colon = t.rfind(':');
+    c.wall = std::atof(t.substr(0, colon).c_str()) * 60.0 + std::atof(t.c_str() + colon + 1);
+  }
+  if (c.rc != 0 || c.peak_mb < 0)
+    std::printf("dsp plan failed (status %d):\n%s\n", c.rc, out.c_str());
+  return c;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -226,6 +276,7 @@ int main(int argc, char** argv) {
   int messages = 10;
   int check = 1;
   bool crossing = false;
+  bool cli_every = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--mine")
@@ -242,6 +293,8 @@ int main(int argc, char** argv) {
       dir = argv[i + 1];
     else if (a == "--check")
       check = std::atoi(argv[i + 1]);
+    else if (a == "--cli-every")
+      cli_every = std::atoi(argv[i + 1]) != 0;
     else if (a == "--crossing-bound")
       crossing = std::atoi(argv[i + 1]) != 0;
     else
@@ -270,7 +323,8 @@ int main(int argc, char** argv) {
   const std::string last_bt = dir + "/ros_stream_last.bt";
 
   auto t_gen = Clock::now();
-  const long gen_rss = write_stream(mine + ".bt", start_m, goal_m, messages, dir, last_bt);
+  const long gen_rss =
+      write_stream(mine + ".bt", start_m, goal_m, messages, dir, last_bt, cli_every);
   std::printf(
       "mine %s.bt: %d messages written in %.1f s (untimed, child peak RSS %ld MB); start (%.2f, "
       "%.2f, %.2f) m, goal (%.2f, %.2f, %.2f) m\n",
@@ -286,10 +340,15 @@ int main(int argc, char** argv) {
       !node.on_goal({goal_m[0], goal_m[1], goal_m[2]}).accepted)
     fail("start or goal refused before the first map");
 
-  std::printf("%3s %9s %22s %9s %9s %9s %9s %7s %11s %14s %11s %9s\n", "msg", "body_KB",
+  std::printf("%3s %9s %22s %9s %9s %9s %9s %7s %11s %14s %11s %9s %8s %8s\n", "msg", "body_KB",
               "box (cells)", "lat_ms", "decode", "on_map", "replan", "follows", "expansions",
-              "cost", "fresh_exp", "fresh_ms");
-  std::printf("(fresh_exp, fresh_ms: a fresh planner on the same message, 0 with --check 0)\n");
+              "cost", "fresh_exp", "fresh_ms", "node_MB", "cli_MB");
+  std::printf(
+      "(fresh_exp, fresh_ms: a fresh planner on the same message, 0 with --check 0; node_MB: "
+      "this process's peak RSS so far; cli_MB: `dsp plan`'s peak RSS on this message, with "
+      "--cli-every 1)\n");
+  double cli_max_mb = -1.0;
+  int cli_max_at = 0;
   std::vector<double> latency;
   int followed = 0, mismatches = 0;
   double res = resolution;
@@ -327,11 +386,27 @@ int main(int argc, char** argv) {
                     f.cost);
       }
     }
-    std::printf("%3d %9.1f %22s %9.1f %9.1f %9.1f %9.1f %7s %11llu %14.6f %11llu %9.1f\n", s,
-                static_cast<double>(body.size()) / 1024.0, dsp::size_string(geo).c_str(),
-                1e3 * total, 1e3 * d, 1e3 * u, 1e3 * p, follows ? "yes" : "NO",
-                static_cast<unsigned long long>(plan.result.stats.expansions), plan.result.cost,
-                f.expansions, 1e3 * f.seconds);
+    const double node_mb = proc_status_mb("VmHWM");
+    double cli_mb_here = 0.0;
+    if (cli_every && plan.result.ok()) {
+      const Cli c = run_cli(dsp_cli, bt_path(dir, s), dir, start_cell, goal_cell);
+      cli_mb_here = c.peak_mb;
+      if (c.rc != 0 || std::abs(c.cost - plan.result.cost) > 1e-6 * c.cost) {
+        ++mismatches;
+        std::printf("message %d: dsp plan status %d, cost %.9f against the node's %.9f\n", s, c.rc,
+                    c.cost, plan.result.cost);
+      }
+      if (c.peak_mb > cli_max_mb) {
+        cli_max_mb = c.peak_mb;
+        cli_max_at = s;
+      }
+    }
+    std::printf(
+        "%3d %9.1f %22s %9.1f %9.1f %9.1f %9.1f %7s %11llu %14.6f %11llu %9.1f %8.1f %8.1f\n", s,
+        static_cast<double>(body.size()) / 1024.0, dsp::size_string(geo).c_str(), 1e3 * total,
+        1e3 * d, 1e3 * u, 1e3 * p, follows ? "yes" : "NO",
+        static_cast<unsigned long long>(plan.result.stats.expansions), plan.result.cost,
+        f.expansions, 1e3 * f.seconds, node_mb, cli_mb_here);
     std::fflush(stdout);
   }
   const double node_hwm = proc_status_mb("VmHWM");
@@ -342,43 +417,22 @@ int main(int argc, char** argv) {
       "mismatches %d%s\n",
       followed, messages, 1e3 * quantile(latency, 0.5),
       1e3 * *std::max_element(latency.begin(), latency.end()), mismatches,
-      check ? "" : " (not checked)");
+      check || cli_every ? "" : " (not checked)");
   std::printf("node logic process after the stream: peak RSS (VmHWM) %.1f MB, VmRSS %.1f MB\n",
               node_hwm, node_rss);
 
   // `dsp plan` on the last message, the same start and goal.
-  const std::string qfile = dir + "/ros_stream_last.queries";
-  {
-    std::ofstream qf(qfile);
-    qf << start_cell.x << ' ' << start_cell.y << ' ' << start_cell.z << ' ' << goal_cell.x << ' '
-       << goal_cell.y << ' ' << goal_cell.z << '\n';
-  }
-  const std::string cmd = "/usr/bin/time -v " + dsp_cli + " plan --map " + last_bt + " --queries " +
-                          qfile + " --output json 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe)
-    fail("cannot run " + cmd);
-  std::string out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, pipe))
-    out += buf;
-  const int rc = pclose(pipe);
-  double cli_mb = -1.0, cli_cost = -1.0, cli_wall = -1.0;
-  if (const auto at = out.find("Maximum resident set size (kbytes):"); at != std::string::npos)
-    cli_mb = std::atof(out.c_str() + at + 35) / 1024.0;
-  if (const auto at = out.find("\"cost\":"); at != std::string::npos)
-    cli_cost = std::atof(out.c_str() + at + 7);
-  if (const auto at = out.find("Elapsed (wall clock) time (h:mm:ss or m:ss):");
-      at != std::string::npos) {
-    const std::string t = out.substr(at + 45, out.find('\n', at) - at - 45);
-    const auto colon = t.rfind(':');
-    cli_wall = std::atof(t.substr(0, colon).c_str()) * 60.0 + std::atof(t.c_str() + colon + 1);
-  }
-  if (rc != 0 || cli_mb < 0)
-    std::printf("dsp plan failed (status %d):\n%s\n", rc, out.c_str());
+  const Cli cli = run_cli(dsp_cli, last_bt, dir, start_cell, goal_cell);
+  const double cli_mb = cli.peak_mb, cli_cost = cli.cost, cli_wall = cli.wall;
+  const int rc = cli.rc;
   std::printf("dsp plan on the last message (%s): peak RSS %.1f MB, wall %.2f s, cost %.6f\n",
               last_bt.c_str(), cli_mb, cli_wall, cli_cost);
   std::printf("ratio node / dsp plan peak RSS: %.3f (target within 20%%: <= 1.2)\n",
               node_hwm / cli_mb);
+  if (cli_every && cli_max_mb > 0.0)
+    std::printf(
+        "dsp plan's largest peak RSS over the messages: %.1f MB (message %d); ratio node / that: "
+        "%.3f\n",
+        cli_max_mb, cli_max_at, node_hwm / cli_max_mb);
   return mismatches == 0 && rc == 0 ? 0 : 1;
 }
