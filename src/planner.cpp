@@ -572,6 +572,9 @@ PlanResult Planner::plan(const StopCondition& stop) {
   const RaceOptions& race_options = s.options.race;
   const std::uint64_t turn = race_options.turn_expansions;
   const std::uint64_t first_alone = race_options.first_alone_expansions;
+  // A repair after a cost drop runs alone for at least this many expansions (see `race`): 65,536
+  // with the default first_alone_expansions, about 50 ms.
+  const std::uint64_t duo_alone_floor = 32 * first_alone;
   const std::uint64_t alone_factor = race_options.repair_alone_factor;
   const std::uint64_t forward_weight = race_options.forward_weight;
   const auto as_status = [](RunEnd e) {
@@ -718,14 +721,22 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // A replan: the repair, raced by a fresh backward search and the forward search.
   const auto race = [&]() -> Status {
     // A repair that lost its forward bound to this change searches with the octile heuristic
-    // alone, like the fresh search the bound had saved: after a cost drop it runs alone for at
-    // most twice that search's work, after the box grew (its cells opened all along the seam)
-    // for one turn.
+    // alone, like the fresh search the bound had saved. After a cost drop (a hole in a wall,
+    // unknown cells seen free) it runs alone for a quarter of the last fresh search's work (at
+    // least duo_alone_floor expansions: most repairs end within that, and a race would only
+    // multiply them), then the forward search alone joins it (`duo`): the repair's state is
+    // mostly still right, and what it lacks is the heuristic, which the forward search's bound
+    // gives back. On the 0.2 m mine's map messages the repairs went from 2.92 M and 3.19 M
+    // expansions to 2.14 M and 1.74 M (BENCHMARKS.md); a fresh backward racer beside them only
+    // took turns from the forward search. After the box grew (its cells opened all along the
+    // seam) all three race from the first turn. Else the repair runs alone for alone_factor
+    // times the last fresh search's work.
     const std::uint8_t lost = s.dstar.take_lost_forward();
-    const std::uint64_t alone = (lost == 2   ? 0
-                                 : lost == 1 ? std::min<std::uint64_t>(alone_factor, 2)
-                                             : alone_factor) *
-                                s.last_fresh_work;
+    const bool duo = lost == 1 && race_options.forward_search;
+    const std::uint64_t alone =
+        lost == 2 ? 0
+        : duo     ? std::max<std::uint64_t>(duo_alone_floor, s.last_fresh_work / 4)
+                  : alone_factor * s.last_fresh_work;
     RunEnd e = RunEnd::budget;
     do {
       e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, turn);
@@ -741,11 +752,19 @@ PlanResult Planner::plan(const StopCondition& stop) {
     Release release{s};
     bool spare_alive = true, forward_alive = race_options.forward_search;
     const std::size_t limit = extra_limit(forward_alive ? 2 : 1);
-    try {
-      begin_fresh(s.spare, false, limit);
-    } catch (const std::bad_alloc&) {
+    // The fresh backward search: at once, or in a duo only if the repair runs away.
+    const auto start_spare = [&] {
+      try {
+        begin_fresh(s.spare, false, limit);
+        spare_alive = true;
+      } catch (const std::bad_alloc&) {
+        spare_alive = false;
+      }
+    };
+    if (duo && repair_alive)
       spare_alive = false;
-    }
+    else
+      start_spare();
     try {
       if (forward_alive) {
         begin_fresh(s.forward, true, limit);
@@ -786,6 +805,8 @@ PlanResult Planner::plan(const StopCondition& stop) {
         if (r == RunEnd::safety_net) {
           ++s.dstar.stats().safety_restarts;
           repair_alive = false;
+          if (duo)
+            start_spare();
         }
         continue;
       }

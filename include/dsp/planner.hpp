@@ -77,9 +77,13 @@ struct RaceOptions {
   /// raced by a fresh backward search only).
   bool forward_search = true;
   /// Expansions a first plan's backward search makes alone before the forward search joins.
+  /// A replan after a cost dropped (the forward bound lost) runs its repair alone for the
+  /// larger of 32 times this and a quarter of the last fresh search's work, then races it
+  /// against the forward search only, whose bound, when it finishes first, the repair takes.
   std::uint64_t first_alone_expansions = 2048;
-  /// A replan's repair runs alone until it has done this many times the work of the last fresh
-  /// search (at least one turn), then the fresh searches join.
+  /// A replan's repair (after changes that dropped no cost) runs alone until it has done this
+  /// many times the work of the last fresh search (at least one turn), then the fresh searches
+  /// join; after the map's box grew they join at once.
   std::uint64_t repair_alone_factor = 4;
   /// Expansions per turn; the search that has done the least work so far goes next, the forward
   /// search's work counted divided by forward_weight.
