@@ -731,12 +731,13 @@ PlanResult Planner::plan(const StopCondition& stop) {
     // took turns from the forward search. After the box grew (its cells opened all along the
     // seam) all three race from the first turn. Else the repair runs alone for alone_factor
     // times the last fresh search's work.
-    const std::uint8_t lost = s.dstar.take_lost_forward();
-    const bool duo = lost == 1 && race_options.forward_search;
+    using LostForward = detail::DStarLite::LostForward;
+    const LostForward lost = s.dstar.take_lost_forward();
+    const bool duo = lost == LostForward::cost_drop && race_options.forward_search;
     const std::uint64_t alone =
-        lost == 2 ? 0
-        : duo     ? std::max<std::uint64_t>(duo_alone_floor, s.last_fresh_work / 4)
-                  : alone_factor * s.last_fresh_work;
+        lost == LostForward::relayout ? 0
+        : duo ? std::max<std::uint64_t>(duo_alone_floor, s.last_fresh_work / 4)
+              : alone_factor * s.last_fresh_work;
     RunEnd e = RunEnd::budget;
     do {
       e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, turn);

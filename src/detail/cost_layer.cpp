@@ -346,7 +346,7 @@ bool CostLayer::recompute_boxes(const OccupancyGrid& grid, std::vector<CellBox> 
       axis = a;
     }
   }
-  // longest > 0: a single-cell bounds has volume 1 <= 4 * separate_volume.
+  // longest > 0: a single-cell bounds has volume 1 <= 2 * separate_volume.
   const std::int32_t cut = bounds.lo.*axis + longest / 2;  // the low half ends at cut
   std::vector<CellBox> low, high;
   for (const CellBox& b : boxes) {
@@ -373,7 +373,7 @@ bool CostLayer::inert(const OccupancyGrid& grid, const CellBox& region) const {
   const GridGeometry& geo = grid.geometry();
   const CellBox reach = grow_and_clip(region, params_.risk_radius_cells, geo);
   const CellBox own = grow_and_clip(region, 0, geo);
-  if (own.lo.x > own.hi.x || own.lo.y > own.hi.y || own.lo.z > own.hi.z)
+  if (empty(own))
     return true;
   const BlockArray<CellState>& cells = grid.blocks();
   const int gx = cells.bits_x(), gy = cells.bits_y(), gz = cells.bits_z();
@@ -386,37 +386,16 @@ bool CostLayer::inert(const OccupancyGrid& grid, const CellBox& region) const {
       }
     }
   }
-  const std::uint16_t rock = code_for(CellState::unknown, kNoObstacle);
-  const int lx = blocks_.bits_x(), ly = blocks_.bits_y(), lz = blocks_.bits_z();
-  const Cell lo{own.lo.x + ox_, own.lo.y + oy_, own.lo.z + oz_};
-  const Cell hi{own.hi.x + ox_, own.hi.y + oy_, own.hi.z + oz_};
-  for (std::int32_t kz = lo.z >> lz; kz <= hi.z >> lz; ++kz) {
-    for (std::int32_t ky = lo.y >> ly; ky <= hi.y >> ly; ++ky) {
-      for (std::int32_t kx = lo.x >> lx; kx <= hi.x >> lx; ++kx) {
-        const std::size_t b = blocks_.block_index(kx, ky, kz);
-        if (!blocks_.uniform(b) || blocks_.block_data(b)[0] != rock)
-          return false;
-      }
-    }
-  }
-  return true;
+  return !any_layer_block(own, [&](std::size_t b) { return !rock_block(b); });
+}
+
+bool CostLayer::rock_block(std::size_t b) const {
+  return blocks_.uniform(b) &&
+         blocks_.block_data(b)[0] == code_for(CellState::unknown, kNoObstacle);
 }
 
 bool CostLayer::holds_rock_block(const CellBox& region) const {
-  const std::uint16_t rock = code_for(CellState::unknown, kNoObstacle);
-  const int lx = blocks_.bits_x(), ly = blocks_.bits_y(), lz = blocks_.bits_z();
-  const Cell lo{region.lo.x + ox_, region.lo.y + oy_, region.lo.z + oz_};
-  const Cell hi{region.hi.x + ox_, region.hi.y + oy_, region.hi.z + oz_};
-  for (std::int32_t kz = lo.z >> lz; kz <= hi.z >> lz; ++kz) {
-    for (std::int32_t ky = lo.y >> ly; ky <= hi.y >> ly; ++ky) {
-      for (std::int32_t kx = lo.x >> lx; kx <= hi.x >> lx; ++kx) {
-        const std::size_t b = blocks_.block_index(kx, ky, kz);
-        if (blocks_.uniform(b) && blocks_.block_data(b)[0] == rock)
-          return true;
-      }
-    }
-  }
-  return false;
+  return any_layer_block(region, [&](std::size_t b) { return rock_block(b); });
 }
 
 bool CostLayer::recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBox& region,

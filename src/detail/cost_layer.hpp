@@ -359,22 +359,17 @@ class CostLayer {
     const bool occupancy = (before == CellState::occupied) != (after == CellState::occupied);
     return Region{CellBox{c, c}, occupancy ? params_.risk_radius_cells : 0};
   }
-  /// Recomputes C(v) around every region: over their bounding box when the regions fill a
-  /// quarter of it, else over each half of it (recursively), so that dense clusters are done
-  /// once each and scattered regions one by one.
+  /// Recomputes C(v) around every region: over their bounding box when the regions fill half
+  /// of it, else over each half of it (recursively), so that dense clusters are done once each
+  /// and scattered regions one by one.
   bool recompute_regions(const OccupancyGrid& grid, const std::vector<Region>& regions,
                          std::vector<Vertex>& changed);
-  /// recompute_regions over boxes already grown and clipped (none empty).
-  bool recompute_boxes(const OccupancyGrid& grid, std::vector<CellBox> boxes,
-                       std::vector<Vertex>& changed);
   /// recompute_costs over `region` cut into pieces of at most 2^20 cells, so that the scratch
   /// space of the risk passes stays small for large regions, skipping inert pieces; with
   /// `fine`, pieces holding blocks of unknown rock are cut down to 64 layer blocks.
   bool recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBox& region,
                                 std::vector<Vertex>& changed, bool record = true,
                                 bool fine = false);
-  /// Whether a layer block over `region` (cells of the window) uniformly holds unknown rock.
-  [[nodiscard]] bool holds_rock_block(const CellBox& region) const;
   /// Recomputes C(v) over `region`.
   bool recompute_costs(const OccupancyGrid& grid, const CellBox& region,
                        std::vector<Vertex>& changed, bool record = true);
@@ -436,6 +431,29 @@ class CostLayer {
   }
 
  private:
+  /// recompute_regions over boxes already grown and clipped (none empty).
+  bool recompute_boxes(const OccupancyGrid& grid, std::vector<CellBox> boxes,
+                       std::vector<Vertex>& changed);
+  /// Whether layer block b uniformly holds unknown rock out of reach of any risk.
+  [[nodiscard]] bool rock_block(std::size_t b) const;
+  /// Whether a layer block over `region` (cells of the window) is rock_block.
+  [[nodiscard]] bool holds_rock_block(const CellBox& region) const;
+  /// Whether f(b) holds for a layer block b over `region` (cells of the window).
+  template <class F>
+  [[nodiscard]] bool any_layer_block(const CellBox& region, F&& f) const {
+    const int lx = blocks_.bits_x(), ly = blocks_.bits_y(), lz = blocks_.bits_z();
+    const Cell lo{region.lo.x + ox_, region.lo.y + oy_, region.lo.z + oz_};
+    const Cell hi{region.hi.x + ox_, region.hi.y + oy_, region.hi.z + oz_};
+    for (std::int32_t kz = lo.z >> lz; kz <= hi.z >> lz; ++kz) {
+      for (std::int32_t ky = lo.y >> ly; ky <= hi.y >> ly; ++ky) {
+        for (std::int32_t kx = lo.x >> lx; kx <= hi.x >> lx; ++kx) {
+          if (f(blocks_.block_index(kx, ky, kz)))
+            return true;
+        }
+      }
+    }
+    return false;
+  }
   /// The code tables of the current parameters.
   void make_codes();
   /// The moves and neighbourhood offsets of the current box sizes.

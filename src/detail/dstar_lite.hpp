@@ -112,15 +112,19 @@ class DStarLite {
   /// drop of h.
   void drop_forward(bool relayout = false) {
     if (forward_.active())
-      lost_forward_ = std::max<std::uint8_t>(lost_forward_, relayout ? 2 : 1);
+      lost_forward_ =
+          std::max(lost_forward_, relayout ? LostForward::relayout : LostForward::cost_drop);
     const double drop = forward_.drop();
     if (!fresh_)
       km_ += drop;
   }
-  /// Whether a forward bound was dropped since the last call (the repair then searches with
-  /// the octile heuristic alone, which the bound had made up for): 0 no, 1 for a cost drop,
-  /// 2 for a relayout of the box (a map that grew); clears it.
-  [[nodiscard]] std::uint8_t take_lost_forward() { return std::exchange(lost_forward_, 0); }
+  /// Why the forward bound was dropped, if it was (ordered: a relayout outranks a cost drop).
+  enum class LostForward : std::uint8_t { none, cost_drop, relayout };
+  /// Whether a forward bound was dropped since the last call, and why (the repair then searches
+  /// with the octile heuristic alone, which the bound had made up for); clears it.
+  [[nodiscard]] LostForward take_lost_forward() {
+    return std::exchange(lost_forward_, LostForward::none);
+  }
   [[nodiscard]] const ForwardBound& forward() const { return forward_; }
   /// Switches the crossing bound off (a change made it invalid): h drops by at most
   /// crossing_weight() * K anywhere, which k_m absorbs.
@@ -256,8 +260,8 @@ class DStarLite {
 
   SearchState search_;  // g, rhs and the queue U, for the touched vertices only
   StartHeuristic h_;
-  ForwardBound forward_;           // exact costs from a forward search, when one finished first
-  std::uint8_t lost_forward_ = 0;  // see take_lost_forward
+  ForwardBound forward_;  // exact costs from a forward search, when one finished first
+  LostForward lost_forward_ = LostForward::none;  // see take_lost_forward
   Vertex goal_v_ = 0;
   bool has_start_ = false;
   double km_ = 0.0;
