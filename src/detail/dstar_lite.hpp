@@ -62,7 +62,7 @@ class DStarLite {
   /// A search over a box of n vertices, with no start or goal yet: fresh.
   void reset(std::size_t n) {
     search_.reset(n);
-    forward_.release();
+    forward_.reset();
     has_start_ = false;
     km_ = 0.0;
     fresh_ = true;
@@ -115,6 +115,8 @@ class DStarLite {
       lost_forward_ =
           std::max(lost_forward_, relayout ? LostForward::relayout : LostForward::cost_drop);
     const double drop = forward_.drop();
+    if (relayout)
+      forward_.reset();  // its table is numbered for the old box
     if (!fresh_)
       km_ += drop;
   }

@@ -109,14 +109,23 @@ class ForwardBound {
     release();
     return fell;
   }
+  /// Switches the bound off and frees its pages and queue, keeping its page table: install()
+  /// hands it to the next forward search, which then does not make (and, on a small map, commit)
+  /// a table of its own for every plan (on geb079.bt a 473 kB table, about 120 page faults and
+  /// a fill per plan, several times a short plan's search).
   void release() {
     active_ = false;
-    state_ = SearchState{};
+    state_.release_pages();
     towards_goal_.release();
+  }
+  /// release(), and the page table goes too (the box changed).
+  void reset() {
+    release();
+    state_ = SearchState{};
   }
 
   [[nodiscard]] double c_star() const { return c_star_; }
-  [[nodiscard]] std::size_t memory_bytes() const { return active_ ? state_.memory_bytes() : 0; }
+  [[nodiscard]] std::size_t memory_bytes() const { return state_.memory_bytes(); }
 
  private:
   bool active_ = false;

@@ -234,5 +234,53 @@ TEST(ForwardBound, TheBackwardSearchWithItFindsTheDijkstraCost) {
   EXPECT_GT(paths, 80);
 }
 
+// The planner races a forward search on every plan; a new search releases the bound, which keeps
+// its page table, and the next install hands that table to the forward search that won, so that
+// the forward search after it runs in it without making one (a made table of a small map is
+// committed and filled at once). Each search in a handed-back table finds the Dijkstra cost.
+TEST(ForwardBound, AReleasedBoundHandsItsPageTableToTheNextForwardSearch) {
+  int checked = 0;
+  for (std::uint32_t seed = 1; seed <= 60; ++seed) {
+    std::mt19937 rng(seed);
+    const Case k = random_case(rng, seed);
+    SCOPED_TRACE("seed " + std::to_string(seed) + " " + describe(k.w.params) + "\n" +
+                 render(k.w.grid));
+    CostLayer layer;
+    layer.build(k.w.grid, k.w.params);
+    const std::vector<double> dist =
+        distances_from(k.w.grid, expected_costs(k.w.grid, k.w.params), k.start);
+    const double want = dist[linear_index(k.w.grid.geometry(), k.goal)];
+    if (want == CostLayer::kInf)
+      continue;
+    DStarLite backward;
+    backward.reset(layer.box_size());
+    DStarLite forward;  // the planner's forward search: reset once, reused while it has a table
+    forward.reset(layer.box_size());
+    for (int plan = 0; plan < 3; ++plan) {
+      SCOPED_TRACE("plan " + std::to_string(plan));
+      ASSERT_EQ(forward.search().capacity(), backward.search().capacity());
+      forward.set_lazy_escape(false);
+      place_start(forward, layer, k.goal);
+      forward.set_goal(layer.vertex(k.start));
+      forward.initialise(layer);
+      ASSERT_EQ(forward.compute_shortest_path(layer, {}, {}), DStarLite::RunEnd::finished);
+      place_start(backward, layer, k.start);
+      backward.set_goal(layer.vertex(k.goal));
+      backward.initialise(layer);  // releases the bound of the plan before
+      backward.install_forward(std::move(forward));
+      if (plan > 0)
+        EXPECT_EQ(forward.search().capacity(), backward.search().capacity());
+      else
+        EXPECT_EQ(forward.search().capacity(), 0u);  // the bound had no table yet
+      ASSERT_EQ(backward.compute_shortest_path(layer, {}, {}), DStarLite::RunEnd::finished);
+      ASSERT_NEAR(backward.search().g(layer.vertex(k.start)), want, slack(want));
+      if (forward.search().capacity() == 0)
+        forward.reset(layer.box_size());
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 30);
+}
+
 }  // namespace
 }  // namespace dsp
