@@ -28,6 +28,10 @@
 #include <utility>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "detail/code_blocks.hpp"
 #include "detail/obstacle_distance.hpp"
 #include "detail/vertex.hpp"
@@ -219,15 +223,13 @@ class CostLayer {
   }
   /// gather() of the vertex at padded coordinates (x, y, z) (the search has them decoded).
   /// When the 3 x 3 (x 3) cells around it lie in the window and in one block (most cells: see
-  /// block_array.hpp), the codes are read at fixed offsets from the vertex's own. Else each
-  /// cell's block is looked up, from the blocks and offsets of the three columns, rows and layers
-  /// around the vertex (computed once), a cell outside the window reading as code 0.
+  /// block_array.hpp), the codes are read at fixed offsets from the vertex's own, inline; else
+  /// gather_edge() reads them.
   template <int D>
-  void gather_at(std::int32_t x, std::int32_t y, std::int32_t z, Hood& h) const {
+  [[gnu::always_inline]] inline void gather_at(std::int32_t x, std::int32_t y, std::int32_t z,
+                                               Hood& h) const {
     using S = Stencil<D>;
     using B = BlockShape<D>;
-    const double* cost = code_cost_.data();
-    std::uint16_t ck[S::kCells];
     const bool inside =
         static_cast<std::uint32_t>(x - ox_ - 1) < static_cast<std::uint32_t>(size_x_ - 2) &&
         static_cast<std::uint32_t>(y - oy_ - 1) < static_cast<std::uint32_t>(size_y_ - 2) &&
@@ -237,60 +239,26 @@ class CostLayer {
         static_cast<std::uint32_t>((y & B::kMaskY) - 1) < static_cast<std::uint32_t>(B::kY - 2) &&
         (D == 2 ||
          static_cast<std::uint32_t>((z & B::kMaskZ) - 1) < static_cast<std::uint32_t>(B::kZ - 2));
-    if (inside) {
-      const std::uint16_t* c =
-          blocks_.block_data(blocks_.block_of(x, y, z)) + blocks_.offset_of(x, y, z);
-#pragma GCC unroll 27
-      for (int k = 0; k < S::kCells; ++k)
-        ck[k] = c[B::offset(S::dx(k), S::dy(k), S::dz(k))];
-    } else {
-      // Per axis and step d in {-1, 0, 1}: the table index's part, the offset's part, and
-      // whether the cell is in the window (a coordinate outside the box is clamped into it:
-      // its cell reads 0 anyway).
-      std::size_t tx[3], ty[3], tz[3] = {0, 0, 0};
-      std::uint32_t lx[3], ly[3], lz[3] = {0, 0, 0};
-      std::uint16_t vx[3], vy[3], vz[3] = {0xFFFF, 0xFFFF, 0xFFFF};
-      const auto nbx = static_cast<std::size_t>(blocks_.blocks_x());
-      const auto nbxy = nbx * static_cast<std::size_t>(blocks_.blocks_y());
-      for (int d = 0; d < 3; ++d) {
-        const std::int32_t ax = std::clamp(x + d - 1, 0, px_ - 1);
-        const std::int32_t ay = std::clamp(y + d - 1, 0, py_ - 1);
-        tx[d] = static_cast<std::size_t>(ax >> B::kBitsX);
-        ty[d] = nbx * static_cast<std::size_t>(ay >> B::kBitsY);
-        lx[d] = static_cast<std::uint32_t>(ax & B::kMaskX);
-        ly[d] = static_cast<std::uint32_t>(ay & B::kMaskY) << B::kBitsX;
-        vx[d] = static_cast<std::uint32_t>(x + d - 1 - ox_) < static_cast<std::uint32_t>(size_x_)
-                    ? 0xFFFF
-                    : 0;
-        vy[d] = static_cast<std::uint32_t>(y + d - 1 - oy_) < static_cast<std::uint32_t>(size_y_)
-                    ? 0xFFFF
-                    : 0;
-        if constexpr (D == 3) {
-          const std::int32_t az = std::clamp(z + d - 1, 0, pz_ - 1);
-          tz[d] = nbxy * static_cast<std::size_t>(az >> B::kBitsZ);
-          lz[d] = static_cast<std::uint32_t>(az & B::kMaskZ) << (B::kBitsX + B::kBitsY);
-          vz[d] = static_cast<std::uint32_t>(z + d - 1 - oz_) < static_cast<std::uint32_t>(size_z_)
-                      ? 0xFFFF
-                      : 0;
-        }
-      }
-      const std::uint32_t* table = blocks_.table();
-      const std::uint16_t* pool = blocks_.pool();
-      constexpr std::size_t kCellsPerBlock = std::size_t{1} << (B::kBitsX + B::kBitsY + B::kBitsZ);
-#pragma GCC unroll 27
-      for (int k = 0; k < S::kCells; ++k) {
-        const int i = S::dx(k) + 1, j = S::dy(k) + 1, l = S::dz(k) + 1;
-        const std::size_t slot = table[tx[i] + ty[j] + tz[l]];
-        ck[k] = pool[slot * kCellsPerBlock + (lx[i] | ly[j] | lz[l])] & vx[i] & vy[j] & vz[l];
-      }
+    if (!inside) [[unlikely]] {
+      gather_edge<D>(x, y, z, h);
+      return;
     }
-    std::uint32_t blocked = 0;
+    const auto nbx = static_cast<std::size_t>(blocks_.blocks_x());
+    const std::size_t b = static_cast<std::size_t>(x >> B::kBitsX) +
+                          nbx * static_cast<std::size_t>(y >> B::kBitsY) +
+                          (D == 2 ? 0
+                                  : nbx * static_cast<std::size_t>(blocks_.blocks_y()) *
+                                        static_cast<std::size_t>(z >> B::kBitsZ));
+    const std::size_t o =
+        static_cast<std::size_t>(x & B::kMaskX) |
+        (static_cast<std::size_t>(y & B::kMaskY) << B::kBitsX) |
+        (D == 2 ? 0 : static_cast<std::size_t>(z & B::kMaskZ) << (B::kBitsX + B::kBitsY));
+    const std::uint16_t* c = blocks_.pool() + blocks_.table()[b] * kCellsPerBlock<D> + o;
+    Codes<D> ck;
 #pragma GCC unroll 27
-    for (int k = 0; k < S::kCells; ++k) {
-      h.c[k] = cost[ck[k]];
-      blocked |= static_cast<std::uint32_t>(ck[k] == 0) << k;
-    }
-    h.blocked = blocked;
+    for (int k = 0; k < S::kCells; ++k)
+      ck.c[k] = c[B::offset(S::dx(k), S::dy(k), S::dz(k))];
+    finish(ck, h);
   }
   /// The offset from a vertex to its neighbourhood's cell k (Stencil's numbering).
   [[nodiscard]] std::ptrdiff_t hood_offset(int k) const {
@@ -431,6 +399,169 @@ class CostLayer {
   }
 
  private:
+  template <int D>
+  static constexpr std::size_t kCellsPerBlock =
+      std::size_t{1} << (BlockShape<D>::kBitsX + BlockShape<D>::kBitsY + BlockShape<D>::kBitsZ);
+  /// A neighbourhood's codes, padded to whole 8-code vectors with a code that is not 0.
+  template <int D>
+  struct Codes {
+    static constexpr int kPadded = (Stencil<D>::kCells + 7) / 8 * 8;
+    alignas(16) std::uint16_t c[kPadded];
+    Codes() {
+      for (int k = Stencil<D>::kCells; k < kPadded; ++k)
+        c[k] = 1;
+    }
+  };
+  /// The costs of the codes and the blocked bits (bit k: code k is 0). With SSE2 eight codes are
+  /// compared at once (a compare, a pack and a move of the sign bits per 16 codes, where the
+  /// scalar loop takes five instructions a code: a fifth of a gather).
+  template <int D>
+  [[gnu::always_inline]] inline void finish(const Codes<D>& ck, Hood& h) const {
+    using S = Stencil<D>;
+    const double* cost = code_cost_.data();
+#pragma GCC unroll 27
+    for (int k = 0; k < S::kCells; ++k)
+      h.c[k] = cost[ck.c[k]];
+#if defined(__SSE2__)
+    const __m128i zero = _mm_setzero_si128();
+    const auto zeros16 = [&](int k) {  // bits 0..15: codes k..k+15 are 0
+      const __m128i lo =
+          _mm_cmpeq_epi16(_mm_load_si128(reinterpret_cast<const __m128i*>(ck.c + k)), zero);
+      const __m128i hi =
+          _mm_cmpeq_epi16(_mm_load_si128(reinterpret_cast<const __m128i*>(ck.c + k + 8)), zero);
+      return static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(lo, hi)));
+    };
+    std::uint32_t blocked = zeros16(0);
+    if constexpr (S::kCells > 16)
+      blocked |= zeros16(16) << 16;
+#else
+    std::uint32_t blocked = 0;
+#pragma GCC unroll 27
+    for (int k = 0; k < S::kCells; ++k)
+      blocked |= static_cast<std::uint32_t>(ck.c[k] == 0) << k;
+#endif
+    h.blocked = blocked;  // the padding codes are 1: their bits are 0
+  }
+  /// gather_at() of a vertex whose neighbourhood is not in one block or not in the window. In the
+  /// window the cells are read row by row along x (a row: dy, dz fixed): when the vertex is
+  /// inside its block along x, each row's three cells are consecutive in the row's block (one
+  /// table read per row); on a block face along x, from the row's block and its neighbour along
+  /// x. Near the window's sides each cell's block is looked up, from the blocks and offsets of
+  /// the three columns, rows and layers around the vertex (computed once), a cell outside the
+  /// window reading as code 0. (With the fast path inline and the row paths, a gather on
+  /// geb079.bt went from 686 to about 330 instructions; every cell off the fast path had been
+  /// read through its own table lookup, clamped and masked.)
+  template <int D>
+  [[gnu::noinline]] void gather_edge(std::int32_t x, std::int32_t y, std::int32_t z,
+                                     Hood& h) const {
+    using S = Stencil<D>;
+    using B = BlockShape<D>;
+    constexpr int kRows = S::kCells / 3;
+    constexpr std::size_t kCells = kCellsPerBlock<D>;
+    Codes<D> ck;
+    const std::uint32_t* table = blocks_.table();
+    const std::uint16_t* pool = blocks_.pool();
+    const auto nbx = static_cast<std::size_t>(blocks_.blocks_x());
+    const auto nbxy = nbx * static_cast<std::size_t>(blocks_.blocks_y());
+    const bool in_window =
+        static_cast<std::uint32_t>(x - ox_ - 1) < static_cast<std::uint32_t>(size_x_ - 2) &&
+        static_cast<std::uint32_t>(y - oy_ - 1) < static_cast<std::uint32_t>(size_y_ - 2) &&
+        (D == 2 ||
+         static_cast<std::uint32_t>(z - oz_ - 1) < static_cast<std::uint32_t>(size_z_ - 2));
+    if (in_window) {
+      const std::int32_t bx = x & B::kMaskX;
+      const auto tx = static_cast<std::size_t>(x >> B::kBitsX);
+      // Per row (dy, dz): the table index's part and the offset's part of y and z.
+      std::size_t ty[3], tz[3] = {0, 0, 0};
+      std::uint32_t ly[3], lz[3] = {0, 0, 0};
+      for (int d = 0; d < 3; ++d) {
+        const std::int32_t ay = y + d - 1;
+        ty[d] = nbx * static_cast<std::size_t>(ay >> B::kBitsY);
+        ly[d] = static_cast<std::uint32_t>(ay & B::kMaskY) << B::kBitsX;
+        if constexpr (D == 3) {
+          const std::int32_t az = z + d - 1;
+          tz[d] = nbxy * static_cast<std::size_t>(az >> B::kBitsZ);
+          lz[d] = static_cast<std::uint32_t>(az & B::kMaskZ) << (B::kBitsX + B::kBitsY);
+        }
+      }
+      const auto row_of = [&](int r, std::size_t& t, std::uint32_t& o) {
+        const int j = r % 3, l = D == 2 ? 1 : r / 3;
+        t = ty[j] + tz[l];
+        o = ly[j] | lz[l];
+      };
+      if (static_cast<std::uint32_t>(bx - 1) < static_cast<std::uint32_t>(B::kX - 2)) {
+#pragma GCC unroll 9
+        for (int r = 0; r < kRows; ++r) {
+          std::size_t t;
+          std::uint32_t o;
+          row_of(r, t, o);
+          const std::uint16_t* c =
+              pool + table[tx + t] * kCells + (o | static_cast<std::uint32_t>(bx));
+          ck.c[3 * r] = c[-1];
+          ck.c[3 * r + 1] = c[0];
+          ck.c[3 * r + 2] = c[1];
+        }
+      } else if (bx == 0) {  // the cells at dx = -1 are in the block before along x
+#pragma GCC unroll 9
+        for (int r = 0; r < kRows; ++r) {
+          std::size_t t;
+          std::uint32_t o;
+          row_of(r, t, o);
+          const std::uint16_t* c = pool + table[tx + t] * kCells + o;
+          ck.c[3 * r] = pool[table[tx - 1 + t] * kCells + (o | B::kMaskX)];
+          ck.c[3 * r + 1] = c[0];
+          ck.c[3 * r + 2] = c[1];
+        }
+      } else {  // bx == kMaskX: the cells at dx = +1 are in the block after
+#pragma GCC unroll 9
+        for (int r = 0; r < kRows; ++r) {
+          std::size_t t;
+          std::uint32_t o;
+          row_of(r, t, o);
+          const std::uint16_t* c = pool + table[tx + t] * kCells + o;
+          ck.c[3 * r] = c[B::kMaskX - 1];
+          ck.c[3 * r + 1] = c[B::kMaskX];
+          ck.c[3 * r + 2] = pool[table[tx + 1 + t] * kCells + o];
+        }
+      }
+    } else {
+      // Per axis and step d in {-1, 0, 1}: the table index's part, the offset's part, and
+      // whether the cell is in the window (a coordinate outside the box is clamped into it:
+      // its cell reads 0 anyway).
+      std::size_t tx[3], ty[3], tz[3] = {0, 0, 0};
+      std::uint32_t lx[3], ly[3], lz[3] = {0, 0, 0};
+      std::uint16_t vx[3], vy[3], vz[3] = {0xFFFF, 0xFFFF, 0xFFFF};
+      for (int d = 0; d < 3; ++d) {
+        const std::int32_t ax = std::clamp(x + d - 1, 0, px_ - 1);
+        const std::int32_t ay = std::clamp(y + d - 1, 0, py_ - 1);
+        tx[d] = static_cast<std::size_t>(ax >> B::kBitsX);
+        ty[d] = nbx * static_cast<std::size_t>(ay >> B::kBitsY);
+        lx[d] = static_cast<std::uint32_t>(ax & B::kMaskX);
+        ly[d] = static_cast<std::uint32_t>(ay & B::kMaskY) << B::kBitsX;
+        vx[d] = static_cast<std::uint32_t>(x + d - 1 - ox_) < static_cast<std::uint32_t>(size_x_)
+                    ? 0xFFFF
+                    : 0;
+        vy[d] = static_cast<std::uint32_t>(y + d - 1 - oy_) < static_cast<std::uint32_t>(size_y_)
+                    ? 0xFFFF
+                    : 0;
+        if constexpr (D == 3) {
+          const std::int32_t az = std::clamp(z + d - 1, 0, pz_ - 1);
+          tz[d] = nbxy * static_cast<std::size_t>(az >> B::kBitsZ);
+          lz[d] = static_cast<std::uint32_t>(az & B::kMaskZ) << (B::kBitsX + B::kBitsY);
+          vz[d] = static_cast<std::uint32_t>(z + d - 1 - oz_) < static_cast<std::uint32_t>(size_z_)
+                      ? 0xFFFF
+                      : 0;
+        }
+      }
+#pragma GCC unroll 27
+      for (int k = 0; k < S::kCells; ++k) {
+        const int i = S::dx(k) + 1, j = S::dy(k) + 1, l = S::dz(k) + 1;
+        const std::size_t slot = table[tx[i] + ty[j] + tz[l]];
+        ck.c[k] = pool[slot * kCells + (lx[i] | ly[j] | lz[l])] & vx[i] & vy[j] & vz[l];
+      }
+    }
+    finish(ck, h);
+  }
   /// recompute_regions over boxes already grown and clipped (none empty).
   bool recompute_boxes(const OccupancyGrid& grid, std::vector<CellBox> boxes,
                        std::vector<Vertex>& changed);

@@ -356,16 +356,17 @@ class SearchState {
   /// The slot of v for writing; allocates its page.
   [[nodiscard]] std::uint64_t& at(Vertex v) {
     std::uint64_t* page = table_.get(v >> kPageBits);
-    if (page == nullptr) {
+    if (page == nullptr) [[unlikely]]
       page = new_page(v >> kPageBits);
-      table_.set(v >> kPageBits) = page;
-    }
     return page[v & (kPageSize - 1)];
   }
   /// A vertex known to have a page.
   std::uint64_t& slot_ref(Vertex v) { return table_.get(v >> kPageBits)[v & (kPageSize - 1)]; }
 
-  std::uint64_t* new_page(std::uint64_t t) {
+  /// Allocates page t and enters it in the table. Out of line: at() inlines into the search's
+  /// updates, and with the table's bookkeeping inline GCC stopped inlining set_queued (42
+  /// instructions of a call per update on maze512).
+  [[gnu::noinline]] std::uint64_t* new_page(std::uint64_t t) {
     if (chunk_ < chunks_.size() && used_in_chunk_ == chunks_[chunk_].pages) {
       ++chunk_;
       used_in_chunk_ = 0;
@@ -384,6 +385,7 @@ class SearchState {
     ++used_in_chunk_;
     std::fill(page, page + kPageSize, kUntouched);
     used_.push_back(t);
+    table_.set(t) = page;
     return page;
   }
 
