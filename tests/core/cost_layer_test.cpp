@@ -55,28 +55,53 @@ TEST(CostLayer, BuildGivesTheCostOfEveryCellAndBlocksThePadding) {
   }
 }
 
+/// Every edge out of every free or unknown cell of `w` (CostLayer::gather, then edge) is the
+/// oracle's move cost.
+void expect_edges_match(const SmallWorld& w) {
+  CostLayer layer;
+  layer.build(w.grid, w.params);
+  const std::vector<double> costs = expected_costs(w.grid, w.params);
+  const GridGeometry& g = w.grid.geometry();
+  ASSERT_EQ(layer.moves().size(), g.is_2d() ? 8u : 26u);
+  for (const Cell& u : all_cells(g)) {
+    if (w.grid.at(u) == CellState::occupied)
+      continue;
+    detail::Hood h;
+    layer.gather(layer.vertex(u), h);
+    for (const detail::Move& m : layer.moves()) {
+      const Cell v{u.x + m.dx, u.y + m.dy, u.z + m.dz};
+      ASSERT_EQ(CostLayer::neighbour(layer.vertex(u), m), layer.vertex(v));
+      const double expected = move_is_legal(w.grid, u, v) ? move_cost(costs, g, u, v) : kInf;
+      ASSERT_EQ(layer.edge(h, m), expected) << describe(u) << " -> " << describe(v);
+    }
+  }
+}
+
 TEST(CostLayer, EdgesAreTheOraclesMoveCosts) {
   for (std::uint32_t seed = 1; seed <= 30; ++seed) {
     std::mt19937 rng(seed);
     const SmallWorld w = random_world(rng, seed % 2 == 0);
     SCOPED_TRACE("seed " + std::to_string(seed));
-    CostLayer layer;
-    layer.build(w.grid, w.params);
-    const std::vector<double> costs = expected_costs(w.grid, w.params);
-    const GridGeometry& g = w.grid.geometry();
-    ASSERT_EQ(layer.moves().size(), g.is_2d() ? 8u : 26u);
-    for (const Cell& u : all_cells(g)) {
-      if (w.grid.at(u) == CellState::occupied)
-        continue;
-      detail::Hood h;
-      layer.gather(layer.vertex(u), h);
-      for (const detail::Move& m : layer.moves()) {
-        const Cell v{u.x + m.dx, u.y + m.dy, u.z + m.dz};
-        ASSERT_EQ(CostLayer::neighbour(layer.vertex(u), m), layer.vertex(v));
-        const double expected = move_is_legal(w.grid, u, v) ? move_cost(costs, g, u, v) : kInf;
-        ASSERT_EQ(layer.edge(h, m), expected) << describe(u) << " -> " << describe(v);
-      }
-    }
+    expect_edges_match(w);
+  }
+}
+
+// Grids of several blocks along every axis (8^3 in 3D, 16^2 in 2D by default), so that the
+// gather's paths are all taken inside the window: a neighbourhood in one block, across a block
+// face along y or z only, and on either face along x; and near the window's sides.
+TEST(CostLayer, EdgesAreTheOraclesMoveCostsAcrossBlockFaces) {
+  for (std::uint32_t seed = 1; seed <= 8; ++seed) {
+    std::mt19937 rng(seed);
+    const bool three_d = seed % 2 == 0;
+    const GridGeometry g =
+        three_d ? random_geometry(rng, uniform_int(rng, 17, 26), uniform_int(rng, 17, 26),
+                                  uniform_int(rng, 17, 20))
+                : random_geometry(rng, uniform_int(rng, 33, 50), uniform_int(rng, 33, 50), 1);
+    const SmallWorld w{random_grid(rng, g, uniform(rng, 0.0, 0.3), uniform(rng, 0.0, 0.5)),
+                       random_params(rng, 3)};
+    SCOPED_TRACE("seed " + std::to_string(seed) + " " + std::to_string(g.size_x) + " x " +
+                 std::to_string(g.size_y) + " x " + std::to_string(g.size_z));
+    expect_edges_match(w);
   }
 }
 
