@@ -114,3 +114,24 @@ target_compile_options(dsp_map_message PRIVATE ${DSP_WARNINGS})
 add_executable(dsp_grow_bench grow_bench.cpp)
 target_link_libraries(dsp_grow_bench PRIVATE dsp::core dsp::io)
 target_compile_options(dsp_grow_bench PRIVATE ${DSP_WARNINGS})
+
+# dsp's block storage against OpenVDB's trees on the same maps (issue 19, "Why this storage"):
+# build time, memory and the search's 3 x 3 x 3 reads. Only where OpenVDB is installed (Debian's
+# libopenvdb-dev); CI has none. Found by hand: Debian's FindOpenVDB.cmake requires Boost
+# iostreams' CMake files, which libopenvdb-dev does not pull in, and fails the configure without.
+find_path(DSP_OPENVDB_INCLUDE_DIR openvdb/openvdb.h)
+find_library(DSP_OPENVDB_LIBRARY openvdb)
+find_package(TBB CONFIG QUIET)
+if(DSP_OPENVDB_INCLUDE_DIR AND DSP_OPENVDB_LIBRARY AND TARGET TBB::tbb)
+  message(STATUS "OpenVDB found: ${DSP_OPENVDB_LIBRARY} (dsp_openvdb_bench)")
+  add_executable(dsp_openvdb_bench openvdb_bench.cpp)
+  # The cost layer (src/detail) is reached directly, as the unit tests reach it.
+  target_include_directories(dsp_openvdb_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(dsp_openvdb_bench SYSTEM PRIVATE ${DSP_OPENVDB_INCLUDE_DIR}
+    ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(dsp_openvdb_bench PRIVATE dsp::core dsp::io ${DSP_OPENVDB_LIBRARY}
+    TBB::tbb ${OCTOMAP_LIBRARIES} CLI11::CLI11)
+  target_compile_options(dsp_openvdb_bench PRIVATE ${DSP_WARNINGS})
+else()
+  message(STATUS "OpenVDB not found: dsp_openvdb_bench skipped (apt-get install libopenvdb-dev)")
+endif()
