@@ -586,6 +586,51 @@ bool measure(const std::string& what, const std::vector<Variant>& vs, const std:
   return ok;
 }
 
+/// The share of the vertices whose 3 x 3 x 3 neighbourhood lies in one 8^3 block.
+double share_in_one_block(const std::vector<P>& vs) {
+  std::size_t in_block = 0;
+  for (const P& v : vs) {
+    in_block += static_cast<std::uint32_t>((v.x & 7) - 1) < 6u &&
+                static_cast<std::uint32_t>((v.y & 7) - 1) < 6u &&
+                static_cast<std::uint32_t>((v.z & 7) - 1) < 6u;
+  }
+  return static_cast<double>(in_block) / static_cast<double>(vs.size());
+}
+
+/// The neighbourhood reads of one store (occupancy or cost codes): dsp's blocks, then the two
+/// OpenVDB trees; `every_accessor` adds Tree::getValue and the registered accessor per vertex.
+template <class T, class Tree543, class Tree433>
+std::vector<Variant> read_variants(const BlockArray<T>& blocks, const Tree543& t543,
+                                   const Tree433& t433, bool every_accessor) {
+  std::vector<Variant> vs{
+      {"dsp BlockArray::get x27", [&](const auto& v) { return double(dsp_get(blocks, v)); }},
+      {"dsp gather (block fast path)",
+       [&](const auto& v) { return double(dsp_gather(blocks, v)); }}};
+  if (every_accessor) {
+    vs.push_back({"OpenVDB 5,4,3 Tree::getValue x27",
+                  [&](const auto& v) { return double(vdb_tree(t543, v)); }});
+    vs.push_back({"OpenVDB 5,4,3 accessor per vertex (registered)",
+                  [&](const auto& v) { return double(vdb_fresh<Tree543, true>(t543, v)); }});
+  }
+  const std::vector<Variant> rest{
+      {"OpenVDB 5,4,3 accessor per vertex (unregistered)",
+       [&](const auto& v) { return double(vdb_fresh<Tree543, false>(t543, v)); }},
+      {"OpenVDB 5,4,3 accessor kept", [&](const auto& v) { return double(vdb_acc(t543, v)); }},
+      {"OpenVDB 5,4,3 leaf-cache accessor kept",
+       [&](const auto& v) { return double(vdb_acc1(t543, v)); }},
+      {"OpenVDB 5,4,3 leaf fast path, getValue at borders",
+       [&](const auto& v) { return double(vdb_leaf<false>(t543, v)); }},
+      {"OpenVDB 5,4,3 leaf fast path, leaves at borders",
+       [&](const auto& v) { return double(vdb_leaf<true>(t543, v)); }},
+      {"OpenVDB 4,3,3 accessor kept", [&](const auto& v) { return double(vdb_acc(t433, v)); }},
+      {"OpenVDB 4,3,3 leaf fast path, getValue at borders",
+       [&](const auto& v) { return double(vdb_leaf<false>(t433, v)); }},
+      {"OpenVDB 4,3,3 leaf fast path, leaves at borders",
+       [&](const auto& v) { return double(vdb_leaf<true>(t433, v)); }}};
+  vs.insert(vs.end(), rest.begin(), rest.end());
+  return vs;
+}
+
 /// Whether every cell of the box [x0, x1) x [y0, y1) x [z0, z1) reads the same in a and tree.
 template <class T, class TreeT>
 bool same_cells(const BlockArray<T>& a, const TreeT& tree, std::int32_t x0, std::int32_t y0,
@@ -718,41 +763,10 @@ bool run_map(const std::string& path, std::size_t n_vertices, int rounds) {
   std::printf("\nvertices: %zu (flood %.2f s)\n", seq.size(), seconds_since(t_flood));
   if (seq.empty())
     return ok;
-  std::size_t in_block = 0;
-  for (const P& v : seq) {
-    in_block += static_cast<std::uint32_t>((v.x & 7) - 1) < 6u &&
-                static_cast<std::uint32_t>((v.y & 7) - 1) < 6u &&
-                static_cast<std::uint32_t>((v.z & 7) - 1) < 6u;
-  }
   std::printf("occupancy: %.1f%% of the neighbourhoods in one block\n",
-              100.0 * static_cast<double>(in_block) / static_cast<double>(seq.size()));
-  ok = measure(
-           "occupancy (uint8)",
-           {{"dsp BlockArray::get x27",
-             [&](const auto& v) { return double(dsp_get(grid.blocks(), v)); }},
-            {"dsp gather (block fast path)",
-             [&](const auto& v) { return double(dsp_gather(grid.blocks(), v)); }},
-            {"OpenVDB 5,4,3 Tree::getValue x27",
-             [&](const auto& v) { return double(vdb_tree(occ543, v)); }},
-            {"OpenVDB 5,4,3 accessor per vertex (registered)",
-             [&](const auto& v) { return double(vdb_fresh<decltype(occ543), true>(occ543, v)); }},
-            {"OpenVDB 5,4,3 accessor per vertex (unregistered)",
-             [&](const auto& v) { return double(vdb_fresh<decltype(occ543), false>(occ543, v)); }},
-            {"OpenVDB 5,4,3 accessor kept",
-             [&](const auto& v) { return double(vdb_acc(occ543, v)); }},
-            {"OpenVDB 5,4,3 leaf-cache accessor kept",
-             [&](const auto& v) { return double(vdb_acc1(occ543, v)); }},
-            {"OpenVDB 5,4,3 leaf fast path, getValue at borders",
-             [&](const auto& v) { return double(vdb_leaf<false>(occ543, v)); }},
-            {"OpenVDB 5,4,3 leaf fast path, leaves at borders",
-             [&](const auto& v) { return double(vdb_leaf<true>(occ543, v)); }},
-            {"OpenVDB 4,3,3 accessor kept",
-             [&](const auto& v) { return double(vdb_acc(occ433, v)); }},
-            {"OpenVDB 4,3,3 leaf fast path, getValue at borders",
-             [&](const auto& v) { return double(vdb_leaf<false>(occ433, v)); }},
-            {"OpenVDB 4,3,3 leaf fast path, leaves at borders",
-             [&](const auto& v) { return double(vdb_leaf<true>(occ433, v)); }}},
-           seq, rnd, rounds) &&
+              100.0 * share_in_one_block(seq));
+  ok = measure("occupancy (uint8)", read_variants(grid.blocks(), occ543, occ433, true), seq, rnd,
+               rounds) &&
        ok;
 
   // ---- cost codes ----
@@ -840,38 +854,11 @@ bool run_map(const std::string& path, std::size_t n_vertices, int rounds) {
     for (P& v : *vs)
       v = P{v.x + layer.ox(), v.y + layer.oy(), v.z + layer.oz()};
   }
-  in_block = 0;
-  for (const P& v : pseq) {
-    in_block += static_cast<std::uint32_t>((v.x & 7) - 1) < 6u &&
-                static_cast<std::uint32_t>((v.y & 7) - 1) < 6u &&
-                static_cast<std::uint32_t>((v.z & 7) - 1) < 6u;
-  }
   std::printf("codes: %.1f%% of the neighbourhoods in one block\n",
-              100.0 * static_cast<double>(in_block) / static_cast<double>(pseq.size()));
-  ok =
-      measure(
-          "cost codes (uint16)",
-          {{"dsp BlockArray::get x27", [&](const auto& v) { return double(dsp_get(codes, v)); }},
-           {"dsp gather (block fast path)",
-            [&](const auto& v) { return double(dsp_gather(codes, v)); }},
-           {"OpenVDB 5,4,3 accessor per vertex (unregistered)",
-            [&](const auto& v) { return double(vdb_fresh<decltype(code543), false>(code543, v)); }},
-           {"OpenVDB 5,4,3 accessor kept",
-            [&](const auto& v) { return double(vdb_acc(code543, v)); }},
-           {"OpenVDB 5,4,3 leaf-cache accessor kept",
-            [&](const auto& v) { return double(vdb_acc1(code543, v)); }},
-           {"OpenVDB 5,4,3 leaf fast path, getValue at borders",
-            [&](const auto& v) { return double(vdb_leaf<false>(code543, v)); }},
-           {"OpenVDB 5,4,3 leaf fast path, leaves at borders",
-            [&](const auto& v) { return double(vdb_leaf<true>(code543, v)); }},
-           {"OpenVDB 4,3,3 accessor kept",
-            [&](const auto& v) { return double(vdb_acc(code433, v)); }},
-           {"OpenVDB 4,3,3 leaf fast path, getValue at borders",
-            [&](const auto& v) { return double(vdb_leaf<false>(code433, v)); }},
-           {"OpenVDB 4,3,3 leaf fast path, leaves at borders",
-            [&](const auto& v) { return double(vdb_leaf<true>(code433, v)); }}},
-          pseq, prnd, rounds) &&
-      ok;
+              100.0 * share_in_one_block(pseq));
+  ok = measure("cost codes (uint16)", read_variants(codes, code543, code433, false), pseq, prnd,
+               rounds) &&
+       ok;
   ok =
       measure("the search's Hood (27 costs and the blocked mask)",
               {{"dsp CostLayer::gather_at<3>", [&](const auto& v) { return layer_hood(layer, v); }},
