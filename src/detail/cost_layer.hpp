@@ -230,17 +230,14 @@ class CostLayer {
                                                Hood& h) const {
     using S = Stencil<D>;
     using B = BlockShape<D>;
-    const bool inside =
-        static_cast<std::uint32_t>(x - ox_ - 1) < static_cast<std::uint32_t>(size_x_ - 2) &&
-        static_cast<std::uint32_t>(y - oy_ - 1) < static_cast<std::uint32_t>(size_y_ - 2) &&
-        (D == 2 ||
-         static_cast<std::uint32_t>(z - oz_ - 1) < static_cast<std::uint32_t>(size_z_ - 2)) &&
+    const bool in_window = hood_in_window<D>(x, y, z);
+    const bool in_block =
         static_cast<std::uint32_t>((x & B::kMaskX) - 1) < static_cast<std::uint32_t>(B::kX - 2) &&
         static_cast<std::uint32_t>((y & B::kMaskY) - 1) < static_cast<std::uint32_t>(B::kY - 2) &&
         (D == 2 ||
          static_cast<std::uint32_t>((z & B::kMaskZ) - 1) < static_cast<std::uint32_t>(B::kZ - 2));
-    if (!inside) [[unlikely]] {
-      gather_edge<D>(x, y, z, h);
+    if (!(in_window && in_block)) [[unlikely]] {
+      gather_edge<D>(x, y, z, in_window, h);
       return;
     }
     const auto nbx = static_cast<std::size_t>(blocks_.blocks_x());
@@ -249,11 +246,8 @@ class CostLayer {
                           (D == 2 ? 0
                                   : nbx * static_cast<std::size_t>(blocks_.blocks_y()) *
                                         static_cast<std::size_t>(z >> B::kBitsZ));
-    const std::size_t o =
-        static_cast<std::size_t>(x & B::kMaskX) |
-        (static_cast<std::size_t>(y & B::kMaskY) << B::kBitsX) |
-        (D == 2 ? 0 : static_cast<std::size_t>(z & B::kMaskZ) << (B::kBitsX + B::kBitsY));
-    const std::uint16_t* c = blocks_.pool() + blocks_.table()[b] * kCellsPerBlock<D> + o;
+    const std::uint16_t* c = blocks_.pool() + blocks_.table()[b] * kCellsPerBlock<D> +
+                             B::offset(x & B::kMaskX, y & B::kMaskY, z & B::kMaskZ);
     Codes<D> ck;
 #pragma GCC unroll 27
     for (int k = 0; k < S::kCells; ++k)
@@ -399,6 +393,14 @@ class CostLayer {
   }
 
  private:
+  /// Whether the 3 x 3 (x 3) cells around padded coordinates (x, y, z) lie in the window.
+  template <int D>
+  [[nodiscard]] bool hood_in_window(std::int32_t x, std::int32_t y, std::int32_t z) const {
+    return static_cast<std::uint32_t>(x - ox_ - 1) < static_cast<std::uint32_t>(size_x_ - 2) &&
+           static_cast<std::uint32_t>(y - oy_ - 1) < static_cast<std::uint32_t>(size_y_ - 2) &&
+           (D == 2 ||
+            static_cast<std::uint32_t>(z - oz_ - 1) < static_cast<std::uint32_t>(size_z_ - 2));
+  }
   template <int D>
   static constexpr std::size_t kCellsPerBlock =
       std::size_t{1} << (BlockShape<D>::kBitsX + BlockShape<D>::kBitsY + BlockShape<D>::kBitsZ);
@@ -442,17 +444,17 @@ class CostLayer {
 #endif
     h.blocked = blocked;  // the padding codes are 1: their bits are 0
   }
-  /// gather_at() of a vertex whose neighbourhood is not in one block or not in the window. In the
-  /// window the cells are read row by row along x (a row: dy, dz fixed): when the vertex is
-  /// inside its block along x, each row's three cells are consecutive in the row's block (one
-  /// table read per row); on a block face along x, from the row's block and its neighbour along
-  /// x. Near the window's sides each cell's block is looked up, from the blocks and offsets of
-  /// the three columns, rows and layers around the vertex (computed once), a cell outside the
-  /// window reading as code 0. (With the fast path inline and the row paths, a gather on
-  /// geb079.bt went from 686 to about 330 instructions; every cell off the fast path had been
-  /// read through its own table lookup, clamped and masked.)
+  /// gather_at() of a vertex whose neighbourhood is not in one block or not in the window
+  /// (`in_window`: hood_in_window(), which gather_at() has computed). In the window the cells are
+  /// read row by row along x (a row: dy, dz fixed): when the vertex is inside its block along x,
+  /// each row's three cells are consecutive in the row's block (one table read per row); on a block
+  /// face along x, from the row's block and its neighbour along x. Near the window's sides each
+  /// cell's block is looked up, from the blocks and offsets of the three columns, rows and layers
+  /// around the vertex (computed once), a cell outside the window reading as code 0. (With the fast
+  /// path inline and the row paths, a gather on geb079.bt went from 686 to about 330 instructions;
+  /// every cell off the fast path had been read through its own table lookup, clamped and masked.)
   template <int D>
-  [[gnu::noinline]] void gather_edge(std::int32_t x, std::int32_t y, std::int32_t z,
+  [[gnu::noinline]] void gather_edge(std::int32_t x, std::int32_t y, std::int32_t z, bool in_window,
                                      Hood& h) const {
     using S = Stencil<D>;
     using B = BlockShape<D>;
@@ -463,11 +465,6 @@ class CostLayer {
     const std::uint16_t* pool = blocks_.pool();
     const auto nbx = static_cast<std::size_t>(blocks_.blocks_x());
     const auto nbxy = nbx * static_cast<std::size_t>(blocks_.blocks_y());
-    const bool in_window =
-        static_cast<std::uint32_t>(x - ox_ - 1) < static_cast<std::uint32_t>(size_x_ - 2) &&
-        static_cast<std::uint32_t>(y - oy_ - 1) < static_cast<std::uint32_t>(size_y_ - 2) &&
-        (D == 2 ||
-         static_cast<std::uint32_t>(z - oz_ - 1) < static_cast<std::uint32_t>(size_z_ - 2));
     if (in_window) {
       const std::int32_t bx = x & B::kMaskX;
       const auto tx = static_cast<std::size_t>(x >> B::kBitsX);
@@ -501,27 +498,24 @@ class CostLayer {
           ck.c[3 * r + 1] = c[0];
           ck.c[3 * r + 2] = c[1];
         }
-      } else if (bx == 0) {  // the cells at dx = -1 are in the block before along x
+      } else {
+        // On a block face along x: the row's cell at dx = -1 (bx = 0) or dx = +1 (bx = kMaskX)
+        // lies in the next block along x, the other two in the vertex's block column.
+        const bool low = bx == 0;
+        const std::size_t tn = low ? tx - 1 : tx + 1;  // that block, along x
+        const std::uint32_t ln = low ? B::kMaskX : 0;  // its cell's x in it
+        const int kn = low ? 0 : 2;                    // that cell's place in the row
+        const int k0 = low ? 1 : 0;                    // the first of the other two
+        const std::uint32_t l0 = static_cast<std::uint32_t>(bx - 1 + k0);  // its x in the block
 #pragma GCC unroll 9
         for (int r = 0; r < kRows; ++r) {
           std::size_t t;
           std::uint32_t o;
           row_of(r, t, o);
-          const std::uint16_t* c = pool + table[tx + t] * kCells + o;
-          ck.c[3 * r] = pool[table[tx - 1 + t] * kCells + (o | B::kMaskX)];
-          ck.c[3 * r + 1] = c[0];
-          ck.c[3 * r + 2] = c[1];
-        }
-      } else {  // bx == kMaskX: the cells at dx = +1 are in the block after
-#pragma GCC unroll 9
-        for (int r = 0; r < kRows; ++r) {
-          std::size_t t;
-          std::uint32_t o;
-          row_of(r, t, o);
-          const std::uint16_t* c = pool + table[tx + t] * kCells + o;
-          ck.c[3 * r] = c[B::kMaskX - 1];
-          ck.c[3 * r + 1] = c[B::kMaskX];
-          ck.c[3 * r + 2] = pool[table[tx + 1 + t] * kCells + o];
+          const std::uint16_t* c = pool + table[tx + t] * kCells + (o | l0);
+          ck.c[3 * r + k0] = c[0];
+          ck.c[3 * r + k0 + 1] = c[1];
+          ck.c[3 * r + kn] = pool[table[tn + t] * kCells + (o | ln)];
         }
       }
     } else {
