@@ -302,10 +302,16 @@ class BlockArray {
       x = stop;
     }
   }
-  /// Room for `blocks` more blocks of their own without reallocating the pool.
+  /// Room for `blocks` more blocks of their own without reallocating the pool, and as many
+  /// again: a bulk fill (a map read, a cost layer built) reserves what it will write, and the
+  /// edits after it (a boulder in a drift gives its blocks slots of their own) then do not move a
+  /// pool filled to that bound (the 0.2 m mine's 19.6 MB grid pool was copied into a new buffer
+  /// for the first boulder of `dsp plan --updates`: 33 ms of page faults for 125 cells). The
+  /// headroom is address space until written.
   void reserve(std::size_t blocks) {
-    if (pool_.size() + blocks * cells_ > pool_.capacity())
-      grow_pool(pool_.size() + blocks * cells_);
+    const std::size_t need = pool_.size() + blocks * cells_;
+    if (need > pool_.capacity())
+      grow_pool(need + blocks * cells_);
   }
   /// Whether pred holds for every stored value (including cells of edge blocks beyond the box).
   template <class Pred>

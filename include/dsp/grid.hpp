@@ -52,7 +52,8 @@ class OccupancyGrid {
     cells_.paste_brick(corner.x, corner.y, corner.z, brick);
   }
   /// Room for `blocks` more blocks with storage of their own without moving the others (an
-  /// optimisation for a reader that knows how many it will write).
+  /// optimisation for a reader that knows how many it will write; BlockArray::reserve keeps as
+  /// many again for later edits).
   void reserve_blocks(std::size_t blocks) { cells_.reserve(blocks); }
   /// Copies the n states of the row of cells (x0, y, z) .. (x0 + n - 1, y, z) to out.
   void read_row(std::int32_t x0, std::int32_t y, std::int32_t z, std::int32_t n,

@@ -27,9 +27,7 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
   std::size_t count = 0;
   for (const std::uint8_t a : active)
     count += a;
-  // Twice the blocks computed now (address space until written): updates near new obstacles
-  // give rock blocks slots of their own without moving the pool (see the reader's reserve).
-  blocks_.reserve(2 * count);
+  blocks_.reserve(count);
   std::vector<Vertex> unused;
   bool weakened = false;
   const std::int32_t nbx = blocks_.blocks_x(), nby = blocks_.blocks_y(), nbz = blocks_.blocks_z();

@@ -618,12 +618,7 @@ Result<OccupancyGrid> decode_stream(std::string_view data, const StreamLayout& l
                    " bytes (blocks of their own and the block table), more than the limit of " +
                    std::to_string(limit) + " bytes");
   }
-  // Twice the bound: address space only until written, so that the planner's later edits
-  // (update_cells: a boulder in a drift gives its blocks slots of their own) do not move a pool
-  // filled to the bound (the 0.2 m mine's 19.6 MB pool was copied into a new buffer for the
-  // first boulder: 33 ms of page faults for 125 cells).
-  grid.reserve_blocks(
-      std::max(2 * own + 2, ((std::size_t{4} << 20) + block_bytes - 1) / block_bytes));
+  grid.reserve_blocks(std::max(own + 2, ((std::size_t{4} << 20) + block_bytes - 1) / block_bytes));
   FillVisitor fill{&grid, lo};
   std::uint64_t filled_nodes = 0;
   if (auto error = walk(data, layout, filled_nodes, fill)) {
