@@ -41,6 +41,7 @@
 #include "detail/cost_layer.hpp"
 #include "detail/dstar_lite.hpp"
 #include "detail/obstacle_distance.hpp"
+#include "detail/region_bound.hpp"
 #include "detail/search_state.hpp"
 
 namespace dsp {
@@ -62,8 +63,9 @@ bool all_states_valid(const OccupancyGrid& grid) {
 struct Planner::Impl {
   bool has_map = false;
   OccupancyGrid grid;
-  detail::CostLayer layer;  // C(v) of `grid`, in the padded box
-  detail::DStarLite dstar;  // the search, its heuristic and k_m
+  detail::CostLayer layer;           // C(v) of `grid`, in the padded box
+  detail::RegionGraph region_graph;  // the layer's regions and doors: the heuristic's region bound
+  detail::DStarLite dstar;           // the search, its heuristic and k_m
   /// The fresh search that plan() races against a repair; between plans it holds only its page
   /// table.
   detail::DStarLite spare;
@@ -74,10 +76,25 @@ struct Planner::Impl {
   std::optional<Cell> start, goal;
   detail::SearchOptions options;  // kept across the reset after an allocation failure
 
+  /// Points the searches at this planner's region graph (after a copy they point at the
+  /// original's).
+  void bind() {
+    for (detail::DStarLite* d : {&dstar, &spare, &forward})
+      d->set_regions(&region_graph);
+  }
+
+  /// The region graph after the costs changed. A forward bound goes with the old graph: its
+  /// values are C* minus the forward search's heuristic, which held the old region bound.
+  void rebuild_regions() {
+    region_graph.build(layer);
+    dstar.drop_forward();
+  }
+
   void build(OccupancyGrid new_grid, const CostParams& new_params) {
     grid = std::move(new_grid);
     if (layer.build(grid, new_params))
       dstar.note_weakened();
+    region_graph.build(layer);
     dstar.reset(layer.box_size());
     start.reset();
     goal.reset();
@@ -249,6 +266,7 @@ struct Planner::Impl {
     }
     if (layer.take_lowered() || opened)
       dstar.drop_forward();  // a cost dropped or cells opened: the bound may overestimate
+    rebuild_regions();
     // A new cell more than one cell away from the old map has only new neighbours, all with
     // g = rhs = infinity: it stays consistent, and repairing it would cost time in proportion
     // to the new area for nothing. Only the seam between old and new cells is repaired.
@@ -478,6 +496,7 @@ Status Planner::update_cells(std::span<const CellUpdate> updates) {
     if (!valid_state(u.state))
       return Status::invalid_parameters;
   }
+  s.bind();
   return guarded([&] {
     std::vector<detail::Region> regions;
     for (const CellUpdate& u : updates) {
@@ -492,6 +511,8 @@ Status Planner::update_cells(std::span<const CellUpdate> updates) {
       s.dstar.note_weakened();
     if (s.layer.take_lowered())
       s.dstar.drop_forward();  // a cost dropped: the forward bound may overestimate
+    if (!changed.empty())
+      s.rebuild_regions();
     s.dstar.repair(s.layer, changed, {});
   });
 }
@@ -506,6 +527,7 @@ Status Planner::update_map(OccupancyGrid grid) {
   const std::optional<Cell> shift = cell_offset(s.grid.geometry(), ng);
   if (!shift)
     return Status::map_mismatch;
+  s.bind();
   return guarded([&] { s.resize(std::move(grid), *shift); });
 }
 
@@ -518,6 +540,7 @@ Status Planner::grow_to_include(std::span<const Point> points) {
     return Status::invalid_parameters;
   if (*bigger == s.grid.geometry())
     return Status::ok;
+  s.bind();
   return guarded([&] {
     OccupancyGrid grown = s.grid.grown(*bigger);
     const std::optional<Cell> shift = cell_offset(s.grid.geometry(), *bigger);
@@ -539,6 +562,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
   };
   if (!s.has_map)
     return finish(Status::no_map);
+  s.bind();
   if (!s.goal)
     return finish(Status::no_goal);
   if (!s.start)
@@ -870,13 +894,13 @@ PlanResult Planner::plan(const StopCondition& stop) {
   // a stale vertex on the greedy walk), expand the ties; as a last resort search afresh (a fresh
   // search has no stale values).
   const auto search = [&]() -> Status {
+    if (!s.dstar.fresh())
+      s.dstar.sync_start(s.layer);  // may make it fresh (h dropped without bound)
     const bool repairing = !s.dstar.fresh();
-    if (s.dstar.fresh()) {
+    if (s.dstar.fresh())
       s.dstar.initialise(s.layer);
-    } else {
-      s.dstar.sync_start(s.layer);
+    else
       s.dstar.begin_plan();
-    }
     for (int attempt = 0; attempt < 3; ++attempt) {
       if (attempt > 0)
         ++s.dstar.stats().repairs;
@@ -984,8 +1008,8 @@ const RaceOptions& Planner::race_options() const {
 
 std::size_t Planner::memory_bytes() const {
   const Impl& s = *impl_;
-  return s.layer.memory_bytes() + s.dstar.memory_bytes() + s.spare.memory_bytes() +
-         s.forward.memory_bytes();
+  return s.layer.memory_bytes() + s.region_graph.memory_bytes() + s.dstar.memory_bytes() +
+         s.spare.memory_bytes() + s.forward.memory_bytes();
 }
 
 }  // namespace dsp

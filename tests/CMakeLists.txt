@@ -25,6 +25,7 @@ dsp_add_test(dsp_core_tests "unit"
   core/heuristic_test.cpp
   core/dstar_lite_test.cpp
   core/forward_bound_test.cpp
+  core/region_bound_test.cpp
   core/smooth_test.cpp
   core/code_blocks_test.cpp
   core/block_array_test.cpp

@@ -96,6 +96,8 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
       return RunEnd::safety_net;
     if (h_.escape_pending() && run_expansions_ >= StartHeuristic::escape_trigger(layer))
       h_.build_pending_escape(layer);  // h rises: queued keys stay lower bounds
+    if (h_.region_pending() && run_expansions_ >= StartHeuristic::escape_trigger(layer))
+      h_.build_pending_region(layer);  // likewise (h(start) stays 0)
     if (!h_.crossing_tried() && run_expansions_ >= crossing_next) {
       stats_.crossing_visits +=
           h_.build_crossing(layer, goal_v_, options.use_crossing, options.search_memory_limit);
@@ -214,6 +216,8 @@ void DStarLite::repair(const CostLayer& layer, const std::vector<Vertex>& change
   if (has_start_)
     h_.note_changes_near_start(layer, changed);
   sync_start(layer);
+  if (fresh_)
+    return;  // h could drop without bound: the next plan searches afresh
   if (h_.crossing_weakened())
     drop_crossing(layer);
   const std::vector<Vertex> affected = affected_vertices(layer, changed, seeds);

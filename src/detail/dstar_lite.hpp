@@ -96,9 +96,20 @@ class DStarLite {
   /// k_m absorbs the changes of the heuristic since keys were last computed (the start moved, or
   /// costs near it changed), keeping every queued key a lower bound.
   /// h = max(h_start, forward bound) drops by at most the larger of their drops.
+  /// A drop without bound (the region bound had not reached the new start) makes the search
+  /// fresh instead.
   void sync_start(const CostLayer& layer) {
-    const double drop = h_.sync_start(layer);
-    km_ += std::max(drop, forward_.move_start(h_.start_v()));
+    const double drop = std::max(h_.sync_start(layer), forward_.move_start(h_.start_v()));
+    if (drop == kInf)
+      fresh_ = true;
+    else
+      km_ += drop;
+  }
+  /// The region graph the heuristic uses (StartHeuristic::set_graph), for this search and its
+  /// forward bound.
+  void set_regions(const RegionGraph* graph) {
+    h_.set_graph(graph);
+    forward_.set_graph(graph);
   }
   /// Raises h with the result of a finished forward search from this search's start to its goal
   /// (forward_bound.hpp): `forward` searched with start and goal swapped. Queued keys stay lower

@@ -22,6 +22,39 @@ void StartHeuristic::restart(const CostLayer& layer) {
   escape_pending_ = lazy_ && escape_.side == 0 && wants_region(layer);
   escape_dirty_ = false;
   island_ = island_enabled_ ? make_island(layer) : Island{};
+  region_.clear();
+  region_pending_ = graph_ != nullptr && graph_->built();
+  if (!lazy_)
+    build_pending_region(layer);
+}
+
+void StartHeuristic::build_pending_region(const CostLayer& layer) {
+  region_pending_ = false;
+  if (graph_ != nullptr && graph_->built())
+    region_.solve(*graph_, layer, start_px_, start_py_, start_pz_);
+}
+
+double StartHeuristic::solve_region(const CostLayer& layer) {
+  if (graph_ == nullptr || !graph_->built()) {
+    const double drop = region_.active() ? region_.max_value() : 0.0;
+    region_.clear();
+    region_pending_ = false;
+    return drop;
+  }
+  if (!region_.active())
+    return 0.0;  // not solved yet in this search (or pending): h never held it
+  double drop = 0.0;
+  if (region_.current(*graph_)) {
+    if (region_.source_is(start_px_, start_py_, start_pz_))
+      return 0.0;
+    // h_s(v) <= h_s(s') + h_s'(v) (region_bound.hpp): the old bound at the new start.
+    drop = region_.at(layer, start_px_, start_py_, start_pz_,
+                      layer.code_at(start_px_, start_py_, start_pz_));
+  } else {
+    drop = region_.max_value();  // the graph changed: h may drop anywhere, by at most this
+  }
+  region_.solve(*graph_, layer, start_px_, start_py_, start_pz_);
+  return drop;
 }
 
 Island StartHeuristic::make_island(const CostLayer& layer) const {
@@ -238,7 +271,7 @@ double StartHeuristic::sync_start(const CostLayer& layer) {
     escape_ = std::move(next);
   }
   escape_dirty_ = false;
-  return drop;
+  return std::max(drop, solve_region(layer));
 }
 
 std::size_t StartHeuristic::build_crossing(const CostLayer& layer, Vertex goal_v, bool enabled,

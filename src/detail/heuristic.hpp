@@ -18,6 +18,7 @@
 
 #include "detail/cost_layer.hpp"
 #include "detail/crossing_bound.hpp"
+#include "detail/region_bound.hpp"
 #include "dsp/cost_model.hpp"
 
 namespace dsp::detail {
@@ -125,6 +126,8 @@ class StartHeuristic {
       if (psi > 0.0)
         h = std::max(h, straight + (params.unknown_cost - params.free_cost) * psi);
     }
+    if (graph_ != nullptr && region_.current(*graph_))
+      h = std::max(h, region_.at(layer, x, y, z, layer.code_at(x, y, z)));
     if (crossing_.active()) {
       // max(h, h_U): both are admissible and consistent, so their maximum is (crossing_bound.hpp).
       const auto v = static_cast<Vertex>(x + static_cast<std::int64_t>(layer.px()) *
@@ -172,6 +175,22 @@ class StartHeuristic {
   [[nodiscard]] static double crossing_weight(const CostParams& params) {
     return 0.5 * (params.unknown_cost - params.free_cost);
   }
+
+  // ---- the region bound ----
+  /// The region graph of the cost layer (region_bound.hpp), or none; h is then max(h, h_R) with
+  /// h_R the region bound from the start, solved by restart() and sync_start(). A planner sets it
+  /// before every use (a copied planner's searches point at the copy's graph).
+  void set_graph(const RegionGraph* graph) {
+    graph_ = graph;
+    region_.rebind(graph);
+  }
+  [[nodiscard]] const RegionBound& region_bound() const { return region_; }
+  /// Lazy like the start region (set_lazy_escape): restart() marks the bound pending and the
+  /// search solves it once it has expanded escape_trigger() vertices (raising h keeps every
+  /// queued key a lower bound, and h(start) = 0 stays), so that the plans that end within a few
+  /// dozen expansions do not pay for the region Dijkstra.
+  [[nodiscard]] bool region_pending() const { return region_pending_; }
+  void build_pending_region(const CostLayer& layer);
 
   // ---- the start region ----
   /// Forgets the crossing bound and makes the start region anew for the current start and costs:
@@ -252,7 +271,9 @@ class StartHeuristic {
     island_.lo = Cell{island_.lo.x + t.x, island_.lo.y + t.y, island_.lo.z + t.z};
     island_.hi = Cell{island_.hi.x + t.x, island_.hi.y + t.y, island_.hi.z + t.z};
   }
-  [[nodiscard]] std::size_t memory_bytes() const { return crossing_.memory_bytes(); }
+  [[nodiscard]] std::size_t memory_bytes() const {
+    return crossing_.memory_bytes() + region_.memory_bytes();
+  }
   /// Frees the crossing bound and the start region's table (until the next restart()).
   void release() {
     island_ = Island{};
@@ -260,6 +281,8 @@ class StartHeuristic {
     crossing_k_ = 0;
     escape_ = Escape{};
     escape_pending_ = false;
+    region_.clear();
+    region_pending_ = false;
   }
 
  private:
@@ -272,6 +295,12 @@ class StartHeuristic {
   bool escape_pending_ = false;  // a region is wanted but not built yet
   bool island_enabled_ = false;  // see set_island
   Island island_;
+  const RegionGraph* graph_ = nullptr;  // see set_graph
+  RegionBound region_;                  // solved for the current start
+  bool region_pending_ = false;         // see region_pending
+  /// Solves the region bound for the current start; returns by how much h can have dropped
+  /// anywhere since the last solve (see region_bound.hpp).
+  double solve_region(const CostLayer& layer);
   /// The start costs more than C_f, so a region could raise h.
   [[nodiscard]] bool wants_region(const CostLayer& layer) const;
   /// The heuristic's crossing bound (see heuristic_at and detail/crossing_bound.hpp), built
