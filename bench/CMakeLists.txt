@@ -82,7 +82,8 @@ endif()
 # The synthetic mine of issue 19 (mine-scale maps): an OctoMap .bt written with liboctomap (linked
 # here directly, as dsp_octomap_oracle does; bench and tests only), its queries and updates.
 # scripts/mine_bench.py runs it and dsp on the mine at 0.4, 0.2 and 0.1 m (BENCHMARKS.md).
-add_executable(dsp_mine_gen mine_gen.cpp)
+# The geometry of each layout in its own file (bench/mine_layout.hpp); mine_gen.cpp writes them.
+add_executable(dsp_mine_gen mine_gen.cpp mine_layout_lattice.cpp mine_layout_irregular.cpp)
 target_include_directories(dsp_mine_gen SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(dsp_mine_gen PRIVATE ${OCTOMAP_LIBRARIES} CLI11::CLI11
   nlohmann_json::nlohmann_json)

@@ -5,17 +5,19 @@
 //   -> mine_0.2.bt, .queries (`dsp plan --queries`), .robot.queries (the first query alone),
 //      .updates (`dsp plan --updates`), .json (parameters, counts, queries in cells and metres)
 //
-// The mine, with the defaults of the issue: a 500 m x 500 m x 30 m box; two levels (floors at 2
-// and 16 m) of 4 m x 4 m drifts, each level a random spanning tree plus a few loops over a
-// jittered grid of junctions 110 m apart (the same junctions on both levels); shafts between the
-// levels at a few junctions (the first one up to the surface, each with a sump below the lower
-// level); short drifts from the outer junctions to the box's sides; patches of wall left unseen
-// (holes of unknown cells in the shell); and a frontier: past x = frontier_x_m the lower level is
-// not mapped, its drifts end open into unknown space. Free cells are the drifts' and shafts'
-// interiors; occupied cells the one-cell shell around them (every non-free 26-neighbour of a
-// free cell, holes and the frontier excepted); everything else is unknown, i.e. not in the tree.
-// Seeded and deterministic: the same parameters give the same file (own uniform draws on a
-// std::mt19937_64, no implementation-defined distributions).
+//   dsp_mine_gen --layout irregular --resolution 0.2 --out build/mines/irregular_0.2
+//
+// Two layouts (bench/mine_layout.hpp): `lattice` (the default; issue 19's mine: two levels of
+// straight drifts over a jittered grid of junctions, shafts; bench/mine_layout_lattice.cpp) and
+// `irregular` (issue 28's: three levels of winding drifts off a spiral decline, ramps, branches,
+// cross-cuts, dead ends, plugs of unknown cells across drifts on the routes;
+// bench/mine_layout_irregular.cpp). Both have unseen patches of wall (holes of unknown cells in
+// the shell) and a frontier: past x = frontier_x_m the lowest level is not mapped, its drifts end
+// open into unknown space. This file turns a layout into cells, a tree, queries and updates, the
+// same for both. Free cells are the drifts', ramps' and shafts' interiors; occupied cells the
+// one-cell shell around them (every non-free 26-neighbour of a free cell, holes, plugs and the
+// frontier excepted); everything else is unknown, i.e. not in the tree. Seeded and
+// deterministic: the same parameters give the same files.
 //
 // Cells: cell (i, j, k) of the box is the voxel of centre ((i + 0.5) r, (j + 0.5) r, (k + 0.5) r)
 // metres, OctoMap key 32768 + i (etc.), so metres are the tree's own coordinates. The generator
@@ -29,6 +31,8 @@
 // (the path from the root created with createNodeChild, no per-cell updateNode): a 0.1 m mine
 // (7.5 G cells in the box, ~100 M mapped) is written in seconds. liboctomap only serves the
 // benchmarks and tests, never the library.
+#include "mine_layout.hpp"
+
 #include <octomap/OcTree.h>
 
 #include <CLI/CLI.hpp>
@@ -43,8 +47,6 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
-#include <optional>
-#include <random>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -57,87 +59,7 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-/// What a generated mine looks like. Lengths in metres; the box's minimum corner is the origin.
-struct MineParams {
-  std::array<double, 3> box_m{500.0, 500.0, 30.0};
-  double resolution_m = 0.4;
-  std::uint64_t seed = 1;
-  std::vector<double> level_floors_m{2.0, 16.0};  ///< floor height of each level, lowest first
-  double drift_width_m = 4.0;
-  double drift_height_m = 4.0;
-  double junction_spacing_m = 110.0;  ///< the grid of junctions, before jitter
-  double margin_m = 30.0;             ///< from the box's sides to the outer junctions
-  double jitter_m = 8.0;              ///< junctions move by up to this much in x and y
-  double loop_fraction = 0.15;        ///< share of the non-tree edges kept (loops)
-  int shafts = 3;
-  double shaft_width_m = 4.0;
-  double sump_m = 2.0;             ///< shafts reach this far below the lowest floor
-  double holes_per_km = 20.0;      ///< unseen wall patches per km of drift
-  double hole_size_m = 2.0;        ///< side of a patch (a cube around a point of the wall)
-  double frontier_x_m = -1.0;      ///< lower level unmapped past this x; < 0: 0.2 spacings before
-                                   ///< the last column of junctions
-  double frontier_goal_m = 10.0;   ///< how far past the frontier the goal in unknown lies
-  double robot_from_side_m = 5.0;  ///< the robot: on the lower level's west drift, this far in
-};
-
-/// Uniform draws of our own: std:: distributions differ between standard libraries.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : engine_(seed) {}
-  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  std::size_t below(std::size_t n) {
-    return static_cast<std::size_t>(uniform() * static_cast<double>(n)) % n;
-  }
-
- private:
-  std::mt19937_64 engine_;
-};
-
-struct Vec3 {
-  double x = 0, y = 0, z = 0;
-};
-
-/// A drift: the cells whose centre lies within half the width of the segment a-b (horizontally)
-/// and between floor and floor + height. A shaft: a vertical square prism. Both convex.
-struct Prim {
-  enum class Kind { drift, shaft } kind = Kind::drift;
-  double ax = 0, ay = 0, bx = 0, by = 0;  ///< drift: the centre line; shaft: centre (ax, ay)
-  double half_width = 0;
-  double z0 = 0, z1 = 0;  ///< [z0, z1)
-  int level = 0;          ///< drifts: their level; shafts: -1
-
-  [[nodiscard]] double xy_distance(double px, double py) const {
-    const double dx = bx - ax, dy = by - ay;
-    const double len2 = dx * dx + dy * dy;
-    double t = len2 > 0 ? ((px - ax) * dx + (py - ay) * dy) / len2 : 0.0;
-    t = std::clamp(t, 0.0, 1.0);
-    return std::hypot(px - (ax + t * dx), py - (ay + t * dy));
-  }
-  [[nodiscard]] bool contains(const Vec3& p) const {
-    if (p.z < z0 || p.z >= z1)
-      return false;
-    if (kind == Kind::shaft)
-      return std::abs(p.x - ax) <= half_width && std::abs(p.y - ay) <= half_width;
-    return xy_distance(p.x, p.y) <= half_width;
-  }
-  /// Axis-aligned bounds in metres (min, max).
-  [[nodiscard]] std::array<Vec3, 2> bounds() const {
-    if (kind == Kind::shaft)
-      return {Vec3{ax - half_width, ay - half_width, z0},
-              Vec3{ax + half_width, ay + half_width, z1}};
-    return {Vec3{std::min(ax, bx) - half_width, std::min(ay, by) - half_width, z0},
-            Vec3{std::max(ax, bx) + half_width, std::max(ay, by) + half_width, z1}};
-  }
-  [[nodiscard]] double length() const { return std::hypot(bx - ax, by - ay); }
-};
-
-struct Box3 {
-  Vec3 lo, hi;
-  [[nodiscard]] bool contains(const Vec3& p) const {
-    return p.x >= lo.x && p.x < hi.x && p.y >= lo.y && p.y < hi.y && p.z >= lo.z && p.z < hi.z;
-  }
-};
+using namespace dsp_mine;
 
 enum class State : std::uint8_t { unknown = 0, free = 1, occupied = 2, mixed = 3 };
 
@@ -146,25 +68,27 @@ constexpr int kBlockDepth = 12;
 constexpr int kHalo = kBlock + 2;
 constexpr unsigned kKeyOffset = 32768;  // OctoMap key of cell 0 (coordinate 0 m)
 
-struct Junction {
-  double x = 0, y = 0;
-};
-
-/// The mine's geometry and the one rule that says what state each cell has.
+/// A layout's geometry in cells, and the one rule that says what state each cell has.
 class Mine {
  public:
-  explicit Mine(MineParams p) : p_(std::move(p)) {
+  Mine(MineParams p, MineLayout layout) : p_(std::move(p)), layout_(std::move(layout)) {
     for (int a = 0; a < 3; ++a)
       n_[a] = static_cast<int>(std::lround(p_.box_m[a] / p_.resolution_m));
-    build();
+    all_prims_.resize(layout_.prims.size());
+    std::iota(all_prims_.begin(), all_prims_.end(), 0u);
+    all_holes_.resize(layout_.holes.size());
+    std::iota(all_holes_.begin(), all_holes_.end(), 0u);
+    all_plugs_.resize(layout_.plugs.size());
+    std::iota(all_plugs_.begin(), all_plugs_.end(), 0u);
   }
 
   [[nodiscard]] const MineParams& params() const { return p_; }
+  [[nodiscard]] const MineLayout& layout() const { return layout_; }
   [[nodiscard]] const std::array<int, 3>& cells() const { return n_; }
-  [[nodiscard]] const std::vector<Prim>& prims() const { return prims_; }
-  [[nodiscard]] const std::vector<Box3>& holes() const { return holes_; }
-  [[nodiscard]] double frontier_x() const { return frontier_x_; }
-  [[nodiscard]] double drift_length_m() const { return drift_length_m_; }
+  [[nodiscard]] const std::vector<Prim>& prims() const { return layout_.prims; }
+  [[nodiscard]] const std::vector<Box3>& holes() const { return layout_.holes; }
+  [[nodiscard]] const std::vector<Plug>& plugs() const { return layout_.plugs; }
+  [[nodiscard]] double frontier_x() const { return layout_.frontier_x; }
 
   [[nodiscard]] Vec3 centre(int i, int j, int k) const {
     const double r = p_.resolution_m;
@@ -179,265 +103,83 @@ class Mine {
     return i >= 0 && j >= 0 && k >= 0 && i < n_[0] && j < n_[1] && k < n_[2];
   }
   /// The unmapped part of the lower level past the frontier.
-  [[nodiscard]] bool in_cut(const Vec3& c) const { return c.x >= frontier_x_ && c.z < cut_top_z_; }
+  [[nodiscard]] bool in_cut(const Vec3& c) const {
+    return c.x >= layout_.frontier_x && c.z < layout_.cut_top_z;
+  }
 
-  /// Free: inside a drift or shaft (of `candidates`), one cell or more inside the box (so that
-  /// the shell fits), not past the frontier.
-  [[nodiscard]] bool free_cell(int i, int j, int k,
-                               const std::vector<std::uint32_t>& candidates) const {
+  /// Free: inside a drift, ramp or shaft (of `candidates`), one cell or more inside the box (so
+  /// that the shell fits), not past the frontier, not in a plug (of `plugs`).
+  [[nodiscard]] bool free_cell(int i, int j, int k, const std::vector<std::uint32_t>& candidates,
+                               const std::vector<std::uint32_t>& plugs) const {
     if (i < 1 || j < 1 || k < 1 || i > n_[0] - 2 || j > n_[1] - 2 || k > n_[2] - 2)
       return false;
     const Vec3 c = centre(i, j, k);
     if (in_cut(c))
       return false;
     for (const std::uint32_t q : candidates)
-      if (prims_[q].contains(c))
+      if (layout_.prims[q].contains(c)) {
+        for (const std::uint32_t g : plugs)
+          if (layout_.plugs[g].contains(c))
+            return false;
         return true;
+      }
     return false;
   }
-  /// Not free, yet never occupied: outside the box, past the frontier, in an unseen patch.
+  /// Not free, yet never occupied: outside the box, past the frontier, in an unseen patch or plug.
   [[nodiscard]] bool forced_unknown(int i, int j, int k,
-                                    const std::vector<std::uint32_t>& hole_candidates) const {
+                                    const std::vector<std::uint32_t>& hole_candidates,
+                                    const std::vector<std::uint32_t>& plugs) const {
     if (!in_box(i, j, k))
       return true;
     const Vec3 c = centre(i, j, k);
     if (in_cut(c))
       return true;
     for (const std::uint32_t h : hole_candidates)
-      if (holes_[h].contains(c))
+      if (layout_.holes[h].contains(c))
+        return true;
+    for (const std::uint32_t g : plugs)
+      if (layout_.plugs[g].contains(c))
         return true;
     return false;
   }
 
-  /// The state of one cell from every primitive and hole (slow: for queries and updates).
+  /// The state of one cell from every primitive, hole and plug (slow: for queries and updates).
   [[nodiscard]] State cell_state(int i, int j, int k) const {
-    if (free_cell(i, j, k, all_prims_))
+    if (free_cell(i, j, k, all_prims_, all_plugs_))
       return State::free;
-    if (forced_unknown(i, j, k, all_holes_))
+    if (forced_unknown(i, j, k, all_holes_, all_plugs_))
       return State::unknown;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-          if (free_cell(i + dx, j + dy, k + dz, all_prims_))
+          if (free_cell(i + dx, j + dy, k + dz, all_prims_, all_plugs_))
             return State::occupied;
     return State::unknown;
   }
-  /// The state a cell would have if no patch of wall were unseen.
+  /// The state a cell would have if no patch of wall were unseen (plugs stay unseen).
   [[nodiscard]] State cell_state_seen(int i, int j, int k) const {
     const State s = cell_state(i, j, k);
     if (s != State::unknown || !in_box(i, j, k) || in_cut(centre(i, j, k)))
       return s;
+    for (const std::uint32_t g : all_plugs_)
+      if (layout_.plugs[g].contains(centre(i, j, k)))
+        return s;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-          if (free_cell(i + dx, j + dy, k + dz, all_prims_))
+          if (free_cell(i + dx, j + dy, k + dz, all_prims_, all_plugs_))
             return State::occupied;
     return State::unknown;
   }
 
-  [[nodiscard]] const std::vector<std::vector<Junction>>& junctions() const { return nodes_; }
-  [[nodiscard]] const std::vector<std::vector<bool>>& junction_used() const { return used_; }
-  [[nodiscard]] int columns() const { return cols_; }
-  [[nodiscard]] double level_mid_z(int level) const {
-    return p_.level_floors_m[static_cast<std::size_t>(level)] + 0.5 * p_.drift_height_m;
-  }
-  /// The lower level's drift from a junction (a) west to the box's side (b): the robot's.
-  [[nodiscard]] const Prim& robot_drift() const { return prims_[robot_drift_]; }
-  [[nodiscard]] const Box3& robot_hole() const { return holes_[robot_hole_]; }
-  /// The lower-level drift that crosses the frontier (for the goal in unknown), if any.
-  [[nodiscard]] std::optional<Prim> frontier_drift() const { return frontier_drift_; }
+  [[nodiscard]] const Prim& robot_drift() const { return layout_.prims[layout_.robot_drift]; }
+  [[nodiscard]] const Box3& robot_hole() const { return layout_.holes[layout_.robot_hole]; }
 
  private:
-  void build() {
-    Rng rng(p_.seed);
-    const int levels = static_cast<int>(p_.level_floors_m.size());
-    const double w = p_.box_m[0], d = p_.box_m[1];
-    cols_ = std::max(
-        2, static_cast<int>(std::lround((w - 2 * p_.margin_m) / p_.junction_spacing_m)) + 1);
-    rows_ = std::max(
-        2, static_cast<int>(std::lround((d - 2 * p_.margin_m) / p_.junction_spacing_m)) + 1);
-    const double sx = (w - 2 * p_.margin_m) / (cols_ - 1);
-    const double sy = (d - 2 * p_.margin_m) / (rows_ - 1);
-    frontier_x_ = p_.frontier_x_m >= 0 ? p_.frontier_x_m : w - p_.margin_m - 0.2 * sx;
-    cut_top_z_ = levels > 1
-                     ? 0.5 * (p_.level_floors_m[0] + p_.drift_height_m + p_.level_floors_m[1])
-                     : p_.box_m[2];
-    const double half = 0.5 * p_.drift_width_m;
-
-    // The junctions, shared by every level (so that shafts line up).
-    std::vector<Junction> grid(static_cast<std::size_t>(cols_ * rows_));
-    for (int r = 0; r < rows_; ++r)
-      for (int c = 0; c < cols_; ++c)
-        grid[static_cast<std::size_t>(r * cols_ + c)] = {
-            p_.margin_m + c * sx + rng.uniform(-p_.jitter_m, p_.jitter_m),
-            p_.margin_m + r * sy + rng.uniform(-p_.jitter_m, p_.jitter_m)};
-
-    // Each level: a random spanning tree of the grid's edges (Kruskal on shuffled edges) plus a
-    // share of the other edges, as loops.
-    struct Edge {
-      int a, b;
-    };
-    std::vector<Edge> edges;
-    for (int r = 0; r < rows_; ++r)
-      for (int c = 0; c < cols_; ++c) {
-        if (c + 1 < cols_)
-          edges.push_back({r * cols_ + c, r * cols_ + c + 1});
-        if (r + 1 < rows_)
-          edges.push_back({r * cols_ + c, (r + 1) * cols_ + c});
-      }
-    nodes_.assign(static_cast<std::size_t>(levels), grid);
-    used_.assign(static_cast<std::size_t>(levels), std::vector<bool>(grid.size(), false));
-    for (int level = 0; level < levels; ++level) {
-      std::vector<Edge> order = edges;
-      for (std::size_t i = order.size(); i > 1; --i)
-        std::swap(order[i - 1], order[rng.below(i)]);
-      std::vector<int> parent(grid.size());
-      std::iota(parent.begin(), parent.end(), 0);
-      const auto find = [&](int v) {
-        while (parent[static_cast<std::size_t>(v)] != v)
-          v = parent[static_cast<std::size_t>(v)] =
-              parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(v)])];
-        return v;
-      };
-      const double z0 = p_.level_floors_m[static_cast<std::size_t>(level)];
-      for (const Edge& e : order) {
-        const int ra = find(e.a), rb = find(e.b);
-        const bool tree_edge = ra != rb;
-        if (tree_edge)
-          parent[static_cast<std::size_t>(ra)] = rb;
-        if (!tree_edge && rng.uniform() >= p_.loop_fraction)
-          continue;
-        const Junction& ja = grid[static_cast<std::size_t>(e.a)];
-        const Junction& jb = grid[static_cast<std::size_t>(e.b)];
-        add_drift(ja.x, ja.y, jb.x, jb.y, z0, level);
-        used_[static_cast<std::size_t>(level)][static_cast<std::size_t>(e.a)] = true;
-        used_[static_cast<std::size_t>(level)][static_cast<std::size_t>(e.b)] = true;
-      }
-      // Drifts from an outer junction to each side of the box (the lower level's east side is
-      // past the frontier). The lower level's west drift is where the robot starts.
-      for (int side = 0; side < 4; ++side) {  // west, east, south, north
-        if (level == 0 && side == 1)
-          continue;
-        const std::size_t along =
-            side < 2 ? static_cast<std::size_t>(rows_) : static_cast<std::size_t>(cols_);
-        const int k = static_cast<int>(rng.below(along));
-        const int idx = side == 0   ? k * cols_
-                        : side == 1 ? k * cols_ + cols_ - 1
-                        : side == 2 ? k
-                                    : (rows_ - 1) * cols_ + k;
-        const Junction& j = grid[static_cast<std::size_t>(idx)];
-        const double ex = side == 0 ? 0.0 : side == 1 ? w : j.x;
-        const double ey = side == 2 ? 0.0 : side == 3 ? d : j.y;
-        if (level == 0 && side == 0)
-          robot_drift_ = prims_.size();
-        add_drift(j.x, j.y, ex, ey, z0, level);
-      }
-    }
-
-    // Shafts at junctions left of the frontier: through every level, with a sump; the first one
-    // up to the surface (the box's top).
-    std::vector<std::size_t> candidates;
-    for (std::size_t i = 0; i < grid.size(); ++i)
-      if (grid[i].x + p_.shaft_width_m < frontier_x_)
-        candidates.push_back(i);
-    for (std::size_t i = candidates.size(); i > 1; --i)
-      std::swap(candidates[i - 1], candidates[rng.below(i)]);
-    const double top = p_.level_floors_m.back() + p_.drift_height_m;
-    for (int s = 0; s < p_.shafts && s < static_cast<int>(candidates.size()); ++s) {
-      const Junction& j = grid[candidates[static_cast<std::size_t>(s)]];
-      Prim q;
-      q.kind = Prim::Kind::shaft;
-      q.ax = q.bx = j.x;
-      q.ay = q.by = j.y;
-      q.half_width = 0.5 * p_.shaft_width_m;
-      q.z0 = p_.level_floors_m.front() - p_.sump_m;
-      q.z1 = s == 0 ? p_.box_m[2] : top;
-      q.level = -1;
-      prims_.push_back(q);
-      for (auto& used : used_)
-        used[candidates[static_cast<std::size_t>(s)]] = true;
-    }
-
-    // Unseen patches of wall: cubes around points on a drift's side walls, drifts picked by
-    // length. One more, deliberately, next to the robot (the update file shows it).
-    std::vector<double> cumulative;
-    std::vector<std::size_t> drift_ids;
-    for (std::size_t i = 0; i < prims_.size(); ++i)
-      if (prims_[i].kind == Prim::Kind::drift) {
-        drift_length_m_ += prims_[i].length();
-        cumulative.push_back(drift_length_m_);
-        drift_ids.push_back(i);
-      }
-    const auto patch_at = [&](const Prim& q, double t, double side, double z) {
-      const double dx = q.bx - q.ax, dy = q.by - q.ay, len = std::max(q.length(), 1e-9);
-      const double off = half + 0.5 * p_.resolution_m;
-      const double cx = q.ax + t * dx - side * dy / len * off;
-      const double cy = q.ay + t * dy + side * dx / len * off;
-      const double h = 0.5 * p_.hole_size_m;
-      return Box3{{cx - h, cy - h, z - h}, {cx + h, cy + h, z + h}};
-    };
-    const auto holes = static_cast<int>(std::lround(p_.holes_per_km * drift_length_m_ / 1000.0));
-    for (int i = 0; i < holes && !cumulative.empty(); ++i) {
-      const double at = rng.uniform() * drift_length_m_;
-      const std::size_t which = static_cast<std::size_t>(
-          std::lower_bound(cumulative.begin(), cumulative.end(), at) - cumulative.begin());
-      const Prim& q = prims_[drift_ids[std::min(which, drift_ids.size() - 1)]];
-      const double t = rng.uniform(0.1, 0.9);
-      const double side = rng.uniform() < 0.5 ? -1.0 : 1.0;
-      const double z = q.z0 + rng.uniform(0.25, 0.75) * p_.drift_height_m;
-      holes_.push_back(patch_at(q, t, side, z));
-    }
-    {
-      // The robot's drift runs from its junction (a) west to the side (b): the patch is on its
-      // south wall (side +1 of a->b, heading west), 2 m ahead of the robot toward the junction.
-      const Prim& q = prims_[robot_drift_];
-      const double len = std::max(q.length(), 1e-9);
-      const double t = 1.0 - (p_.robot_from_side_m + 2.0) / len;
-      robot_hole_ = holes_.size();
-      holes_.push_back(patch_at(q, std::clamp(t, 0.0, 1.0), 1.0, q.z0 + 0.5 * p_.drift_height_m));
-    }
-
-    // The lower-level drift (mostly along x) across the frontier nearest the box's middle in y.
-    for (const Prim& q : prims_)
-      if (q.kind == Prim::Kind::drift && q.level == 0 &&
-          std::abs(q.bx - q.ax) > std::abs(q.by - q.ay) &&
-          std::min(q.ax, q.bx) < frontier_x_ - p_.drift_width_m &&
-          std::max(q.ax, q.bx) > frontier_x_ + 1.0) {
-        if (!frontier_drift_ || std::abs(q.ay - 0.5 * d) < std::abs(frontier_drift_->ay - 0.5 * d))
-          frontier_drift_ = q;
-      }
-
-    all_prims_.resize(prims_.size());
-    std::iota(all_prims_.begin(), all_prims_.end(), 0u);
-    all_holes_.resize(holes_.size());
-    std::iota(all_holes_.begin(), all_holes_.end(), 0u);
-  }
-
-  void add_drift(double ax, double ay, double bx, double by, double z0, int level) {
-    Prim q;
-    q.kind = Prim::Kind::drift;
-    q.ax = ax;
-    q.ay = ay;
-    q.bx = bx;
-    q.by = by;
-    q.half_width = 0.5 * p_.drift_width_m;
-    q.z0 = z0;
-    q.z1 = z0 + p_.drift_height_m;
-    q.level = level;
-    prims_.push_back(q);
-  }
-
   MineParams p_;
+  MineLayout layout_;
   std::array<int, 3> n_{};
-  int cols_ = 0, rows_ = 0;
-  double frontier_x_ = 0, cut_top_z_ = 0, drift_length_m_ = 0;
-  std::vector<Prim> prims_;
-  std::vector<Box3> holes_;
-  std::vector<std::vector<Junction>> nodes_;
-  std::vector<std::vector<bool>> used_;
-  std::size_t robot_drift_ = 0, robot_hole_ = 0;
-  std::optional<Prim> frontier_drift_;
-  std::vector<std::uint32_t> all_prims_, all_holes_;
+  std::vector<std::uint32_t> all_prims_, all_holes_, all_plugs_;
 };
 
 /// liboctomap's OcTree with access to its root, so that the tree can be built top-down: a
@@ -507,7 +249,7 @@ class BlockWriter {
 };
 
 struct BlockWork {
-  std::vector<std::uint32_t> prims, holes;
+  std::vector<std::uint32_t> prims, holes, plugs;
 };
 
 std::uint64_t block_key(int bx, int by, int bz) {
@@ -515,7 +257,8 @@ std::uint64_t block_key(int bx, int by, int bz) {
          (static_cast<std::uint64_t>(bz) << 42);
 }
 
-/// Every block of cells near a drift, a shaft or a patch, and the primitives it must test.
+/// Every block of cells near a drift, ramp or shaft, and the primitives, patches and plugs it
+/// must test.
 std::vector<std::pair<std::uint64_t, BlockWork>> blocks_of(const Mine& mine) {
   const double r = mine.params().resolution_m;
   const double bs = kBlock * r;
@@ -541,14 +284,14 @@ std::vector<std::pair<std::uint64_t, BlockWork>> blocks_of(const Mine& mine) {
     for (int bz = b0[2]; bz <= b1[2]; ++bz)
       for (int by = b0[1]; by <= b1[1]; ++by)
         for (int bx = b0[0]; bx <= b1[0]; ++bx) {
-          if (p.kind == Prim::Kind::drift &&
+          if (p.kind != Prim::Kind::shaft &&
               p.xy_distance((bx + 0.5) * bs, (by + 0.5) * bs) > p.half_width + reach)
             continue;
           map[block_key(bx, by, bz)].prims.push_back(q);
         }
   }
-  for (std::uint32_t h = 0; h < mine.holes().size(); ++h) {
-    const Box3& b = mine.holes()[h];
+  // Holes and plugs only change cells near a drift: they join the blocks already listed.
+  const auto attach = [&](const Box3& b, std::uint32_t id, auto member) {
     std::array<int, 3> b0{}, b1{};
     range(b.lo, b.hi, b0, b1);
     for (int bz = b0[2]; bz <= b1[2]; ++bz)
@@ -556,9 +299,13 @@ std::vector<std::pair<std::uint64_t, BlockWork>> blocks_of(const Mine& mine) {
         for (int bx = b0[0]; bx <= b1[0]; ++bx) {
           auto it = map.find(block_key(bx, by, bz));
           if (it != map.end())
-            it->second.holes.push_back(h);
+            (it->second.*member).push_back(id);
         }
-  }
+  };
+  for (std::uint32_t h = 0; h < mine.holes().size(); ++h)
+    attach(mine.holes()[h], h, &BlockWork::holes);
+  for (std::uint32_t g = 0; g < mine.plugs().size(); ++g)
+    attach(mine.plugs()[g].bounds(), g, &BlockWork::plugs);
   std::vector<std::pair<std::uint64_t, BlockWork>> out(map.begin(), map.end());
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   return out;
@@ -583,7 +330,7 @@ Counts build_tree(const Mine& mine, MineTree& tree) {
     for (int z = 0; z < kHalo; ++z)
       for (int y = 0; y < kHalo; ++y)
         for (int x = 0; x < kHalo; ++x) {
-          const bool f = mine.free_cell(x0 + x, y0 + y, z0 + z, work.prims);
+          const bool f = mine.free_cell(x0 + x, y0 + y, z0 + z, work.prims, work.plugs);
           is_free[hidx(x, y, z)] = f;
           any_free |= f;
         }
@@ -614,7 +361,7 @@ Counts build_tree(const Mine& mine, MineTree& tree) {
           State s = State::unknown;
           if (is_free[h])
             s = State::free;
-          else if (near[h] && !mine.forced_unknown(i, j, k, work.holes))
+          else if (near[h] && !mine.forced_unknown(i, j, k, work.holes, work.plugs))
             s = State::occupied;
           cells[static_cast<std::size_t>(x + kBlock * (y + kBlock * z))] = s;
           if (s == State::unknown)
@@ -711,13 +458,34 @@ int main(int argc, char** argv) {
                  "lower level unmapped past this x, metres (0.2 spacings before the last column)");
   app.add_option("--frontier-goal", p.frontier_goal_m,
                  "the goal in unknown: this far past the frontier along a drift, metres (10)");
+  app.add_option("--layout", p.layout,
+                 "lattice (issue 19's grid of straight drifts) or irregular (winding drifts on "
+                 "three levels off a spiral decline; bench/mine_layout_irregular.cpp)")
+      ->check(CLI::IsMember({"lattice", "irregular"}));
+  // The irregular layout's own knobs (its defaults differ: --levels 2,12,22, --shafts 1).
+  app.add_option("--grade", p.grade, "irregular: ramps' rise per metre (0.15)");
+  app.add_option("--decline-radius", p.decline_radius_m,
+                 "irregular: the spiral decline's radius, metres (15)");
+  app.add_option("--branches", p.branches_per_level,
+                 "irregular: random-walk branches per level (10)");
+  app.add_option("--cross-cuts", p.cross_cuts_per_level,
+                 "irregular: loop-closing cross-cuts "
+                 "per level (4)");
+  app.add_option("--plugs-per-km", p.plugs_per_km,
+                 "irregular: plugs of unknown cells across random drifts, per km (1)");
+  app.add_option("--plug-length", p.plug_length_m, "irregular: a plug's length, metres (1)");
   CLI11_PARSE(app, argc, argv);
+  const bool irregular = p.layout == "irregular";
+  if (irregular && app.count("--levels") == 0)
+    p.level_floors_m = {2.0, 12.0, 22.0};
+  if (irregular && app.count("--shafts") == 0)
+    p.shafts = 1;
   if (!box.empty())
     p.box_m = {box[0], box[1], box[2]};
   if (!(p.resolution_m > 0) || p.level_floors_m.empty() ||
       p.level_floors_m.back() + p.drift_height_m >= p.box_m[2] ||
       p.level_floors_m.front() - p.sump_m < 0 ||
-      p.margin_m - p.jitter_m < p.robot_from_side_m + 8.0) {
+      (!irregular && p.margin_m - p.jitter_m < p.robot_from_side_m + 8.0)) {
     std::fprintf(stderr,
                  "dsp_mine_gen: the levels must fit in the box (sump included) and the west "
                  "drift must be at least %g m long (margin - jitter)\n",
@@ -725,7 +493,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const auto t0 = Clock::now();
-  const Mine mine(p);
+  MineLayout layout = irregular ? irregular_layout(p) : lattice_layout(p);
+  const Mine mine(p, std::move(layout));
   const auto& n = mine.cells();
   if (n[0] > 32767 || n[1] > 32767 || n[2] > 32767) {
     std::fprintf(stderr, "dsp_mine_gen: %d x %d x %d cells: more than an OctoMap's keys hold\n",
@@ -740,50 +509,12 @@ int main(int argc, char** argv) {
     return std::array<int, 3>{c[0] - offset[0], c[1] - offset[1], c[2] - offset[2]};
   };
 
-  // Queries: far-apart junctions on both levels; the robot's start on the lower level's west
-  // drift; the goal in unknown past the frontier.
-  const int levels = static_cast<int>(p.level_floors_m.size());
-  const int lower = 0, upper = levels - 1;
-  const auto nearest_junction = [&](int level, double x, double y, bool known) {
-    const auto& js = mine.junctions()[static_cast<std::size_t>(level)];
-    double best = 1e300;
-    Vec3 at;
-    for (std::size_t i = 0; i < js.size(); ++i) {
-      if (!mine.junction_used()[static_cast<std::size_t>(level)][i])
-        continue;
-      if (known && level == lower && js[i].x + p.drift_width_m >= mine.frontier_x())
-        continue;
-      const double dist = std::hypot(js[i].x - x, js[i].y - y);
-      if (dist < best) {
-        best = dist;
-        at = {js[i].x, js[i].y, mine.level_mid_z(level)};
-      }
-    }
-    return at;
-  };
-  const double W = p.box_m[0], D = p.box_m[1];
-  const Prim& west = mine.robot_drift();
-  const Vec3 robot{p.robot_from_side_m, west.ay, mine.level_mid_z(lower)};
+  // Queries: the layout's, in metres; checked here, in cells.
+  const Vec3 robot = robot_position(p, mine.layout());
   std::vector<Query> queries;
-  queries.push_back({"robot (lower level, west drift) to the lower level's far corner", robot,
-                     nearest_junction(lower, W, D, true)});
-  queries.push_back({"upper level, corner to corner", nearest_junction(upper, 0, 0, true),
-                     nearest_junction(upper, W, D, true)});
-  queries.push_back({"lower level to upper level, across the mine",
-                     nearest_junction(lower, 0, D, true), nearest_junction(upper, W, 0, true)});
-  queries.push_back({"upper level to lower level, across the mine",
-                     nearest_junction(upper, 0, D * 0.5, true),
-                     nearest_junction(lower, W, D * 0.5, true)});
-  if (const auto f = mine.frontier_drift()) {
-    // along the crossing drift's centre line (it may be slanted) to x = gx
-    const double gx = std::min(mine.frontier_x() + p.frontier_goal_m, std::max(f->ax, f->bx));
-    const double t = (gx - f->ax) / (f->bx - f->ax);
-    queries.push_back({"robot to a goal in unknown past the frontier", robot,
-                       Vec3{gx, f->ay + t * (f->by - f->ay), mine.level_mid_z(lower)}});
-    queries.back().goal_state = State::unknown;
-  } else {
-    std::fprintf(stderr, "dsp_mine_gen: warning: no lower-level drift crosses the frontier\n");
-  }
+  for (const QuerySpec& q : mine.layout().queries)
+    queries.push_back(
+        {q.name, q.start_m, q.goal_m, {}, {}, q.goal_unknown ? State::unknown : State::free});
   for (Query& q : queries) {
     q.start = mine.cell_of(q.start_m);
     q.goal = mine.cell_of(q.goal_m);
@@ -887,16 +618,14 @@ int main(int argc, char** argv) {
   for (int a = 0; a < 3; ++a)
     grid_size[static_cast<std::size_t>(a)] = counts.hi[a] - counts.lo[a] + 1;
   nlohmann::json j;
-  j["params"] = {{"box_m", p.box_m},
+  j["params"] = {{"layout", p.layout},
+                 {"box_m", p.box_m},
                  {"resolution_m", p.resolution_m},
                  {"seed", p.seed},
                  {"level_floors_m", p.level_floors_m},
                  {"drift_width_m", p.drift_width_m},
                  {"drift_height_m", p.drift_height_m},
-                 {"junction_spacing_m", p.junction_spacing_m},
                  {"margin_m", p.margin_m},
-                 {"jitter_m", p.jitter_m},
-                 {"loop_fraction", p.loop_fraction},
                  {"shafts", p.shafts},
                  {"shaft_width_m", p.shaft_width_m},
                  {"sump_m", p.sump_m},
@@ -904,6 +633,18 @@ int main(int argc, char** argv) {
                  {"hole_size_m", p.hole_size_m},
                  {"frontier_x_m", mine.frontier_x()},
                  {"frontier_goal_m", p.frontier_goal_m}};
+  if (irregular) {
+    j["params"]["grade"] = p.grade;
+    j["params"]["decline_radius_m"] = p.decline_radius_m;
+    j["params"]["branches_per_level"] = p.branches_per_level;
+    j["params"]["cross_cuts_per_level"] = p.cross_cuts_per_level;
+    j["params"]["plugs_per_km"] = p.plugs_per_km;
+    j["params"]["plug_length_m"] = p.plug_length_m;
+  } else {
+    j["params"]["junction_spacing_m"] = p.junction_spacing_m;
+    j["params"]["jitter_m"] = p.jitter_m;
+    j["params"]["loop_fraction"] = p.loop_fraction;
+  }
   j["box_cells"] = n;
   j["cells_in_box"] = box_cells;
   j["grid_cells"] = grid_size;
@@ -912,9 +653,12 @@ int main(int argc, char** argv) {
   j["occupied"] = counts.occupied;
   j["mapped_fraction"] =
       static_cast<double>(counts.free + counts.occupied) / static_cast<double>(box_cells);
-  j["drift_length_m"] = mine.drift_length_m();
-  j["junctions"] = {mine.columns(), mine.junctions().front().size() / mine.columns()};
+  j["drift_length_m"] = mine.layout().drift_length_m;
   j["wall_patches"] = mine.holes().size();
+  if (irregular)
+    j["plugs"] = mine.plugs().size();
+  for (const auto& [key, value] : mine.layout().summary.items())
+    j[key] = value;
   j["tree_nodes"] = tree.size();
   j["file"] = bt;
   j["file_bytes"] = file_bytes;
@@ -944,11 +688,11 @@ int main(int argc, char** argv) {
               grid_size[1], grid_size[2]);
   std::printf(
       "mapped: %llu free, %llu occupied (%.2f%% of the box); %.0f m of drift, %zu wall "
-      "patches unseen\n",
+      "patches and %zu plugs unseen\n",
       static_cast<unsigned long long>(counts.free),
       static_cast<unsigned long long>(counts.occupied),
       100.0 * static_cast<double>(counts.free + counts.occupied) / static_cast<double>(box_cells),
-      mine.drift_length_m(), mine.holes().size());
+      mine.layout().drift_length_m, mine.holes().size(), mine.plugs().size());
   std::printf("file: %llu bytes, %zu tree nodes; generated in %.2f s (classify and build %.2f s)\n",
               static_cast<unsigned long long>(file_bytes), tree.size(), total_s, build_s);
   for (std::size_t i = 0; i < queries.size(); ++i)
