@@ -467,10 +467,10 @@ int main(int argc, char** argv) {
   app.add_option("--decline-radius", p.decline_radius_m,
                  "irregular: the spiral decline's radius, metres (15)");
   app.add_option("--branches", p.branches_per_level,
-                 "irregular: random-walk branches per level (10)");
+                 "irregular: random-walk branches per level (12)");
   app.add_option("--cross-cuts", p.cross_cuts_per_level,
                  "irregular: loop-closing cross-cuts "
-                 "per level (4)");
+                 "per level (5)");
   app.add_option("--plugs-per-km", p.plugs_per_km,
                  "irregular: plugs of unknown cells across random drifts, per km (1)");
   app.add_option("--plug-length", p.plug_length_m, "irregular: a plug's length, metres (1)");

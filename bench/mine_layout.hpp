@@ -51,8 +51,8 @@ struct MineParams {
 
   double grade = 0.15;             ///< irregular: ramps' and the decline's rise per metre
   double decline_radius_m = 15.0;  ///< irregular: the spiral decline's centre-line radius
-  int branches_per_level = 10;     ///< irregular: random walks off the network, each level
-  int cross_cuts_per_level = 4;    ///< irregular: short drifts that close loops, each level
+  int branches_per_level = 12;     ///< irregular: random walks off the network, each level
+  int cross_cuts_per_level = 5;    ///< irregular: short drifts that close loops, each level
   double plugs_per_km = 1.0;       ///< irregular: plugs of unknown cells across random drifts
   double plug_length_m = 1.0;      ///< irregular: a plug's extent along its drift
 };
