@@ -91,13 +91,20 @@ target_compile_options(dsp_mine_gen PRIVATE ${DSP_WARNINGS})
 if(DSP_BUILD_TESTS AND TARGET dsp)
   find_package(Python3 COMPONENTS Interpreter QUIET)
   if(Python3_Interpreter_FOUND)
-    # A tiny mine at 0.8 and 0.4 m, the program against itself (the --compare path): fails on a
-    # count that differs from the generator's, a query without a path, or costs that differ.
+    # A tiny mine of each layout (lattice, irregular) at 0.8 and 0.4 m, the program against
+    # itself (the --compare path): fails on a count that differs from the generator's, a query
+    # without a path, or costs that differ.
     add_test(NAME MineBench.Quick
       COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/mine_bench.py --quick
               --dsp $<TARGET_FILE:dsp> --compare $<TARGET_FILE:dsp> --names dsp,again
               --gen $<TARGET_FILE:dsp_mine_gen> --cache ${CMAKE_CURRENT_BINARY_DIR}/mines-quick)
     set_tests_properties(MineBench.Quick PROPERTIES LABELS "integration" TIMEOUT 300)
+    # The generator is deterministic: each layout's tiny mine twice gives the same bytes (the
+    # .json but its timings), another seed another map.
+    add_test(NAME MineGen.Deterministic
+      COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/mine_bench.py --determinism
+              --gen $<TARGET_FILE:dsp_mine_gen>)
+    set_tests_properties(MineGen.Deterministic PROPERTIES LABELS "integration" TIMEOUT 120)
   endif()
 endif()
 

@@ -33,7 +33,6 @@
 #include "mine_layout.hpp"
 
 #include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -94,15 +93,6 @@ class IrregularBuilder {
                                  {"dead_ends", dead_ends_},        {"joins", joins_},
                                  {"cross_cuts", cross_cuts_},      {"ramps", ramps_},
                                  {"decline_turns", decline_turns_}};
-    if (std::getenv("DSP_MINE_DEBUG") != nullptr)
-      for (const auto& line : lines_) {
-        std::fprintf(stderr, "LINE");
-        for (const int id : line) {
-          const Node& n = nodes_[static_cast<std::size_t>(id)];
-          std::fprintf(stderr, " %.1f,%.1f,%.1f,%d", n.x, n.y, n.z, static_cast<int>(n.role));
-        }
-        std::fprintf(stderr, "\n");
-      }
     return std::move(out_);
   }
 

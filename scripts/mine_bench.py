@@ -1,15 +1,20 @@
 #!/usr/bin/env python3
-"""Mine-scale maps (issue 19): `dsp info` and `dsp plan` on a synthetic mine at several resolutions.
+"""Mine-scale maps (issues 19, 28): `dsp info` and `dsp plan` on synthetic mines at several resolutions.
 
-Generates the mine of bench/mine_gen.cpp (dsp_mine_gen: 500 m x 500 m x 30 m, two levels of 4 m
-drifts, shafts, unseen wall patches, a frontier) as OctoMap .bt files at 0.4, 0.2 and 0.1 m,
-cached under build/mines/ (made again when the generator is newer or its arguments differ), then,
-for each resolution and each binary, one process at a time:
+Generates the mines of bench/mine_gen.cpp (dsp_mine_gen) as OctoMap .bt files at 0.4, 0.2 and
+0.1 m, cached under build/mines/ (made again when the generator is newer or its arguments
+differ). `--layout` picks the mine: `lattice` (the default; 500 m x 500 m x 30 m, two levels of
+straight 4 m drifts over a grid of junctions, shafts, unseen wall patches, a frontier; files
+mine_R.*), `irregular` (three levels of winding drifts off a spiral decline, ramps, branches,
+cross-cuts, dead ends, plugs of unknown cells across drifts on the routes, a frontier; files
+irregular_R.*) or `both`. Then, for each layout, resolution and binary, one process at a time:
 
   1. `dsp info --map M`: the read (dsp's "read in ... ms"), its cell counts (checked against the
      generator's), the planner's memory estimate;
-  2. `dsp plan --map M --queries Q --output json`: four first plans across the mine (both levels,
-     through shafts) and a goal in unknown space past the frontier;
+  2. `dsp plan --map M --queries Q --output json`: the generator's first plans across the mine
+     (lattice: four across both levels and through shafts and a goal in unknown space past the
+     frontier; irregular: across the three levels, along the middle one, to a dead end behind two
+     plugs of unknown cells, past the frontier);
   3. `dsp plan --map M --queries R --updates U --output json`: the first query's robot, replanned
      after each batch of changes near it (a wall patch seen, a boulder, a rockfall, cleared).
 
@@ -18,19 +23,28 @@ when it is missing). "set-up" is the plan process's wall time minus its searches
 start, read, the planner's grid and cost layer, output. A map the binary refuses (e.g. 0.1 m
 today: more cells than a grid indexes) is a result, its message recorded as the status.
 
+Per layout, three tables (maps and processes, first plans, replans), then one row per plan of
+every process ("every plan"): what its JSON line says but its arrays (status, cost, length,
+expansions, time, safety_restarts, fresh_wins, and any field the build adds, e.g. the bound's
+bound_*), with "path cells" (the path's moves: cells - 1) and expansions per path cell.
+
 `--compare PATH2` runs a second binary (e.g. the dense build of an earlier commit) on the same
 files in the same run, right after the first on each map, and adds a row of ratios (dsp /
 compare: below 1 means --dsp is faster or smaller) and checks that both find the same cost for
-every query and stage. `--quick` is a tiny mine at two resolutions
-(a few seconds): the smoke run ctest runs, which fails when a count differs from the generator's,
-a query finds no path or a process fails; times are never checked.
+every query and stage. `--quick` is a tiny mine of each layout at two resolutions (a few
+seconds): the smoke run ctest runs, which fails when a count differs from the generator's, a
+query finds no path or a process fails; times are never checked. `--determinism` (ctest too)
+only runs the generator: each layout's quick mine twice, the same bytes, and another seed,
+another map.
 
 Examples:
   /usr/bin/python3 scripts/mine_bench.py --quick
   /usr/bin/python3 scripts/mine_bench.py --resolutions 0.4,0.2,0.1 --json build/mines/run.json
+  /usr/bin/python3 scripts/mine_bench.py --layout irregular --resolutions 0.4,0.2
   /usr/bin/python3 scripts/mine_bench.py --dsp build/dsp --compare /tmp/dense-22e97d6/dsp
 """
 import argparse
+import hashlib
 import json
 import os
 import platform
@@ -44,15 +58,34 @@ ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)),
 MIB = 1024.0 * 1024.0
 TIME = "/usr/bin/time"
 
-# The generator's arguments beyond --resolution: the issue's mine (its defaults), or a tiny one.
-FULL_MINE = []
-QUICK_MINE = ["--box", "100,100,24", "--spacing", "30", "--margin", "20", "--jitter", "4",
-              "--shafts", "2"]
+# The generator's arguments beyond --resolution, per layout: the issue's mine (its defaults), or a
+# tiny one.
+LAYOUTS = ("lattice", "irregular")
+FULL_MINE = {"lattice": [], "irregular": ["--layout", "irregular"]}
+QUICK_MINE = {
+    "lattice": ["--box", "100,100,24", "--spacing", "30", "--margin", "20", "--jitter", "4",
+                "--shafts", "2"],
+    "irregular": ["--layout", "irregular", "--box", "160,120,30", "--margin", "16",
+                  "--decline-radius", "10", "--branches", "4", "--cross-cuts", "2",
+                  "--grade", "0.25"],
+}
 FULL_RESOLUTIONS = [0.4, 0.2, 0.1]
 QUICK_RESOLUTIONS = [0.8, 0.4]
 
-QUERY_NAMES = ["robot to far corner", "upper level", "lower to upper", "upper to lower",
-               "goal in unknown"]
+# Short names of the generator's queries, per layout (its .json has the long ones).
+QUERY_NAMES = {
+    "lattice": ["robot to far corner", "upper level", "lower to upper", "upper to lower",
+                "goal in unknown"],
+    "irregular": ["robot to upper far corner", "middle level", "lowest to upper",
+                  "behind two plugs", "goal in unknown"],
+}
+
+# What `dsp plan --output json` reports per plan beyond these is listed too, as it comes (e.g. the
+# bound's bound_* fields, where the build has them); arrays and objects are left out.
+PLAN_SKIP = {"cells", "points", "smoothed", "start", "goal"}
+PLAN_SHOWN = ["query", "stage", "status", "cost", "length", "length_m", "path_cells",
+              "expansions", "expansions_per_path_cell", "time_s", "update_time_s",
+              "safety_restarts", "fresh_wins", "optimal"]
 
 
 def log(msg):
@@ -146,12 +179,16 @@ def error_text(r, map_path=None):
 # ---------------------------------------------------------------- the mine
 
 
-def generate(a, res):
-    """The mine at `res` metres, cached: its manifest (the generator's JSON)."""
+def mine_args(a, layout):
+    return (QUICK_MINE if a.quick else FULL_MINE)[layout]
+
+
+def generate(a, layout, res):
+    """The mine of `layout` at `res` metres, cached: its manifest (the generator's JSON)."""
     os.makedirs(a.cache, exist_ok=True)
     tag = ("quick_" if a.quick else "") + f"{res:g}"
-    prefix = os.path.join(a.cache, f"mine_{tag}")
-    args = ["--resolution", f"{res:g}", "--out", prefix] + (QUICK_MINE if a.quick else FULL_MINE)
+    prefix = os.path.join(a.cache, ("mine" if layout == "lattice" else layout) + f"_{tag}")
+    args = ["--resolution", f"{res:g}", "--out", prefix] + mine_args(a, layout)
     manifest = prefix + ".json"
     stamp = prefix + ".args"
     fresh = (os.path.exists(manifest) and os.path.exists(stamp) and not a.regenerate
@@ -160,7 +197,7 @@ def generate(a, res):
         with open(stamp) as f:
             fresh = f.read() == " ".join(args)
     if not fresh:
-        log(f"[{res:g} m] generating: {os.path.basename(a.gen)} {' '.join(args)}")
+        log(f"[{layout} {res:g} m] generating: {os.path.basename(a.gen)} {' '.join(args)}")
         r = subprocess.run([a.gen] + args, capture_output=True, text=True)
         if r.returncode != 0:
             sys.exit(f"{a.gen} failed: {r.stderr.strip()}")
@@ -170,19 +207,72 @@ def generate(a, res):
     with open(manifest) as f:
         m = json.load(f)
     m["generator_args"] = args
+    m["layout"] = layout
     return m
+
+
+def check_determinism(a, layouts):
+    """The generator twice with the same arguments (the quick mines at 0.8 m, into the same
+    prefix): the same bytes in every file (the .json but its timings); seed 2: another map."""
+    failures = []
+
+    def digests(prefix, args):
+        r = subprocess.run([a.gen] + args, capture_output=True, text=True)
+        if r.returncode != 0:
+            failures.append(f"{' '.join(args)}: {r.stderr.strip()}")
+            return {}
+        out = {}
+        for ext in (".bt", ".queries", ".robot.queries", ".updates"):
+            with open(prefix + ext, "rb") as f:
+                out[ext] = hashlib.sha256(f.read()).hexdigest()
+        with open(prefix + ".json") as f:
+            j = json.load(f)
+        for k in ("generate_s", "classify_s"):
+            j.pop(k, None)
+        out[".json"] = hashlib.sha256(json.dumps(j, sort_keys=True).encode()).hexdigest()
+        return out
+
+    with tempfile.TemporaryDirectory(prefix="mine-determinism-") as d:
+        for layout in layouts:
+            prefix = os.path.join(d, layout)
+            args = ["--resolution", "0.8", "--out", prefix] + QUICK_MINE[layout]
+            first, again = digests(prefix, args), digests(prefix, args)
+            other = digests(prefix, args + ["--seed", "2"])
+            if not first or not again or not other:
+                continue
+            differ = [ext for ext in first if first[ext] != again[ext]]
+            log(f"[{layout}] same seed twice: " +
+                ("the same bytes" if not differ else "differ in " + ", ".join(differ)) +
+                f" (.bt sha256 {first['.bt'][:16]}); seed 2: " +
+                ("another map" if other[".bt"] != first[".bt"] else "the same map"))
+            if differ:
+                failures.append(f"{layout}: the same arguments twice differ in "
+                                f"{', '.join(differ)}")
+            if other[".bt"] == first[".bt"]:
+                failures.append(f"{layout}: seeds 1 and 2 give the same map")
+    return failures
 
 
 # ---------------------------------------------------------------- one binary on one mine
 
 
 def plan_lines(stdout):
+    """Every plan's JSON line but its arrays, with path_cells (moves: cells - 1) and expansions
+    per path cell added."""
     out = []
     for line in stdout.splitlines():
         if line.strip().startswith("{"):
             d = json.loads(line)
-            out.append({k: d.get(k) for k in ("query", "stage", "status", "cost", "length",
-                                              "expansions", "time_s", "update_time_s")})
+            x = {k: v for k, v in d.items()
+                 if k not in PLAN_SKIP and not isinstance(v, (list, dict))}
+            cells = d.get("cells")
+            x["path_cells"] = len(cells) - 1 if cells else None
+            x["expansions_per_path_cell"] = (x["expansions"] / x["path_cells"]
+                                             if x["path_cells"] and x.get("expansions")
+                                             is not None else None)
+            for k in ("stage", "update_time_s"):
+                x.setdefault(k, None)
+            out.append(x)
     return out
 
 
@@ -323,8 +413,8 @@ def first_plan(res, q):
     return None
 
 
-def markdown(run):
-    names = run["names"]
+def layout_tables(names, mines, query_names):
+    """The three tables of one layout's mines: maps and processes, first plans, replans."""
     out = []
     # 1. maps and processes
     def ok(res):
@@ -343,7 +433,7 @@ def markdown(run):
                "(`dsp info`) | `dsp info` peak | set-up alone | its CPU | its peak | `dsp plan`, "
                "5 queries | its CPU | searches | peak memory | status |")
     out.append("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for entry in run["mines"]:
+    for entry in mines:
         mine = entry["mine"]
         rows = entry["rows"]
         res_m = f"{mine['params']['resolution_m']:g} m"
@@ -359,11 +449,11 @@ def markdown(run):
             out.append(f"| {res_m} | {names[0]} / {names[1]} | | | | {nums} | |")
     out.append("")
     # 2. first plans: time / expansions per query
-    nq = max((len(e["mine"]["queries"]) for e in run["mines"]), default=0)
+    nq = max((len(e["mine"]["queries"]) for e in mines), default=0)
     out.append("| resolution | binary | " + " | ".join(
-        f"{i + 1}: {QUERY_NAMES[i] if i < len(QUERY_NAMES) else ''}" for i in range(nq)) + " |")
+        f"{i + 1}: {query_names[i] if i < len(query_names) else ''}" for i in range(nq)) + " |")
     out.append("|---|---|" + "---|" * nq)
-    for entry in run["mines"]:
+    for entry in mines:
         mine, rows = entry["mine"], entry["rows"]
         firsts = [[first_plan(row.get("plan"), q) for q in range(nq)] for row in rows]
         for i, row in enumerate(rows):
@@ -381,11 +471,11 @@ def markdown(run):
                        " | ".join(cells) + " |")
     out.append("")
     # 3. replans after the updates near the robot (query 1)
-    nb = max((len(e["mine"].get("updates", [])) for e in run["mines"]), default=0)
+    nb = max((len(e["mine"].get("updates", [])) for e in mines), default=0)
     out.append("| resolution | binary | process | its CPU | peak memory | first plan | " +
                " | ".join(f"batch {b + 1}: update + replan" for b in range(nb)) + " |")
     out.append("|---|---|---|---|---|---|" + "---|" * nb)
-    for entry in run["mines"]:
+    for entry in mines:
         mine, rows = entry["mine"], entry["rows"]
         stages_all = []
         for i, row in enumerate(rows):
@@ -418,6 +508,58 @@ def markdown(run):
                      for k in ("wall_s", "cpu_s", "peak_rss_mb")]
             out.append(f"| {mine['params']['resolution_m']:g} m | {names[0]} / {names[1]} | " +
                        " | ".join(whole + cells) + " |")
+    return out
+
+
+def fvalue(v):
+    """A per-plan value as it comes: integers with separators, floats to 4 significant digits."""
+    if v is None:
+        return "–"
+    if isinstance(v, bool) or isinstance(v, str):
+        return str(v)
+    if isinstance(v, int):
+        return f"{v:,}"
+    return f"{v:.4g}" if abs(v) < 1e3 else f"{v:,.0f}"
+
+
+def plan_table(run):
+    """Every plan of every process, one row each: what the plan's JSON line says (its arrays
+    left out), the path's moves and the expansions per path move."""
+    lines = [(entry, i, part, x) for entry in run["mines"] for i, row in enumerate(entry["rows"])
+             for part in ("plan", "updates") for x in (row.get(part) or {}).get("lines", [])]
+    extra = sorted({k for *_, x in lines for k in x} - set(PLAN_SHOWN))
+    shown = [k for k in PLAN_SHOWN if any(x.get(k) is not None for *_, x in lines)] + extra
+    heads = {"path_cells": "path cells", "expansions_per_path_cell": "expansions / path cell",
+             "time_s": "plan ms", "update_time_s": "update ms", "length": "length (cells)"}
+    out = ["| layout | resolution | binary | run | " +
+           " | ".join(heads.get(k, k) for k in shown) + " |",
+           "|---|---|---|---|" + "---|" * len(shown)]
+    for entry, i, part, x in lines:
+        mine = entry["mine"]
+        vals = []
+        for k in shown:
+            v = x.get(k)
+            if k == "query" and v is not None:
+                names = QUERY_NAMES.get(mine["layout"], [])
+                v = f"{v + 1}: {names[v]}" if v < len(names) else str(v + 1)
+            elif k == "expansions_per_path_cell" and v is not None:
+                v = round(v)
+            elif k in ("time_s", "update_time_s") and v is not None:
+                v = f"{v * 1e3:.2f}"
+            vals.append(fvalue(v))
+        out.append(f"| {mine['layout']} | {mine['params']['resolution_m']:g} m | "
+                   f"{run['names'][i]} | {part} | " + " | ".join(vals) + " |")
+    return out
+
+
+def markdown(run):
+    out = []
+    for layout in LAYOUTS:
+        mines = [e for e in run["mines"] if e["mine"]["layout"] == layout]
+        if mines:
+            out += [f"### {layout} mine", ""] + layout_tables(run["names"], mines,
+                                                              QUERY_NAMES[layout]) + [""]
+    out += ["### every plan", ""] + plan_table(run)
     return "\n".join(out) + "\n"
 
 
@@ -440,7 +582,14 @@ def main():
                     help="the generator (dsp_mine_gen)")
     ap.add_argument("--resolutions", help="metres, comma-separated (default 0.4,0.2,0.1; "
                                           "--quick: 0.8,0.4)")
+    ap.add_argument("--layout", choices=LAYOUTS + ("both",),
+                    help="the generator's layout: lattice, irregular or both (default lattice; "
+                         "--quick: both)")
     ap.add_argument("--quick", action="store_true", help="a tiny mine: the smoke run")
+    ap.add_argument("--determinism", action="store_true",
+                    help="only check that the generator gives the same bytes for the same "
+                         "arguments (each layout's quick mine, twice) and another map for "
+                         "another seed; --dsp is not run")
     ap.add_argument("--cache", help="where the mines are kept (default build/mines)")
     ap.add_argument("--regenerate", action="store_true", help="make the mines again")
     ap.add_argument("--no-updates", action="store_true", help="skip the --updates runs")
@@ -452,6 +601,16 @@ def main():
     a = ap.parse_args()
     a.cache = os.path.abspath(a.cache or os.path.join(ROOT, "build", "mines"))
     a.gen = os.path.abspath(a.gen)
+    layouts = (LAYOUTS if (a.layout or ("both" if a.quick else "lattice")) == "both" else
+               (a.layout or "lattice",))
+    if a.determinism:
+        if not os.access(a.gen, os.X_OK):
+            sys.exit(f"{a.gen}: not an executable (cmake --build build --target dsp_mine_gen)")
+        failures = check_determinism(a, layouts if a.layout else LAYOUTS)
+        if failures:
+            log("failed:\n  " + "\n  ".join(failures))
+            sys.exit(1)
+        return
     binaries = [os.path.abspath(a.dsp)] + ([os.path.abspath(a.compare)] if a.compare else [])
     for b in binaries + [a.gen]:
         if not os.access(b, os.X_OK):
@@ -469,22 +628,25 @@ def main():
                        "loadavg_start": os.getloadavg()},
            "date": time.strftime("%Y-%m-%d %H:%M:%S"), "mines": []}
     failures = []
-    for res in resolutions:
-        mine = generate(a, res)
-        entry = {"mine": mine, "rows": []}
-        for name, dsp in zip(names, binaries):
-            log(f"[{res:g} m] {name}")
-            row = measure(a, dsp, mine)
-            entry["rows"].append(row)
-            log(f"  {status_of(row)}; plan {fnum(row.get('plan', {}).get('wall_s'), '.1f')} s, "
-                f"peak {fnum(row.get('plan', {}).get('peak_rss_mb'), ',.0f')} MB")
-            if a.quick:
-                failures += [f"{res:g} m, {name}: {p}" for p in problems(mine, row)]
-            else:  # a refusal is a result; a wrong count is not
-                failures += [f"{res:g} m, {name}: {p}" for p in problems(mine, row)
-                             if p.startswith("dsp info counts")]
-        failures += [f"{res:g} m: {p}" for p in cost_differences(mine, entry["rows"])]
-        run["mines"].append(entry)
+    for layout in layouts:
+        for res in resolutions:
+            mine = generate(a, layout, res)
+            entry = {"mine": mine, "rows": []}
+            at = f"{layout} {res:g} m"
+            for name, dsp in zip(names, binaries):
+                log(f"[{at}] {name}")
+                row = measure(a, dsp, mine)
+                entry["rows"].append(row)
+                log(f"  {status_of(row)}; plan "
+                    f"{fnum(row.get('plan', {}).get('wall_s'), '.1f')} s, peak "
+                    f"{fnum(row.get('plan', {}).get('peak_rss_mb'), ',.0f')} MB")
+                if a.quick:
+                    failures += [f"{at}, {name}: {p}" for p in problems(mine, row)]
+                else:  # a refusal is a result; a wrong count is not
+                    failures += [f"{at}, {name}: {p}" for p in problems(mine, row)
+                                 if p.startswith("dsp info counts")]
+            failures += [f"{at}: {p}" for p in cost_differences(mine, entry["rows"])]
+            run["mines"].append(entry)
     run["machine"]["loadavg_end"] = os.getloadavg()
     table = markdown(run)
     print(table)
