@@ -112,7 +112,7 @@ class IrregularBuilder {
                                                      static_cast<int>(std::floor(n.y / kCell)))]
         .push_back(id);
   }
-  /// A vertex, indexed on the levels it is near (`levels`: -1 for its own only).
+  /// A vertex, indexed on its level and on the levels in `also`.
   int add_node(double x, double y, double z, int level, Role role,
                std::initializer_list<int> also = {}) {
     nodes_.push_back({x, y, z, level, role});

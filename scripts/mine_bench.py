@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Mine-scale maps (issues 19, 28): `dsp info` and `dsp plan` on synthetic mines at several resolutions.
+"""Mine-scale maps (issues 19, 28): `dsp info`, `dsp plan` on synthetic mines, 0.4 to 0.1 m.
 
 Generates the mines of bench/mine_gen.cpp (dsp_mine_gen) as OctoMap .bt files at 0.4, 0.2 and
 0.1 m, cached under build/mines/ (made again when the generator is newer or its arguments
@@ -81,7 +81,8 @@ QUERY_NAMES = {
 }
 
 # What `dsp plan --output json` reports per plan beyond these is listed too, as it comes (e.g. the
-# bound's bound_* fields, where the build has them); arrays and objects are left out.
+# bound's bound_* fields, where the build has them); arrays are left out, an object's scalars
+# come as object_field.
 PLAN_SKIP = {"cells", "points", "smoothed", "start", "goal"}
 PLAN_SHOWN = ["query", "stage", "status", "cost", "length", "length_m", "path_cells",
               "expansions", "expansions_per_path_cell", "time_s", "update_time_s",
@@ -263,8 +264,15 @@ def plan_lines(stdout):
     for line in stdout.splitlines():
         if line.strip().startswith("{"):
             d = json.loads(line)
-            x = {k: v for k, v in d.items()
-                 if k not in PLAN_SKIP and not isinstance(v, (list, dict))}
+            x = {}
+            for k, v in d.items():
+                if k in PLAN_SKIP or isinstance(v, list):
+                    continue
+                if isinstance(v, dict):  # e.g. {"bound": {"memory_bytes": ...}}: bound_memory_bytes
+                    x.update({f"{k}_{kk}": vv for kk, vv in v.items()
+                              if not isinstance(vv, (list, dict))})
+                else:
+                    x[k] = v
             cells = d.get("cells")
             x["path_cells"] = len(cells) - 1 if cells else None
             x["expansions_per_path_cell"] = (x["expansions"] / x["path_cells"]
