@@ -441,21 +441,25 @@ int main(int argc, char** argv) {
   app.add_option("--box", box, "box size in metres, X,Y,Z (500,500,30)")
       ->delimiter(',')
       ->expected(3);
-  app.add_option("--levels", p.level_floors_m, "floor height of each level, lowest first (2,16)")
+  app.add_option("--levels", p.level_floors_m,
+                 "floor height of each level, lowest first (2,16; irregular: 2,12,22)")
       ->delimiter(',');
   app.add_option("--drift-width", p.drift_width_m, "metres (4)");
   app.add_option("--drift-height", p.drift_height_m, "metres (4)");
   app.add_option("--spacing", p.junction_spacing_m, "junction grid spacing, metres (110)");
-  app.add_option("--margin", p.margin_m, "box side to outer junctions, metres (30)");
+  app.add_option("--margin", p.margin_m,
+                 "box side to outer junctions (irregular: to corner targets), metres (30)");
   app.add_option("--jitter", p.jitter_m, "junction jitter, metres (8)");
   app.add_option("--loops", p.loop_fraction, "share of non-tree edges kept (0.15)");
-  app.add_option("--shafts", p.shafts, "shafts between levels (3)");
+  app.add_option("--shafts", p.shafts,
+                 "shafts between levels (3; irregular: raises to the surface, 1)");
   app.add_option("--shaft-width", p.shaft_width_m, "metres (4)");
   app.add_option("--sump", p.sump_m, "shaft depth below the lowest floor, metres (2)");
   app.add_option("--holes-per-km", p.holes_per_km, "unseen wall patches per km of drift (20)");
   app.add_option("--hole-size", p.hole_size_m, "side of a patch, metres (2)");
   app.add_option("--frontier-x", p.frontier_x_m,
-                 "lower level unmapped past this x, metres (0.2 spacings before the last column)");
+                 "lowest level unmapped past this x, metres (lattice: 0.2 spacings before the "
+                 "last column; irregular: 0.85 of the box's x)");
   app.add_option("--frontier-goal", p.frontier_goal_m,
                  "the goal in unknown: this far past the frontier along a drift, metres (10)");
   app.add_option("--layout", p.layout,
