@@ -82,7 +82,8 @@ endif()
 # The synthetic mine of issue 19 (mine-scale maps): an OctoMap .bt written with liboctomap (linked
 # here directly, as dsp_octomap_oracle does; bench and tests only), its queries and updates.
 # scripts/mine_bench.py runs it and dsp on the mine at 0.4, 0.2 and 0.1 m (BENCHMARKS.md).
-add_executable(dsp_mine_gen mine_gen.cpp)
+# The geometry of each layout in its own file (bench/mine_layout.hpp); mine_gen.cpp writes them.
+add_executable(dsp_mine_gen mine_gen.cpp mine_layout_lattice.cpp mine_layout_irregular.cpp)
 target_include_directories(dsp_mine_gen SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(dsp_mine_gen PRIVATE ${OCTOMAP_LIBRARIES} CLI11::CLI11
   nlohmann_json::nlohmann_json)
@@ -90,13 +91,20 @@ target_compile_options(dsp_mine_gen PRIVATE ${DSP_WARNINGS})
 if(DSP_BUILD_TESTS AND TARGET dsp)
   find_package(Python3 COMPONENTS Interpreter QUIET)
   if(Python3_Interpreter_FOUND)
-    # A tiny mine at 0.8 and 0.4 m, the program against itself (the --compare path): fails on a
-    # count that differs from the generator's, a query without a path, or costs that differ.
+    # A tiny mine of each layout (lattice, irregular) at 0.8 and 0.4 m, the program against
+    # itself (the --compare path): fails on a count that differs from the generator's, a query
+    # without a path, or costs that differ.
     add_test(NAME MineBench.Quick
       COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/mine_bench.py --quick
               --dsp $<TARGET_FILE:dsp> --compare $<TARGET_FILE:dsp> --names dsp,again
               --gen $<TARGET_FILE:dsp_mine_gen> --cache ${CMAKE_CURRENT_BINARY_DIR}/mines-quick)
     set_tests_properties(MineBench.Quick PROPERTIES LABELS "integration" TIMEOUT 300)
+    # The generator is deterministic: each layout's tiny mine twice gives the same bytes (the
+    # .json but its timings), another seed another map.
+    add_test(NAME MineGen.Deterministic
+      COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/mine_bench.py --determinism
+              --gen $<TARGET_FILE:dsp_mine_gen>)
+    set_tests_properties(MineGen.Deterministic PROPERTIES LABELS "integration" TIMEOUT 120)
   endif()
 endif()
 
