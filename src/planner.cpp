@@ -80,21 +80,23 @@ struct Planner::Impl {
   /// original's).
   void bind() {
     for (detail::DStarLite* d : {&dstar, &spare, &forward})
-      d->set_regions(&region_graph);
+      d->set_regions(options.use_region ? &region_graph : nullptr);
   }
 
-  /// The region graph after the costs changed. A forward bound goes with the old graph: its
-  /// values are C* minus the forward search's heuristic, which held the old region bound.
-  void rebuild_regions() {
-    region_graph.build(layer);
+  /// The costs changed: the region graph is made again when a search next wants it. A forward
+  /// bound goes with the old graph: its values are C* minus the forward search's heuristic,
+  /// which held the old region bound.
+    void rebuild_regions() {
+    region_graph.mark_stale();
     dstar.drop_forward();
+    dstar.drop_region();
   }
 
   void build(OccupancyGrid new_grid, const CostParams& new_params) {
     grid = std::move(new_grid);
     if (layer.build(grid, new_params))
       dstar.note_weakened();
-    region_graph.build(layer);
+    region_graph.mark_stale();  // made by the first search that wants it
     dstar.reset(layer.box_size());
     start.reset();
     goal.reset();
@@ -556,6 +558,7 @@ PlanResult Planner::plan(const StopCondition& stop) {
   auto finish = [&](Status st) {
     out.status = st;
     out.stats = s.dstar.stats();
+    out.stats.bound_bytes = s.region_graph.memory_bytes();
     out.stats.elapsed_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
@@ -617,6 +620,8 @@ PlanResult Planner::plan(const StopCondition& stop) {
         w.expansions += l.expansions;
         w.queue_updates += l.queue_updates;
         w.crossing_visits += l.crossing_visits;
+        w.bound_build_s += l.bound_build_s;
+        w.bound_settled += l.bound_settled;
         w.safety_restarts += l.safety_restarts;
         d->stats() = SearchStats{};
         d->release();
@@ -987,6 +992,17 @@ void Planner::set_crossing_bound(bool on, std::uint64_t after_expansions) {
 }
 bool Planner::crossing_bound() const {
   return impl_->options.use_crossing;
+}
+
+void Planner::set_region_bound(bool on) {
+  Impl& s = *impl_;
+  if (on == s.options.use_region)
+    return;
+  s.options.use_region = on;
+  s.dstar.invalidate();  // its keys hold the old heuristic
+}
+bool Planner::region_bound() const {
+  return impl_->options.use_region;
 }
 
 void Planner::set_search_memory_limit(std::size_t bytes) {

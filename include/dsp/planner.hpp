@@ -52,6 +52,13 @@ struct SearchStats {
   /// Cells visited by the search of the heuristic's crossing bound (a breadth-first search from
   /// the goal, built once a search has expanded 4096 vertices; 0 when not built by this call).
   std::uint64_t crossing_visits = 0;
+  /// The heuristic's region bound (a lower bound from the map's regions and the doors between
+  /// them): seconds this call spent making its graph (0 when the graph was current: it is made
+  /// again after the costs change, when a search first wants it), door-graph nodes its
+  /// Dijkstras settled, and the graph's bytes after the call.
+  double bound_build_s = 0.0;
+  std::uint64_t bound_settled = 0;
+  std::size_t bound_bytes = 0;
   double elapsed_s = 0.0;  ///< wall time of this plan() call, seconds
 };
 
@@ -209,6 +216,17 @@ class Planner {
   /// both). Takes effect at the next search from scratch (a new goal).
   void set_crossing_bound(bool on, std::uint64_t after_expansions = 4096);
   [[nodiscard]] bool crossing_bound() const;
+
+  /// Switches the heuristic's region bound on or off (default on; kept by set_map): a lower bound
+  /// from the map's regions (lengths of tunnel, rooms, patches of unknown space) and the doors
+  /// between them, which sees walls, detours and the unknown cells a path must cross, solved from
+  /// the start by a Dijkstra over the doors once a search has expanded a few dozen vertices. Its
+  /// graph is made when a search first needs it after the map changed (SearchStats says how
+  /// long that took). Costs stay optimal either way; off, searches use the octile bound alone
+  /// (with the start region), as the tests of flood behaviour need. Takes effect at the next
+  /// search from scratch.
+  void set_region_bound(bool on);
+  [[nodiscard]] bool region_bound() const;
 
   /// Bounds the memory of the search state (g, rhs and the queue, which grow with the cells a
   /// search touches) to about `bytes`; 0 (the default) means no bound. A plan() that would need

@@ -306,12 +306,22 @@ class CostLayer {
   }
   /// The code store and the cost of each code, read-only, for bounds that summarise the codes
   /// block by block (region_bound.hpp). Cells outside the window must be read as code 0.
-  [[nodiscard]] const CodeBlocks& code_blocks() const { return blocks_; }
-  [[nodiscard]] const std::vector<double>& code_costs() const { return code_cost_; }
+  [[nodiscard]] const CodeBlocks& code_blocks() const {
+    return blocks_;
+  }
+  [[nodiscard]] const std::vector<double>& code_costs() const {
+    return code_cost_;
+  }
   /// The window's sizes (the grid's), in cells.
-  [[nodiscard]] std::int32_t size_x() const { return size_x_; }
-  [[nodiscard]] std::int32_t size_y() const { return size_y_; }
-  [[nodiscard]] std::int32_t size_z() const { return size_z_; }
+  [[nodiscard]] std::int32_t size_x() const {
+    return size_x_;
+  }
+  [[nodiscard]] std::int32_t size_y() const {
+    return size_y_;
+  }
+  [[nodiscard]] std::int32_t size_z() const {
+    return size_z_;
+  }
   [[nodiscard]] std::uint16_t code_for(CellState s, std::int32_t d2) const {
     if (s == CellState::occupied)
       return 0;

@@ -15,6 +15,8 @@ void DStarLite::initialise(const CostLayer& layer) {
   run_work_ = 0;
   km_ = 0.0;
   h_.restart(layer);
+  fresh_run_ = true;
+  stats_.bound_build_s += h_.take_build_seconds();
   forward_.release();
   update_vertex(layer, goal_v_, Values{kInf, 0.0});
   fresh_ = false;
@@ -96,8 +98,16 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
       return RunEnd::safety_net;
     if (h_.escape_pending() && run_expansions_ >= StartHeuristic::escape_trigger(layer))
       h_.build_pending_escape(layer);  // h rises: queued keys stay lower bounds
-    if (h_.region_pending() && run_expansions_ >= StartHeuristic::escape_trigger(layer))
+    if (h_.region_pending() && run_expansions_ >= StartHeuristic::escape_trigger(layer) &&
+        fresh_run_) {
       h_.build_pending_region(layer);  // likewise (h(start) stays 0)
+      stats_.bound_build_s += h_.take_build_seconds();
+      stats_.bound_settled += h_.region_bound().settled();
+      // No door path joins the start and the goal: no path, proved without a flood. The state
+      // stays a valid partial search (every key a lower bound), as after an interruption.
+      if (h_.goal_unreachable(layer, goal_v_))
+        return RunEnd::finished;
+    }
     if (!h_.crossing_tried() && run_expansions_ >= crossing_next) {
       stats_.crossing_visits +=
           h_.build_crossing(layer, goal_v_, options.use_crossing, options.search_memory_limit);

@@ -38,6 +38,7 @@ struct SearchOptions {
   /// it the bound's own search would cost more than it can save.
   static constexpr std::uint64_t kCrossingTrigger = 4096;
   bool use_crossing = false;  // Planner::set_crossing_bound
+  bool use_region = true;     // Planner::set_region_bound
   std::uint64_t crossing_trigger = kCrossingTrigger;
   std::size_t search_memory_limit = 0;  // for plan() only; 0: none
   RaceOptions race;                     // for plan() only
@@ -105,9 +106,16 @@ class DStarLite {
     else
       km_ += drop;
   }
+  /// The region graph went stale (the costs or the layout changed): the region bound goes, and
+  /// k_m absorbs the drop.
+  void drop_region() {
+    const double drop = h_.drop_region();
+    if (!fresh_)
+      km_ += drop;
+  }
   /// The region graph the heuristic uses (StartHeuristic::set_graph), for this search and its
   /// forward bound.
-  void set_regions(const RegionGraph* graph) {
+  void set_regions(RegionGraph* graph) {
     h_.set_graph(graph);
     forward_.set_graph(graph);
   }
@@ -165,6 +173,7 @@ class DStarLite {
   void begin_plan() {
     run_expansions_ = 0;
     run_work_ = 0;
+    fresh_run_ = false;
   }
   /// Work since begin_plan() or initialise(), in neighbourhood scans: an expansion scans its
   /// neighbourhood once, and a raise scans again the neighbourhood of every neighbour that
@@ -281,6 +290,7 @@ class DStarLite {
   std::uint64_t run_expansions_ = 0;  // since begin_plan() or initialise()
   std::uint64_t run_work_ = 0;        // see work()
   bool fresh_ = true;                 // the search must be initialised by the next plan()
+  bool fresh_run_ = false;            // searching from scratch since initialise(), not a repair
   SearchStats stats_;
 };
 

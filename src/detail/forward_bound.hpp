@@ -126,7 +126,7 @@ class ForwardBound {
 
   [[nodiscard]] double c_star() const { return c_star_; }
   /// The region graph of the forward search's heuristic (the planner's own, after a copy).
-  void set_graph(const RegionGraph* graph) { towards_goal_.set_graph(graph); }
+  void set_graph(RegionGraph* graph) { towards_goal_.set_graph(graph); }
   [[nodiscard]] std::size_t memory_bytes() const { return state_.memory_bytes(); }
 
  private:

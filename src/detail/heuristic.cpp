@@ -22,27 +22,44 @@ void StartHeuristic::restart(const CostLayer& layer) {
   escape_pending_ = lazy_ && escape_.side == 0 && wants_region(layer);
   escape_dirty_ = false;
   island_ = island_enabled_ ? make_island(layer) : Island{};
+
   region_.clear();
-  region_pending_ = graph_ != nullptr && graph_->built();
+  region_pending_ = graph_ != nullptr;
   if (!lazy_)
     build_pending_region(layer);
 }
 
 void StartHeuristic::build_pending_region(const CostLayer& layer) {
   region_pending_ = false;
-  if (graph_ != nullptr && graph_->built())
-    region_.solve(*graph_, layer, start_px_, start_py_, start_pz_);
+  if (graph_ == nullptr)
+    return;
+  if (!graph_->built()) {
+    graph_->build(layer);
+    build_s_ += graph_->build_seconds();
+  }
+  region_.solve(*graph_, layer, start_px_, start_py_, start_pz_);
 }
 
 double StartHeuristic::solve_region(const CostLayer& layer) {
   if (graph_ == nullptr || !graph_->built()) {
+    // No graph, or costs changed since it was made: the bound goes (h drops by at most its
+    // largest value) until the search wants it again (build_pending_region makes the graph).
     const double drop = region_.active() ? region_.max_value() : 0.0;
     region_.clear();
-    region_pending_ = false;
+    region_pending_ = graph_ != nullptr;
     return drop;
   }
-  if (!region_.active())
-    return 0.0;  // not solved yet in this search (or pending): h never held it
+  if (!region_.active()) {
+    // Not solved yet in this search, or for a blocked start: h never held it. A graph made for
+    // the current costs is solved now (h rises, before this plan's keys); a stale one waits for
+    // a fresh search to make it (a repair does not raise h in the middle of its run:
+    // raising it there broke a repair's result in the property tests, though it keeps every
+    // queued key a lower bound; not understood yet).
+    if (graph_->built())
+      region_.solve(*graph_, layer, start_px_, start_py_, start_pz_);
+    region_pending_ = !region_.active();
+    return 0.0;
+  }
   double drop = 0.0;
   if (region_.current(*graph_)) {
     if (region_.source_is(start_px_, start_py_, start_pz_))
@@ -53,8 +70,11 @@ double StartHeuristic::solve_region(const CostLayer& layer) {
   } else {
     drop = region_.max_value();  // the graph changed: h may drop anywhere, by at most this
   }
+  const double old_max = region_.max_value();
   region_.solve(*graph_, layer, start_px_, start_py_, start_pz_);
-  return drop;
+  // A blocked start has no region and no bound: h loses all of it (the old bound at a blocked
+  // cell says nothing).
+  return region_.active() ? drop : std::max(drop, old_max);
 }
 
 Island StartHeuristic::make_island(const CostLayer& layer) const {

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "detail/cost_layer.hpp"
@@ -180,7 +181,7 @@ class StartHeuristic {
   /// The region graph of the cost layer (region_bound.hpp), or none; h is then max(h, h_R) with
   /// h_R the region bound from the start, solved by restart() and sync_start(). A planner sets it
   /// before every use (a copied planner's searches point at the copy's graph).
-  void set_graph(const RegionGraph* graph) {
+  void set_graph(RegionGraph* graph) {
     graph_ = graph;
     region_.rebind(graph);
   }
@@ -190,7 +191,27 @@ class StartHeuristic {
   /// queued key a lower bound, and h(start) = 0 stays), so that the plans that end within a few
   /// dozen expansions do not pay for the region Dijkstra.
   [[nodiscard]] bool region_pending() const { return region_pending_; }
+  /// Whether the region bound proves that no path joins the start and vertex v.
+  [[nodiscard]] bool goal_unreachable(const CostLayer& layer, Vertex v) const {
+    if (graph_ == nullptr || !region_.current(*graph_))
+      return false;
+    std::int32_t x, y, z;
+    layer.decode(v, x, y, z);
+    return region_.uncapped(layer, x, y, z, layer.code_at(x, y, z)) == kInf;
+  }
+  /// The graph went stale: the bound goes now (a repair that follows may not sync first);
+  /// returns by how much h can have dropped anywhere (its largest value).
+  [[nodiscard]] double drop_region() {
+    const double drop = region_.active() ? region_.max_value() : 0.0;
+    region_.clear();
+    region_pending_ = graph_ != nullptr;
+    return drop;
+  }
+
+  /// Makes the region graph when stale and solves the bound.
   void build_pending_region(const CostLayer& layer);
+  /// Seconds spent making the region graph since the last call.
+  [[nodiscard]] double take_build_seconds() { return std::exchange(build_s_, 0.0); }
 
   // ---- the start region ----
   /// Forgets the crossing bound and makes the start region anew for the current start and costs:
@@ -295,9 +316,10 @@ class StartHeuristic {
   bool escape_pending_ = false;  // a region is wanted but not built yet
   bool island_enabled_ = false;  // see set_island
   Island island_;
-  const RegionGraph* graph_ = nullptr;  // see set_graph
-  RegionBound region_;                  // solved for the current start
-  bool region_pending_ = false;         // see region_pending
+  RegionGraph* graph_ = nullptr;  // see set_graph (built lazily, by build_pending_region)
+  RegionBound region_;            // solved for the current start
+  bool region_pending_ = false;   // see region_pending
+  double build_s_ = 0.0;          // see take_build_seconds
   /// Solves the region bound for the current start; returns by how much h can have dropped
   /// anywhere since the last solve (see region_bound.hpp).
   double solve_region(const CostLayer& layer);

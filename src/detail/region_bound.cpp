@@ -1,15 +1,27 @@
 // The region graph's construction and the region bound's Dijkstra (region_bound.hpp says what
 // they are and why the bound is admissible and consistent).
 //
-// Construction works on runs: a tile's row (fixed y and z, 32 cells along x) is cut into maximal
-// runs of cells of one class, each a 32-bit mask. Two runs of adjacent rows (|dy|, |dz| <= 1)
-// touch when one overlaps the other widened by a cell on each side; runs of one row touch when
-// they are next to each other. A union-find over a tile's runs gives its regions; touching runs
-// of two regions give their door sides (the cells of each that touch the other).
+// Construction, in the blocks of the cost layer (8^3 cells in 3D, 16^2 in 2D) of the tiles that
+// hold a light cell:
+//  1. pieces: the light cells and the heavy cells of each block, each with its least cost and the
+//     bounding box of its cells;
+//  2. levels: a breadth-first search over the pieces of one class, two pieces adjacent when their
+//     blocks are (26- or 8-adjacency) and their boxes come within a cell of each other; a band is
+//     kBandBlocks levels;
+//  3. regions: the pieces of one class and one band that are adjacent, joined (union-find);
+//  4. door sides: for adjacent pieces P, Q of two regions, the cells of P's box within a cell of
+//     Q's box (a superset of P's cells that touch Q's).
+// Why bands: a region's doors must not run along a tunnel. Regions cut by a fixed grid of tiles
+// meet along seams parallel to the tunnels, and the door graph follows such a seam for a few cost
+// units where the tunnel takes hundreds (each side's box reaches from one end of the seam to the
+// other). The levels of a breadth-first search run across a tunnel, so bands cut it into lengths
+// of about kBandBlocks blocks whose doors are its cross-sections, around bends and down ramps.
+
 #include "detail/region_bound.hpp"
 
 #include <algorithm>
 #include <bit>
+#include <chrono>
 #include <queue>
 #include <unordered_map>
 #include <utility>
@@ -17,32 +29,47 @@
 #include "dsp/cost_model.hpp"
 
 namespace dsp::detail {
+static_assert(kBlockBits3d <= RegionGraph::kTileBits && kBlockBits2d <= RegionGraph::kTileBits,
+              "a tile holds whole blocks");
+static_assert(kBlockBits2d <= 4 && kBlockBits3d <= 3,
+              "a block's rows fit the builder's 16-bit masks (64 rows in 3D, 16 in 2D)");
 namespace {
 
-struct Run {
-  std::uint32_t mask = 0;
-  std::uint32_t region = 0;  // during labelling: the union-find parent (a run index in the tile)
-  double cmin = 0.0;
+/// The cells of one class in one block (construction only).
+struct Piece {
+  RegionGraph::Box box;
+  double cmin = RegionGraph::kInf;
+  std::int32_t kx = 0, ky = 0, kz = 0;  // its block
+  std::uint32_t parent = 0;             // union-find, then the region
+  std::uint32_t level = 0xFFFFFFFFu;    // breadth-first level
+  std::uint32_t masks = 0xFFFFFFFFu;    // its cells (RegionGraphBuilder::masks_), or the block
   std::uint8_t cls = 0;
 };
 
-/// A tile's runs, row by row: row r (ly + 32 lz) holds runs[row[r], row[r + 1]).
-struct TileRuns {
-  std::int32_t tx = 0, ty = 0, tz = 0;
-  std::vector<Run> runs;
-  std::vector<std::uint32_t> row;
+/// A block's cells of one class, row by row: bit x of row[y + side * z] (block coordinates).
+struct Masks {
+  std::uint16_t row[64];
 };
 
-std::uint32_t widened(std::uint32_t m) {
-  return m | (m << 1) | (m >> 1);
+/// Whether a's box comes within a cell of b's.
+bool near(const RegionGraph::Box& a, const RegionGraph::Box& b) {
+  for (int k = 0; k < 3; ++k) {
+    if (a.lo[k] > b.hi[k] + 1 || b.lo[k] > a.hi[k] + 1)
+      return false;
+  }
+  return true;
 }
 
-std::uint32_t find(std::vector<Run>& runs, std::uint32_t i) {
-  while (runs[i].region != i) {
-    runs[i].region = runs[runs[i].region].region;
-    i = runs[i].region;
+/// a's box cut to the cells within one cell of b's (empty when none is).
+RegionGraph::Box near_part(const RegionGraph::Box& a, const RegionGraph::Box& b) {
+  RegionGraph::Box out;
+  for (int k = 0; k < 3; ++k) {
+    out.lo[k] = std::max(a.lo[k], b.lo[k] - 1);
+    out.hi[k] = std::min(a.hi[k], b.hi[k] + 1);
+    if (out.lo[k] > out.hi[k])
+      return RegionGraph::Box{};
   }
-  return i;
+  return out;
 }
 
 double box_gap(const RegionGraph::Box& a, const RegionGraph::Box& b) {
@@ -63,6 +90,13 @@ double point_gap(const RegionGraph::Box& a, std::int32_t x, std::int32_t y, std:
 /// Builds a RegionGraph (a friend: it fills the graph's private tables).
 class RegionGraphBuilder {
  public:
+  /// Blocks per band: a region is at most about this many blocks long along a tunnel.
+  static constexpr std::int32_t kPatch = 16;
+  /// The entry of a block of unknown rock inside a light tile (it has no piece: the rock region
+  /// holds it). Pieces' entries never reach it.
+  static constexpr std::uint32_t kRockEntry = 0xFFFFFFFEu;
+  static constexpr std::uint32_t kBandBlocks = 8;
+
   RegionGraphBuilder(RegionGraph& g, const CostLayer& layer) : g_(g), layer_(layer) {}
 
   void build() {
@@ -74,7 +108,6 @@ class RegionGraphBuilder {
     g_.ntx_ = (layer_.px() + RegionGraph::kTile - 1) >> RegionGraph::kTileBits;
     g_.nty_ = (layer_.py() + RegionGraph::kTile - 1) >> RegionGraph::kTileBits;
     g_.ntz_ = is_2d ? 1 : (layer_.pz() + RegionGraph::kTile - 1) >> RegionGraph::kTileBits;
-    rows_z_ = is_2d ? 1 : RegionGraph::kTile;
     const std::vector<double>& costs = layer_.code_costs();
     const double unknown = layer_.params().unknown_cost;
     g_.code_class_.assign(costs.size(), RegionGraph::kBlocked);
@@ -85,26 +118,72 @@ class RegionGraphBuilder {
     g_.tile_.assign(static_cast<std::size_t>(g_.ntx_) * static_cast<std::size_t>(g_.nty_) *
                         static_cast<std::size_t>(g_.ntz_),
                     RegionGraph::kNone);
-    g_.regions_.assign(1, RegionGraph::Region{unknown, 0, 0, RegionGraph::kHeavy});
+    RegionGraph::Region rock;
+    rock.cmin = unknown;
+    g_.regions_.assign(1, rock);
     mark_light_tiles();
-    runs_.resize(g_.tiles_.size());
-    for (std::size_t i = 0; i < g_.tiles_.size(); ++i)
-      label_tile(i);
-    for (std::size_t i = 0; i < g_.tiles_.size(); ++i)
-      doors_of_tile(i);
-    finish_sides();
+
+    make_pieces();
+    adjacency();
+    levels();
+    regions();
+    sides();
     g_.built_ = true;
     ++g_.version_;
   }
 
  private:
-  /// The code of padded cell (x, y, z), 0 outside the window.
-  [[nodiscard]] std::uint16_t code(std::int32_t x, std::int32_t y, std::int32_t z) const {
-    return layer_.code_at(x, y, z);
+  /// The blocks of a tile along x and y (and z in 3D).
+  [[nodiscard]] std::int32_t tile_blocks() const {
+    return std::max<std::int32_t>(1, RegionGraph::kTile >> g_.block_bits_);
+  }
+  [[nodiscard]] std::int32_t tile_blocks_z() const {
+    return g_.tile_bits_z_ == 0 ? 1
+                                : std::max<std::int32_t>(1, RegionGraph::kTile >> g_.block_bits_z_);
   }
 
-  /// tiles_: the tiles that hold a light cell, found block by block (a uniform block is one read).
+  /// tiles_: the tiles that hold a light cell, found block by block (a uniform block is one
+  /// read); each gets its entries in block_region_ (kNone).
   void mark_light_tiles() {
+    const CodeBlocks& blocks = layer_.code_blocks();
+    for_each_window_block(
+        [&](std::int32_t kx, std::int32_t ky, std::int32_t kz, const RegionGraph::Box& cells) {
+          const std::size_t b = blocks.block_index(kx, ky, kz);
+          bool light = false;
+          if (blocks.uniform(b)) {
+            light = g_.code_class_[blocks.block_data(b)[0]] == RegionGraph::kLight;
+          } else {
+            const std::uint16_t* d = blocks.block_data(b);
+            for_each_cell(cells, [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+              light = light || g_.code_class_[d[blocks.offset_of(x, y, z)]] == RegionGraph::kLight;
+            });
+          }
+          if (!light)
+            return;
+          std::uint32_t& t =
+              g_.tile_[g_.tile_index(kx * (1 << g_.block_bits_) >> RegionGraph::kTileBits,
+                                     ky * (1 << g_.block_bits_) >> RegionGraph::kTileBits,
+                                     kz * (1 << g_.block_bits_z_) >> g_.tile_bits_z_)];
+          if (t != RegionGraph::kNone)
+            return;
+          t = static_cast<std::uint32_t>(g_.tiles_.size());
+          RegionGraph::TileInfo info;
+          info.tx = (kx << g_.block_bits_) >> RegionGraph::kTileBits;
+          info.ty = (ky << g_.block_bits_) >> RegionGraph::kTileBits;
+          info.tz = (kz << g_.block_bits_z_) >> g_.tile_bits_z_;
+          info.blocks = static_cast<std::uint32_t>(g_.block_region_.size());
+          g_.block_region_.resize(
+              g_.block_region_.size() +
+                  2 * static_cast<std::size_t>(tile_blocks()) * tile_blocks() * tile_blocks_z(),
+              RegionGraph::kNone);
+          g_.tiles_.push_back(info);
+        });
+  }
+
+  /// Calls f(kx, ky, kz, cells) for every block of the code store overlapping the window, with
+  /// the box of its cells in the window (padded coordinates).
+  template <class F>
+  void for_each_window_block(F&& f) const {
     const CodeBlocks& blocks = layer_.code_blocks();
     const std::int32_t bx = 1 << blocks.bits_x(), by = 1 << blocks.bits_y(),
                        bz = 1 << blocks.bits_z();
@@ -114,452 +193,660 @@ class RegionGraphBuilder {
     for (std::int32_t kz = z0 / bz; kz <= z1 / bz; ++kz) {
       for (std::int32_t ky = y0 / by; ky <= y1 / by; ++ky) {
         for (std::int32_t kx = x0 / bx; kx <= x1 / bx; ++kx) {
-          const std::size_t b = blocks.block_index(kx, ky, kz);
-          const std::int32_t cx0 = std::max(x0, kx * bx), cx1 = std::min(x1, kx * bx + bx - 1);
-          const std::int32_t cy0 = std::max(y0, ky * by), cy1 = std::min(y1, ky * by + by - 1);
-          const std::int32_t cz0 = std::max(z0, kz * bz), cz1 = std::min(z1, kz * bz + bz - 1);
-          bool light = false;
-          if (blocks.uniform(b)) {
-            light = g_.code_class_[blocks.block_data(b)[0]] == RegionGraph::kLight;
-          } else {
-            const std::uint16_t* d = blocks.block_data(b);
-            for (std::int32_t z = cz0; z <= cz1 && !light; ++z) {
-              for (std::int32_t y = cy0; y <= cy1 && !light; ++y) {
-                for (std::int32_t x = cx0; x <= cx1; ++x) {
-                  if (g_.code_class_[d[blocks.offset_of(x, y, z)]] == RegionGraph::kLight) {
-                    light = true;
-                    break;
-                  }
-                }
-              }
-            }
-          }
-          if (!light)
-            continue;
-          // Every tile the block overlaps (a block is never larger than a tile in 3D; a 2D block
-          // may span several tiles along x and y).
-          for (std::int32_t tz = cz0 >> g_.tile_bits_z_; tz <= cz1 >> g_.tile_bits_z_; ++tz) {
-            for (std::int32_t ty = cy0 >> RegionGraph::kTileBits;
-                 ty <= cy1 >> RegionGraph::kTileBits; ++ty) {
-              for (std::int32_t tx = cx0 >> RegionGraph::kTileBits;
-                   tx <= cx1 >> RegionGraph::kTileBits; ++tx) {
-                std::uint32_t& t = g_.tile_[g_.tile_index(tx, ty, tz)];
-                if (t == RegionGraph::kNone) {
-                  t = static_cast<std::uint32_t>(g_.tiles_.size());
-                  RegionGraph::TileInfo info;
-                  info.tx = tx;
-                  info.ty = ty;
-                  info.tz = tz;
-                  g_.tiles_.push_back(info);
-                }
-              }
-            }
-          }
+          RegionGraph::Box cells;
+          cells.lo[0] = std::max(x0, kx * bx);
+          cells.hi[0] = std::min(x1, kx * bx + bx - 1);
+          cells.lo[1] = std::max(y0, ky * by);
+          cells.hi[1] = std::min(y1, ky * by + by - 1);
+          cells.lo[2] = std::max(z0, kz * bz);
+          cells.hi[2] = std::min(z1, kz * bz + bz - 1);
+          f(kx, ky, kz, cells);
         }
       }
     }
   }
-
-  /// The runs of tile i, its regions (union-find over touching runs of one class) and the
-  /// lookup of a cell's region.
-  void label_tile(std::size_t i) {
-    RegionGraph::TileInfo& info = g_.tiles_[i];
-    TileRuns& tr = runs_[i];
-    tr.tx = info.tx;
-    tr.ty = info.ty;
-    tr.tz = info.tz;
-    const std::int32_t x0 = info.tx << RegionGraph::kTileBits;
-    const std::int32_t y0 = info.ty << RegionGraph::kTileBits;
-    const std::int32_t z0 = info.tz << g_.tile_bits_z_;
-    const std::vector<double>& costs = layer_.code_costs();
-    const std::int32_t nrows = RegionGraph::kTile * rows_z_;
-    tr.row.assign(static_cast<std::size_t>(nrows) + 1, 0);
-    for (std::int32_t lz = 0; lz < rows_z_; ++lz) {
-      for (std::int32_t ly = 0; ly < RegionGraph::kTile; ++ly) {
-        const std::int32_t r = ly + RegionGraph::kTile * lz;
-        tr.row[static_cast<std::size_t>(r)] = static_cast<std::uint32_t>(tr.runs.size());
-        Run cur;
-        for (std::int32_t lx = 0; lx < RegionGraph::kTile; ++lx) {
-          const std::uint16_t c = code(x0 + lx, y0 + ly, z0 + lz);
-          const std::uint8_t cls = g_.code_class_[c];
-          if (cur.mask != 0 && cls != cur.cls) {
-            tr.runs.push_back(cur);
-            cur = Run{};
-          }
-          if (cls == RegionGraph::kBlocked)
-            continue;
-          if (cur.mask == 0) {
-            cur.cls = cls;
-            cur.cmin = costs[c];
-          }
-          cur.mask |= 1u << lx;
-          cur.cmin = std::min(cur.cmin, costs[c]);
-        }
-        if (cur.mask != 0)
-          tr.runs.push_back(cur);
-      }
-    }
-    tr.row[static_cast<std::size_t>(nrows)] = static_cast<std::uint32_t>(tr.runs.size());
-    std::vector<Run>& runs = tr.runs;
-    for (std::uint32_t k = 0; k < runs.size(); ++k)
-      runs[k].region = k;
-    // Union of touching runs of one class in the rows after each row (the other half of the
-    // neighbourhood sees this row as one of its rows after).
-    for_each_row_pair_in_tile(
-        tr, [&](std::uint32_t a, std::int32_t, std::uint32_t b, std::int32_t) {
-          if (runs[a].cls == runs[b].cls && (widened(runs[a].mask) & runs[b].mask) != 0) {
-            const std::uint32_t ra = find(runs, a), rb = find(runs, b);
-            if (ra != rb)
-              runs[std::max(ra, rb)].region = std::min(ra, rb);
-          }
-        });
-    // Roots become regions.
-    const auto first = static_cast<std::uint32_t>(g_.regions_.size());
-    std::uint32_t count[2] = {0, 0};
-    std::vector<std::uint32_t> root_region(runs.size(), RegionGraph::kNone);
-    for (std::uint32_t k = 0; k < runs.size(); ++k) {
-      const std::uint32_t root = find(runs, k);
-      if (root_region[root] == RegionGraph::kNone) {
-        root_region[root] = static_cast<std::uint32_t>(g_.regions_.size());
-        RegionGraph::Region reg;
-        reg.cls = runs[root].cls;
-        g_.regions_.push_back(reg);
-        ++count[runs[root].cls - 1];
-      }
-    }
-    std::vector<std::uint32_t> region_of_run(runs.size());
-    for (std::uint32_t k = 0; k < runs.size(); ++k) {
-      const std::uint32_t reg = root_region[find(runs, k)];
-      g_.regions_[reg].cmin = std::min(g_.regions_[reg].cmin, runs[k].cmin);
-      region_of_run[k] = reg;
-    }
-    for (std::uint32_t k = 0; k < runs.size(); ++k)
-      runs[k].region = region_of_run[k];  // from here on: the run's region
-    for (int c = 0; c < 2; ++c) {
-      if (count[c] != 1)
-        continue;
-      for (std::uint32_t reg = first; reg < g_.regions_.size(); ++reg) {
-        if (g_.regions_[reg].cls == c + 1)
-          info.single[c] = reg;
-      }
-    }
-    if (count[0] > 1 || count[1] > 1)
-      block_lookup(info, tr);
-  }
-
-  /// Calls f(a, ra, b, rb) for the runs a, b (in rows ra, rb) of touching rows of one tile: b in
-  /// a row after a's (dy = 1 and dz in {-1, 0, 1}, or dy = 0 and dz = 1) or next to it in the
-  /// same row; each pair once.
   template <class F>
-  void for_each_row_pair_in_tile(const TileRuns& tr, F&& f) const {
-    const std::int32_t t = RegionGraph::kTile;
-    for (std::int32_t lz = 0; lz < rows_z_; ++lz) {
-      for (std::int32_t ly = 0; ly < t; ++ly) {
-        const std::int32_t r = ly + t * lz;
-        const std::uint32_t a0 = tr.row[static_cast<std::size_t>(r)],
-                            a1 = tr.row[static_cast<std::size_t>(r) + 1];
-        for (std::uint32_t a = a0; a + 1 < a1; ++a)
-          f(a, r, a + 1, r);  // next to each other in the row (runs of a row are in x order)
-        const std::int32_t next[4][2] = {{1, -1}, {1, 0}, {1, 1}, {0, 1}};
-        for (const auto& d : next) {
-          const std::int32_t ny = ly + d[0], nz = lz + d[1];
-          if (ny < 0 || ny >= t || nz < 0 || nz >= rows_z_)
-            continue;
-          const std::int32_t q = ny + t * nz;
-          const std::uint32_t b0 = tr.row[static_cast<std::size_t>(q)],
-                              b1 = tr.row[static_cast<std::size_t>(q) + 1];
-          for (std::uint32_t a = a0; a < a1; ++a) {
-            for (std::uint32_t b = b0; b < b1; ++b)
-              f(a, r, b, q);
-          }
-        }
+  static void for_each_cell(const RegionGraph::Box& b, F&& f) {
+    for (std::int32_t z = b.lo[2]; z <= b.hi[2]; ++z) {
+      for (std::int32_t y = b.lo[1]; y <= b.hi[1]; ++y) {
+        for (std::int32_t x = b.lo[0]; x <= b.hi[0]; ++x)
+          f(x, y, z);
       }
     }
   }
 
-  /// The region of each (block, class) of a tile with several regions of a class, and a label
-  /// per cell for the blocks where one class has cells of several regions.
-  void block_lookup(RegionGraph::TileInfo& info, const TileRuns& tr) {
+  /// The entry of block (kx, ky, kz) and class cls in block_region_, or nullptr when the block
+  /// is in a rock tile; `outside` is set when the block is past the box.
+  [[nodiscard]] std::uint32_t* entry(std::int32_t kx, std::int32_t ky, std::int32_t kz,
+                                     std::uint8_t cls, bool& outside) const {
     const CodeBlocks& blocks = layer_.code_blocks();
-    const std::int32_t bxs = 1 << blocks.bits_x(), bzs = 1 << blocks.bits_z();
-    const std::int32_t side = std::max<std::int32_t>(1, RegionGraph::kTile / bxs);
-    const std::int32_t side_z = rows_z_ == 1 ? 1 : std::max<std::int32_t>(1, rows_z_ / bzs);
-    const std::int32_t ext = std::min(bxs, RegionGraph::kTile);
-    const std::int32_t ext_z = std::min(bzs, rows_z_);
-    info.blocks = static_cast<std::uint32_t>(g_.block_region_.size());
-    const std::size_t nblocks = static_cast<std::size_t>(side) * side * side_z;
-    g_.block_region_.resize(g_.block_region_.size() + 2 * nblocks, RegionGraph::kNone);
-    const std::size_t cells_per_block = static_cast<std::size_t>(ext) * ext * ext_z;
-    for (std::int32_t bz = 0; bz < side_z; ++bz) {
-      for (std::int32_t by = 0; by < side; ++by) {
-        for (std::int32_t bx = 0; bx < side; ++bx) {
-          const std::size_t bi = static_cast<std::size_t>(bx + side * (by + side * bz));
-          for (int c = 0; c < 2; ++c) {
-            std::uint32_t seen = RegionGraph::kNone;
-            bool mixed = false;
-            for_runs_in_block(tr, bx * ext, by * ext, bz * ext_z, ext, ext_z,
-                              [&](const Run& run, std::uint32_t) {
-                                if (run.cls != c + 1)
-                                  return;
-                                if (seen == RegionGraph::kNone)
-                                  seen = run.region;
-                                else if (seen != run.region)
-                                  mixed = true;
-                              });
-            std::uint32_t& entry = g_.block_region_[info.blocks + 2 * bi + c];
-            if (!mixed) {
-              entry = seen;
+    outside = kx < 0 || ky < 0 || kz < 0 || kx >= blocks.blocks_x() || ky >= blocks.blocks_y() ||
+              kz >= blocks.blocks_z();
+    if (outside)
+      return nullptr;
+    const std::int32_t tx = (kx << g_.block_bits_) >> RegionGraph::kTileBits;
+    const std::int32_t ty = (ky << g_.block_bits_) >> RegionGraph::kTileBits;
+    const std::int32_t tz = (kz << g_.block_bits_z_) >> g_.tile_bits_z_;
+    const std::uint32_t t = g_.tile_[g_.tile_index(tx, ty, tz)];
+    if (t == RegionGraph::kNone)
+      return nullptr;
+    const std::int32_t n = tile_blocks(), nz = tile_blocks_z();
+    const std::int32_t lx = kx % n, ly = ky % n, lz = kz % nz;
+    const std::size_t bi = static_cast<std::size_t>(lx + n * (ly + n * lz));
+    return &g_.block_region_[g_.tiles_[t].blocks + 2 * bi + (cls - 1)];
+  }
+
+  /// The pieces of every block of the light tiles: the connected parts of its light cells and
+  /// of its heavy cells. A block holding several pieces of a class gets an entry in mixed_.
+  void make_pieces() {
+    const CodeBlocks& blocks = layer_.code_blocks();
+    const std::vector<double>& costs = layer_.code_costs();
+    const std::int32_t sx = 1 << blocks.bits_x(), sz = 1 << blocks.bits_z();
+    Masks cls_rows, left, comp;
+    for_each_window_block(
+        [&](std::int32_t kx, std::int32_t ky, std::int32_t kz, const RegionGraph::Box& cells) {
+          bool outside = false;
+          if (entry(kx, ky, kz, RegionGraph::kLight, outside) == nullptr)
+            return;  // a rock tile
+          const std::size_t b = blocks.block_index(kx, ky, kz);
+          const std::uint16_t* d = blocks.block_data(b);
+          const bool whole = cells.lo[0] == kx * sx && cells.hi[0] == kx * sx + sx - 1 &&
+                             cells.lo[1] == ky * sx && cells.hi[1] == ky * sx + sx - 1 &&
+                             cells.lo[2] == kz * sz && cells.hi[2] == kz * sz + sz - 1;
+          if (whole && blocks.uniform(b)) {
+            const std::uint8_t cls = g_.code_class_[d[0]];
+            if (cls == RegionGraph::kBlocked)
+              return;
+            if (cls == RegionGraph::kHeavy) {
+              *entry(kx, ky, kz, cls, outside) = kRockEntry;  // unknown rock: part of the rock
+              return;
+            }
+            Piece q;
+            q.box = cells;
+            q.cmin = costs[d[0]];
+            add_piece(q, kx, ky, kz, cls, 1);
+            return;
+          }
+          for (std::uint8_t cls = RegionGraph::kLight; cls <= RegionGraph::kHeavy; ++cls) {
+            masks_of(kx, ky, kz, cls, cls_rows);
+            left = cls_rows;
+            const auto first = static_cast<std::uint32_t>(pieces_.size());
+            std::uint32_t count = 0;
+            while (true) {
+              std::int32_t r0 = 0;
+              while (r0 < sx * sz && left.row[r0] == 0)
+                ++r0;
+              if (r0 == sx * sz)
+                break;
+              flood(left, r0, comp);
+              Piece q;
+              for (std::int32_t r = 0; r < sx * sz; ++r) {
+                left.row[r] = static_cast<std::uint16_t>(left.row[r] & ~comp.row[r]);
+                for (std::uint32_t bits = comp.row[r]; bits != 0; bits &= bits - 1) {
+                  const std::int32_t x = kx * sx + std::countr_zero(bits), y = ky * sx + r % sx,
+                                     z = kz * sz + r / sx;
+                  q.box.add(x, x, y, z);
+                  q.cmin = std::min(q.cmin, costs[d[blocks.offset_of(x, y, z)]]);
+                }
+              }
+              q.masks = static_cast<std::uint32_t>(masks_.size());
+              masks_.push_back(comp);
+              add_piece(q, kx, ky, kz, cls, 0);
+              ++count;
+            }
+            if (count > 1) {
+              *entry(kx, ky, kz, cls, outside) =
+                  RegionGraph::kMixedBit | static_cast<std::uint32_t>(mixed_.size());
+              mixed_.push_back({first, count});
+            }
+          }
+        });
+  }
+  void add_piece(Piece q, std::int32_t kx, std::int32_t ky, std::int32_t kz, std::uint8_t cls,
+                 int) {
+    bool outside = false;
+    q.kx = kx;
+    q.ky = ky;
+    q.kz = kz;
+    q.cls = cls;
+    q.parent = static_cast<std::uint32_t>(pieces_.size());
+    *entry(kx, ky, kz, cls, outside) = q.parent;
+    pieces_.push_back(q);
+  }
+  /// comp: the cells of `set` connected to the lowest cell of row r0 (26- or 8-adjacency), by
+  /// growing it a cell in every direction until it stops changing.
+  void flood(const Masks& set, std::int32_t r0, Masks& comp) const {
+    const CodeBlocks& blocks = layer_.code_blocks();
+    const std::int32_t sx = 1 << blocks.bits_x(), sz = 1 << blocks.bits_z();
+    const std::int32_t rz = sz == 1 ? 0 : 1;
+    std::fill(std::begin(comp.row), std::end(comp.row), std::uint16_t{0});
+    comp.row[r0] = static_cast<std::uint16_t>(set.row[r0] & (~set.row[r0] + 1u));
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::int32_t r = 0; r < sx * sz; ++r) {
+        if (set.row[r] == 0)
+          continue;
+        const std::int32_t ly = r % sx, lz = r / sx;
+        std::uint32_t grown = comp.row[r];
+        for (std::int32_t ez = -rz; ez <= rz; ++ez) {
+          for (std::int32_t ey = -1; ey <= 1; ++ey) {
+            const std::int32_t y = ly + ey, z = lz + ez;
+            if (y < 0 || y >= sx || z < 0 || z >= sz)
+              continue;
+            const std::uint32_t m = comp.row[y + sx * z];
+            grown |= m | (m << 1) | (m >> 1);
+          }
+        }
+        grown &= set.row[r];
+        if (grown != comp.row[r]) {
+          comp.row[r] = static_cast<std::uint16_t>(grown);
+          changed = true;
+        }
+      }
+    }
+  }
+  /// The cells of piece p, row by row.
+  void piece_masks(const Piece& p, Masks& m) const {
+    if (p.masks != 0xFFFFFFFFu) {
+      m = masks_[p.masks];
+      return;
+    }
+    masks_of(p.kx, p.ky, p.kz, p.cls, m);
+  }
+
+  /// Calls f(q, box) for every piece q touching piece p (a cell of each next to one of the
+  /// other's), with the box of p's cells that touch q's, and f_rock(box) for every rock block
+  /// whose heavy cells p's cells touch.
+  template <class F, class G>
+  void for_each_adjacent(const Piece& p, F&& f, G&& f_rock) const {
+    const std::int32_t rz = g_.tile_bits_z_ == 0 ? 0 : 1;
+    const CodeBlocks& blocks = layer_.code_blocks();
+    const std::int32_t bx = 1 << blocks.bits_x(), bz = 1 << blocks.bits_z();
+    Masks own, other;
+    bool own_made = false;
+    const auto own_masks = [&]() -> const Masks& {
+      if (!own_made) {
+        piece_masks(p, own);
+        own_made = true;
+      }
+      return own;
+    };
+    for (std::int32_t dz = -rz; dz <= rz; ++dz) {
+      for (std::int32_t dy = -1; dy <= 1; ++dy) {
+        for (std::int32_t dx = -1; dx <= 1; ++dx) {
+          bool outside = false;
+          for (std::uint8_t cls = RegionGraph::kLight; cls <= RegionGraph::kHeavy; ++cls) {
+            const std::uint32_t* e = entry(p.kx + dx, p.ky + dy, p.kz + dz, cls, outside);
+            if (e == nullptr || *e == kRockEntry) {
+              if (outside || (e == nullptr && cls != RegionGraph::kLight))
+                continue;
+              RegionGraph::Box rock;
+              rock.lo[0] = (p.kx + dx) * bx;
+              rock.hi[0] = rock.lo[0] + bx - 1;
+              rock.lo[1] = (p.ky + dy) * bx;
+              rock.hi[1] = rock.lo[1] + bx - 1;
+              rock.lo[2] = (p.kz + dz) * bz;
+              rock.hi[2] = rock.lo[2] + bz - 1;
+              if (!near(p.box, rock))
+                continue;
+              masks_of(p.kx + dx, p.ky + dy, p.kz + dz, RegionGraph::kHeavy, other);
+              const RegionGraph::Box t = touching(own_masks(), p, other, dx, dy, dz);
+              if (!t.empty())
+                f_rock(t);
               continue;
             }
-            entry = RegionGraph::kMixedBit | static_cast<std::uint32_t>(g_.labels_.size());
-            const std::size_t base = g_.labels_.size();
-            g_.labels_.resize(base + cells_per_block, RegionGraph::kNone);
-            // Cell by cell: the run of each cell.
-            for (std::int32_t lz = 0; lz < ext_z; ++lz) {
-              for (std::int32_t ly = 0; ly < ext; ++ly) {
-                const std::int32_t r = (by * ext + ly) + RegionGraph::kTile * (bz * ext_z + lz);
-                for (std::uint32_t k = tr.row[static_cast<std::size_t>(r)];
-                     k < tr.row[static_cast<std::size_t>(r) + 1]; ++k) {
-                  const Run& run = tr.runs[k];
-                  if (run.cls != c + 1)
-                    continue;
-                  for (std::int32_t lx = 0; lx < ext; ++lx) {
-                    if ((run.mask >> (bx * ext + lx)) & 1u)
-                      g_.labels_[base + static_cast<std::size_t>(lx + ext * (ly + ext * lz))] =
-                          run.region;
-                  }
+            if (*e == RegionGraph::kNone)
+              continue;
+            std::uint32_t first = *e, count = 1;
+            if ((*e & RegionGraph::kMixedBit) != 0) {
+              first = mixed_[*e & ~RegionGraph::kMixedBit].first;
+              count = mixed_[*e & ~RegionGraph::kMixedBit].count;
+            }
+            for (std::uint32_t q = first; q < first + count; ++q) {
+              const Piece& o = pieces_[q];
+              if (&o == &p || !near(p.box, o.box))
+                continue;
+              if (p.masks == 0xFFFFFFFFu && o.masks == 0xFFFFFFFFu) {
+                f(q, near_part(p.box, o.box));  // two whole blocks: they touch along the seam
+                continue;
+              }
+              piece_masks(o, other);
+              const RegionGraph::Box t = touching(own_masks(), p, other, dx, dy, dz);
+              if (!t.empty())
+                f(q, t);
+            }
+          }
+        }
+      }
+    }
+  }
+
+  /// The pieces each piece touches (adj_, by adj_first_) and the boxes of its cells touching
+  /// rock (rock_), found once for the passes that follow.
+  void adjacency() {
+    adj_first_.assign(pieces_.size() + 1, 0);
+    for (std::uint32_t pi = 0; pi < pieces_.size(); ++pi) {
+      adj_first_[pi] = static_cast<std::uint32_t>(adj_.size());
+      for_each_adjacent(
+          pieces_[pi], [&](std::uint32_t q, const RegionGraph::Box&) { adj_.push_back(q); },
+          [&](const RegionGraph::Box& box) { rock_.emplace_back(pi, box); });
+    }
+    adj_first_[pieces_.size()] = static_cast<std::uint32_t>(adj_.size());
+  }
+
+  /// Breadth-first levels over the pieces of one class, a search from each piece not reached.
+  void levels() {
+    std::vector<std::uint32_t> queue;
+    for (std::uint32_t s = 0; s < pieces_.size(); ++s) {
+      if (pieces_[s].level != 0xFFFFFFFFu)
+        continue;
+      pieces_[s].level = 0;
+      queue.assign(1, s);
+      for (std::size_t head = 0; head < queue.size(); ++head) {
+        const Piece& p = pieces_[queue[head]];
+        for (std::uint32_t k = adj_first_[queue[head]]; k < adj_first_[queue[head] + 1]; ++k) {
+          const std::uint32_t q = adj_[k];
+          if (pieces_[q].cls == p.cls && pieces_[q].level == 0xFFFFFFFFu) {
+            pieces_[q].level = p.level + 1;
+            queue.push_back(q);
+          }
+        }
+      }
+    }
+  }
+
+  [[nodiscard]] std::uint32_t find(std::uint32_t i) {
+    while (pieces_[i].parent != i) {
+      pieces_[i].parent = pieces_[pieces_[i].parent].parent;
+      i = pieces_[i].parent;
+    }
+    return i;
+  }
+
+  /// Regions: adjacent pieces of one class and one band joined; their least cost.
+  void regions() {
+    for (std::uint32_t i = 0; i < pieces_.size(); ++i) {
+      const Piece& p = pieces_[i];
+      for (std::uint32_t k = adj_first_[i]; k < adj_first_[i + 1]; ++k) {
+        const std::uint32_t q = adj_[k];
+        if (pieces_[q].cls != p.cls || pieces_[q].level / kBandBlocks != p.level / kBandBlocks)
+          continue;
+        const std::uint32_t a = find(i), b = find(q);
+        if (a != b)
+          pieces_[std::max(a, b)].parent = std::min(a, b);
+      }
+    }
+    std::vector<std::uint32_t> region_of(pieces_.size(), RegionGraph::kNone);
+    for (std::uint32_t i = 0; i < pieces_.size(); ++i) {
+      const std::uint32_t root = find(i);
+      if (region_of[root] == RegionGraph::kNone) {
+        region_of[root] = static_cast<std::uint32_t>(g_.regions_.size());
+        RegionGraph::Region r;
+        r.cls = pieces_[root].cls;
+        g_.regions_.push_back(r);
+      }
+      region_of[i] = region_of[root];
+    }
+    for (std::uint32_t i = 0; i < pieces_.size(); ++i) {
+      Piece& p = pieces_[i];
+      p.parent = region_of[i];  // from here on: the piece's region
+      RegionGraph::Region& r = g_.regions_[p.parent];
+      r.cmin = std::min(r.cmin, p.cmin);
+      for (int k = 0; k < 3; ++k) {
+        r.box.lo[k] = std::min(r.box.lo[k], p.box.lo[k]);
+        r.box.hi[k] = std::max(r.box.hi[k], p.box.hi[k]);
+      }
+    }
+  }
+
+  /// The door sides of every region, grouped by region, with their partners and costs.
+  void sides() {
+    // Contacts: for each pair of touching pieces of two regions, the box of each one's cells
+    // that touch the other's (the rock: `b` is kRock, `bb` empty).
+    struct Contact {
+      std::uint32_t a, b;
+      RegionGraph::Box ba, bb;
+      std::int32_t kx, ky, kz;  // a's piece's block
+    };
+    std::vector<Contact> contacts;
+    Masks pm, qm;
+
+    for (std::uint32_t pi = 0; pi < pieces_.size(); ++pi) {
+      const Piece& p = pieces_[pi];
+      bool own = false;
+      for (std::uint32_t k = adj_first_[pi]; k < adj_first_[pi + 1]; ++k) {
+        const std::uint32_t q = adj_[k];
+        const Piece& o = pieces_[q];
+        if (o.parent == p.parent || q < pi)
+          continue;  // one region, or the pair seen from o
+        RegionGraph::Box box, back;
+        if (p.masks == 0xFFFFFFFFu && o.masks == 0xFFFFFFFFu) {
+          box = near_part(p.box, o.box);
+          back = near_part(o.box, p.box);
+        } else {
+          if (!own) {
+            piece_masks(p, pm);
+            own = true;
+          }
+          piece_masks(o, qm);
+          box = touching(pm, p, qm, o.kx - p.kx, o.ky - p.ky, o.kz - p.kz);
+          back = touching(qm, o, pm, p.kx - o.kx, p.ky - o.ky, p.kz - o.kz);
+        }
+        contacts.push_back(Contact{p.parent, o.parent, box, back, p.kx, p.ky, p.kz});
+      }
+    }
+    for (const auto& [pi, box] : rock_) {
+      const Piece& p = pieces_[pi];
+      contacts.push_back(
+          Contact{p.parent, RegionGraph::kRock, box, RegionGraph::Box{}, p.kx, p.ky, p.kz});
+    }
+    adj_ = {};
+    adj_first_ = {};
+    rock_ = {};
+    // A door: the contacts of one pair of regions whose boxes come within a cell of each other
+    // (transitively), so that a hole far from a plug is a door of its own and the box of one
+    // door does not reach from one to the other.
+    for (Contact& c : contacts) {
+      if (c.b != RegionGraph::kRock && c.b < c.a) {
+        std::swap(c.a, c.b);
+        std::swap(c.ba, c.bb);
+      }
+    }
+    std::sort(contacts.begin(), contacts.end(), [](const Contact& x, const Contact& y) {
+      return x.a != y.a ? x.a < y.a : x.b < y.b;
+    });
+    std::vector<std::uint32_t> parent(contacts.size());
+    const auto find_c = [&](std::uint32_t i) {
+      while (parent[i] != i) {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+      }
+      return i;
+    };
+    const auto joined = [&](const Contact& x, const Contact& y) {
+      return near(x.ba, y.ba) || (!x.bb.empty() && !y.bb.empty() && near(x.bb, y.bb));
+    };
+    // A door of a light region is cut into patches of at most kPatch cells along each axis: the
+    // faces of a slanted plug of unknown cells, or of a band's cross-section, are then boxes
+    // whose gaps see the plug's thickness and the tunnel's slant. (Between heavy regions, where
+    // every cell costs C_u or more, doors stay whole.)
+    std::vector<RegionGraph::Box> root_a(contacts.size()), root_b(contacts.size());
+    const auto fits = [](const RegionGraph::Box& x, const RegionGraph::Box& y) {
+      for (int k = 0; k < 3; ++k) {
+        if (std::max(x.hi[k], y.hi[k]) - std::min(x.lo[k], y.lo[k]) >= kPatch)
+          return false;
+      }
+      return true;
+    };
+    const auto grow = [](RegionGraph::Box& to, const RegionGraph::Box& from) {
+      for (int k = 0; k < 3; ++k) {
+        to.lo[k] = std::min(to.lo[k], from.lo[k]);
+        to.hi[k] = std::max(to.hi[k], from.hi[k]);
+      }
+    };
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> bucket;
+    for (std::size_t g0 = 0; g0 < contacts.size();) {
+      std::size_t g1 = g0;
+      while (g1 < contacts.size() && contacts[g1].a == contacts[g0].a &&
+             contacts[g1].b == contacts[g0].b)
+        ++g1;
+      const bool light = g_.regions_[contacts[g0].a].cls == RegionGraph::kLight ||
+                         (contacts[g0].b != RegionGraph::kRock &&
+                          g_.regions_[contacts[g0].b].cls == RegionGraph::kLight);
+      for (std::size_t i = g0; i < g1; ++i) {
+        parent[i] = static_cast<std::uint32_t>(i);
+        root_a[i] = contacts[i].ba;
+        root_b[i] = contacts[i].bb;
+      }
+      const auto unite = [&](std::size_t i, std::size_t j) {
+        const std::uint32_t x = find_c(static_cast<std::uint32_t>(i)),
+                            y = find_c(static_cast<std::uint32_t>(j));
+        if (x == y)
+          return;
+        if (light &&
+            !(fits(root_a[x], root_a[y]) && (root_b[x].empty() || fits(root_b[x], root_b[y]))))
+          return;
+        const std::uint32_t lo = std::min(x, y), hi = std::max(x, y);
+        parent[hi] = lo;
+        grow(root_a[lo], root_a[hi]);
+        if (!root_b[hi].empty())
+          grow(root_b[lo], root_b[hi]);
+      };
+      if (g1 - g0 <= 64) {
+        for (std::size_t i = g0; i < g1; ++i) {
+          for (std::size_t j = i + 1; j < g1; ++j) {
+            if (joined(contacts[i], contacts[j]))
+              unite(i, j);
+          }
+        }
+      } else {
+        // By block: two contacts can be joined only when their pieces' blocks are within two
+        // blocks of each other.
+        const auto key = [](std::int32_t x, std::int32_t y, std::int32_t z) {
+          return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x) & 0x1FFFFFu) << 42) |
+                 (static_cast<std::uint64_t>(static_cast<std::uint32_t>(y) & 0x1FFFFFu) << 21) |
+                 (static_cast<std::uint64_t>(static_cast<std::uint32_t>(z) & 0x1FFFFFu));
+        };
+        bucket.clear();
+        for (std::size_t i = g0; i < g1; ++i)
+          bucket[key(contacts[i].kx, contacts[i].ky, contacts[i].kz)].push_back(
+              static_cast<std::uint32_t>(i));
+        const std::int32_t rz = g_.tile_bits_z_ == 0 ? 0 : 2;
+        for (std::size_t i = g0; i < g1; ++i) {
+          const Contact& c = contacts[i];
+          for (std::int32_t dz = -rz; dz <= rz; ++dz) {
+            for (std::int32_t dy = -2; dy <= 2; ++dy) {
+              for (std::int32_t dx = -2; dx <= 2; ++dx) {
+                const auto it = bucket.find(key(c.kx + dx, c.ky + dy, c.kz + dz));
+                if (it == bucket.end())
+                  continue;
+                for (const std::uint32_t j : it->second) {
+                  if (j > i && joined(c, contacts[j]))
+                    unite(i, j);
                 }
               }
             }
           }
         }
       }
+      // One side pair per door.
+      std::unordered_map<std::uint32_t, std::uint32_t> side_of_root;
+      for (std::size_t i = g0; i < g1; ++i) {
+        const Contact& c = contacts[i];
+        const std::uint32_t root = find_c(static_cast<std::uint32_t>(i));
+        auto [it, fresh] =
+            side_of_root.try_emplace(root, static_cast<std::uint32_t>(g_.sides_.size()));
+        if (fresh) {
+          RegionGraph::Side sa;
+          sa.region = c.a;
+          sa.other = c.b;
+          g_.sides_.push_back(sa);
+          if (c.b != RegionGraph::kRock) {
+            RegionGraph::Side sb;
+            sb.region = c.b;
+            sb.other = c.a;
+            g_.sides_.push_back(sb);
+          }
+        }
+        grow(g_.sides_[it->second].box, c.ba);
+        if (c.b != RegionGraph::kRock)
+          grow(g_.sides_[it->second + 1].box, c.bb);
+      }
+      g0 = g1;
     }
-  }
-
-  /// Calls f(run, bits in the block) for every run overlapping the block of the tile at local
-  /// coordinates (x0, y0, z0), `ext` cells along x and y and `ext_z` along z.
-  template <class F>
-  void for_runs_in_block(const TileRuns& tr, std::int32_t x0, std::int32_t y0, std::int32_t z0,
-                         std::int32_t ext, std::int32_t ext_z, F&& f) const {
-    const std::uint32_t window = (ext >= 32 ? 0xFFFFFFFFu : ((1u << ext) - 1u))
-                                 << static_cast<std::uint32_t>(x0);
-    for (std::int32_t lz = z0; lz < z0 + ext_z; ++lz) {
-      for (std::int32_t ly = y0; ly < y0 + ext; ++ly) {
-        const std::int32_t r = ly + RegionGraph::kTile * lz;
-        for (std::uint32_t k = tr.row[static_cast<std::size_t>(r)];
-             k < tr.row[static_cast<std::size_t>(r) + 1]; ++k) {
-          const std::uint32_t bits = tr.runs[k].mask & window;
-          if (bits != 0)
-            f(tr.runs[k], bits);
+    // The blocks' entries: from pieces to their regions; a block whose pieces of a class lie in
+    // several regions gets a region per cell (labels_).
+    for (const Piece& p : pieces_) {
+      bool outside = false;
+      std::uint32_t& e = *entry(p.kx, p.ky, p.kz, p.cls, outside);
+      if ((e & RegionGraph::kMixedBit) == 0)
+        e = p.parent;
+    }
+    for (const Mixed& m : mixed_) {
+      const Piece& p = pieces_[m.first];
+      bool outside = false;
+      std::uint32_t& e = *entry(p.kx, p.ky, p.kz, p.cls, outside);
+      bool one = true;
+      for (std::uint32_t q = m.first; q < m.first + m.count; ++q)
+        one = one && pieces_[q].parent == p.parent;
+      if (one) {
+        e = p.parent;
+        continue;
+      }
+      const CodeBlocks& blocks = layer_.code_blocks();
+      const std::int32_t sx = 1 << blocks.bits_x(), sz = 1 << blocks.bits_z();
+      e = RegionGraph::kMixedBit | static_cast<std::uint32_t>(g_.labels_.size());
+      const std::size_t base = g_.labels_.size();
+      g_.labels_.resize(base + static_cast<std::size_t>(sx) * sx * sz, RegionGraph::kNone);
+      for (std::uint32_t q = m.first; q < m.first + m.count; ++q) {
+        const Masks& mk = masks_[pieces_[q].masks];
+        for (std::int32_t r = 0; r < sx * sz; ++r) {
+          for (std::uint32_t bits = mk.row[r]; bits != 0; bits &= bits - 1)
+            g_.labels_[base + static_cast<std::size_t>(r) * sx + std::countr_zero(bits)] =
+                pieces_[q].parent;
         }
       }
     }
-  }
 
-  /// The door sides of tile i: between its own regions, with the light tiles after it (each
-  /// pair of tiles once) and with the rock in every direction.
-  void doors_of_tile(std::size_t i) {
-    const TileRuns& tr = runs_[i];
-    const std::int32_t x0 = tr.tx << RegionGraph::kTileBits;
-    const std::int32_t y0 = tr.ty << RegionGraph::kTileBits;
-    const std::int32_t z0 = tr.tz << g_.tile_bits_z_;
-    const std::int32_t t = RegionGraph::kTile;
-    for_each_row_pair_in_tile(
-        tr, [&](std::uint32_t a, std::int32_t qa, std::uint32_t b, std::int32_t qb) {
-          const Run& ra = tr.runs[a];
-          const Run& rb = tr.runs[b];
-          if (ra.region == rb.region)
-            return;
-          const std::uint32_t ta = ra.mask & widened(rb.mask), tb = rb.mask & widened(ra.mask);
-          if (ta == 0)
-            return;
-          add_side(ra.region, rb.region, ta, x0, y0 + qa % t, z0 + qa / t);
-          add_side(rb.region, ra.region, tb, x0, y0 + qb % t, z0 + qb / t);
-        });
-    const int dzs = rows_z_ == 1 ? 0 : 1;
-    for (int dz = -dzs; dz <= dzs; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (dx == 0 && dy == 0 && dz == 0)
-            continue;
-          const std::int32_t nx = tr.tx + dx, ny = tr.ty + dy, nz = tr.tz + dz;
-          if (nx < 0 || ny < 0 || nz < 0 || nx >= g_.ntx_ || ny >= g_.nty_ || nz >= g_.ntz_)
-            continue;  // past the box: padding, blocked
-          const std::uint32_t n = g_.tile_[g_.tile_index(nx, ny, nz)];
-          const bool forward = dz > 0 || (dz == 0 && (dy > 0 || (dy == 0 && dx > 0)));
-          if (n == RegionGraph::kNone) {
-            doors_with_rock(tr, dx, dy, dz);
-          } else if (forward) {
-            doors_between(tr, runs_[n], dx, dy, dz);
-          }
-        }
-      }
+    for (std::uint32_t& e : g_.block_region_) {
+      if (e == kRockEntry)
+        e = RegionGraph::kRock;
     }
-  }
-
-  /// The local rows (ly, lz) of a tile that touch its neighbour in direction (dy, dz), and for
-  /// each the neighbour's rows it touches, as calls f(ly, lz, ny, nz) (neighbour's local rows).
-  template <class F>
-  void for_each_touching_row(int dy, int dz, F&& f) const {
-    const std::int32_t t = RegionGraph::kTile;
-    const auto range = [](int d, std::int32_t n, std::int32_t& lo, std::int32_t& hi) {
-      lo = d > 0 ? n - 1 : 0;
-      hi = d < 0 ? 0 : n - 1;
-    };
-    std::int32_t ylo, yhi, zlo, zhi;
-    range(dy, t, ylo, yhi);
-    range(dz, rows_z_, zlo, zhi);
-    for (std::int32_t lz = zlo; lz <= zhi; ++lz) {
-      for (std::int32_t ly = ylo; ly <= yhi; ++ly) {
-        for (int ey = -1; ey <= 1; ++ey) {
-          for (int ez = -1; ez <= 1; ++ez) {
-            if (rows_z_ == 1 && ez != 0)
-              continue;
-            // The touched row in global terms: (ly + ey, lz + ez) must fall in the neighbour.
-            const std::int32_t gy = ly + ey, gz = lz + ez;
-            const std::int32_t ty = gy < 0 ? -1 : gy >= t ? 1 : 0;
-            const std::int32_t tz = gz < 0 ? -1 : gz >= rows_z_ ? 1 : 0;
-            if (ty != dy || tz != dz)
-              continue;
-            f(ly, lz, gy - dy * t, gz - dz * rows_z_);
-          }
-        }
-      }
-    }
-  }
-
-  /// The bits of a run of tile a touching a run of the neighbour in direction dx along x:
-  /// widened overlap when dx = 0, else the cell on the shared x face.
-  static void touching_bits(std::uint32_t ma, std::uint32_t mb, int dx, std::uint32_t& ta,
-                            std::uint32_t& tb) {
-    if (dx == 0) {
-      ta = ma & widened(mb);
-      tb = mb & widened(ma);
-    } else if (dx > 0) {
-      const bool touch = ((ma >> 31) & 1u) != 0 && (mb & 1u) != 0;
-      ta = touch ? 1u << 31 : 0;
-      tb = touch ? 1u : 0;
-    } else {
-      const bool touch = (ma & 1u) != 0 && ((mb >> 31) & 1u) != 0;
-      ta = touch ? 1u : 0;
-      tb = touch ? 1u << 31 : 0;
-    }
-  }
-
-  void doors_between(const TileRuns& a, const TileRuns& b, int dx, int dy, int dz) {
-    const std::int32_t ax = a.tx << RegionGraph::kTileBits, ay = a.ty << RegionGraph::kTileBits,
-                       az = a.tz << g_.tile_bits_z_;
-    const std::int32_t bx = b.tx << RegionGraph::kTileBits, by = b.ty << RegionGraph::kTileBits,
-                       bz = b.tz << g_.tile_bits_z_;
-    for_each_touching_row(
-        dy, dz, [&](std::int32_t ly, std::int32_t lz, std::int32_t ny, std::int32_t nz) {
-          const std::size_t ra = static_cast<std::size_t>(ly + RegionGraph::kTile * lz);
-          const std::size_t rb = static_cast<std::size_t>(ny + RegionGraph::kTile * nz);
-          for (std::uint32_t i = a.row[ra]; i < a.row[ra + 1]; ++i) {
-            for (std::uint32_t j = b.row[rb]; j < b.row[rb + 1]; ++j) {
-              std::uint32_t ta, tb;
-              touching_bits(a.runs[i].mask, b.runs[j].mask, dx, ta, tb);
-              if (ta == 0)
-                continue;
-              add_side(a.runs[i].region, b.runs[j].region, ta, ax, ay + ly, az + lz);
-              add_side(b.runs[j].region, a.runs[i].region, tb, bx, by + ny, bz + nz);
-            }
-          }
-        });
-  }
-
-  /// Doors of tile a's regions with the rock of its neighbour in direction (dx, dy, dz), whose
-  /// cells are all taken as passable.
-  void doors_with_rock(const TileRuns& a, int dx, int dy, int dz) {
-    const std::int32_t ax = a.tx << RegionGraph::kTileBits, ay = a.ty << RegionGraph::kTileBits,
-                       az = a.tz << g_.tile_bits_z_;
-    const std::uint32_t face = dx == 0 ? 0xFFFFFFFFu : dx > 0 ? 1u << 31 : 1u;
-    for_each_touching_row(
-        dy, dz, [&](std::int32_t ly, std::int32_t lz, std::int32_t, std::int32_t) {
-          const std::size_t ra = static_cast<std::size_t>(ly + RegionGraph::kTile * lz);
-          for (std::uint32_t i = a.row[ra]; i < a.row[ra + 1]; ++i) {
-            const std::uint32_t ta = a.runs[i].mask & face;
-            if (ta != 0)
-              add_side(a.runs[i].region, RegionGraph::kRock, ta, ax, ay + ly, az + lz);
-          }
-        });
-  }
-
-  /// Adds the cells `bits` (x = x0 + bit) of row (y, z) to the side (from, to).
-  void add_side(std::uint32_t from, std::uint32_t to, std::uint32_t bits, std::int32_t x0,
-                std::int32_t y, std::int32_t z) {
-    const std::uint64_t key = (static_cast<std::uint64_t>(from) << 32) | to;
-    auto [it, fresh] = side_of_.try_emplace(key, static_cast<std::uint32_t>(g_.sides_.size()));
-    if (fresh) {
-      RegionGraph::Side s;
-      s.region = from;
-      s.other = to;
-      g_.sides_.push_back(s);
-    }
-    const std::int32_t lo = std::countr_zero(bits), hi = 31 - std::countl_zero(bits);
-    g_.sides_[it->second].box.add(x0 + lo, x0 + hi, y, z);
-  }
-
-  /// Sides grouped by region, partners linked, crossing costs set.
-  void finish_sides() {
+    pieces_ = {};
+    masks_ = {};
+    mixed_ = {};
+    // Sides grouped by region; a side's partner is the one made with it.
     std::vector<RegionGraph::Side>& sides = g_.sides_;
-    std::sort(sides.begin(), sides.end(),
-              [](const RegionGraph::Side& a, const RegionGraph::Side& b) {
-                return a.region != b.region ? a.region < b.region : a.other < b.other;
-              });
-    side_of_.clear();
     for (std::uint32_t k = 0; k < sides.size(); ++k) {
-      side_of_[(static_cast<std::uint64_t>(sides[k].region) << 32) | sides[k].other] = k;
+      if (sides[k].other != RegionGraph::kRock) {
+        sides[k].partner = k + 1;
+        sides[k + 1].partner = k;
+        ++k;
+      }
+    }
+    std::vector<std::uint32_t> order(sides.size());
+    for (std::uint32_t k = 0; k < order.size(); ++k)
+      order[k] = k;
+    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+      return sides[a].region < sides[b].region;
+    });
+    std::vector<std::uint32_t> place(sides.size());
+    for (std::uint32_t k = 0; k < order.size(); ++k)
+      place[order[k]] = k;
+    std::vector<RegionGraph::Side> sorted(sides.size());
+    for (std::uint32_t k = 0; k < order.size(); ++k) {
+      sorted[k] = sides[order[k]];
+      if (sorted[k].partner != RegionGraph::kNone)
+        sorted[k].partner = place[sorted[k].partner];
+    }
+    sides = std::move(sorted);
+    for (std::uint32_t k = 0; k < sides.size(); ++k) {
       RegionGraph::Region& r = g_.regions_[sides[k].region];
       if (r.count == 0)
         r.first = k;
       ++r.count;
-    }
-    for (std::uint32_t k = 0; k < sides.size(); ++k) {
-      RegionGraph::Side& s = sides[k];
-      s.cross = 0.5 * (g_.regions_[s.region].cmin + g_.regions_[s.other].cmin);
-      if (s.other == RegionGraph::kRock) {
-        s.partner = RegionGraph::kNone;
+      RegionGraph::Side& sd = sides[k];
+      sd.cross = 0.5 * (g_.regions_[sd.region].cmin + g_.regions_[sd.other].cmin);
+      if (sd.other == RegionGraph::kRock)
         g_.rock_sides_.push_back(k);
-      } else {
-        s.partner = side_of_.at((static_cast<std::uint64_t>(s.other) << 32) | s.region);
+    }
+  }
+
+  /// The rows of block (kx, ky, kz) for class cls (cells outside the window are blocked).
+  void masks_of(std::int32_t kx, std::int32_t ky, std::int32_t kz, std::uint8_t cls,
+                Masks& m) const {
+    const CodeBlocks& blocks = layer_.code_blocks();
+    const std::int32_t sx = 1 << blocks.bits_x(), sz = 1 << blocks.bits_z();
+    std::fill(std::begin(m.row), std::end(m.row), std::uint16_t{0});
+    const std::size_t b = blocks.block_index(kx, ky, kz);
+    const std::uint16_t* d = blocks.block_data(b);
+    const std::int32_t x0 = kx * sx, y0 = ky * sx, z0 = kz * sz;
+    const std::int32_t wx0 = layer_.ox(), wy0 = layer_.oy(), wz0 = layer_.oz();
+    const std::int32_t wx1 = wx0 + layer_.size_x(), wy1 = wy0 + layer_.size_y(),
+                       wz1 = wz0 + layer_.size_z();
+    const bool inside =
+        x0 >= wx0 && y0 >= wy0 && z0 >= wz0 && x0 + sx <= wx1 && y0 + sx <= wy1 && z0 + sz <= wz1;
+    if (inside && blocks.uniform(b)) {
+      if (g_.code_class_[d[0]] == cls) {
+        const auto full = static_cast<std::uint16_t>((1u << sx) - 1u);
+        std::fill(m.row, m.row + sx * sz, full);
+      }
+      return;
+    }
+    for (std::int32_t lz = 0; lz < sz; ++lz) {
+      for (std::int32_t ly = 0; ly < sx; ++ly) {
+        std::uint32_t bits = 0;
+        for (std::int32_t lx = 0; lx < sx; ++lx) {
+          const std::int32_t x = x0 + lx, y = y0 + ly, z = z0 + lz;
+          if (x < wx0 || y < wy0 || z < wz0 || x >= wx1 || y >= wy1 || z >= wz1)
+            continue;
+          if (g_.code_class_[d[blocks.offset_of(x, y, z)]] == cls)
+            bits |= 1u << lx;
+        }
+        m.row[ly + sx * lz] = static_cast<std::uint16_t>(bits);
       }
     }
-    side_of_ = {};
+  }
+  /// The box of the cells of `a` (piece p's block) with a neighbour among the cells of `b`, the
+  /// block at offset (dx, dy, dz) from it (26- or 8-adjacency).
+  [[nodiscard]] RegionGraph::Box touching(const Masks& a, const Piece& p, const Masks& b,
+                                          std::int32_t dx, std::int32_t dy, std::int32_t dz) const {
+    const CodeBlocks& blocks = layer_.code_blocks();
+    const std::int32_t sx = 1 << blocks.bits_x(), sz = 1 << blocks.bits_z();
+    const std::uint32_t full = (1u << sx) - 1u;
+    const std::int32_t x0 = p.kx * sx, y0 = p.ky * sx, z0 = p.kz * sz;
+    const std::int32_t rz = sz == 1 ? 0 : 1;
+    RegionGraph::Box out;
+    // Only the rows on the side facing the other block can touch it.
+    const std::int32_t y0r = dy > 0 ? sx - 1 : 0, y1r = dy < 0 ? 0 : sx - 1;
+    const std::int32_t z0r = dz > 0 ? sz - 1 : 0, z1r = dz < 0 ? 0 : sz - 1;
+    for (std::int32_t lz = z0r; lz <= z1r; ++lz) {
+      for (std::int32_t ly = y0r; ly <= y1r; ++ly) {
+        const std::uint32_t ma = a.row[ly + sx * lz];
+        if (ma == 0)
+          continue;
+        std::uint32_t t = 0;
+        for (std::int32_t ez = -rz; ez <= rz; ++ez) {
+          for (std::int32_t ey = -1; ey <= 1; ++ey) {
+            const std::int32_t by = ly + ey - dy * sx, bz = lz + ez - dz * sz;
+            if (by < 0 || by >= sx || bz < 0 || bz >= sz)
+              continue;
+            const std::uint32_t mb = b.row[by + sx * bz];
+            if (dx == 0)
+              t |= ma & (mb | (mb << 1) | (mb >> 1)) & full;
+            else if (dx > 0)
+              t |= (mb & 1u) != 0 ? ma & (1u << (sx - 1)) : 0u;
+            else
+              t |= (mb >> (sx - 1)) & 1u ? ma & 1u : 0u;
+          }
+        }
+        if (t != 0)
+          out.add(x0 + std::countr_zero(t), x0 + 31 - std::countl_zero(t), y0 + ly, z0 + lz);
+      }
+    }
+    return out;
   }
 
   RegionGraph& g_;
   const CostLayer& layer_;
-  std::int32_t rows_z_ = RegionGraph::kTile;
-  std::vector<TileRuns> runs_;
-  std::unordered_map<std::uint64_t, std::uint32_t> side_of_;
+  std::vector<Piece> pieces_;
+  std::vector<Masks> masks_;  // the cells of the pieces of blocks that are not one piece
+  std::vector<std::uint32_t> adj_, adj_first_;                    // see adjacency()
+  std::vector<std::pair<std::uint32_t, RegionGraph::Box>> rock_;  // see adjacency()
+  struct Mixed {
+    std::uint32_t first, count;  // the pieces of one class of one block
+  };
+  std::vector<Mixed> mixed_;
 };
 
 void RegionGraph::build(const CostLayer& layer) {
-  const std::uint64_t version = version_;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint64_t version = version_, builds = builds_;
   *this = RegionGraph{};
   version_ = version;
+  builds_ = builds + 1;
   RegionGraphBuilder(*this, layer).build();
-}
-
-std::uint32_t RegionGraph::mixed_region(const TileInfo& info, std::int32_t x, std::int32_t y,
-                                        std::int32_t z, std::uint8_t cls) const {
-  const std::int32_t bxs = 1 << block_bits_, bzs = 1 << block_bits_z_;
-  const std::int32_t ext = std::min(bxs, kTile);
-  const std::int32_t rows_z = tile_bits_z_ == 0 ? 1 : kTile;
-  const std::int32_t ext_z = std::min(bzs, rows_z);
-  const std::int32_t side = std::max<std::int32_t>(1, kTile / bxs);
-  const std::int32_t lx = x & (kTile - 1), ly = y & (kTile - 1),
-                     lz = tile_bits_z_ == 0 ? 0 : z & (kTile - 1);
-  const std::size_t bi =
-      static_cast<std::size_t>(lx / ext + side * (ly / ext + side * (lz / ext_z)));
-  const std::uint32_t entry = block_region_[info.blocks + 2 * bi + (cls - 1)];
-  if ((entry & kMixedBit) == 0)
-    return entry;
-  const std::size_t cell =
-      static_cast<std::size_t>(lx % ext + ext * (ly % ext + ext * (lz % ext_z)));
-  return labels_[(entry & ~kMixedBit) + cell];
+  build_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::size_t RegionGraph::memory_bytes() const {
@@ -584,17 +871,21 @@ void RegionBound::solve(const RegionGraph& graph, const CostLayer& layer, std::i
     return;  // a blocked source: no bound (h is the other terms)
   const std::vector<RegionGraph::Side>& sides = graph.sides();
   const std::vector<RegionGraph::Region>& regions = graph.regions();
-  dist_.assign(sides.size(), kInf);
+  // Nodes: arrive(k) = k (D of side k, reached by a move from its partner), depart(k) = n + k
+  // (a lower bound on reaching side k's cells to leave by it), the hub = 2 n.
+  const auto n = static_cast<std::uint32_t>(sides.size());
+  const std::uint32_t hub = 2 * n;
+  dist_.assign(n, kInf);
+  std::vector<double> depart(n, kInf);
   hub_ = kInf;
   settled_ = 0;
-  const auto hub = static_cast<std::uint32_t>(sides.size());
   using Entry = std::pair<double, std::uint32_t>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> heap;
-  const auto relax = [&](std::uint32_t n, double d) {
-    double& cur = n == hub ? hub_ : dist_[n];
+  const auto relax = [&](std::uint32_t node, double d) {
+    double& cur = node == hub ? hub_ : node < n ? dist_[node] : depart[node - n];
     if (d < cur) {
       cur = d;
-      heap.emplace(d, n);
+      heap.emplace(d, node);
     }
   };
   if (source_region_ == RegionGraph::kRock) {
@@ -602,57 +893,60 @@ void RegionBound::solve(const RegionGraph& graph, const CostLayer& layer, std::i
   } else {
     const RegionGraph::Region& r0 = regions[source_region_];
     for (std::uint32_t k = r0.first; k < r0.first + r0.count; ++k)
-      relax(k, r0.cmin * point_gap(sides[k].box, x, y, z));
+      relax(n + k, r0.cmin * point_gap(sides[k].box, x, y, z));
   }
-  std::vector<std::uint8_t> done(sides.size() + 1, 0);
+  std::vector<std::uint8_t> done(2 * static_cast<std::size_t>(n) + 1, 0);
   while (!heap.empty()) {
-    const auto [d, n] = heap.top();
+    const auto [d, node] = heap.top();
     heap.pop();
-    if (done[n])
+    if (done[node])
       continue;
-    done[n] = 1;
+    done[node] = 1;
     ++settled_;
-    if (n == hub) {
+    if (node == hub) {
       for (const std::uint32_t k : graph.rock_sides())
         relax(k, d + sides[k].cross);
-      continue;
-    }
-    const RegionGraph::Side& s = sides[n];
-    relax(s.partner == RegionGraph::kNone ? hub : s.partner, d + s.cross);
-    const RegionGraph::Region& r = regions[s.region];
-    for (std::uint32_t k = r.first; k < r.first + r.count; ++k) {
-      if (!done[k])
-        relax(k, d + r.cmin * box_gap(s.box, sides[k].box));
+    } else if (node < n) {
+      // Arrived in the region by side `node`: to every side of it (itself too, a U-turn).
+      const RegionGraph::Side& s = sides[node];
+      const RegionGraph::Region& r = regions[s.region];
+      for (std::uint32_t k = r.first; k < r.first + r.count; ++k) {
+        if (!done[n + k])
+          relax(n + k, d + r.cmin * box_gap(s.box, sides[k].box));
+      }
+    } else {
+      const RegionGraph::Side& s = sides[node - n];
+      relax(s.partner == RegionGraph::kNone ? hub : s.partner, d + s.cross);
     }
   }
-  // Each region's sides in order of D, and the largest finite value of h.
+  // Each region's sides in order of D, and the largest finite value of h: in region R at most
+  // the least D of its sides plus cmin(R) times the diameter of R's box.
   order_.resize(sides.size());
   max_value_ = hub_ < kInf ? hub_ : 0.0;
-  const double diameter = octile_distance(RegionGraph::kTile, RegionGraph::kTile,
-                                          layer.pad_z() == 0 ? 0 : RegionGraph::kTile);
-  for (std::uint32_t ri = 0; ri < regions.size(); ++ri) {
+  for (std::uint32_t ri = 1; ri < regions.size(); ++ri) {
     const RegionGraph::Region& r = regions[ri];
     auto* first = order_.data() + r.first;
     for (std::uint32_t k = 0; k < r.count; ++k)
       first[k] = r.first + k;
     std::sort(first, first + r.count,
               [&](std::uint32_t a, std::uint32_t b) { return dist_[a] < dist_[b]; });
-    if (r.count > 0 && ri != RegionGraph::kRock) {
-      double top = 0.0;
-      for (std::uint32_t k = 0; k < r.count; ++k) {
-        if (dist_[first[k]] < kInf)
-          top = std::max(top, dist_[first[k]]);
-      }
-      max_value_ = std::max(max_value_, top + r.cmin * diameter);
+    const double least = ri == source_region_ ? 0.0 : r.count > 0 ? dist_[first[0]] : kInf;
+    if (least < kInf) {
+      const double diameter = octile_distance(r.box.hi[0] - r.box.lo[0], r.box.hi[1] - r.box.lo[1],
+                                              r.box.hi[2] - r.box.lo[2]);
+      max_value_ = std::max(max_value_, least + r.cmin * diameter);
     }
   }
-  if (source_region_ != RegionGraph::kRock)
-    max_value_ = std::max(max_value_, regions[source_region_].cmin * diameter);
   active_ = true;
 }
 
 double RegionBound::at(const CostLayer& layer, std::int32_t x, std::int32_t y, std::int32_t z,
                        std::uint16_t code) const {
+  return std::min(uncapped(layer, x, y, z, code), max_value_);
+}
+
+double RegionBound::uncapped(const CostLayer& layer, std::int32_t x, std::int32_t y, std::int32_t z,
+                             std::uint16_t code) const {
   (void)layer;
   const std::uint32_t ri = graph_->region_at(x, y, z, code);
   if (ri == RegionGraph::kNone)

@@ -63,6 +63,8 @@ std::string to_json_line(const PlanResult& result, const QueryInfo& query) {
   j["expansions"] = result.stats.expansions;
   j["safety_restarts"] = result.stats.safety_restarts;
   j["fresh_wins"] = result.stats.fresh_wins;
+  j["bound_build_s"] = result.stats.bound_build_s;
+  j["bound_bytes"] = result.stats.bound_bytes;
   j["time_s"] = result.stats.elapsed_s;
   if (query.optimal_length)
     j["optimal"] = *query.optimal_length;

@@ -99,6 +99,9 @@ TEST(OutOfMemory, ASearchMemoryLimitStopsAFloodAndKeepsTheMap) {
   params.risk_radius_cells = 0;
   Planner planner;
   ASSERT_EQ(planner.set_map(grid, params), Status::ok);
+  // The region bound proves the far goal unreachable without a flood (no door crosses the
+  // wall): the flood this test bounds is the octile bound's.
+  planner.set_region_bound(false);
   planner.set_search_memory_limit(4'000'000);  // each search's flood needs about 4 MB
   EXPECT_EQ(planner.search_memory_limit(), 4'000'000u);
   const PlanResult flood = planner.plan(Cell{901, 901, 0}, Cell{20, 20, 0});

@@ -222,6 +222,18 @@ TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
   params.risk_radius_cells = 0;
   Planner planner;
   ASSERT_EQ(planner.set_map(grid, params), Status::ok);
+  {
+    // With the region bound, the goal behind the wall is proved unreachable from the regions'
+    // doors alone: the search touches a few cells, not a half of the map.
+    Planner bounded;
+    ASSERT_EQ(bounded.set_map(grid, params), Status::ok);
+    const std::size_t before = bounded.memory_bytes();
+    const PlanResult r = bounded.plan(Cell{901, 901, 0}, Cell{20, 20, 0});
+    EXPECT_EQ(r.status, Status::no_path);
+    EXPECT_LT(r.stats.expansions, 1000u);
+    EXPECT_LT(bounded.memory_bytes() - before, std::size_t{1'000'000});
+  }
+  planner.set_region_bound(false);  // the floods below are the octile bound's
   const std::size_t empty = planner.memory_bytes();
   // A short plan touches a few hundred cells: a few pages of search state.
   ASSERT_TRUE(planner.plan(Cell{10, 10, 0}, Cell{20, 20, 0}).ok());

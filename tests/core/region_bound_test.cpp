@@ -1,9 +1,10 @@
 // The region bound (src/detail/region_bound.hpp), checked against Dijkstra on grids of several
-// tiles in 2D and 3D (random obstacles and unknown space, walls with gaps, tunnels in unknown rock
-// so that whole tiles are rock): 0 at the source, admissible (<= the exact cost from the source)
-// and consistent (h(u) <= c(u, v) + h(v) for every legal move) at every cell; after the source
-// moves, the drop the heuristic is told of (the old bound at the new source) covers every drop;
-// and on a winding tunnel it is far above the octile bound (it sees the walls).
+// tiles and blocks in 2D and 3D (random obstacles and unknown space, walls with gaps, tunnels in
+// unknown rock so that whole tiles are rock): 0 at the source, admissible (<= the exact cost from
+// the source) and consistent (h(u) <= c(u, v) + h(v) for every legal move) at every cell; after
+// the source moves, the drop the heuristic is told of (the old bound at the new source) covers
+// every drop; on a winding tunnel it is far above the octile bound (it sees the walls); and a
+// plug of unknown cells across a tunnel, thinner than a block, counts.
 #include "detail/region_bound.hpp"
 
 #include <gtest/gtest.h>
@@ -116,7 +117,7 @@ SmallWorld tiled_world(std::mt19937& rng, bool three_d, int kind) {
 }
 
 TEST(RegionBound, AdmissibleAndConsistentOnGridsOfSeveralTiles) {
-  int checked = 0, rock_graphs = 0, multi_region_tiles = 0;
+  int checked = 0, rock_graphs = 0, several_regions = 0;
   for (std::uint32_t seed = 1; seed <= 90; ++seed) {
     std::mt19937 rng(seed);
     const bool three_d = seed % 2 == 0;
@@ -129,8 +130,8 @@ TEST(RegionBound, AdmissibleAndConsistentOnGridsOfSeveralTiles) {
     ASSERT_TRUE(graph.built());
     if (!graph.rock_sides().empty())
       ++rock_graphs;
-    if (graph.regions().size() > graph.light_tiles() * 2 + 1)
-      ++multi_region_tiles;
+    if (graph.regions().size() > 3)
+      ++several_regions;
     const std::vector<double> costs = expected_costs(w.grid, w.params);
     for (int s = 0; s < 2; ++s) {
       const std::optional<Cell> start =
@@ -147,7 +148,7 @@ TEST(RegionBound, AdmissibleAndConsistentOnGridsOfSeveralTiles) {
   }
   EXPECT_GT(checked, 150);
   EXPECT_GT(rock_graphs, 20);
-  EXPECT_GT(multi_region_tiles, 20);
+  EXPECT_GT(several_regions, 20);
 }
 
 TEST(RegionBound, TheOldBoundAtTheNewSourceCoversEveryDrop) {
@@ -216,6 +217,36 @@ TEST(RegionBound, SeesTheWallsOfAWindingTunnel) {
   EXPECT_LE(h, exact + slack(exact));
   EXPECT_GT(h, 5.0 * octile);
   EXPECT_GT(h, 0.4 * exact);
+}
+
+TEST(RegionBound, CountsAPlugOfUnknownCellsAcrossATunnel) {
+  // A straight 3D tunnel of free cells through occupied rock, 5 x 5 cells across, with a plug of
+  // unknown cells 2 cells thick inside one block: every path from one end to the other crosses
+  // at least 2 unknown cells.
+  const std::int32_t n = 80;
+  OccupancyGrid grid(GridGeometry{n, 9, 9, 1.0, Point{}}, CellState::occupied);
+  for (std::int32_t x = 0; x < n; ++x) {
+    for (std::int32_t y = 2; y <= 6; ++y) {
+      for (std::int32_t z = 2; z <= 6; ++z)
+        grid.set(Cell{x, y, z}, x == 42 || x == 43 ? CellState::unknown : CellState::free);
+    }
+  }
+  CostParams params;
+  params.unknown_cost = 1000.0;
+  CostLayer layer;
+  layer.build(grid, params);
+  RegionGraph graph;
+  graph.build(layer);
+  RegionBound b;
+  const Cell start{1, 4, 4}, goal{78, 4, 4};
+  solve_at(b, graph, layer, start);
+  const std::vector<double> dist = distances_from(grid, expected_costs(grid, params), start);
+  const Padded p = padded(layer, goal);
+  const double h = b.at(layer, p.x, p.y, p.z, layer.code_at(p.x, p.y, p.z));
+  const double exact = dist[linear_index(grid.geometry(), goal)];
+  EXPECT_LE(h, exact + slack(exact));
+  EXPECT_GT(h, 1000.0);  // at least one unknown cell's cost: the plug is seen
+  EXPECT_GT(h, 0.9 * exact);
 }
 
 }  // namespace
