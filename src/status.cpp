@@ -32,6 +32,10 @@ std::string_view to_string(Status s) {
       return "map_mismatch";
     case Status::out_of_memory:
       return "out_of_memory";
+    case Status::start_in_clearance:
+      return "start_in_clearance";
+    case Status::goal_in_clearance:
+      return "goal_in_clearance";
   }
   return "unknown_status";
 }

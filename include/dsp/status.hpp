@@ -20,7 +20,13 @@ enum class Status {
   interrupted,         ///< the caller's stop condition ended the search; replan to resume
   map_mismatch,        ///< update_map: resolution, dimensionality or cell alignment differ
   out_of_memory,       ///< an allocation failed; see the call's documentation for what is kept
+  start_in_clearance,  ///< the start is not occupied but within the robot's radius of a cell that
+                       ///< is
+  goal_in_clearance,   ///< the goal is not occupied but within the robot's radius of a cell that is
 };
+
+/// The last value of Status (for tables indexed by it).
+inline constexpr Status kLastStatus = Status::goal_in_clearance;
 
 /// A stable lower-case name for each status ("ok", "no_path", ...), as written by the CLI.
 [[nodiscard]] std::string_view to_string(Status s);

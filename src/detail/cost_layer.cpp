@@ -11,6 +11,7 @@ namespace dsp::detail {
 bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
   params_ = params;
   const GridGeometry& geo = grid.geometry();
+  clearance_ = clearance_of(params.robot_radius_m, geo);
   pad_z_ = geo.is_2d() ? 0 : 1;
   px_ = geo.size_x + 2;
   py_ = geo.size_y + 2;
@@ -121,6 +122,7 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
     flush(nby);
   }
   scratch_ = std::vector<std::int32_t>();
+  flags_ = std::vector<std::uint8_t>();
   lowered_ = false;  // a new layer: no search has seen the old one
   return weakened;
 }
@@ -129,6 +131,7 @@ std::size_t CostLayer::block_bytes_estimate(const OccupancyGrid& grid, const Cos
   CostLayer probe;  // the box and its blocks' table only
   probe.params_ = params;
   const GridGeometry& geo = grid.geometry();
+  probe.clearance_ = clearance_of(params.robot_radius_m, geo);
   probe.pad_z_ = geo.is_2d() ? 0 : 1;
   probe.px_ = geo.size_x + 2;
   probe.py_ = geo.size_y + 2;
@@ -177,8 +180,9 @@ std::vector<std::uint8_t> CostLayer::active_blocks(const OccupancyGrid& grid) co
       }
     }
   }
-  // Grown by the risk radius, in whole blocks: a separable maximum along each axis.
-  const std::int32_t r = params_.risk_radius_cells;
+  // Grown by the reach (the risk radius and the robot's), in whole blocks: a separable maximum
+  // along each axis.
+  const std::int32_t r = reach();
   const std::int32_t reach[3] = {(r + (1 << sx) - 1) >> sx, (r + (1 << sy) - 1) >> sy,
                                  sz == 0 ? 0 : (r + (1 << sz) - 1) >> sz};
   const std::int32_t n[3] = {nbx, nby, nbz};
@@ -371,7 +375,7 @@ bool CostLayer::recompute_boxes(const OccupancyGrid& grid, std::vector<CellBox> 
 
 bool CostLayer::inert(const OccupancyGrid& grid, const CellBox& region) const {
   const GridGeometry& geo = grid.geometry();
-  const CellBox reach = grow_and_clip(region, params_.risk_radius_cells, geo);
+  const CellBox reach = grow_and_clip(region, this->reach(), geo);
   const CellBox own = grow_and_clip(region, 0, geo);
   if (empty(own))
     return true;
@@ -441,8 +445,9 @@ bool CostLayer::recompute_costs(const OccupancyGrid& grid, const CellBox& region
   std::vector<CellState> states(static_cast<std::size_t>(run));
   std::vector<std::uint16_t> old(static_cast<std::size_t>(run));
   std::int32_t row_y = -1, row_z = -1;
-  for_each_obstacle_distance_sq(
-      grid, params_.risk_radius_cells, region, scratch_, [&](const Cell& c, std::int32_t d2) {
+  for_each_cost_distance_sq(
+      grid, clearance_, params_.risk_radius_cells, region, scratch_, flags_,
+      [&](const Cell& c, std::int32_t d2) {
         if (c.y != row_y || c.z != row_z) {
           row_y = c.y;
           row_z = c.z;
@@ -450,7 +455,9 @@ bool CostLayer::recompute_costs(const OccupancyGrid& grid, const CellBox& region
           blocks_.read_row(out.lo.x + ox_, c.y + oy_, c.z + oz_, run, old.data());
         }
         const auto i = static_cast<std::size_t>(c.x - out.lo.x);
-        const std::uint16_t nc = code_for(states[i], d2);
+        // d2 == 0: the cell is blocked (occupied, or within the robot's radius of an occupied
+        // cell; without a robot radius only occupied cells have d2 == 0).
+        const std::uint16_t nc = d2 == 0 ? std::uint16_t{0} : code_for(states[i], d2);
         const std::uint16_t oc = old[i];
         if (nc != oc) {
           // A block or a weight lost: the crossing bound may now overestimate.

@@ -319,7 +319,17 @@ class CostLayer {
   /// unknown only the cell's own cost.
   [[nodiscard]] Region region_of_change(const Cell& c, CellState before, CellState after) const {
     const bool occupancy = (before == CellState::occupied) != (after == CellState::occupied);
-    return Region{CellBox{c, c}, occupancy ? params_.risk_radius_cells : 0};
+    return Region{CellBox{c, c}, occupancy ? reach() : 0};
+  }
+  /// How far from an occupied cell its change can move a cost: the robot's clearance (a cell it
+  /// blocks) plus the risk radius (the risk from that cell). The risk radius when there is no
+  /// robot radius.
+  [[nodiscard]] std::int32_t reach() const {
+    return params_.risk_radius_cells + clearance_.reach;
+  }
+  /// The robot's clearance on the current grid (detail/obstacle_distance.hpp).
+  [[nodiscard]] const Clearance& clearance() const {
+    return clearance_;
   }
   /// Recomputes C(v) around every region: over their bounding box when the regions fill half
   /// of it, else over each half of it (recursively), so that dense clusters are done once each
@@ -389,7 +399,7 @@ class CostLayer {
   [[nodiscard]] std::size_t memory_bytes() const {
     return blocks_.memory_bytes() + code_cost_.capacity() * sizeof(double) +
            (free_code_.capacity() + unknown_code_.capacity()) * sizeof(std::uint16_t) +
-           scratch_.capacity() * sizeof(std::int32_t);
+           scratch_.capacity() * sizeof(std::int32_t) + flags_.capacity();
   }
 
  private:
@@ -584,7 +594,7 @@ class CostLayer {
   /// The moves and neighbourhood offsets of the current box sizes.
   void make_moves();
   /// By block of blocks_: 1 for a block holding a known cell (free or occupied) of `grid` or
-  /// within the risk radius of one (in whole blocks), 0 for one of unknown space out of reach.
+  /// within reach() of one (in whole blocks), 0 for one of unknown space out of reach.
   [[nodiscard]] std::vector<std::uint8_t> active_blocks(const OccupancyGrid& grid) const;
 
   CostParams params_;
@@ -599,7 +609,8 @@ class CostLayer {
   // C(v) = code_cost_[code_[v]]. A cell's cost is a function of its state and of its squared
   // obstacle distance d2 (in [1, 3 r^2], or none), so the layer stores a 16-bit code of that
   // pair; pairs with equal costs share a code, so a code changes exactly when the cost does.
-  // Code 0 is +infinity: occupied and padding cells.
+  // Code 0 is +infinity: occupied and padding cells, and the cells the robot's radius blocks (a
+  // cell of code 0 whose state is not occupied lies in that blocked zone: no array of its own).
   // The codes of the box, in blocks (code_blocks.hpp). Only the window's are read: every cell
   // outside it reads as code 0 (code_at), whatever is stored there.
   CodeBlocks blocks_;
@@ -607,7 +618,9 @@ class CostLayer {
   std::vector<std::uint16_t> free_code_, unknown_code_;  // by d2, the last entry for "none"
   std::vector<std::uint8_t> heavy_code_;  // 1 for codes costing at least C_u (see CrossingBound)
   std::vector<std::int32_t> scratch_;
-  bool lowered_ = false;  // see take_lowered
+  std::vector<std::uint8_t> flags_;  // blocked cells of a recomputation (robot radius only)
+  Clearance clearance_;              // the robot's radius in cells of the grid
+  bool lowered_ = false;             // see take_lowered
 };
 
 }  // namespace dsp::detail

@@ -1,10 +1,11 @@
-// Windowed squared distance to the nearest occupied cell, over a sub-box of the grid.
-// Shared by the full risk layer (cost_model.cpp) and the planner's local updates
-// (detail/cost_layer.cpp).
+// Windowed squared distance to the nearest occupied (or blocked) cell, over a sub-box of the
+// grid, and the cells blocked by the robot's body (its clearance radius). Shared by the full risk
+// layer (cost_model.cpp) and the planner's local updates (detail/cost_layer.cpp).
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "dsp/cost_model.hpp"
@@ -33,16 +34,42 @@ inline std::size_t volume(const CellBox& b) {
          static_cast<std::size_t>(b.hi.z - b.lo.z + 1);
 }
 
-/// For every cell c of `region` (clipped to the grid), calls sink(c, d2) with the minimum of
-/// dx^2 + dy^2 + dz^2 over occupied cells within Chebyshev distance `radius` of c, or
-/// kNoObstacle. The minimum over a box of a sum of per-axis terms separates into one pass per
-/// axis: the nearest occupied cell along x (two sweeps), then windowed minima along y and z.
-/// Reads occupancy in region grown by `radius`; O(volume * (2 radius + 1)). `scratch` is reused.
-template <class Sink>
-void for_each_obstacle_distance_sq(const OccupancyGrid& grid, std::int32_t radius,
-                                   const CellBox& region, std::vector<std::int32_t>& scratch,
-                                   Sink&& sink) {
-  const GridGeometry& geo = grid.geometry();
+/// The occupied cells of a grid as the sources of a distance pass (for_each_distance_sq).
+struct OccupiedRows {
+  const OccupancyGrid& grid;
+  using Value = CellState;
+  void read(std::int32_t x0, std::int32_t y, std::int32_t z, std::int32_t n, Value* out) const {
+    grid.read_row(x0, y, z, n, out);
+  }
+  static bool source(Value v) { return v == CellState::occupied; }
+};
+
+/// Flagged cells (1) of a box of flags (x fastest, then y, then z) as the sources of a distance
+/// pass. Precondition: every row read lies in `box`.
+struct FlagRows {
+  const std::uint8_t* flags;
+  CellBox box;
+  using Value = std::uint8_t;
+  void read(std::int32_t x0, std::int32_t y, std::int32_t z, std::int32_t n, Value* out) const {
+    const auto sx = static_cast<std::size_t>(box.hi.x - box.lo.x + 1);
+    const auto sy = static_cast<std::size_t>(box.hi.y - box.lo.y + 1);
+    const std::uint8_t* row =
+        flags + static_cast<std::size_t>(x0 - box.lo.x) +
+        sx * (static_cast<std::size_t>(y - box.lo.y) + sy * static_cast<std::size_t>(z - box.lo.z));
+    std::copy(row, row + n, out);
+  }
+  static bool source(Value v) { return v != 0; }
+};
+
+/// For every cell c of `region` (clipped to the grid of geometry `geo`), calls sink(c, d2) with
+/// the minimum of dx^2 + dy^2 + dz^2 over the source cells of `rows` (OccupiedRows, FlagRows)
+/// within Chebyshev distance `radius` of c, or kNoObstacle. The minimum over a box of a sum of
+/// per-axis terms separates into one pass per axis: the nearest source along x (two sweeps),
+/// then windowed minima along y and z. Reads the sources in region grown by `radius` (clipped);
+/// O(volume * (2 radius + 1)). `scratch` is reused.
+template <class Rows, class Sink>
+void for_each_distance_sq(const GridGeometry& geo, const Rows& rows, std::int32_t radius,
+                          const CellBox& region, std::vector<std::int32_t>& scratch, Sink&& sink) {
   const CellBox out = grow_and_clip(region, 0, geo);
   const CellBox in = grow_and_clip(out, radius, geo);
   const std::int32_t bx = in.hi.x - in.lo.x + 1;
@@ -59,22 +86,22 @@ void for_each_obstacle_distance_sq(const OccupancyGrid& grid, std::int32_t radiu
                 static_cast<std::size_t>(by) * static_cast<std::size_t>(z));
   };
   const std::int64_t r = radius;
-  std::vector<CellState> states(static_cast<std::size_t>(bx));
-  // Pass x: distance along the row to the nearest occupied cell, if within radius.
+  std::vector<typename Rows::Value> states(static_cast<std::size_t>(bx));
+  // Pass x: distance along the row to the nearest source, if within radius.
   for (std::int32_t z = 0; z < bz; ++z) {
     for (std::int32_t y = 0; y < by; ++y) {
-      grid.read_row(in.lo.x, in.lo.y + y, in.lo.z + z, bx, states.data());
-      const CellState* row = states.data();
-      std::int64_t last = -(r + 1) - 1;  // position of the last occupied cell seen, far away
+      rows.read(in.lo.x, in.lo.y + y, in.lo.z + z, bx, states.data());
+      const typename Rows::Value* row = states.data();
+      std::int64_t last = -(r + 1) - 1;  // position of the last source seen, far away
       for (std::int32_t x = 0; x < bx; ++x) {
-        if (row[x] == CellState::occupied)
+        if (Rows::source(row[x]))
           last = x;
         if (x - last <= r)
           a[at(x, y, z)] = static_cast<std::int32_t>((x - last) * (x - last));
       }
       last = static_cast<std::int64_t>(bx) + r + 1;
       for (std::int32_t x = bx - 1; x >= 0; --x) {
-        if (row[x] == CellState::occupied)
+        if (Rows::source(row[x]))
           last = x;
         const std::int64_t d = last - x;
         if (d <= r) {
@@ -123,6 +150,60 @@ void for_each_obstacle_distance_sq(const OccupancyGrid& grid, std::int32_t radiu
       }
     }
   }
+}
+
+/// for_each_distance_sq with the occupied cells of `grid` as the sources.
+template <class Sink>
+void for_each_obstacle_distance_sq(const OccupancyGrid& grid, std::int32_t radius,
+                                   const CellBox& region, std::vector<std::int32_t>& scratch,
+                                   Sink&& sink) {
+  for_each_distance_sq(grid.geometry(), OccupiedRows{grid}, radius, region, scratch,
+                       std::forward<Sink>(sink));
+}
+
+/// The robot's body in cells of a grid (dsp::robot_radius_d2): a cell is blocked when the
+/// centre of an occupied cell lies within squared distance d2 (cells^2) of its own; reach =
+/// floor(sqrt(d2)) bounds the offset along each axis. d2 == 0: the occupied cells alone block.
+struct Clearance {
+  std::int32_t d2 = 0;
+  std::int32_t reach = 0;
+};
+
+/// The clearance of a robot of radius `robot_radius_m` (>= 0, finite) on a grid of geometry g,
+/// its reach capped at CostParams::kMaxRobotRadiusCells.
+[[nodiscard]] Clearance clearance_of(double robot_radius_m, const GridGeometry& g);
+
+/// The blocked cells of `box` (clipped to the grid): flags[i] = 1 for an occupied cell or one
+/// within the clearance of one, 0 else, x fastest, then y, then z. Reads occupancy in the box
+/// grown by c.reach. The squared distance to the nearest occupied cell is found per axis (the
+/// nearest along x, then Felzenszwalb and Huttenlocher's lower envelope of parabolas along y and
+/// z), evaluated only where a later pass reads it: O(cells read), whatever the radius.
+/// `scratch` is reused. Precondition: c.d2 > 0.
+void blocked_flags(const OccupancyGrid& grid, const Clearance& c, const CellBox& box,
+                   std::vector<std::int32_t>& scratch, std::vector<std::uint8_t>& flags);
+
+/// The cost model's distance pass: for every cell c of `region` (clipped to the grid), calls
+/// sink(c, d2) with 0 when c is blocked (occupied or within the clearance `c` of an occupied
+/// cell), else the minimum of dx^2 + dy^2 + dz^2 over blocked cells within Chebyshev distance
+/// `radius` of c, or kNoObstacle. With c.d2 == 0 it is for_each_obstacle_distance_sq. Reads
+/// occupancy in region grown by radius + c.reach.
+template <class Sink>
+void for_each_cost_distance_sq(const OccupancyGrid& grid, const Clearance& c, std::int32_t radius,
+                               const CellBox& region, std::vector<std::int32_t>& scratch,
+                               std::vector<std::uint8_t>& flags, Sink&& sink) {
+  const GridGeometry& geo = grid.geometry();
+  if (c.d2 == 0) {
+    for_each_distance_sq(geo, OccupiedRows{grid}, radius, region, scratch,
+                         std::forward<Sink>(sink));
+    return;
+  }
+  const CellBox out = grow_and_clip(region, 0, geo);
+  if (out.lo.x > out.hi.x || out.lo.y > out.hi.y || out.lo.z > out.hi.z)
+    return;
+  const CellBox in = grow_and_clip(out, radius, geo);  // the box the risk passes read
+  blocked_flags(grid, c, in, scratch, flags);
+  for_each_distance_sq(geo, FlagRows{flags.data(), in}, radius, out, scratch,
+                       std::forward<Sink>(sink));
 }
 
 }  // namespace dsp::detail

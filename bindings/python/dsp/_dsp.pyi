@@ -25,6 +25,8 @@ _StatusName = Literal[
     "interrupted",
     "map_mismatch",
     "out_of_memory",
+    "start_in_clearance",
+    "goal_in_clearance",
 ]
 STATUSES: Final[Tuple[_StatusName, ...]]
 __version__: Final[str]

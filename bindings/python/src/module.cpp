@@ -9,7 +9,7 @@ PYBIND11_MODULE(_dsp, m) {
   m.attr("UNKNOWN") = static_cast<int>(dsp::CellState::unknown);
   m.attr("OCCUPIED") = static_cast<int>(dsp::CellState::occupied);
   py::list statuses;
-  for (int s = 0; s <= static_cast<int>(dsp::Status::out_of_memory); ++s)
+  for (int s = 0; s <= static_cast<int>(dsp::kLastStatus); ++s)
     statuses.append(py::str(std::string(dsp::to_string(static_cast<dsp::Status>(s)))));
   m.attr("STATUSES") = py::tuple(statuses);
   m.attr("__version__") = DSP_VERSION;
