@@ -188,7 +188,7 @@ struct Planner::Impl {
     // 4. Costs: the new cells and the old ones within the risk radius of them, the strips along
     //    the sides that shrank (their risk from cells that left), and changed states.
     std::vector<detail::Region> regions;
-    const std::int32_t r = layer.params().risk_radius_cells;
+    const std::int32_t r = layer.reach();  // the risk radius plus the robot's
     // The new cells' boxes are recomputed each on its own (below): merged with the rest into one
     // bounding box they would recompute the whole old map with them.
     const std::vector<detail::CellBox> added = difference(new_win, old_win);
@@ -399,7 +399,7 @@ Planner& Planner::operator=(const Planner& other) {
 }
 
 Status Planner::set_map(OccupancyGrid grid, const CostParams& params) {
-  if (params.validate() != Status::ok || !grid.geometry().valid() ||
+  if (params.validate(grid.geometry()) != Status::ok || !grid.geometry().valid() ||
       grid.size() != grid.geometry().cell_count() || !all_states_valid(grid)) {
     return Status::invalid_parameters;
   }
@@ -543,10 +543,13 @@ PlanResult Planner::plan(const StopCondition& stop) {
     return finish(Status::no_goal);
   if (!s.start)
     return finish(Status::no_start);
+  // Code 0 on a cell that is not occupied: the robot's radius blocks it.
   if (s.layer.code(s.dstar.start_v()) == 0)
-    return finish(Status::start_occupied);
+    return finish(s.grid.at(*s.start) == CellState::occupied ? Status::start_occupied
+                                                             : Status::start_in_clearance);
   if (s.layer.code(s.dstar.goal_v()) == 0)
-    return finish(Status::goal_occupied);
+    return finish(s.grid.at(*s.goal) == CellState::occupied ? Status::goal_occupied
+                                                            : Status::goal_in_clearance);
   using RunEnd = detail::DStarLite::RunEnd;
   // Three searches can answer a plan (detail/forward_bound.hpp says why):
   //  - the repair of the kept search (a replan), D* Lite from the goal;

@@ -118,7 +118,7 @@ class Planner {
   Planner& operator=(const Planner&);
 
   /// Installs a map. Returns invalid_parameters (and keeps the previous map) when
-  /// params.validate() fails, the grid geometry is invalid or a cell holds a value that is not a
+  /// params.validate(grid.geometry()) fails (the robot radius is checked in cells of the grid), the grid geometry is invalid or a cell holds a value that is not a
   /// CellState. Clears start and goal. Returns
   /// out_of_memory when the planner's arrays cannot be allocated (about memory_estimate() bytes);
   /// the planner then holds no map.
@@ -178,7 +178,9 @@ class Planner {
   Status grow_to_include(std::span<const Point> points);
 
   /// Computes (or repairs) the shortest path from the start to the goal. Status out_of_memory
-  /// when the queue cannot grow; the map is kept and the next plan() searches afresh.
+  /// when the queue cannot grow; the map is kept and the next plan() searches afresh. An end
+  /// that is not occupied but lies within the robot's radius of an occupied cell gives
+  /// start_in_clearance or goal_in_clearance (obstacle_distance_m says how far the obstacle is).
   [[nodiscard]] PlanResult plan(const StopCondition& stop = {});
 
   /// One-shot convenience: set_start + set_goal (a fresh search when the goal changed) + plan.
@@ -192,7 +194,8 @@ class Planner {
   [[nodiscard]] std::optional<Cell> start() const;
   [[nodiscard]] std::optional<Cell> goal() const;
 
-  /// C(v) of a cell under the current map (+infinity when occupied). Precondition: has_map()
+  /// C(v) of a cell under the current map (+infinity when occupied or blocked by the robot's
+  /// radius). Precondition: has_map()
   /// and grid().geometry().contains(c).
   [[nodiscard]] double cell_cost(const Cell& c) const;
   /// Bytes held by the planner's per-cell arrays and queue (not counting the grid copy).
