@@ -20,6 +20,7 @@ set(DSP_TEST_LIBS dsp::core)
 dsp_add_test(dsp_core_tests "unit"
   core/geometry_test.cpp
   core/cost_model_test.cpp
+  core/robot_radius_test.cpp
   core/planner_test.cpp
   core/cost_layer_test.cpp
   core/heuristic_test.cpp

@@ -90,6 +90,7 @@ void run_map_case(const MapCase& mc, int& failing_cases, bool eager = false,
   const bool had_failure = ::testing::Test::HasFailure();
   std::mt19937 rng(mc.seed ^ 0x9e3779b9u);
   const std::vector<double> costs = brute_cell_costs(mc.grid, mc.params);
+  const OccupancyGrid body = brute_blocked_grid(mc.grid, mc.params.robot_radius_m);
   Planner planner;
   ASSERT_EQ(planner.set_map(mc.grid, mc.params), Status::ok);
   if (eager) {
@@ -107,9 +108,9 @@ void run_map_case(const MapCase& mc, int& failing_cases, bool eager = false,
     }
     SCOPED_TRACE("query " + std::to_string(q) + " start " + describe(start) + " goal " +
                  describe(goal));
-    const Expectation e = expected_plan(mc.grid, costs, start, goal);
+    const Expectation e = expected_plan(mc.grid, body, costs, start, goal);
     const PlanResult r = planner.plan(start, goal);
-    check_plan(r, mc.grid, costs, start, goal, e);
+    check_plan(r, body, costs, start, goal, e);
     if (forward_wins != nullptr) {
       *forward_wins += static_cast<int>(r.stats.forward_wins);
     }
@@ -151,6 +152,34 @@ TEST(DijkstraOracle, RandomGrids3dEagerRace) {
     run_map_case(random_map_case(25000u + k, true), failing_cases, true, &forward_wins);
   }
   EXPECT_GT(forward_wins, 200) << "the forward search won too few plans to test its bound";
+}
+
+/// random_map_case with a robot radius of 0 to 4 cells and sparser obstacles (a ball of a few
+/// cells around each).
+MapCase radius_map_case(std::uint32_t seed, bool three_d) {
+  MapCase mc = random_map_case(seed, three_d);
+  std::mt19937 rng(seed ^ 0x5bd1e995u);
+  const GridGeometry& g = mc.grid.geometry();
+  for (const Cell& c : all_cells(g)) {
+    if (mc.grid.at(c) == CellState::occupied && chance(rng, 0.8))
+      mc.grid.set(c, CellState::free);
+  }
+  mc.params.robot_radius_m = random_robot_radius(rng, g);
+  return mc;
+}
+
+TEST(DijkstraOracle, RandomGrids2dWithRobotRadius) {
+  int failing_cases = 0;
+  for (std::uint32_t k = 0; k < 600 && failing_cases < 3; ++k) {
+    run_map_case(radius_map_case(50000u + k, false), failing_cases, k % 2 == 1);
+  }
+}
+
+TEST(DijkstraOracle, RandomGrids3dWithRobotRadius) {
+  int failing_cases = 0;
+  for (std::uint32_t k = 0; k < 300 && failing_cases < 3; ++k) {
+    run_map_case(radius_map_case(55000u + k, true), failing_cases, k % 2 == 1);
+  }
 }
 
 /// Mostly unknown space with scattered known cells: most goals lie in a small island of light

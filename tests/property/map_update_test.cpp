@@ -133,10 +133,11 @@ void plan_and_check(Planner& planner, const CostParams& params, const Cell& star
   const OccupancyGrid& map = planner.grid();
   const PlanResult r = planner.plan();
   const std::vector<double> costs = brute_cell_costs(map, params);
-  const Expectation e = expected_plan(map, costs, start, goal);
+  const OccupancyGrid body = brute_blocked_grid(map, params.robot_radius_m);
+  const Expectation e = expected_plan(map, body, costs, start, goal);
   {
     SCOPED_TRACE("incremental plan");
-    check_plan(r, map, costs, start, goal, e);
+    check_plan(r, body, costs, start, goal, e);
   }
   Planner fresh;
   ASSERT_EQ(fresh.set_map(map, params), Status::ok);
@@ -148,14 +149,18 @@ void plan_and_check(Planner& planner, const CostParams& params, const Cell& star
   path = r.ok() ? r.cells : std::vector<Cell>{};
 }
 
-void run_map_update_case(std::uint32_t seed, bool three_d, int steps, int& failing_cases) {
+/// With `robot_radius_cells` > 0 the world is sparser (a ball around each obstacle) and the
+/// robot has that radius.
+void run_map_update_case(std::uint32_t seed, bool three_d, int steps, int& failing_cases,
+                         double robot_radius_cells = 0.0) {
   std::mt19937 rng(seed);
   const GridGeometry wg =
       three_d ? random_geometry(rng, uniform_int(rng, 8, 16), uniform_int(rng, 8, 16),
                                 uniform_int(rng, 4, 8))
               : random_geometry(rng, uniform_int(rng, 16, 48), uniform_int(rng, 16, 48), 1);
-  OccupancyGrid world = random_grid(rng, wg, 0.2, 0.15);
+  OccupancyGrid world = random_grid(rng, wg, robot_radius_cells > 0.0 ? 0.05 : 0.2, 0.15);
   CostParams params = random_params(rng, 3);
+  params.robot_radius_m = robot_radius_cells * wg.resolution_m;
   // A starting window somewhere in the middle of the world.
   Window w;
   w.lo = Cell{uniform_int(rng, 0, wg.size_x / 2), uniform_int(rng, 0, wg.size_y / 2),
@@ -250,6 +255,20 @@ TEST(MapUpdate, GrowShiftShrinkAndChange3d) {
   int failing_cases = 0;
   for (std::uint32_t k = 0; k < 60 && failing_cases < 3; ++k)
     run_map_update_case(90000u + k, true, 8, failing_cases);
+}
+
+TEST(MapUpdate, GrowShiftShrinkAndChangeWithRobotRadius2d) {
+  int failing_cases = 0;
+  static constexpr double kCells[] = {1.0, 1.5, 2.0, 3.0, 4.0};
+  for (std::uint32_t k = 0; k < 60 && failing_cases < 3; ++k)
+    run_map_update_case(82000u + k, false, 10, failing_cases, kCells[k % 5]);
+}
+
+TEST(MapUpdate, GrowShiftShrinkAndChangeWithRobotRadius3d) {
+  int failing_cases = 0;
+  static constexpr double kCells[] = {1.0, 1.5, 2.0, 3.0};
+  for (std::uint32_t k = 0; k < 30 && failing_cases < 3; ++k)
+    run_map_update_case(92000u + k, true, 6, failing_cases, kCells[k % 4]);
 }
 
 /// A map that grows by one column at a time, hundreds of times: the planner's box is
@@ -401,18 +420,22 @@ TEST(UnboundedMap, RefusesPointsPastWhatAGridCanIndex) {
 /// A robot's map with goals past its edge and a robot that drives out of it: after every growth
 /// the incremental plan costs what the oracle and a fresh planner find on the grown map, the
 /// cost layer equals a fresh one's, and start and goal keep their world positions.
-void run_unbounded_case(std::uint32_t seed, bool three_d, int steps, int& failing_cases) {
+void run_unbounded_case(std::uint32_t seed, bool three_d, int steps, int& failing_cases,
+                        double robot_radius_cells = 0.0) {
   std::mt19937 rng(seed);
   const GridGeometry g =
       three_d ? random_geometry(rng, uniform_int(rng, 4, 12), uniform_int(rng, 4, 12),
                                 uniform_int(rng, 2, 6))
               : random_geometry(rng, uniform_int(rng, 6, 24), uniform_int(rng, 6, 24), 1);
   CostParams params = random_params(rng, 3);
+  params.robot_radius_m = robot_radius_cells * g.resolution_m;
   params.unknown_cost = std::min(params.unknown_cost, 40.0);  // paths into unknown space
   SCOPED_TRACE("seed " + std::to_string(seed) + " map " + describe(g) + " " + describe(params));
   const bool had_failure = ::testing::Test::HasFailure();
   Planner planner;
-  ASSERT_EQ(planner.set_map(random_grid(rng, g, 0.15, 0.2), params), Status::ok);
+  ASSERT_EQ(
+      planner.set_map(random_grid(rng, g, robot_radius_cells > 0.0 ? 0.04 : 0.15, 0.2), params),
+      Status::ok);
   // Start and goal as world points.
   const auto free_point = [&](const GridGeometry& at) {
     for (;;) {
@@ -521,6 +544,13 @@ TEST(UnboundedMap, GoalsAndRobotPastTheEdgeStayOptimal3d) {
   int failing_cases = 0;
   for (std::uint32_t k = 0; k < 30 && failing_cases < 3; ++k)
     run_unbounded_case(61000u + k, true, 6, failing_cases);
+}
+
+TEST(UnboundedMap, GoalsAndRobotPastTheEdgeWithRobotRadius) {
+  int failing_cases = 0;
+  static constexpr double kCells[] = {1.0, 2.0, 2.5, 3.0};
+  for (std::uint32_t k = 0; k < 40 && failing_cases < 3; ++k)
+    run_unbounded_case(62000u + k, k % 3 == 2, 6, failing_cases, kCells[k % 4]);
 }
 
 }  // namespace

@@ -197,8 +197,41 @@ inline std::vector<double> brute_risk(const OccupancyGrid& grid, const CostParam
   return out;
 }
 
-/// C(v) of every cell: C_f + C_r, C_u + C_r, or +infinity for occupied cells.
-inline std::vector<double> brute_cell_costs(const OccupancyGrid& grid, const CostParams& p) {
+/// The robot's body stamped by brute force: `grid` with every cell whose centre lies within
+/// robot_radius_m of an occupied cell's centre (squared distance in metres, the contract's
+/// relative rounding of 1e-9 on the radius in cells) set occupied. The grid's edge and unknown
+/// cells block nothing.
+inline OccupancyGrid brute_blocked_grid(const OccupancyGrid& grid, double robot_radius_m) {
+  const GridGeometry& g = grid.geometry();
+  OccupancyGrid out = grid;
+  if (!(robot_radius_m > 0.0)) {
+    return out;
+  }
+  const double q = robot_radius_m / g.resolution_m;  // the radius in cells
+  const auto r = static_cast<std::int32_t>(std::ceil(q));
+  for (const Cell& o : all_cells(g)) {
+    if (state_at(grid, o) != CellState::occupied) {
+      continue;
+    }
+    for (std::int32_t dz = -r; dz <= r; ++dz) {
+      for (std::int32_t dy = -r; dy <= r; ++dy) {
+        for (std::int32_t dx = -r; dx <= r; ++dx) {
+          const Cell v{o.x + dx, o.y + dy, o.z + dz};
+          const double d2 = static_cast<double>(dx * dx + dy * dy + dz * dz);
+          if (inside(g, v) && d2 <= q * q * (1.0 + 1e-9)) {
+            out.set(v, CellState::occupied);
+          }
+        }
+      }
+    }
+  }
+  return out;
+}
+
+/// C(v) of every cell: C_f + C_r, C_u + C_r, or +infinity for occupied cells; with a robot
+/// radius, those of the stamped grid (brute_blocked_grid).
+inline std::vector<double> brute_cell_costs(const OccupancyGrid& original, const CostParams& p) {
+  const OccupancyGrid grid = brute_blocked_grid(original, p.robot_radius_m);
   const std::vector<double> risk = brute_risk(grid, p);
   std::vector<double> out(risk.size());
   for (std::size_t i = 0; i < risk.size(); ++i) {
@@ -267,7 +300,8 @@ inline double dijkstra_cost(const OccupancyGrid& grid, const std::vector<double>
 
 inline double dijkstra_cost(const OccupancyGrid& grid, const CostParams& p, const Cell& start,
                             const Cell& goal) {
-  return dijkstra_cost(grid, brute_cell_costs(grid, p), start, goal);
+  return dijkstra_cost(brute_blocked_grid(grid, p.robot_radius_m), brute_cell_costs(grid, p), start,
+                       goal);
 }
 
 /// What plan(start, goal) must return. When several problems apply (e.g. both ends occupied) the
@@ -277,8 +311,11 @@ struct Expectation {
   double cost = kInf;  ///< the optimal cost when allowed == {ok}
 };
 
-inline Expectation expected_plan(const OccupancyGrid& grid, const std::vector<double>& costs,
-                                 const Cell& start, const Cell& goal) {
+/// With a robot radius: `grid` the map, `body` its stamped grid (brute_blocked_grid), `costs`
+/// those of body. An end that body blocks and the map does not lies in the clearance.
+inline Expectation expected_plan(const OccupancyGrid& map, const OccupancyGrid& grid,
+                                 const std::vector<double>& costs, const Cell& start,
+                                 const Cell& goal) {
   const GridGeometry& g = grid.geometry();
   Expectation e;
   const bool start_in = inside(g, start);
@@ -290,10 +327,12 @@ inline Expectation expected_plan(const OccupancyGrid& grid, const std::vector<do
     e.allowed.push_back(Status::goal_out_of_map);
   }
   if (start_in && state_at(grid, start) == CellState::occupied) {
-    e.allowed.push_back(Status::start_occupied);
+    e.allowed.push_back(state_at(map, start) == CellState::occupied ? Status::start_occupied
+                                                                    : Status::start_in_clearance);
   }
   if (goal_in && state_at(grid, goal) == CellState::occupied) {
-    e.allowed.push_back(Status::goal_occupied);
+    e.allowed.push_back(state_at(map, goal) == CellState::occupied ? Status::goal_occupied
+                                                                   : Status::goal_in_clearance);
   }
   if (!e.allowed.empty()) {
     return e;
@@ -301,6 +340,11 @@ inline Expectation expected_plan(const OccupancyGrid& grid, const std::vector<do
   e.cost = dijkstra_cost(grid, costs, start, goal);
   e.allowed.push_back(std::isfinite(e.cost) ? Status::ok : Status::no_path);
   return e;
+}
+
+inline Expectation expected_plan(const OccupancyGrid& grid, const std::vector<double>& costs,
+                                 const Cell& start, const Cell& goal) {
+  return expected_plan(grid, grid, costs, start, goal);
 }
 
 // ---- comparisons and descriptions ------------------------------------------------------------
@@ -333,6 +377,9 @@ inline std::string describe(const CostParams& p) {
   os.precision(17);
   os << "C_f=" << p.free_cost << " C_u=" << p.unknown_cost << " r=" << p.risk_radius_cells
      << " formula=" << (p.risk_formula == RiskFormula::released ? "released" : "paper");
+  if (p.robot_radius_m != 0.0) {
+    os << " M=" << p.robot_radius_m;
+  }
   return os.str();
 }
 
@@ -427,6 +474,12 @@ inline CostParams random_params(std::mt19937& rng, std::int32_t max_radius) {
   p.risk_radius_cells = uniform_int(rng, 0, max_radius);
   p.risk_formula = chance(rng, 0.5) ? RiskFormula::released : RiskFormula::paper;
   return p;
+}
+
+/// A robot radius in metres of grid g: 0 to 4 cells, whole and fractional numbers of cells.
+inline double random_robot_radius(std::mt19937& rng, const GridGeometry& g) {
+  static constexpr double kCells[] = {0.0, 0.5, 1.0, 1.0, 1.5, 2.0, 2.0, 2.3, 3.0, 3.7, 4.0};
+  return kCells[uniform_int(rng, 0, 10)] * g.resolution_m;
 }
 
 inline Cell random_cell(std::mt19937& rng, const GridGeometry& g) {

@@ -251,5 +251,202 @@ TEST(RiskBruteforce, OutsideOfTheGridProducesNoRisk) {
   }
 }
 
+// ---- the robot's radius: a ball stamped around every occupied cell, then the cost model ----
+
+/// Sparser obstacles than random_density, so that a ball of a few cells leaves room.
+double radius_density(std::mt19937& rng) {
+  static constexpr double kDensities[] = {0.0, 0.01, 0.03, 0.06, 0.12, 0.3};
+  return kDensities[uniform_int(rng, 0, 5)];
+}
+
+TEST(RiskBruteforce, RobotRadiusBlocksTheStampedBallsAndRiskStartsOutsideThem) {
+  int failing_cases = 0;
+  std::size_t blocked_not_occupied = 0;
+  for (std::int32_t k = 0; k < 400 && failing_cases < 3; ++k) {
+    const std::uint32_t seed = 5000u + static_cast<std::uint32_t>(k);
+    std::mt19937 rng(seed);
+    const Shape s = random_shape(rng, k);
+    const GridGeometry g = random_geometry(rng, s.sx, s.sy, s.sz);
+    const OccupancyGrid grid = random_grid(rng, g, radius_density(rng), uniform(rng, 0.0, 0.4));
+    CostParams params = random_params(rng, 4);
+    params.risk_formula = k % 2 == 0 ? RiskFormula::released : RiskFormula::paper;
+    params.robot_radius_m = random_robot_radius(rng, g);
+    SCOPED_TRACE("seed " + std::to_string(seed) + " grid " + describe(g) + " " + describe(params));
+    const bool had_failure = HasFailure();
+
+    const OccupancyGrid body = brute_blocked_grid(grid, params.robot_radius_m);
+    ASSERT_TRUE(blocked_grid(grid, params.robot_radius_m) == body) << "dsp::blocked_grid";
+    blocked_not_occupied += body.count(CellState::occupied) - grid.count(CellState::occupied);
+    const std::vector<double> expected = brute_cell_costs(grid, params);
+    expect_costs_equal(expected, cell_costs(grid, params), body, "dsp::cell_costs");
+    Planner planner;
+    ASSERT_EQ(planner.set_map(grid, params), Status::ok);
+    expect_costs_equal(expected, planner_costs(planner), body, "Planner::cell_cost");
+    EXPECT_TRUE(planner.grid() == grid) << "the planner's grid is the map, not the stamped one";
+    if (!had_failure && HasFailure()) {
+      ADD_FAILURE() << "grid:\n" << render(grid);
+      ++failing_cases;
+    }
+  }
+  EXPECT_GT(blocked_not_occupied, 1000u) << "too few cells blocked by a radius to test it";
+}
+
+TEST(RiskBruteforce, RobotRadiusCostsStayExactAfterUpdates) {
+  int failing_cases = 0;
+  for (std::int32_t k = 0; k < 300 && failing_cases < 3; ++k) {
+    const std::uint32_t seed = 6000u + static_cast<std::uint32_t>(k);
+    std::mt19937 rng(seed);
+    const Shape s = random_shape(rng, k);
+    const GridGeometry g = random_geometry(rng, s.sx, s.sy, s.sz);
+    OccupancyGrid model = random_grid(rng, g, radius_density(rng), 0.1);
+    CostParams params = random_params(rng, 4);
+    params.robot_radius_m = random_robot_radius(rng, g);
+    SCOPED_TRACE("seed " + std::to_string(seed) + " grid " + describe(g) + " " + describe(params));
+    const bool had_failure = HasFailure();
+
+    Planner planner;
+    ASSERT_EQ(planner.set_map(model, params), Status::ok);
+    const std::vector<Cell> cells = all_cells(g);
+    const std::int32_t n = static_cast<std::int32_t>(model.size());
+    for (int step = 0; step < 6; ++step) {
+      SCOPED_TRACE("update step " + std::to_string(step));
+      // A few cells: new obstacles block their ball, freed ones unblock what no other occupied
+      // cell still blocks.
+      std::vector<CellUpdate> updates;
+      for (std::int32_t j = uniform_int(rng, 1, std::max(1, n / 8)); j > 0; --j) {
+        const Cell c = cells[static_cast<std::size_t>(uniform_int(rng, 0, n - 1))];
+        CellState next = random_state(rng, 0.1, 0.2);
+        if (model.at(c) == CellState::occupied && chance(rng, 0.6))
+          next = chance(rng, 0.8) ? CellState::free : CellState::unknown;
+        updates.push_back(CellUpdate{c, next});
+        model.set(c, next);
+      }
+      ASSERT_EQ(planner.update_cells(updates), Status::ok);
+      ASSERT_TRUE(planner.grid() == model);
+      const OccupancyGrid body = brute_blocked_grid(model, params.robot_radius_m);
+      expect_costs_equal(brute_cell_costs(model, params), planner_costs(planner), body,
+                         "Planner::cell_cost after update_cells");
+      Planner fresh;
+      ASSERT_EQ(fresh.set_map(model, params), Status::ok);
+      for (const Cell& c : cells) {
+        if (planner.cell_cost(c) != fresh.cell_cost(c)) {
+          ADD_FAILURE() << "cell " << describe(c) << ": after updates " << planner.cell_cost(c)
+                        << ", fresh " << fresh.cell_cost(c);
+          break;
+        }
+      }
+      if (HasFailure())
+        break;
+    }
+    if (!had_failure && HasFailure()) {
+      ADD_FAILURE() << "grid after the updates:\n" << render(model);
+      ++failing_cases;
+    }
+  }
+}
+
+TEST(RiskBruteforce, FreeingAnObstacleUnblocksOnlyWhatNoOtherBlocks) {
+  for (const std::int32_t sz : {1, 9}) {
+    GridGeometry g;
+    g.size_x = 15;
+    g.size_y = 11;
+    g.size_z = sz;
+    g.resolution_m = 0.1;
+    OccupancyGrid grid(g, CellState::free);
+    const std::int32_t z = sz == 1 ? 0 : 4;
+    const Cell a{5, 5, z}, b{8, 5, z};  // balls of 2 cells overlap between them
+    grid.set(a, CellState::occupied);
+    grid.set(b, CellState::occupied);
+    CostParams params;
+    params.robot_radius_m = 0.2;
+    SCOPED_TRACE("sz=" + std::to_string(sz));
+    Planner planner;
+    ASSERT_EQ(planner.set_map(grid, params), Status::ok);
+    EXPECT_TRUE(std::isinf(planner.cell_cost(Cell{7, 5, z})));  // both balls
+    EXPECT_TRUE(std::isinf(planner.cell_cost(Cell{3, 5, z})));  // a's alone
+    const CellUpdate free_a{a, CellState::free};
+    ASSERT_EQ(planner.update_cells({&free_a, 1}), Status::ok);
+    grid.set(a, CellState::free);
+    EXPECT_TRUE(std::isinf(planner.cell_cost(Cell{7, 5, z})));  // still b's
+    EXPECT_TRUE(std::isinf(planner.cell_cost(Cell{6, 5, z})));  // b's too (2 cells)
+    EXPECT_TRUE(std::isfinite(planner.cell_cost(Cell{5, 5, z})));
+    EXPECT_TRUE(std::isfinite(planner.cell_cost(Cell{3, 5, z})));
+    expect_costs_equal(brute_cell_costs(grid, params), planner_costs(planner),
+                       brute_blocked_grid(grid, params.robot_radius_m), "after freeing a");
+  }
+}
+
+/// Maps of several blocks (16 x 16 cells in 2D, 8 x 8 x 8 in 3D), most of them uniformly
+/// unknown, a few known ones with obstacles near their faces: the blocks the cost layer computes
+/// at all (within the risk radius plus the robot's of a known block) and the recomputations it
+/// skips as unknown rock must reach as far as the robot's ball.
+TEST(RiskBruteforce, RobotRadiusReachesIntoUnknownBlocks) {
+  int failing_cases = 0;
+  for (std::int32_t k = 0; k < 60 && failing_cases < 3; ++k) {
+    const std::uint32_t seed = 7000u + static_cast<std::uint32_t>(k);
+    std::mt19937 rng(seed);
+    const bool three_d = k % 2 == 1;
+    const std::int32_t side = three_d ? 8 : 16;
+    const GridGeometry g =
+        three_d ? random_geometry(rng, 3 * side + uniform_int(rng, 0, 3), 2 * side, side + 2)
+                : random_geometry(rng, 3 * side + uniform_int(rng, 0, 5), 2 * side + 3, 1);
+    OccupancyGrid model(g, CellState::unknown);
+    // One or two known blocks, with obstacles on their faces.
+    for (int b = uniform_int(rng, 1, 2); b > 0; --b) {
+      const Cell lo{side * uniform_int(rng, 0, 2), side * uniform_int(rng, 0, 1), 0};
+      const Cell hi{std::min(lo.x + side, g.size_x) - 1, std::min(lo.y + side, g.size_y) - 1,
+                    std::min(lo.z + side, g.size_z) - 1};
+      model.fill(lo, hi, CellState::free);
+      for (int o = uniform_int(rng, 1, 6); o > 0; --o) {
+        Cell c{uniform_int(rng, lo.x, hi.x), uniform_int(rng, lo.y, hi.y),
+               uniform_int(rng, lo.z, hi.z)};
+        switch (uniform_int(rng, 0, 3)) {  // onto a face
+          case 0:
+            c.x = chance(rng, 0.5) ? lo.x : hi.x;
+            break;
+          case 1:
+            c.y = chance(rng, 0.5) ? lo.y : hi.y;
+            break;
+          case 2:
+            if (three_d)
+              c.z = chance(rng, 0.5) ? lo.z : hi.z;
+            break;
+          default:
+            break;
+        }
+        model.set(c, CellState::occupied);
+      }
+    }
+    CostParams params = random_params(rng, 2);
+    params.risk_radius_cells = uniform_int(rng, 0, 2);
+    params.robot_radius_m = uniform(rng, 1.0, 7.0) * g.resolution_m;
+    SCOPED_TRACE("seed " + std::to_string(seed) + " grid " + describe(g) + " " + describe(params));
+    const bool had_failure = HasFailure();
+    Planner planner;
+    ASSERT_EQ(planner.set_map(model, params), Status::ok);
+    expect_costs_equal(brute_cell_costs(model, params), planner_costs(planner),
+                       brute_blocked_grid(model, params.robot_radius_m), "set_map");
+    // Obstacles freed and added on the faces, one batch at a time.
+    for (int step = 0; step < 3 && !HasFailure(); ++step) {
+      std::vector<CellUpdate> updates;
+      for (const Cell& c : all_cells(g)) {
+        if (model.at(c) == CellState::occupied && chance(rng, 0.5)) {
+          updates.push_back(CellUpdate{c, CellState::free});
+        } else if (model.at(c) == CellState::free && chance(rng, 0.01)) {
+          updates.push_back(CellUpdate{c, CellState::occupied});
+        }
+      }
+      for (const CellUpdate& u : updates)
+        model.set(u.cell, u.state);
+      ASSERT_EQ(planner.update_cells(updates), Status::ok);
+      expect_costs_equal(brute_cell_costs(model, params), planner_costs(planner),
+                         brute_blocked_grid(model, params.robot_radius_m),
+                         "update step " + std::to_string(step));
+    }
+    if (!had_failure && HasFailure())
+      ++failing_cases;
+  }
+}
+
 }  // namespace
 }  // namespace dsp::test
