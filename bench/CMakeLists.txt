@@ -115,6 +115,11 @@ add_executable(dsp_grow_bench grow_bench.cpp)
 target_link_libraries(dsp_grow_bench PRIVATE dsp::core dsp::io)
 target_compile_options(dsp_grow_bench PRIVATE ${DSP_WARNINGS})
 
+# The robot radius's price at set-up: set_map with and without a radius, interleaved, medians.
+add_executable(dsp_radius_bench radius_bench.cpp)
+target_link_libraries(dsp_radius_bench PRIVATE dsp::core dsp::io)
+target_compile_options(dsp_radius_bench PRIVATE ${DSP_WARNINGS})
+
 # dsp's block storage against OpenVDB's trees on the same maps (issue 19, "Why this storage"):
 # build time, memory and the search's 3 x 3 x 3 reads. Only where OpenVDB is installed (Debian's
 # libopenvdb-dev); CI has none. Found by hand: Debian's FindOpenVDB.cmake requires Boost

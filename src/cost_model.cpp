@@ -70,164 +70,183 @@ Clearance clearance_of(double robot_radius_m, const GridGeometry& g) {
 
 namespace {
 
-/// The lower envelope of the parabolas f(s) + (t - s)^2 of a line (f(s) = src[s * stride],
-/// kNoObstacle for none): calls emit(t, g(t)) for t = t0 .. t1 (ascending) with g(t) the minimum
-/// over s, or kNoObstacle when that exceeds `cap` or there is no parabola. Felzenszwalb and
-/// Huttenlocher (2012), "Distance transforms of sampled functions", with the parabolas that
-/// exceed the cap left out; `v` and `z` are scratch of at least n and n + 1 entries.
-template <class Emit>
-void envelope(const std::int32_t* src, std::size_t stride, std::int32_t n, std::int32_t t0,
-              std::int32_t t1, std::int32_t cap, std::int32_t* v, double* z, Emit&& emit) {
-  std::int32_t k = -1;  // the last parabola of the envelope
-  const auto f = [&](std::int32_t s) {
-    return static_cast<std::int64_t>(src[static_cast<std::size_t>(s) * stride]);
-  };
-  for (std::int32_t q = 0; q < n; ++q) {
-    const std::int64_t fq = f(q);
-    if (fq > cap)
-      continue;  // kNoObstacle too
-    const std::int64_t hq = fq + static_cast<std::int64_t>(q) * q;
-    double s = 0.0;
-    while (k >= 0) {
-      const std::int32_t p = v[k];
-      const std::int64_t hp = f(p) + static_cast<std::int64_t>(p) * p;
-      s = static_cast<double>(hq - hp) / (2.0 * static_cast<double>(q - p));
-      if (s > z[k])
-        break;
-      --k;
-    }
-    ++k;
-    v[k] = q;
-    z[k] = k == 0 ? -std::numeric_limits<double>::infinity() : s;
-    z[k + 1] = std::numeric_limits<double>::infinity();
-  }
-  std::int32_t j = 0;
-  for (std::int32_t t = t0; t <= t1; ++t) {
-    if (k < 0) {
-      emit(t, kNoObstacle);
-      continue;
-    }
-    while (z[j + 1] < static_cast<double>(t))
-      ++j;
-    const std::int64_t d = t - v[j];
-    const std::int64_t g = d * d + f(v[j]);
-    emit(t, g <= cap ? static_cast<std::int32_t>(g) : kNoObstacle);
+/// "No occupied cell within reach" in the passes of blocked_flags: above every squared distance
+/// they keep (at most kMaxRobotRadiusCells^2), and a sum of it and a squared offset (at most as
+/// much again) stays far from the int16 limit.
+constexpr std::int16_t kFar = 16384;
+static_assert(CostParams::kMaxRobotRadiusCells * CostParams::kMaxRobotRadiusCells < kFar &&
+              kFar + CostParams::kMaxRobotRadiusCells * CostParams::kMaxRobotRadiusCells <
+                  std::numeric_limits<std::int16_t>::max());
+
+/// dst[i] = min(dst[i], src[i] + add, kFar) for i < n: the compiler vectorises it (signed 16-bit
+/// minima are SSE2's pminsw).
+void min_add(std::int16_t* __restrict dst, const std::int16_t* __restrict src, std::int32_t n,
+             std::int16_t add) {
+  for (std::int32_t i = 0; i < n; ++i) {
+    const auto v = static_cast<std::int16_t>(src[i] + add);
+    dst[i] = std::min(dst[i], v);
   }
 }
 
 }  // namespace
 
 void blocked_flags(const OccupancyGrid& grid, const Clearance& c, const CellBox& box,
-                   std::vector<std::int32_t>& scratch, std::vector<std::uint8_t>& flags) {
+                   BodyScratch& scratch) {
   const GridGeometry& geo = grid.geometry();
   const CellBox out = grow_and_clip(box, 0, geo);
+  std::vector<std::uint8_t>& flags = scratch.flags;
   flags.clear();
   if (out.lo.x > out.hi.x || out.lo.y > out.hi.y || out.lo.z > out.hi.z)
     return;
   const CellBox in = grow_and_clip(out, c.reach, geo);
-  // Each pass computes only what the next one reads: x along the rows of `in` for the columns
-  // of `out` (array a: nx * my * mz), then y for the rows of `out` (b: nx * ny * mz), then z.
+  // The squared distance to the nearest occupied cell within the box of side 2 reach + 1 (every
+  // cell of the ball lies in it) separates into one pass per axis, each a minimum over the
+  // 2 reach + 1 offsets s of the last pass's values at s plus s^2, done a row (x) at a time with
+  // the rows' values side by side so that the minima are vector instructions. Each pass computes
+  // only what the next reads: x for the columns of `out` on the rows of `in` (array a: nx * my *
+  // mz), y for the rows of `out` (b: nx * ny * mz), then z. A row without an obstacle within
+  // reach is marked empty and skipped by the next pass.
   const std::int32_t nx = out.hi.x - out.lo.x + 1, ny = out.hi.y - out.lo.y + 1,
                      nz = out.hi.z - out.lo.z + 1;
   const std::int32_t mx = in.hi.x - in.lo.x + 1, my = in.hi.y - in.lo.y + 1,
                      mz = in.hi.z - in.lo.z + 1;
-  const auto ux = static_cast<std::size_t>(nx), uy = static_cast<std::size_t>(ny);
-  const auto umy = static_cast<std::size_t>(my);
-  const std::size_t na = ux * umy * static_cast<std::size_t>(mz);
-  const std::size_t nb = ux * uy * static_cast<std::size_t>(mz);
-  const std::size_t line = static_cast<std::size_t>(std::max(my, mz));
-  scratch.assign(na + nb + line, kNoObstacle);
-  std::int32_t* a = scratch.data();
-  std::int32_t* b = a + na;
-  std::int32_t* v = b + nb;
-  std::vector<double> z(line + 1);
-  const std::int64_t reach = c.reach;
+  const std::int32_t reach = c.reach;
+  const auto ux = static_cast<std::size_t>(nx);
+  const std::size_t rows_a = static_cast<std::size_t>(my) * static_cast<std::size_t>(mz);
+  const std::size_t rows_b = static_cast<std::size_t>(ny) * static_cast<std::size_t>(mz);
+  const std::size_t padded = static_cast<std::size_t>(mx) + 2 * static_cast<std::size_t>(reach);
+  scratch.values.resize(ux * (rows_a + rows_b) + padded + ux);
+  scratch.any.assign(rows_a + rows_b, 0);
+  std::int16_t* a = scratch.values.data();
+  std::int16_t* b = a + ux * rows_a;
+  std::int16_t* line = b + ux * rows_b;  // a row of `in`, kFar-padded by reach on each side
+  std::int16_t* acc = line + padded;     // the z pass's minima of one row
+  std::uint8_t* any_a = scratch.any.data();
+  std::uint8_t* any_b = any_a + rows_a;
   std::vector<CellState> row(static_cast<std::size_t>(mx));
-  const std::int32_t dx0 = out.lo.x - in.lo.x;  // out's first column in a row of `in`
+  const std::int32_t dx0 = out.lo.x - in.lo.x, dy0 = out.lo.y - in.lo.y, dz0 = out.lo.z - in.lo.z;
+  std::fill(line, line + padded, kFar);
+  // Pass x.
   for (std::int32_t k = 0; k < mz; ++k) {
     for (std::int32_t j = 0; j < my; ++j) {
       grid.read_row(in.lo.x, in.lo.y + j, in.lo.z + k, mx, row.data());
-      std::int32_t* dst =
-          a + ux * (static_cast<std::size_t>(j) + umy * static_cast<std::size_t>(k));
-      std::int64_t last = -reach - 2;  // the last occupied cell seen, far away
-      for (std::int32_t x = 0; x < dx0 + nx; ++x) {
-        if (row[static_cast<std::size_t>(x)] == CellState::occupied)
-          last = x;
-        if (x >= dx0 && x - last <= reach)
-          dst[x - dx0] = static_cast<std::int32_t>((x - last) * (x - last));
-      }
-      last = static_cast<std::int64_t>(mx) + reach + 1;
-      for (std::int32_t x = mx - 1; x >= dx0; --x) {
-        if (row[static_cast<std::size_t>(x)] == CellState::occupied)
-          last = x;
-        const std::int64_t d = last - x;
-        if (x < dx0 + nx && d <= reach) {
-          std::int32_t& w = dst[x - dx0];
-          w = std::min(w, static_cast<std::int32_t>(d * d));
-        }
-      }
+      if (std::find(row.begin(), row.end(), CellState::occupied) == row.end())
+        continue;  // most rows: nothing within reach along x
+      const std::size_t r = static_cast<std::size_t>(j) + static_cast<std::size_t>(my) * k;
+      any_a[r] = 1;
+      for (std::int32_t x = 0; x < mx; ++x)
+        line[reach + x] = row[static_cast<std::size_t>(x)] == CellState::occupied ? 0 : kFar;
+      std::int16_t* dst = a + ux * r;
+      std::fill(dst, dst + nx, kFar);
+      for (std::int32_t s = -reach; s <= reach; ++s)
+        min_add(dst, line + reach + dx0 + s, nx, static_cast<std::int16_t>(s * s));
     }
   }
-  const std::int32_t dy0 = out.lo.y - in.lo.y, dz0 = out.lo.z - in.lo.z;
+  // Pass y (rows of `out` along y, every z of `in`).
   for (std::int32_t k = 0; k < mz; ++k) {
-    for (std::int32_t x = 0; x < nx; ++x) {
-      const std::int32_t* src =
-          a + static_cast<std::size_t>(x) + ux * umy * static_cast<std::size_t>(k);
-      std::int32_t* dst = b + static_cast<std::size_t>(x) + ux * uy * static_cast<std::size_t>(k);
-      envelope(
-          src, ux, my, dy0, dy0 + ny - 1, c.d2, v, z.data(),
-          [&](std::int32_t t, std::int32_t g) { dst[ux * static_cast<std::size_t>(t - dy0)] = g; });
+    for (std::int32_t y = 0; y < ny; ++y) {
+      const std::size_t r = static_cast<std::size_t>(y) + static_cast<std::size_t>(ny) * k;
+      std::int16_t* dst = b + ux * r;
+      bool filled = false;
+      for (std::int32_t s = -reach; s <= reach; ++s) {
+        const std::int32_t j = y + dy0 + s;
+        if (j < 0 || j >= my)
+          continue;
+        const std::size_t ra = static_cast<std::size_t>(j) + static_cast<std::size_t>(my) * k;
+        if (any_a[ra] == 0)
+          continue;
+        if (!filled) {
+          std::fill(dst, dst + nx, kFar);
+          filled = true;
+        }
+        min_add(dst, a + ux * ra, nx, static_cast<std::int16_t>(s * s));
+      }
+      any_b[r] = filled ? 1 : 0;
     }
   }
-  flags.assign(ux * uy * static_cast<std::size_t>(nz), 0);
-  if (mz == 1) {
-    for (std::size_t i = 0; i < flags.size(); ++i)
-      flags[i] = b[i] <= c.d2 ? 1 : 0;  // kNoObstacle > any d2
-    return;
-  }
-  for (std::int32_t y = 0; y < ny; ++y) {
-    for (std::int32_t x = 0; x < nx; ++x) {
-      const std::size_t col = static_cast<std::size_t>(x) + ux * static_cast<std::size_t>(y);
-      envelope(b + col, ux * uy, mz, dz0, dz0 + nz - 1, c.d2, v, z.data(),
-               [&](std::int32_t t, std::int32_t g) {
-                 flags[col + ux * uy * static_cast<std::size_t>(t - dz0)] = g <= c.d2 ? 1 : 0;
-               });
+  // Pass z, then the threshold (2D: the y pass's values).
+  flags.assign(ux * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz), 0);
+  const auto d2 = static_cast<std::int16_t>(c.d2);
+  for (std::int32_t z = 0; z < nz; ++z) {
+    for (std::int32_t y = 0; y < ny; ++y) {
+      bool filled = false;
+      for (std::int32_t s = -reach; s <= reach; ++s) {
+        const std::int32_t k = z + dz0 + s;
+        if (k < 0 || k >= mz)
+          continue;
+        const std::size_t rb = static_cast<std::size_t>(y) + static_cast<std::size_t>(ny) * k;
+        if (any_b[rb] == 0)
+          continue;
+        if (!filled) {
+          std::fill(acc, acc + nx, kFar);
+          filled = true;
+        }
+        min_add(acc, b + ux * rb, nx, static_cast<std::int16_t>(s * s));
+      }
+      if (!filled)
+        continue;
+      std::uint8_t* f =
+          flags.data() + ux * (static_cast<std::size_t>(y) + static_cast<std::size_t>(ny) * z);
+      for (std::int32_t x = 0; x < nx; ++x)
+        f[x] = acc[x] <= d2 ? 1 : 0;
     }
   }
 }
 
 }  // namespace detail
 
-OccupancyGrid blocked_grid(const OccupancyGrid& grid, double robot_radius_m) {
+namespace {
+
+/// Calls f(c) for every cell c that the robot's radius blocks and that is not occupied, slab by
+/// slab along z (3D) or y (2D), about 2^20 cells each, so that the scratch stays small.
+template <class F>
+void for_each_clearance_cell(const OccupancyGrid& grid, const detail::Clearance& c, F&& f) {
   const GridGeometry& geo = grid.geometry();
-  const detail::Clearance c = detail::clearance_of(robot_radius_m, geo);
-  if (c.d2 == 0 || grid.size() == 0)
-    return grid;
-  OccupancyGrid out = grid;
-  // Slabs along z (3D) or y (2D) of about 2^20 cells each, so that the scratch stays small.
   const std::int64_t plane =
       geo.is_2d() ? geo.size_x : static_cast<std::int64_t>(geo.size_x) * geo.size_y;
   const auto step = static_cast<std::int32_t>(std::max<std::int64_t>(1, (1 << 20) / plane));
-  std::vector<std::int32_t> scratch;
-  std::vector<std::uint8_t> flags;
+  detail::BodyScratch scratch;
+  std::vector<CellState> row(static_cast<std::size_t>(geo.size_x));
   const std::int32_t len = geo.is_2d() ? geo.size_y : geo.size_z;
   for (std::int32_t lo = 0; lo < len; lo += step) {
     const std::int32_t hi = std::min(len - 1, lo + step - 1);
     const detail::CellBox box =
         geo.is_2d() ? detail::CellBox{Cell{0, lo, 0}, Cell{geo.size_x - 1, hi, 0}}
                     : detail::CellBox{Cell{0, 0, lo}, Cell{geo.size_x - 1, geo.size_y - 1, hi}};
-    detail::blocked_flags(grid, c, box, scratch, flags);
-    std::size_t i = 0;
+    detail::blocked_flags(grid, c, box, scratch);
+    const std::uint8_t* flag = scratch.flags.data();
     for (std::int32_t z = box.lo.z; z <= box.hi.z; ++z) {
-      for (std::int32_t y = box.lo.y; y <= box.hi.y; ++y) {
-        for (std::int32_t x = box.lo.x; x <= box.hi.x; ++x, ++i) {
-          if (flags[i] != 0)
-            out.set(Cell{x, y, z}, CellState::occupied);
+      for (std::int32_t y = box.lo.y; y <= box.hi.y; ++y, flag += geo.size_x) {
+        if (std::find(flag, flag + geo.size_x, std::uint8_t{1}) == flag + geo.size_x)
+          continue;
+        grid.read_row(0, y, z, geo.size_x, row.data());
+        for (std::int32_t x = 0; x < geo.size_x; ++x) {
+          if (flag[x] != 0 && row[static_cast<std::size_t>(x)] != CellState::occupied)
+            f(Cell{x, y, z});
         }
       }
     }
   }
+}
+
+}  // namespace
+
+OccupancyGrid blocked_grid(const OccupancyGrid& grid, double robot_radius_m) {
+  const detail::Clearance c = detail::clearance_of(robot_radius_m, grid.geometry());
+  if (c.d2 == 0 || grid.size() == 0)
+    return grid;
+  OccupancyGrid out = grid;
+  for_each_clearance_cell(grid, c, [&](const Cell& v) { out.set(v, CellState::occupied); });
   return out;
+}
+
+std::size_t count_clearance_cells(const OccupancyGrid& grid, double robot_radius_m) {
+  const detail::Clearance c = detail::clearance_of(robot_radius_m, grid.geometry());
+  if (c.d2 == 0 || grid.size() == 0)
+    return 0;
+  std::size_t n = 0;
+  for_each_clearance_cell(grid, c, [&](const Cell&) { ++n; });
+  return n;
 }
 
 double obstacle_distance_m(const OccupancyGrid& grid, const Cell& c, double within_m) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <new>
 #include <optional>
 #include <sstream>
@@ -107,6 +108,36 @@ void add_cost_options(CLI::App& app, CostOptions& o) {
   app.add_option("--risk-formula", o.risk_formula,
                  "released: C_u/(d^2+2) within the (2r+1) box; paper: C_u/(d+1) where d < r")
       ->capture_default_str();
+  app.add_option("--robot-radius", o.robot_radius_m,
+                 "Robot radius M in metres: cells whose centre lies within M of an occupied "
+                 "cell's are blocked (the risk is measured from them); 0: a point robot")
+      ->capture_default_str();
+}
+
+void check_robot_radius(const CostParams& params, const GridGeometry& geo,
+                        const std::string& path) {
+  if (params.validate(geo) == Status::ok)
+    return;
+  std::ostringstream os;
+  os << "--robot-radius: " << params.robot_radius_m << " m is more than "
+     << CostParams::kMaxRobotRadiusCells << " cells of " << path << " (resolution "
+     << geo.resolution_m << " m)";
+  throw UsageError{os.str()};
+}
+
+std::string clearance_note(Status st, const OccupancyGrid& grid, const Cell& start,
+                           const Cell& goal, const CostParams& params) {
+  if (st != Status::start_in_clearance && st != Status::goal_in_clearance)
+    return "";
+  const bool is_start = st == Status::start_in_clearance;
+  const Cell& c = is_start ? start : goal;
+  const double d = obstacle_distance_m(grid, c, params.robot_radius_m);
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "the %s %s lies %.3g m from the nearest obstacle, within the robot radius %g m",
+                is_start ? "start" : "goal", cell_text(c, !grid.geometry().is_2d()).c_str(), d,
+                params.robot_radius_m);
+  return buf;
 }
 
 namespace {
@@ -178,6 +209,7 @@ std::uint64_t require_memory(const std::string& path, const GridGeometry& geo,
 void install_map(Planner& planner, OccupancyGrid map, const CostParams& params,
                  const std::string& path, const MemoryOptions& memory, std::uint64_t other_bytes) {
   const GridGeometry geo = map.geometry();
+  check_robot_radius(params, geo, path);
   // What the planner holds for this map's blocks, not only its box.
   const std::uint64_t need = Planner::memory_estimate(map, params) + other_bytes;
   require_fits(path, geo.cell_count(), need, memory);
@@ -217,6 +249,12 @@ CostParams to_params(const CostOptions& o) {
   params.unknown_cost = o.unknown_cost;
   params.risk_radius_cells = o.risk_radius;
   params.risk_formula = parse_formula(o.risk_formula);
+  params.robot_radius_m = o.robot_radius_m;
+  if (!std::isfinite(o.robot_radius_m) || o.robot_radius_m < 0.0) {
+    std::ostringstream os;
+    os << "--robot-radius: expected a finite number of metres >= 0, got " << o.robot_radius_m;
+    throw UsageError{os.str()};
+  }
   if (params.validate() != Status::ok) {
     std::ostringstream os;
     os << "invalid cost parameters: need 0 < --free-cost <= --unknown-cost (finite) and "

@@ -39,11 +39,19 @@ struct CostOptions {
   double unknown_cost = CostParams{}.unknown_cost;
   std::int32_t risk_radius = CostParams{}.risk_radius_cells;
   std::string risk_formula = "released";
+  double robot_radius_m = 0.0;
 };
-/// Adds --free-cost, --unknown-cost, --risk-radius and --risk-formula to `app`.
+/// Adds --free-cost, --unknown-cost, --risk-radius, --risk-formula and --robot-radius to `app`.
 void add_cost_options(CLI::App& app, CostOptions& o);
 /// The validated parameters; throws UsageError naming the bad flag.
 [[nodiscard]] CostParams to_params(const CostOptions& o);
+/// Throws UsageError unless --robot-radius is at most CostParams::kMaxRobotRadiusCells cells of
+/// the map `path` of geometry `geo`.
+void check_robot_radius(const CostParams& params, const GridGeometry& geo, const std::string& path);
+/// For a status start_in_clearance or goal_in_clearance of a plan from `start` to `goal`: "the
+/// start (x,y) lies 0.2 m from the nearest obstacle, within the robot radius 0.25 m"; else "".
+[[nodiscard]] std::string clearance_note(Status st, const OccupancyGrid& grid, const Cell& start,
+                                         const Cell& goal, const CostParams& params);
 
 /// The picture flags shared by `dsp render` and `dsp simulate` (picture.cpp).
 struct PictureOptions {

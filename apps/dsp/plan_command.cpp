@@ -55,7 +55,7 @@ struct StageTotals {
 /// One query's result as a JSON line or a line of text, newline included.
 std::string format_result(const dsp::io::Query& q, std::size_t index, const PlanResult& r,
                           bool three_d, bool json, std::optional<std::size_t> stage,
-                          double update_s, const SmoothResult* smoothed) {
+                          double update_s, const SmoothResult* smoothed, const std::string& note) {
   if (json) {
     dsp::io::QueryInfo info;
     info.index = index;
@@ -75,6 +75,8 @@ std::string format_result(const dsp::io::Query& q, std::size_t index, const Plan
     os << "stage " << *stage << ": ";
   os << cell_text(q.start, three_d) << " -> " << cell_text(q.goal, three_d) << ": "
      << to_string(r.status);
+  if (!note.empty())
+    os << " (" << note << ")";
   if (r.ok()) {
     std::snprintf(buf, sizeof buf, ", cost %.6f, length %.6f cells (%.3f m), %zu cells", r.cost,
                   r.length_cells, r.length_m, r.cells.size());
@@ -265,9 +267,10 @@ int run_plan(const PlanOptions& o) {
     std::optional<SmoothResult> smoothed;
     if (smoothing && r.ok())
       smoothed = smooth(p, r.cells, *smoothing);
-    lines[stage][i] = format_result(queries[i], i, r, three_d, json,
-                                    staged ? std::optional<std::size_t>(stage) : std::nullopt,
-                                    update_s, smoothing ? &*smoothed : nullptr);
+    lines[stage][i] = format_result(
+        queries[i], i, r, three_d, json, staged ? std::optional<std::size_t>(stage) : std::nullopt,
+        update_s, smoothing ? &*smoothed : nullptr,
+        clearance_note(r.status, p.grid(), queries[i].start, queries[i].goal, params));
     if (!staged) {  // a single stage streams
       const bool shown = progress && progress->active();
       if (shown)

@@ -70,6 +70,10 @@ struct CostParams {
 /// is below one cell. O(cells), whatever the radius.
 [[nodiscard]] OccupancyGrid blocked_grid(const OccupancyGrid& grid, double robot_radius_m);
 
+/// The cells that the robot's radius blocks and that are not occupied (the blocked zone):
+/// blocked_grid(grid, robot_radius_m).count(occupied) - grid.count(occupied), without the copy.
+[[nodiscard]] std::size_t count_clearance_cells(const OccupancyGrid& grid, double robot_radius_m);
+
 /// The distance in metres from the centre of cell c to the nearest centre of an occupied cell
 /// within `within_m` of it (0 when c is occupied), or a negative number when there is none.
 /// Precondition: grid.geometry().contains(c). O(cells of the ball).

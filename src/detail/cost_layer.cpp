@@ -122,7 +122,7 @@ bool CostLayer::build(const OccupancyGrid& grid, const CostParams& params) {
     flush(nby);
   }
   scratch_ = std::vector<std::int32_t>();
-  flags_ = std::vector<std::uint8_t>();
+  body_ = BodyScratch{};
   lowered_ = false;  // a new layer: no search has seen the old one
   return weakened;
 }
@@ -446,7 +446,7 @@ bool CostLayer::recompute_costs(const OccupancyGrid& grid, const CellBox& region
   std::vector<std::uint16_t> old(static_cast<std::size_t>(run));
   std::int32_t row_y = -1, row_z = -1;
   for_each_cost_distance_sq(
-      grid, clearance_, params_.risk_radius_cells, region, scratch_, flags_,
+      grid, clearance_, params_.risk_radius_cells, region, scratch_, body_,
       [&](const Cell& c, std::int32_t d2) {
         if (c.y != row_y || c.z != row_z) {
           row_y = c.y;

@@ -399,7 +399,7 @@ class CostLayer {
   [[nodiscard]] std::size_t memory_bytes() const {
     return blocks_.memory_bytes() + code_cost_.capacity() * sizeof(double) +
            (free_code_.capacity() + unknown_code_.capacity()) * sizeof(std::uint16_t) +
-           scratch_.capacity() * sizeof(std::int32_t) + flags_.capacity();
+           scratch_.capacity() * sizeof(std::int32_t) + body_.capacity_bytes();
   }
 
  private:
@@ -618,9 +618,9 @@ class CostLayer {
   std::vector<std::uint16_t> free_code_, unknown_code_;  // by d2, the last entry for "none"
   std::vector<std::uint8_t> heavy_code_;  // 1 for codes costing at least C_u (see CrossingBound)
   std::vector<std::int32_t> scratch_;
-  std::vector<std::uint8_t> flags_;  // blocked cells of a recomputation (robot radius only)
-  Clearance clearance_;              // the robot's radius in cells of the grid
-  bool lowered_ = false;             // see take_lowered
+  BodyScratch body_;      // the blocked cells of a recomputation (robot radius only)
+  Clearance clearance_;   // the robot's radius in cells of the grid
+  bool lowered_ = false;  // see take_lowered
 };
 
 }  // namespace dsp::detail

@@ -173,14 +173,22 @@ struct Clearance {
 /// its reach capped at CostParams::kMaxRobotRadiusCells.
 [[nodiscard]] Clearance clearance_of(double robot_radius_m, const GridGeometry& g);
 
-/// The blocked cells of `box` (clipped to the grid): flags[i] = 1 for an occupied cell or one
-/// within the clearance of one, 0 else, x fastest, then y, then z. Reads occupancy in the box
-/// grown by c.reach. The squared distance to the nearest occupied cell is found per axis (the
-/// nearest along x, then Felzenszwalb and Huttenlocher's lower envelope of parabolas along y and
-/// z), evaluated only where a later pass reads it: O(cells read), whatever the radius.
-/// `scratch` is reused. Precondition: c.d2 > 0.
+/// The scratch space of blocked_flags and its result.
+struct BodyScratch {
+  std::vector<std::int16_t> values;
+  std::vector<std::uint8_t> any;
+  std::vector<std::uint8_t> flags;  ///< the result
+  [[nodiscard]] std::size_t capacity_bytes() const {
+    return values.capacity() * sizeof(std::int16_t) + any.capacity() + flags.capacity();
+  }
+};
+
+/// The blocked cells of `box` (clipped to the grid): scratch.flags[i] = 1 for an occupied cell or
+/// one within the clearance of one, 0 else, x fastest, then y, then z. Reads occupancy in the box
+/// grown by c.reach; O(cells read * (2 reach + 1)) in vector instructions, rows without an
+/// obstacle within reach skipped. Precondition: 0 < c.d2 <= kMaxRobotRadiusCells^2.
 void blocked_flags(const OccupancyGrid& grid, const Clearance& c, const CellBox& box,
-                   std::vector<std::int32_t>& scratch, std::vector<std::uint8_t>& flags);
+                   BodyScratch& scratch);
 
 /// The cost model's distance pass: for every cell c of `region` (clipped to the grid), calls
 /// sink(c, d2) with 0 when c is blocked (occupied or within the clearance `c` of an occupied
@@ -190,7 +198,7 @@ void blocked_flags(const OccupancyGrid& grid, const Clearance& c, const CellBox&
 template <class Sink>
 void for_each_cost_distance_sq(const OccupancyGrid& grid, const Clearance& c, std::int32_t radius,
                                const CellBox& region, std::vector<std::int32_t>& scratch,
-                               std::vector<std::uint8_t>& flags, Sink&& sink) {
+                               BodyScratch& body, Sink&& sink) {
   const GridGeometry& geo = grid.geometry();
   if (c.d2 == 0) {
     for_each_distance_sq(geo, OccupiedRows{grid}, radius, region, scratch,
@@ -201,8 +209,8 @@ void for_each_cost_distance_sq(const OccupancyGrid& grid, const Clearance& c, st
   if (out.lo.x > out.hi.x || out.lo.y > out.hi.y || out.lo.z > out.hi.z)
     return;
   const CellBox in = grow_and_clip(out, radius, geo);  // the box the risk passes read
-  blocked_flags(grid, c, in, scratch, flags);
-  for_each_distance_sq(geo, FlagRows{flags.data(), in}, radius, out, scratch,
+  blocked_flags(grid, c, in, body);
+  for_each_distance_sq(geo, FlagRows{body.flags.data(), in}, radius, out, scratch,
                        std::forward<Sink>(sink));
 }
 

@@ -448,5 +448,29 @@ TEST(RiskBruteforce, RobotRadiusReachesIntoUnknownBlocks) {
   }
 }
 
+TEST(RiskBruteforce, LargeRobotRadiiUpToTheLimit) {
+  for (std::int32_t k = 0; k < 24; ++k) {
+    const std::uint32_t seed = 8000u + static_cast<std::uint32_t>(k);
+    std::mt19937 rng(seed);
+    const bool three_d = k % 3 == 2;
+    const GridGeometry g =
+        three_d ? random_geometry(rng, uniform_int(rng, 10, 30), uniform_int(rng, 10, 30),
+                                  uniform_int(rng, 2, 20))
+                : random_geometry(rng, uniform_int(rng, 20, 140), uniform_int(rng, 20, 140), 1);
+    const OccupancyGrid grid = random_grid(rng, g, 0.002, 0.2);
+    CostParams params = random_params(rng, 3);
+    const double cells =
+        three_d ? uniform(rng, 4.0, 12.0)
+                : (k % 3 == 0 ? CostParams::kMaxRobotRadiusCells : uniform(rng, 4.0, 64.0));
+    params.robot_radius_m = cells * g.resolution_m;
+    SCOPED_TRACE("seed " + std::to_string(seed) + " grid " + describe(g) + " " + describe(params));
+    const OccupancyGrid body = brute_blocked_grid(grid, params.robot_radius_m);
+    ASSERT_TRUE(blocked_grid(grid, params.robot_radius_m) == body);
+    Planner planner;
+    ASSERT_EQ(planner.set_map(grid, params), Status::ok);
+    expect_costs_equal(brute_cell_costs(grid, params), planner_costs(planner), body, "set_map");
+  }
+}
+
 }  // namespace
 }  // namespace dsp::test
