@@ -413,9 +413,13 @@ bool CostLayer::recompute_costs_in_slabs(const OccupancyGrid& grid, const CellBo
   // not inert as a whole but holds blocks of unknown rock is cut further, down to 64 layer
   // blocks, so that the inert parts of a region that reaches a few known cells (a box grown
   // above a mine's upper level, a cluster of changes at a frontier) are skipped too.
+  // With a robot radius the blocked zone's passes hold five bytes more per cell (two 16-bit
+  // values and a flag, blocked_flags): half the cells, so that the peak stays near the one
+  // without.
   constexpr std::size_t kPiece = std::size_t{1} << 20;
+  const std::size_t piece = clearance_.d2 > 0 ? kPiece / 2 : kPiece;
   const std::size_t v = volume(region);
-  if (v <= kPiece && (!fine || v <= 64 * blocks_.block_cells() || !holds_rock_block(region)))
+  if (v <= piece && (!fine || v <= 64 * blocks_.block_cells() || !holds_rock_block(region)))
     return recompute_costs(grid, region, changed, record);
   std::int32_t Cell::*axis = &Cell::x;
   std::int32_t longest = region.hi.x - region.lo.x;
