@@ -281,3 +281,10 @@ def test_out_of_memory_is_an_exception_not_a_crash() -> None:
         "MemoryError: update_map: not enough memory (the planner was emptied)",
         "RuntimeError: the planner holds no map: an earlier update ran out of memory",
     ]
+
+
+@pytest.mark.parametrize("radius", [-0.1, float("nan"), float("inf"), 6.5])
+def test_bad_robot_radius_is_a_value_error(radius: float) -> None:
+    grid = dsp.Grid(np.zeros((5, 5), dtype=np.uint8), resolution=0.1)  # 6.5 m: 65 cells > 64
+    with pytest.raises(ValueError, match="robot_radius"):
+        dsp.Planner(grid, robot_radius=radius)

@@ -123,3 +123,34 @@ def test_read_map_accepts_path_objects(tmp_path: Path) -> None:
     path.write_text("type octile\nheight 2\nwidth 3\nmap\n..@\n?..\n")
     grid = dsp.read_map(path)
     np.testing.assert_array_equal(grid.states, [[0, 0, 2], [1, 0, 0]])
+
+
+def _room_with_door(door: int) -> dsp.Grid:
+    """A wall across a 21 x 21 room at x = 10 with a door of `door` cells from y = 10."""
+    states = np.zeros((21, 21), dtype=np.uint8)
+    states[:10, 10] = dsp.OCCUPIED
+    states[10 + door :, 10] = dsp.OCCUPIED
+    return dsp.Grid(states, resolution=0.1)
+
+
+def test_robot_radius_finds_the_door_or_reports_no_path() -> None:
+    grid = _room_with_door(5)  # free centres 0.1 .. 0.5 m from the jambs'
+    small = dsp.Planner(grid, risk_radius=0, robot_radius=0.2).plan((2, 12), (18, 12))
+    assert small.ok
+    # The path crosses the wall's column in the door's middle cell, 0.3 m from both jambs.
+    assert [tuple(c) for c in small.cells if c[0] == 10] == [(10, 12)]
+    large = dsp.Planner(grid, risk_radius=0, robot_radius=0.3).plan((2, 12), (18, 12))
+    assert large.status == "no_path"
+
+
+def test_an_end_within_the_robot_radius_has_its_own_status_and_message() -> None:
+    planner = dsp.Planner(_room_with_door(5), robot_radius=0.25)
+    r = planner.plan((8, 3), (2, 3))
+    assert r.status == "start_in_clearance"
+    assert not r.ok and r.cells.shape[0] == 0
+    assert "start" in r.message and "0.2 m" in r.message and "0.25 m" in r.message
+    g = planner.plan((2, 3), (8, 3))
+    assert g.status == "goal_in_clearance" and "goal" in g.message
+    assert planner.plan((10, 3), (2, 3)).status == "start_occupied"
+    assert planner.plan((2, 3), (2, 5)).message == ""
+    assert "start_in_clearance" in dsp.STATUSES and "goal_in_clearance" in dsp.STATUSES

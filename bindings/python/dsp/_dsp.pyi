@@ -127,6 +127,8 @@ class Result:
     @property
     def safety_restarts(self) -> int: ...
     @property
+    def message(self) -> str: ...
+    @property
     def fresh_wins(self) -> int: ...
     @property
     def time_s(self) -> float: ...
@@ -144,6 +146,7 @@ class Planner:
         risk_radius: int = 2,
         risk_formula: Literal["released", "paper"] = "released",
         crossing_bound: bool = False,
+        robot_radius: float = 0.0,
     ) -> None: ...
     def plan(
         self,

@@ -121,7 +121,24 @@ struct Result {
   std::uint32_t fresh_wins = 0;
   double time_s = 0.0;
   py::object smoothed = py::none();  ///< a Smoothed when plan(smooth=...) found a path
+  std::string message;               ///< why an end lies in the robot's clearance, else empty
 };
+
+/// For start_in_clearance / goal_in_clearance: which end, and how far its nearest obstacle is.
+std::string clearance_message(const Planner& p, const PlanResult& r) {
+  if (r.status != Status::start_in_clearance && r.status != Status::goal_in_clearance)
+    return "";
+  const bool is_start = r.status == Status::start_in_clearance;
+  const std::optional<Cell> c = is_start ? p.start() : p.goal();
+  if (!c)
+    return "";
+  const double radius = p.params().robot_radius_m;
+  std::ostringstream os;
+  os << "the " << (is_start ? "start" : "goal") << " lies "
+     << obstacle_distance_m(p.grid(), *c, radius) << " m from the nearest obstacle, within the "
+     << "robot radius " << radius << " m";
+  return os.str();
+}
 
 Result make_result(const PlanResult& r, bool three_d) {
   Result out;
@@ -297,9 +314,12 @@ class PyPlanner {
     std::optional<PlanResult> r;
     std::optional<SmoothResult> sm;
     bool three_d = false;
+    std::string message;
     locked([&] {
       three_d = !planner_.grid().geometry().is_2d();
       r = body(error);
+      if (r)
+        message = clearance_message(planner_, *r);
       if (r && r->ok() && smoothing)
         sm = dsp::smooth(planner_, r->cells, *smoothing);
       return 0;
@@ -307,6 +327,7 @@ class PyPlanner {
     if (!r)
       throw py::value_error(error);
     Result out = make_result(*r, three_d);
+    out.message = std::move(message);
     if (sm)
       out.smoothed = py::cast(make_smoothed(*sm, three_d));
     return out;
@@ -314,8 +335,9 @@ class PyPlanner {
 
  public:
   PyPlanner(const Grid& grid, double free_cost, double unknown_cost, std::int64_t risk_radius,
-            const std::string& risk_formula, bool crossing_bound) {
+            const std::string& risk_formula, bool crossing_bound, double robot_radius) {
     CostParams params;
+    params.robot_radius_m = robot_radius;
     params.free_cost = free_cost;
     params.unknown_cost = unknown_cost;
     params.risk_radius_cells = static_cast<std::int32_t>(
@@ -328,6 +350,11 @@ class PyPlanner {
       throw py::value_error("risk_formula: expected 'released' or 'paper', got '" + risk_formula +
                             "'");
     }
+    if (!std::isfinite(robot_radius) || robot_radius < 0.0) {
+      std::ostringstream os;
+      os << "robot_radius: expected a finite number of metres >= 0, got " << robot_radius;
+      throw py::value_error(os.str());
+    }
     if (params.validate() != Status::ok) {
       std::ostringstream os;
       os << "invalid cost parameters: need 0 < free_cost <= unknown_cost (finite) and "
@@ -337,6 +364,13 @@ class PyPlanner {
     }
     OccupancyGrid copy = copy_for_planner(grid, "grid");
     const GridGeometry geo = copy.geometry();
+    if (params.validate(geo) != Status::ok) {
+      std::ostringstream os;
+      os << "robot_radius: " << robot_radius << " m is more than "
+         << CostParams::kMaxRobotRadiusCells << " cells of the grid (resolution "
+         << geo.resolution_m << " m)";
+      throw py::value_error(os.str());
+    }
     const std::uint64_t need = Planner::memory_estimate(copy, params);
     Status st;
     {
@@ -685,8 +719,10 @@ line integral of C(v) along it, never above ``input_cost`` (the input path's). `
   py::class_<Result>(
       m, "Result",
       R"doc(The outcome of Planner.plan(). ``status`` is the CLI's JSON status: "ok" when a path was found,
-otherwise "no_path", "start_occupied", "goal_occupied", "interrupted" (max_time ran out: plan
-again to resume), "out_of_memory", "no_start" or "no_goal". Without a path, ``cost`` and the
+otherwise "no_path", "start_occupied", "goal_occupied", "start_in_clearance" / "goal_in_clearance"
+(the end is free or unknown but within robot_radius of an occupied cell; ``message`` says how
+far), "interrupted" (max_time ran out: plan again to resume), "out_of_memory", "no_start" or
+"no_goal". Without a path, ``cost`` and the
 lengths are +inf and ``cells`` / ``points`` have no rows.
 )doc")
       .def_readonly("status", &Result::status, "The status name, as in the CLI's JSON.")
@@ -705,6 +741,9 @@ lengths are +inf and ``cells`` / ``points`` have no rows.
       .def_readonly("fresh_wins", &Result::fresh_wins,
                     "1 when a fresh search raced against the repair and finished first.")
       .def_readonly("time_s", &Result::time_s, "Wall time of the C++ search, seconds.")
+      .def_readonly("message", &Result::message,
+                    "For 'start_in_clearance' / 'goal_in_clearance': which end lies within the "
+                    "robot radius of an obstacle and how far that obstacle is; '' otherwise.")
       .def_readonly("smoothed", &Result::smoothed,
                     "The smoothed path (a Smoothed) when plan() was called with smooth= and found "
                     "a path; None otherwise.")
@@ -721,7 +760,9 @@ lengths are +inf and ``cells`` / ``points`` have no rows.
 
 Cost model: a free cell costs free_cost (C_f), an unknown one unknown_cost (C_u), plus the risk
 of occupied cells within risk_radius cells ("released": C_u / (d^2 + 2) in the (2r+1) box;
-"paper": C_u / (d + 1) where d < r); occupied cells are impassable. Moves are 8-connected (2D)
+"paper": C_u / (d + 1) where d < r); occupied cells are impassable, and with robot_radius M
+(metres) so is every cell whose centre lies within M of an occupied cell's (the risk is then
+measured from those blocked cells). Moves are 8-connected (2D)
 or 26-connected (3D); a move costs |step| * (C(u) + C(v)) / 2.
 
 Incremental use: set_start() (or a new start in plan()) keeps the search, set_goal() (or a new
@@ -734,13 +775,14 @@ ValueError (TypeError for a value that is not a sequence or an array) with the C
 message; a failed allocation raises MemoryError. Expected outcomes are statuses of the Result.
 )doc")
       .def(
-          py::init<const Grid&, double, double, std::int64_t, const std::string&, bool>(),
+          py::init<const Grid&, double, double, std::int64_t, const std::string&, bool, double>(),
           py::arg("grid"), py::arg("free_cost") = 1.0, py::arg("unknown_cost") = 10000.0,
           py::arg("risk_radius") = 2, py::arg("risk_formula") = "released",
-          py::arg("crossing_bound") = false,
+          py::arg("crossing_bound") = false, py::arg("robot_radius") = 0.0,
           R"doc(Copies the grid (the planner's one copy: later changes of grid.states do not reach it) and
 builds the cost layer. ValueError when 0 < free_cost <= unknown_cost (finite) and
-0 <= risk_radius <= 64 do not hold, or risk_formula is neither "released" nor "paper".
+0 <= risk_radius <= 64 do not hold, risk_formula is neither "released" nor "paper", or
+robot_radius (metres) is negative, not finite or more than 64 cells of the grid.
 crossing_bound: count the unknown cells a path must cross in the heuristic (for goals behind
 unknown space; see the README).
 )doc")
