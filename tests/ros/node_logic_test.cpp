@@ -163,6 +163,8 @@ TEST(NodeParams, ValidateNamesTheBadParameter) {
       {[](NodeParams& p) { p.risk_formula = "other"; }, "risk_formula"},
       {[](NodeParams& p) { p.max_memory_mb = -2.0; }, "max_memory_mb"},
       {[](NodeParams& p) { p.map_topic.clear(); }, "map_topic"},
+      {[](NodeParams& p) { p.robot_radius = -0.1; }, "robot_radius"},
+      {[](NodeParams& p) { p.robot_radius = NAN; }, "robot_radius"},
   };
   for (const Case& c : cases) {
     NodeParams p;
@@ -359,6 +361,57 @@ TEST(Replanner, PlansLikeAFreshPlannerAndRepairsAfterAnObstacle) {
   EXPECT_EQ(r.rebuilds(), 0u);
   // The update was a repair, not a search from scratch.
   EXPECT_LT(after.result.stats.expansions, first.result.stats.expansions);
+}
+
+/// A wall across a 21 x 21 room (0.1 m cells) at x = 10 with a door of 5 cells from y = 10.
+OccupancyGrid room_with_door() {
+  GridGeometry g;
+  g.size_x = 21;
+  g.size_y = 21;
+  g.resolution_m = 0.1;
+  OccupancyGrid grid(g, CellState::free);
+  for (std::int32_t y = 0; y < 21; ++y) {
+    if (y < 10 || y >= 15)
+      grid.set({10, y, 0}, CellState::occupied);
+  }
+  return grid;
+}
+
+TEST(Replanner, TheRobotRadiusBlocksTheDoorOrNotAndAnEndInItIsReported) {
+  const OccupancyGrid grid = room_with_door();
+  NodeParams params;
+  params.risk = 0;
+  params.robot_radius = 0.2;
+  EXPECT_EQ(cost_params(params).robot_radius_m, 0.2);
+  {
+    Replanner r{params};
+    ASSERT_TRUE(r.on_map(grid).accepted);
+    ASSERT_TRUE(r.on_start(centre(grid, {2, 12, 0})).accepted);
+    ASSERT_TRUE(r.on_goal(centre(grid, {18, 12, 0})).accepted);
+    const Replan through = r.replan();
+    ASSERT_EQ(through.result.status, Status::ok) << through.status;  // the door's middle cell
+  }
+  params.robot_radius = 0.3;  // closes the door
+  {
+    Replanner r{params};
+    ASSERT_TRUE(r.on_map(grid).accepted);
+    ASSERT_TRUE(r.on_start(centre(grid, {2, 12, 0})).accepted);
+    ASSERT_TRUE(r.on_goal(centre(grid, {18, 12, 0})).accepted);
+    EXPECT_EQ(r.replan().result.status, Status::no_path);
+    // A start 0.2 m from the wall: its own status, no path, and how far the wall is.
+    ASSERT_TRUE(r.on_start(centre(grid, {8, 3, 0})).accepted);
+    const Replan near = r.replan();
+    EXPECT_EQ(near.result.status, Status::start_in_clearance);
+    EXPECT_TRUE(near.result.cells.empty());
+    EXPECT_NE(near.status.find("start_in_clearance"), std::string::npos) << near.status;
+    EXPECT_NE(near.status.find("0.2 m from the nearest obstacle"), std::string::npos)
+        << near.status;
+  }
+  params.robot_radius = 6.5;  // 65 cells of this map: refused, saying why
+  Replanner r{params};
+  const Outcome refused = r.on_map(grid);
+  EXPECT_FALSE(refused.accepted);
+  EXPECT_NE(refused.message.find("robot_radius"), std::string::npos) << refused.message;
 }
 
 TEST(Replanner, BadInputIsRejectedAndChangesNothing) {

@@ -41,6 +41,7 @@ NodeParams read_params(const ros::NodeHandle& pnh) {
   pnh.param("marker_period", p.marker_period_s, p.marker_period_s);
   pnh.param("smooth", p.smooth, p.smooth);
   pnh.param("crossing_bound", p.crossing_bound, p.crossing_bound);
+  pnh.param("robot_radius", p.robot_radius, p.robot_radius);
   return p;
 }
 

@@ -38,6 +38,9 @@ struct NodeParams {
   /// to a goal behind unknown space must cross. Off by default, as in the library: it costs a
   /// byte per cell and a breadth-first search from the goal (README, "Goals behind unknown space").
   bool crossing_bound = false;
+  /// The robot's radius, metres (CostParams::robot_radius_m): cells whose centre lies within it
+  /// of an occupied cell's are blocked, the risk is measured from them. 0: a point robot.
+  double robot_radius = 0.0;
 
   /// nullopt, or a one-line reason naming the parameter ("risk must be in [0, 64], got -1").
   [[nodiscard]] std::optional<std::string> validate() const;

@@ -57,6 +57,9 @@ std::optional<std::string> NodeParams::validate() const {
   if (smooth != "curve" && smooth != "polyline" && smooth != "none") {
     return "smooth must be 'curve', 'polyline' or 'none', got '" + smooth + "'";
   }
+  if (!(std::isfinite(robot_radius) && robot_radius >= 0.0)) {
+    return "robot_radius must be a number of metres >= 0, got " + number(robot_radius);
+  }
   if (odom_frame_id.empty()) {
     return "odom_frame_id must not be empty";
   }

@@ -22,6 +22,7 @@ CostParams cost_params(const NodeParams& params) {
   p.unknown_cost = params.unknown_value;
   p.risk_radius_cells = params.risk;
   p.risk_formula = params.risk_formula == "paper" ? RiskFormula::paper : RiskFormula::released;
+  p.robot_radius_m = params.robot_radius;
   return p;
 }
 
@@ -113,6 +114,12 @@ Outcome Replanner::on_map(OccupancyGrid grid) {
 }
 
 Outcome Replanner::applied(Status s, const GridGeometry& geometry, std::string& message) {
+  if (s == Status::invalid_parameters && cost_params(params_).validate(geometry) != Status::ok) {
+    return {false, "map of " + size_string(geometry) + " cells ignored: robot_radius " +
+                       std::to_string(params_.robot_radius) + " m is more than " +
+                       std::to_string(CostParams::kMaxRobotRadiusCells) +
+                       " cells of its resolution " + std::to_string(geometry.resolution_m) + " m"};
+  }
   if (s != Status::ok)
     return {false, "map of " + size_string(geometry) +
                        " cells ignored: " + std::string(dsp::to_string(s))};
@@ -271,6 +278,18 @@ Replan Replanner::replan(const StopCondition& stop) {
     } else if (s == Status::no_start) {
       out.status += params_.use_gazebo_odom ? " (waiting for " + params_.odom_topic + ")"
                                             : " (publish a start on dsp/set_start)";
+    } else if (s == Status::start_in_clearance || s == Status::goal_in_clearance) {
+      const bool is_start = s == Status::start_in_clearance;
+      const std::optional<Cell> c = is_start ? planner_.start() : planner_.goal();
+      if (c) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      " (the %s lies %.3g m from the nearest obstacle, within robot_radius %g m)",
+                      is_start ? "start" : "goal",
+                      obstacle_distance_m(planner_.grid(), *c, params_.robot_radius),
+                      params_.robot_radius);
+        out.status += buf;
+      }
     }
   }
   out.changed =
