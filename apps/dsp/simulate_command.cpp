@@ -70,6 +70,7 @@ int run_simulate(const SimulateOptions& o) {
   const OccupancyGrid truth = load_map(o.truth, o.memory);
   const GridGeometry& geo = truth.geometry();
   const bool three_d = !geo.is_2d();
+  check_robot_radius(params, geo, o.truth);
   std::optional<OccupancyGrid> prior;
   if (!o.prior.empty()) {
     prior = load_map(o.prior, o.memory);
@@ -272,6 +273,7 @@ int run_simulate(const SimulateOptions& o) {
         {"unknown_cost", r.params.unknown_cost},
         {"risk_radius", r.params.risk_radius_cells},
         {"risk_formula", std::string(to_string(r.params.risk_formula))},
+        {"robot_radius_m", r.params.robot_radius_m},
         {"steps", r.steps},
         {"replans", r.replans},
         {"travelled", r.travelled},
@@ -332,10 +334,12 @@ int run_simulate(const SimulateOptions& o) {
   } else {
     std::printf("minimum clearance: no obstacle in the truth\n");
   }
-  std::printf("baseline %s: C_f %g, C_u %g, risk radius %d (%s); sensor range %g cells\n",
-              std::string(to_string(r.baseline)).c_str(), r.params.free_cost, r.params.unknown_cost,
-              r.params.risk_radius_cells, std::string(to_string(r.params.risk_formula)).c_str(),
-              mission.sensor_range_cells);
+  std::printf(
+      "baseline %s: C_f %g, C_u %g, risk radius %d (%s), robot radius %g m; sensor range %g "
+      "cells\n",
+      std::string(to_string(r.baseline)).c_str(), r.params.free_cost, r.params.unknown_cost,
+      r.params.risk_radius_cells, std::string(to_string(r.params.risk_formula)).c_str(),
+      r.params.robot_radius_m, mission.sensor_range_cells);
   if (!pictures.empty())
     std::printf("%s\n", pictures.c_str());
   std::fflush(stdout);

@@ -100,6 +100,9 @@ std::string check_inputs(const OccupancyGrid& truth, const std::optional<Occupan
     return "max_steps must not be negative";
   if (params.validate() != Status::ok)
     return "invalid cost parameters";
+  if (params.validate(geo) != Status::ok)
+    return "the robot radius is more than " + std::to_string(CostParams::kMaxRobotRadiusCells) +
+           " cells of the map";
   return {};
 }
 
@@ -217,6 +220,13 @@ MissionResult run_mission(const OccupancyGrid& truth, const std::optional<Occupa
     return res;
   }
 
+  // The robot's body in cells (the planner's definition, robot_radius_d2).
+  const std::int32_t body_d2 = robot_radius_d2(res.params.robot_radius_m, geo);
+  std::int32_t body_reach = 0;
+  while ((body_reach + 1) * (body_reach + 1) <= body_d2)
+    ++body_reach;
+  const std::int32_t body_z = geo.is_2d() ? 0 : body_reach;
+
   Cell robot = options.start;
   res.trajectory.push_back(robot);
   std::vector<CellUpdate> changes;
@@ -293,6 +303,25 @@ MissionResult run_mission(const OccupancyGrid& truth, const std::optional<Occupa
           if (map.at(c) != CellState::occupied) {  // the bumper feels it
             map.set(c, CellState::occupied);
             changes.push_back(CellUpdate{c, CellState::occupied});
+          }
+        }
+      }
+    }
+    // The robot's body (CostParams::robot_radius_m): an occupied truth cell within the radius
+    // of the cell it moves to is a collision too, felt and marked like the box's.
+    if (!blocked && body_d2 > 0) {
+      for (std::int32_t dz = -body_z; dz <= body_z; ++dz) {
+        for (std::int32_t dy = -body_reach; dy <= body_reach; ++dy) {
+          for (std::int32_t dx = -body_reach; dx <= body_reach; ++dx) {
+            const Cell c{next.x + dx, next.y + dy, next.z + dz};
+            if (dx * dx + dy * dy + dz * dz > body_d2 || !geo.contains(c) ||
+                truth.at(c) != CellState::occupied)
+              continue;
+            blocked = true;
+            if (map.at(c) != CellState::occupied) {
+              map.set(c, CellState::occupied);
+              changes.push_back(CellUpdate{c, CellState::occupied});
+            }
           }
         }
       }

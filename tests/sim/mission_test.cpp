@@ -398,6 +398,47 @@ TEST(Mission, CollisionsMarkTheBumpedCells) {
   EXPECT_EQ(r.replans, static_cast<std::size_t>(r.steps + r.collisions));
 }
 
+// With a robot radius a move is a collision when an occupied truth cell lies within the radius of
+// the cell moved to: a robot with no sensor (range below a cell) bumps into the wall from further
+// away, and never ends a move that near an obstacle; min_clearance keeps its meaning (the nearest
+// obstacle to the trajectory's cells), at least the radius here.
+TEST(Mission, TheRobotRadiusCountsBodyContactsAsCollisions) {
+  OccupancyGrid truth(geometry(24, 14), CellState::free);
+  fill_box(truth, Cell{12, 0, 0}, Cell{12, 9, 0}, CellState::occupied);  // a gap at y >= 10
+  MissionOptions o;
+  o.start = Cell{3, 5, 0};
+  o.goal = Cell{20, 5, 0};
+  o.sensor_range_cells = 0.5;
+  o.baseline = Baseline::no_unknown;
+  o.cost.robot_radius_m = 2.0;  // 2 cells (resolution 1 m)
+  const MissionResult r = run_mission(truth, std::nullopt, o);
+  ASSERT_EQ(r.status, MissionStatus::reached) << r.message;
+  EXPECT_GT(r.collisions, 0);
+  EXPECT_EQ(r.params.robot_radius_m, 2.0);
+  check_trajectory(r, truth, o.start);
+  for (const Cell& c : r.trajectory) {
+    if (c == o.start)
+      continue;
+    for (std::int32_t y = 0; y <= 9; ++y) {
+      const std::int32_t dx = c.x - 12, dy = c.y - y;
+      EXPECT_GT(dx * dx + dy * dy, 4)
+          << "the robot ended a move within its radius at " << describe(c);
+    }
+  }
+  EXPECT_GT(r.min_clearance, 2.0);
+  // The bumper marked only truth-occupied cells.
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    if (r.final_map[i] == CellState::occupied)
+      EXPECT_EQ(truth[i], CellState::occupied);
+  }
+  EXPECT_EQ(r.replans, static_cast<std::size_t>(r.steps + r.collisions));
+  // Without a radius the same robot touches the wall's end at a distance of one cell.
+  o.cost.robot_radius_m = 0.0;
+  const MissionResult point = run_mission(truth, std::nullopt, o);
+  ASSERT_EQ(point.status, MissionStatus::reached);
+  EXPECT_LE(point.min_clearance, 2.0);
+}
+
 // Truth-unknown space is off limits: the robot cannot see it and bumps into it.
 TEST(Mission, UnknownTruthIsNotEntered) {
   OccupancyGrid truth(geometry(20, 5), CellState::free);

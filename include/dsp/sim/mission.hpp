@@ -16,7 +16,9 @@
 //      of the move's box (the cells the planner's box rule checks) is not free in the truth
 //      (occupied, or truth-unknown: there is no ground truth there, so the robot may not go):
 //      those cells are marked occupied in the robot's map (a bumper), the planner is updated and
-//      the robot stays. Otherwise the robot moves.
+//      the robot stays. With a robot radius (cost.robot_radius_m), a move also fails when the truth
+//      has an occupied cell within the radius of the cell moved to (the robot's body touches
+//      it); those cells are marked likewise. Otherwise the robot moves.
 // The library prints nothing; a per-step callback reports progress.
 #pragma once
 
@@ -102,7 +104,7 @@ struct MissionResult {
   std::int64_t steps = 0;       ///< moves made (== trajectory.size() - 1)
   std::size_t replans = 0;      ///< plan() calls
   double travelled = 0.0;       ///< sum of |move|, cells (1, sqrt 2, sqrt 3 per move)
-  std::int64_t collisions = 0;  ///< failed move attempts (see the file comment)
+  std::int64_t collisions = 0;  ///< failed move attempts, the robot's radius included (above)
   /// Minimum over the trajectory of the Euclidean distance (cells, centre to centre) from the
   /// robot's cell to the nearest truth-occupied cell; exact, no cap (clearance_sq() of the truth);
   /// +infinity when the truth has no occupied cell or the mission did not start.
