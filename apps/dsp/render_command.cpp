@@ -101,11 +101,13 @@ void read_paths(const std::string& file, const std::string& map, const GridGeome
   }
 }
 
-/// "C_f 1, C_u 10000, risk radius 2 (released)".
+/// "C_f 1, C_u 10000, risk radius 2 (released)[, robot radius 0.3 m]".
 std::string cost_note(const CostParams& p) {
   std::ostringstream os;
   os << "C_f " << p.free_cost << ", C_u " << p.unknown_cost << ", risk radius "
      << p.risk_radius_cells << " (" << to_string(p.risk_formula) << ")";
+  if (p.robot_radius_m > 0.0)
+    os << ", robot radius " << p.robot_radius_m << " m";
   return os.str();
 }
 

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <new>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -126,11 +127,20 @@ void draw_line(RgbImage& img, std::int32_t x0, std::int32_t y0, std::int32_t x1,
 /// The colour of each (x, y) column, index x + size_x * y, before scaling.
 std::vector<Rgb> cell_colours_2d(const OccupancyGrid& grid, const RenderOptions& o) {
   std::vector<Rgb> colours(grid.size());
+  // With a robot radius: the grid with its blocked zone occupied, which the risk is measured from.
+  std::optional<OccupancyGrid> body;
+  if (robot_radius_d2(o.params.robot_radius_m, grid.geometry()) > 0)
+    body = blocked_grid(grid, o.params.robot_radius_m);
   std::vector<std::int32_t> d2;
   if (o.draw_risk)
-    d2 = obstacle_distance_sq(grid, o.params.risk_radius_cells);
+    d2 = obstacle_distance_sq(body ? *body : grid, o.params.risk_radius_cells);
   const std::vector<CellState> cells = grid.dense();
+  const std::vector<CellState> blocked = body ? body->dense() : std::vector<CellState>{};
   for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (body && cells[i] != CellState::occupied && blocked[i] == CellState::occupied) {
+      colours[i] = cells[i] == CellState::unknown ? shade(kBlockedRgb, kUnknownShade) : kBlockedRgb;
+      continue;
+    }
     const double risk = o.draw_risk ? risk_cost(d2[i], o.params) : 0.0;
     colours[i] = cell_colour(cells[i], risk, o.params);
   }

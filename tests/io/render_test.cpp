@@ -208,6 +208,36 @@ TEST(Render, RiskColoursCellsNearObstaclesOnly) {
   EXPECT_EQ(unknown_near, dsp::io::cell_colour(CellState::unknown, dsp::risk_cost(2, p), p));
 }
 
+TEST(Render, RobotRadiusDrawsTheBlockedZoneAndRiskOutsideIt) {
+  // One obstacle in a free 11 x 11 grid (1 m cells), a robot of 2 m, risk radius 1.
+  dsp::GridGeometry g;
+  g.size_x = 11;
+  g.size_y = 11;
+  OccupancyGrid grid(g, CellState::free);
+  grid.set(Cell{5, 5, 0}, CellState::occupied);
+  grid.set(Cell{5, 7, 0}, CellState::unknown);
+  RenderOptions o;
+  o.scale_px = kScale;
+  o.params.risk_radius_cells = 1;
+  o.params.robot_radius_m = 2.0;
+  const RgbImage img = render_ok(grid, {}, o);
+  EXPECT_TRUE(block_is(img, 5, 5, dsp::io::kOccupiedRgb));
+  EXPECT_TRUE(block_is(img, 7, 5, dsp::io::kBlockedRgb));  // d = 2: blocked
+  EXPECT_TRUE(block_is(img, 6, 6, dsp::io::kBlockedRgb));  // d = sqrt 2
+  EXPECT_NE(centre(img, 7, 7), dsp::io::kBlockedRgb);      // d = sqrt 8 > 2
+  EXPECT_NE(centre(img, 5, 7), dsp::io::kUnknownRgb);      // unknown, blocked: shaded violet
+  EXPECT_NE(centre(img, 5, 7), dsp::io::kBlockedRgb);
+  // The risk starts outside the blocked zone: (8, 5) is one cell from the blocked (7, 5).
+  const dsp::CostParams& p = o.params;
+  EXPECT_EQ(centre(img, 8, 5), dsp::io::cell_colour(CellState::free, dsp::risk_cost(1, p), p));
+  EXPECT_EQ(centre(img, 10, 5), dsp::io::kFreeRgb);
+  // Without the radius the same cells are the risk ring and free space.
+  o.params.robot_radius_m = 0.0;
+  const RgbImage point = render_ok(grid, {}, o);
+  EXPECT_NE(centre(point, 6, 6), dsp::io::kBlockedRgb);
+  EXPECT_EQ(centre(point, 8, 5), dsp::io::kFreeRgb);
+}
+
 TEST(Render, CellColourRamp) {
   const dsp::CostParams p;  // C_u = 10000: t = risk / 5000
   using dsp::io::cell_colour;

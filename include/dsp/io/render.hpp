@@ -17,12 +17,15 @@
 //    the largest risk either formula can give. Unknown cells are always drawn as their free
 //    colour scaled by kUnknownShade (so plain unknown is kUnknownRgb and unknown with risk is a
 //    darkened risk colour): unknown stays distinguishable from free.
+//  - with a robot radius (params.robot_radius_m, dsp::blocked_grid), the cells it blocks that are
+//    not occupied (the blocked zone) are kBlockedRgb (violet; unknown ones shaded likewise), and
+//    the risk is measured from the blocked cells, as the planner measures it.
 // 3D grids: a top-down projection along -z. Each (x, y) column is coloured
 //  - by its highest occupied voxel z, on the ramp kHeightLowRgb (dark brown, z = 0) ->
 //    kHeightHighRgb (light sand, z = size_z - 1), linearly in z / (size_z - 1);
 //  - kFreeRgb when it has no occupied voxel and at least one free one;
 //  - kUnknownRgb when all its voxels are unknown.
-//  The risk layer is not drawn for 3D grids (draw_risk is ignored).
+//  The risk layer and the blocked zone are not drawn for 3D grids (draw_risk is ignored).
 // Paths (2D and 3D alike, by their cells' (x, y)):
 //  - a line of the path's colour joins the centre pixels of consecutive cells, line_width_px()
 //    pixels wide;
@@ -49,6 +52,7 @@ namespace dsp::io {
 inline constexpr Rgb kFreeRgb{255, 255, 255};
 inline constexpr Rgb kUnknownRgb{160, 160, 160};
 inline constexpr Rgb kOccupiedRgb{0, 0, 0};
+inline constexpr Rgb kBlockedRgb{150, 110, 220};
 inline constexpr Rgb kRiskLowRgb{255, 244, 180};
 inline constexpr Rgb kRiskMidRgb{255, 150, 30};
 inline constexpr Rgb kRiskHighRgb{210, 0, 0};
@@ -74,7 +78,7 @@ struct RenderPath {
 struct RenderOptions {
   std::int32_t scale_px = 8;  ///< pixels per cell edge, >= 1
   bool draw_risk = true;      ///< 2D only: colour free and unknown cells by their risk cost
-  CostParams params;          ///< C_u, risk radius and formula of the risk layer
+  CostParams params;          ///< C_u, risk radius and formula of the risk layer; robot radius
   bool flip_y = false;        ///< y = 0 at the bottom of the image
   bool mark_ends = true;      ///< draw the start and goal markers of each path
   /// Refuse images with more pixels than this (and never more than kMaxImagePixels).
