@@ -7,6 +7,11 @@
 //
 //   dsp_radius_bench --map tests/data/octomap/freiburg1_360.bt [--cells 3] [--runs 5]
 //                    [--only 0|1 (one case alone, e.g. under perf stat)]
+//   dsp_radius_bench --map FILE --check N [--cells C] [--scen FILE]
+//     instead: N queries (the Moving AI scenario's, else random pairs of cells that are not
+//     occupied, seeded) planned with the radius against a fresh planner without one on
+//     blocked_grid(map) (the dilated map); every cost must be equal (exit status 1 otherwise),
+//     an end in the clearance being start/goal_occupied on the dilated map.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -16,6 +21,7 @@
 #include <vector>
 
 #include "dsp/io/map_reader.hpp"
+#include "dsp/io/scenario.hpp"
 #include "dsp/planner.hpp"
 
 namespace {
@@ -34,6 +40,76 @@ double median(std::vector<double> v) {
   return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+/// The check mode (see the file comment).
+int check_queries(const dsp::OccupancyGrid& grid, const dsp::CostParams& with, int n,
+                  const std::string& scen) {
+  std::vector<std::pair<dsp::Cell, dsp::Cell>> queries;
+  if (!scen.empty()) {
+    auto read = dsp::io::read_scenario(scen);
+    if (!read) {
+      std::fprintf(stderr, "dsp_radius_bench: %s\n", read.error().c_str());
+      return 2;
+    }
+    const std::vector<dsp::io::Query>& all = read.value();
+    const std::size_t every = std::max<std::size_t>(1, all.size() / static_cast<std::size_t>(n));
+    for (std::size_t i = 0; i < all.size(); i += every)
+      queries.emplace_back(all[i].start, all[i].goal);
+  } else {
+    const dsp::GridGeometry& g = grid.geometry();
+    std::uint64_t state = 12345;
+    const auto next = [&](std::int32_t m) {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      return static_cast<std::int32_t>((state >> 33) % static_cast<std::uint64_t>(m));
+    };
+    const auto cell = [&] {
+      for (;;) {
+        const dsp::Cell c{next(g.size_x), next(g.size_y), next(g.size_z)};
+        if (grid.at(c) == dsp::CellState::free)
+          return c;
+      }
+    };
+    for (int i = 0; i < n; ++i)
+      queries.emplace_back(cell(), cell());
+  }
+  dsp::Planner a, b;
+  dsp::CostParams none = with;
+  none.robot_radius_m = 0.0;
+  if (a.set_map(grid, with) != dsp::Status::ok ||
+      b.set_map(dsp::blocked_grid(grid, with.robot_radius_m), none) != dsp::Status::ok) {
+    std::fprintf(stderr, "dsp_radius_bench: set_map failed\n");
+    return 2;
+  }
+  std::size_t ok = 0, clear = 0, none_found = 0, bad = 0;
+  for (const auto& [s, t] : queries) {
+    const dsp::PlanResult ra = a.plan(s, t);
+    const dsp::PlanResult rb = b.plan(s, t);
+    dsp::Status expect = rb.status;
+    if (expect == dsp::Status::start_occupied && grid.at(s) != dsp::CellState::occupied)
+      expect = dsp::Status::start_in_clearance;
+    if (expect == dsp::Status::goal_occupied && grid.at(t) != dsp::CellState::occupied)
+      expect = dsp::Status::goal_in_clearance;
+    const bool same = ra.status == expect && (!ra.ok() || ra.cost == rb.cost);
+    if (!same) {
+      ++bad;
+      std::fprintf(
+          stderr, "query (%d,%d,%d) -> (%d,%d,%d): %s %.17g vs fresh on the dilated map %s %.17g\n",
+          s.x, s.y, s.z, t.x, t.y, t.z, std::string(dsp::to_string(ra.status)).c_str(), ra.cost,
+          std::string(dsp::to_string(rb.status)).c_str(), rb.cost);
+    }
+    if (ra.ok())
+      ++ok;
+    else if (ra.status == dsp::Status::no_path)
+      ++none_found;
+    else
+      ++clear;
+  }
+  std::printf(
+      "%zu queries, robot radius %g m: %zu paths, %zu no path, %zu ends in the clearance; "
+      "%zu differ from a fresh search on the dilated map\n",
+      queries.size(), with.robot_radius_m, ok, none_found, clear, bad);
+  return bad == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -41,6 +117,8 @@ int main(int argc, char** argv) {
   double cells = 3.0;
   int runs = 5;
   int only = -1;  // --only 0 or 1: that case alone (for perf stat)
+  int check = 0;
+  std::string scen;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--map")
@@ -51,6 +129,10 @@ int main(int argc, char** argv) {
       runs = std::atoi(argv[i + 1]);
     else if (flag == "--only")
       only = std::atoi(argv[i + 1]);
+    else if (flag == "--check")
+      check = std::atoi(argv[i + 1]);
+    else if (flag == "--scen")
+      scen = argv[i + 1];
   }
   if (map.empty() || runs < 1 || !(cells >= 0.0)) {
     std::fprintf(stderr,
@@ -67,6 +149,8 @@ int main(int argc, char** argv) {
   dsp::CostParams with;
   with.robot_radius_m = cells * res;
   const dsp::CostParams without;
+  if (check > 0)
+    return check_queries(grid, with, check, scen);
   std::vector<double> t0, t1, c0, c1;
   std::size_t bytes0 = 0, bytes1 = 0;
   for (int run = 0; run < runs; ++run) {
