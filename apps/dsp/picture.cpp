@@ -72,6 +72,8 @@ std::string write_page(const OccupancyGrid& map, const std::vector<io::HtmlStage
        << " paths";
   if (s.stages > 1)
     said << ", " << s.stages << " stages, showing stage " << s.initial_stage;
+  if (params.robot_radius_m > 0.0)
+    said << ", " << s.blocked.cubes << " blocked by the robot radius";
   said << ")";
   return said.str();
 }

@@ -31,8 +31,8 @@ using detail::BlockChange;
 using detail::BlockLayer;
 using detail::LayerKind;
 
-constexpr std::array<LayerKind, 3> kLayers = {LayerKind::occupied, LayerKind::risk,
-                                              LayerKind::unknown};
+constexpr std::array<LayerKind, 4> kLayers = {LayerKind::occupied, LayerKind::risk,
+                                              LayerKind::unknown, LayerKind::blocked};
 
 const char* layer_name(LayerKind k) {
   switch (k) {
@@ -42,6 +42,8 @@ const char* layer_name(LayerKind k) {
       return "risk";
     case LayerKind::unknown:
       return "unknown";
+    case LayerKind::blocked:
+      return "blocked";
   }
   return "?";
 }
@@ -184,6 +186,8 @@ std::size_t cap_of(LayerKind k, const HtmlOptions& o) {
       return o.max_risk_cubes;
     case LayerKind::unknown:
       return o.max_unknown_cubes;
+    case LayerKind::blocked:
+      return o.max_blocked_cubes;
   }
   return 0;
 }
@@ -202,6 +206,10 @@ std::string layer_note(LayerKind k, bool three_d, std::size_t full, const BlockL
       break;
     case LayerKind::unknown:
       what = three_d ? "unknown cells next to free space" : "unknown cells";
+      break;
+    case LayerKind::blocked:
+      what = three_d ? "cells blocked by the robot radius, on the zone's surface"
+                     : "cells blocked by the robot radius (not occupied)";
       break;
   }
   std::string s = with_commas(full) + " " + what;
@@ -289,6 +297,8 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
   if (map.size() == 0 || !g.valid())
     return R::failure(detail::file_error(path, "the grid has no cells"));
   const bool risk_on = o.draw_risk && o.params.risk_radius_cells > 0;
+  // The robot radius's blocked zone: a layer of its own, and the risk measured from it.
+  const bool blocked_on = robot_radius_d2(o.params.robot_radius_m, g) > 0;
   if (o.draw_risk && o.params.validate() != Status::ok)
     return R::failure(detail::file_error(path, "invalid cost parameters for the risk layer"));
   std::vector<HtmlStage> default_stage;
@@ -320,11 +330,47 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
           last->set(u.cell, u.state);
       }
     }
+    // With a robot radius: the map with its blocked zone occupied (the risk layer's grid) and
+    // the zone alone (the blocked layer's), of the stage's map `m`.
+    const auto body_of = [&](const OccupancyGrid& m) {
+      return blocked_grid(m, o.params.robot_radius_m);
+    };
+    const auto zone_of = [&](const OccupancyGrid& m, const OccupancyGrid& body) {
+      OccupancyGrid z(g, CellState::free);
+      for (std::int32_t cz = 0; cz < g.size_z; ++cz)
+        for (std::int32_t cy = 0; cy < g.size_y; ++cy)
+          for (std::int32_t cx = 0; cx < g.size_x; ++cx) {
+            const Cell c{cx, cy, cz};
+            if (body.at(c) == CellState::occupied && m.at(c) != CellState::occupied)
+              z.set(c, CellState::occupied);
+          }
+      return z;
+    };
+    std::optional<OccupancyGrid> body_work, zone_work, body_last, zone_last;
+    if (blocked_on) {
+      body_work = body_of(work);
+      zone_work = zone_of(work, *body_work);
+      if (last) {
+        body_last = body_of(*last);
+        zone_last = zone_of(*last, *body_last);
+      }
+    }
+    // The grid each layer reads at the first and the last stage.
+    const auto grid_for = [&](LayerKind kind, bool at_last) -> const OccupancyGrid& {
+      if (blocked_on && kind == LayerKind::risk)
+        return at_last ? *body_last : *body_work;
+      if (blocked_on && kind == LayerKind::blocked)
+        return at_last ? *zone_last : *zone_work;
+      return at_last ? *last : work;
+    };
+    const auto layer_on = [&](LayerKind kind) {
+      return kind == LayerKind::risk ? risk_on : kind == LayerKind::blocked ? blocked_on : true;
+    };
     std::vector<std::int32_t> d2_first, d2_last;
     if (risk_on) {
-      d2_first = obstacle_distance_sq(work, o.params.risk_radius_cells);
+      d2_first = obstacle_distance_sq(grid_for(LayerKind::risk, false), o.params.risk_radius_cells);
       if (last)
-        d2_last = obstacle_distance_sq(*last, o.params.risk_radius_cells);
+        d2_last = obstacle_distance_sq(grid_for(LayerKind::risk, true), o.params.risk_radius_cells);
     }
     const std::int32_t longest = std::max({g.size_x, g.size_y, g.size_z});
     std::vector<BlockLayer> layers;
@@ -333,12 +379,12 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
       const std::size_t cap = cap_of(kind, o);
       for (std::int32_t b = 1;; b *= 2) {
         BlockLayer first(kind, g, b, o.params);
-        if (kind != LayerKind::risk || risk_on)
-          first.compute(work, &d2_first);
+        if (layer_on(kind))
+          first.compute(grid_for(kind, false), &d2_first);
         std::size_t most = first.count();
-        if (last && (kind != LayerKind::risk || risk_on)) {
+        if (last && layer_on(kind)) {
           BlockLayer at_end(kind, g, b, o.params);
-          at_end.compute(*last, &d2_last);
+          at_end.compute(grid_for(kind, true), &d2_last);
           most = std::max(most, at_end.count());
         }
         if (b == 1)
@@ -352,16 +398,18 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
     d2_first = {};
     d2_last = {};
     last.reset();
+    body_last.reset();
+    zone_last.reset();
 
     // Stage 0: every drawn block; then each stage's changes.
     Json stage_list = Json::array();
-    std::array<std::size_t, 3> counts{};
+    std::array<std::size_t, kLayers.size()> counts{};
     for (std::size_t k = 0; k < stages.size(); ++k) {
       Json s;
       s["label"] = stages[k].label;
       std::size_t total = 0;
       s["changed"] = changed_cells(g, stages[k].changes, o.max_changed_cells, total);
-      std::array<std::vector<BlockChange>, 3> changes;
+      std::array<std::vector<BlockChange>, kLayers.size()> changes;
       if (k == 0) {
         for (std::size_t l = 0; l < layers.size(); ++l)
           changes[l] = layers[l].entries();
@@ -370,9 +418,26 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
           work.set(u.cell, u.state);
         Cell lo, hi;
         if (bounds(stages[k].changes, lo, hi)) {
+          if (blocked_on) {
+            body_work = body_of(work);
+            zone_work = zone_of(work, *body_work);
+          }
+          // Around a changed cell the blocked zone changes as far as the radius reaches.
+          std::int32_t reach = 0;  // floor(sqrt(d2)): the farthest a cell it blocks lies per axis
+          while ((reach + 1) * (reach + 1) <= robot_radius_d2(o.params.robot_radius_m, g))
+            ++reach;
+          const std::int32_t rz = g.is_2d() ? 0 : reach;
+          const Cell glo{std::max(0, lo.x - reach), std::max(0, lo.y - reach),
+                         std::max(0, lo.z - rz)};
+          const Cell ghi{std::min(g.size_x, hi.x + reach), std::min(g.size_y, hi.y + reach),
+                         std::min(g.size_z, hi.z + rz)};
           for (std::size_t l = 0; l < layers.size(); ++l) {
-            if (kLayers[l] != LayerKind::risk || risk_on)
-              layers[l].update(work, lo, hi, &changes[l]);
+            const LayerKind kind = kLayers[l];
+            if (!layer_on(kind))
+              continue;
+            const bool grown = kind == LayerKind::risk || kind == LayerKind::blocked;
+            layers[l].update(grid_for(kind, false), grown ? glo : lo, grown ? ghi : hi,
+                             &changes[l]);
           }
         }
       }
@@ -397,6 +462,7 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
     summary.occupied = {layers[0].block(), counts[0]};
     summary.risk = {layers[1].block(), counts[1]};
     summary.unknown = {layers[2].block(), counts[2]};
+    summary.blocked = {layers[3].block(), counts[3]};
 
     Json path_list = Json::array();
     for (const HtmlPath& p : paths) {
@@ -446,7 +512,9 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
           {"unknown_cost", cp.unknown_cost},
           {"risk_radius", cp.risk_radius_cells},
           {"risk_formula", std::string(to_string(cp.risk_formula))},
-          {"risk", risk_on}}},
+          {"risk", risk_on},
+          {"robot_radius_m", cp.robot_radius_m},
+          {"blocked", blocked_on}}},
         {"colours",
          {{"height_low", hex(kHeightLowRgb)},
           {"height_high", hex(kHeightHighRgb)},
@@ -455,6 +523,7 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
           {"risk_mid", hex(kRiskMidRgb)},
           {"risk_high", hex(kRiskHighRgb)},
           {"unknown", hex(kUnknownRgb)},
+          {"blocked", hex(kBlockedRgb)},
           {"changed", {hex(Rgb{30, 200, 90}), hex(Rgb{150, 110, 220}), hex(Rgb{230, 30, 30})}}}},
         {"layers", layer_info},
         {"stages", stage_list},

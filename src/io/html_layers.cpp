@@ -134,7 +134,7 @@ void BlockLayer::update(const OccupancyGrid& grid, const Cell& lo, const Cell& h
       for (std::int32_t i = alo.x; i < ahi.x; ++i) {
         const std::uint8_t s = state_[index(i, j, k)];
         bool drawn = false;
-        if (kind_ == LayerKind::occupied) {
+        if (kind_ == LayerKind::occupied || kind_ == LayerKind::blocked) {
           drawn = (s & kHasOccupied) != 0;
           if (drawn && three_d) {
             drawn = false;

@@ -13,7 +13,9 @@
 
 namespace dsp::io::detail {
 
-enum class LayerKind { occupied, risk, unknown };
+/// `blocked`: the robot radius's blocked zone, drawn by the occupied layer's rule from a grid in
+/// which exactly the zone's cells are occupied (write_html makes it).
+enum class LayerKind { occupied, risk, unknown, blocked };
 
 /// A block whose value changed: (block index, new value; 0 = no longer drawn).
 using BlockChange = std::pair<std::uint32_t, std::uint8_t>;

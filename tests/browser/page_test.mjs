@@ -62,17 +62,18 @@ function warframeSurface(path) {
 // ---- dsp ------------------------------------------------------------------------------------------
 
 // Runs dsp; returns the counts of its "wrote X.html (N bytes: C occupied cubes, R risk, U unknown,
-// P paths[, S stages, showing stage K])" line.
+// P paths[, S stages, showing stage K][, B blocked by the robot radius])" line.
 function page(name, args) {
   const file = join(work, name + '.html');
   const out = execFileSync(dsp, [...args, '--html', file], { encoding: 'utf8' });
-  const m = out.match(/wrote \S+\.html \((\d+) bytes: (\d+) occupied cubes(?: of (\d+) cells a side)?, (\d+) risk, (\d+) unknown, (\d+) paths(?:, (\d+) stages, showing stage (\d+))?\)/);
+  const m = out.match(/wrote \S+\.html \((\d+) bytes: (\d+) occupied cubes(?: of (\d+) cells a side)?, (\d+) risk, (\d+) unknown, (\d+) paths(?:, (\d+) stages, showing stage (\d+))?(?:, (\d+) blocked by the robot radius)?\)/);
   assert.ok(m, 'dsp did not say what it wrote: ' + out);
-  const [, bytes, voxels, block, risk, unknown, paths, stages, shown] = m;
+  const [, bytes, voxels, block, risk, unknown, paths, stages, shown, blocked] = m;
   assert.equal(Number(bytes), statSync(file).size);
   return {
     file, bytes: Number(bytes), voxels: Number(voxels), block: Number(block || 1), risk: Number(risk),
     unknown: Number(unknown), paths: Number(paths), stages: Number(stages || 1), shown: Number(shown || 0),
+    blocked: Number(blocked || 0),
   };
 }
 
@@ -120,6 +121,7 @@ async function counts(page) {
     return {
       voxels: Number(d.dspVoxels), risk: Number(d.dspRisk), unknown: Number(d.dspUnknown),
       changed: Number(d.dspChanged), paths: Number(d.dspPaths), stage: Number(d.dspStage),
+      blocked: Number(d.dspBlocked),
       frames: Number(d.dspFrames),
     };
   });
@@ -328,6 +330,25 @@ test('ROS map: 2D from a .yaml, unknown cells toggled', async () => {
   await toggle(o.page, 'dsp-toggle-unknown');
   assert.equal((await counts(o.page)).unknown, 0);
   assert.ok(difference(first, await pixels(o.page)) > 0.01, 'hiding the unknown cells changed nothing');
+  assertNoNetwork(o);
+  await o.context.close();
+});
+
+test('ROS map with a robot radius: the blocked zone drawn, toggled, in the legend', async () => {
+  const p = page('turtlebot3_radius', ['render', '--map', join(data, 'rosmap/turtlebot3_world.yaml'),
+                                       '--robot-radius', '0.15', '--start-world', '-1.9,-0.5',
+                                       '--goal-world', '1.9,0.5']);
+  assert.ok(p.blocked > 0);
+  const o = await open(p.file);
+  const c = await counts(o.page);
+  assert.equal(c.blocked, p.blocked);
+  const legend = await o.page.evaluate(() => document.getElementById('dsp-legend').textContent);
+  assert.ok(legend.includes('blocked by the robot radius'), legend);
+  const first = await pixels(o.page);
+  assertNotBlank(first, 'turtlebot3_world with a radius');
+  await toggle(o.page, 'dsp-toggle-blocked');
+  assert.equal((await counts(o.page)).blocked, 0);
+  assert.ok(difference(first, await pixels(o.page)) > 0.002, 'hiding the blocked zone changed nothing');
   assertNoNetwork(o);
   await o.context.close();
 });

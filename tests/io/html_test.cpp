@@ -338,6 +338,110 @@ TEST(HtmlPage, StagesReplayToEachStagesMap) {
   }
 }
 
+/// The cells within `cells` of an occupied cell of g that are not occupied (stamped here).
+OccupancyGrid zone_by_hand(const OccupancyGrid& g, double cells) {
+  const GridGeometry& geo = g.geometry();
+  OccupancyGrid zone(geo, CellState::free);
+  const auto r = static_cast<std::int32_t>(cells);
+  const std::int32_t rz = geo.is_2d() ? 0 : r;
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    const Cell o = geo.cell(i);
+    if (g.at(o) != CellState::occupied)
+      continue;
+    for (std::int32_t dz = -rz; dz <= rz; ++dz)
+      for (std::int32_t dy = -r; dy <= r; ++dy)
+        for (std::int32_t dx = -r; dx <= r; ++dx) {
+          const Cell v{o.x + dx, o.y + dy, o.z + dz};
+          if (geo.contains(v) && dx * dx + dy * dy + dz * dz <= cells * cells &&
+              g.at(v) != CellState::occupied)
+            zone.set(v, CellState::occupied);
+        }
+  }
+  return zone;
+}
+
+TEST(HtmlPage, RobotRadiusIsALayerOfItsOwnAtEveryStage) {
+  std::mt19937 rng(11);
+  for (const std::int32_t size_z : {1, 6}) {
+    GridGeometry geo;
+    geo.size_x = 16;
+    geo.size_y = 12;
+    geo.size_z = size_z;
+    geo.resolution_m = 0.5;
+    OccupancyGrid g = random_grid(geo, rng, 0.04, 0.2);
+    std::vector<dsp::io::HtmlStage> stages = {{"the map", {}}};
+    std::uniform_int_distribution<std::int32_t> x(0, geo.size_x - 1), y(0, geo.size_y - 1),
+        z(0, geo.size_z - 1), state(0, 2);
+    for (int k = 1; k <= 3; ++k) {
+      dsp::io::HtmlStage st{"batch " + std::to_string(k), {}};
+      for (int n = 0; n < 4; ++n)
+        st.changes.push_back({Cell{x(rng), y(rng), z(rng)}, static_cast<CellState>(state(rng))});
+      stages.push_back(std::move(st));
+    }
+    dsp::io::HtmlOptions o;
+    o.params.risk_radius_cells = 1;
+    o.params.robot_radius_m = 1.0;  // 2 cells
+    o.max_occupied_cubes = o.max_risk_cubes = o.max_unknown_cubes = o.max_blocked_cubes =
+        1'000'000;  // one cube per cell
+    const std::string file = temp_file("radius.html");
+    const dsp::io::Result<dsp::io::HtmlSummary> s = dsp::io::write_html(file, g, stages, {}, o);
+    ASSERT_TRUE(s) << s.error();
+    const nlohmann::json d = page_data(file);
+    {
+      std::ifstream in(file);
+      const std::string page{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+      EXPECT_NE(page.find("id=\"dsp-toggle-blocked\""), std::string::npos);
+    }
+    std::filesystem::remove(file);
+    EXPECT_TRUE(d["params"]["blocked"].get<bool>());
+    EXPECT_EQ(d["params"]["robot_radius_m"].get<double>(), 1.0);
+    EXPECT_EQ(block_of(d, "blocked"), 1);
+    Blocks blocked, risk;
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+      SCOPED_TRACE("z " + std::to_string(size_z) + ", stage " + std::to_string(k));
+      for (const dsp::CellUpdate& u : stages[k].changes)
+        g.set(u.cell, u.state);
+      apply(blocked, d["stages"][k]["blocked"]);
+      apply(risk, d["stages"][k]["risk"]);
+      // The zone's cells (3D: those with a face not against another zone cell), by hand.
+      const OccupancyGrid zone = zone_by_hand(g, 2.0);
+      Blocks want;
+      for (std::size_t i = 0; i < zone.size(); ++i) {
+        const Cell c = geo.cell(i);
+        if (zone.at(c) != CellState::occupied)
+          continue;
+        bool seen = size_z == 1;
+        static constexpr std::int32_t kFaces[6][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                                      {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
+        for (const auto& f : kFaces) {
+          const Cell n{c.x + f[0], c.y + f[1], c.z + f[2]};
+          seen = seen || !geo.contains(n) || zone.at(n) != CellState::occupied;
+        }
+        if (seen)
+          want[static_cast<std::uint32_t>(i)] = 1;
+      }
+      EXPECT_EQ(blocked, want);
+      // The risk is that of the map with its zone occupied.
+      OccupancyGrid body = g;
+      for (std::size_t i = 0; i < zone.size(); ++i) {
+        if (zone.at(geo.cell(i)) == CellState::occupied)
+          body.set(geo.cell(i), CellState::occupied);
+      }
+      const Expected e = expected(body, o.params, 1, 1, 1);
+      ASSERT_EQ(risk.size(), e.risk.size());
+      for (const auto& [index, v] : e.risk) {
+        const auto it = risk.find(index);
+        ASSERT_NE(it, risk.end()) << "risk block " << index;
+        EXPECT_LE(std::abs(int{it->second} - int{v}), 1);
+      }
+      if (k + 1 == stages.size()) {
+        EXPECT_EQ(s.value().blocked.cubes, blocked.size());
+      }
+    }
+    EXPECT_FALSE(blocked.empty());
+  }
+}
+
 TEST(HtmlPage, PathsAreFloat32CellUnits) {
   GridGeometry geo;
   geo.size_x = 6;

@@ -90,12 +90,15 @@ struct HtmlStage {
 struct HtmlOptions {
   std::string title;               ///< the map's name
   std::vector<std::string> notes;  ///< lines shown under the title
-  CostParams params;               ///< C_u, risk radius and formula of the risk layer
-  bool draw_risk = true;           ///< false: no risk layer at all
-  bool flip_y = false;             ///< y = 0 at the top of a top-down view (Moving AI maps)
+  /// C_u, risk radius and formula of the risk layer; with a robot radius the blocked zone is a
+  /// layer of its own (toggle and legend) and the risk is measured from the blocked cells.
+  CostParams params;
+  bool draw_risk = true;  ///< false: no risk layer at all
+  bool flip_y = false;    ///< y = 0 at the top of a top-down view (Moving AI maps)
   std::size_t max_occupied_cubes = 250'000;
   std::size_t max_risk_cubes = 200'000;
   std::size_t max_unknown_cubes = 150'000;
+  std::size_t max_blocked_cubes = 200'000;  ///< the robot radius's blocked zone
   /// Changed cells drawn per stage; above it every k-th is drawn (the page says so).
   std::size_t max_changed_cells = 20'000;
   std::int32_t initial_stage = -1;  ///< the stage shown first; -1: the last
@@ -111,7 +114,7 @@ struct HtmlSummary {
   std::uintmax_t bytes = 0;  ///< size of the page
   std::size_t stages = 1;
   std::int32_t initial_stage = 0;
-  HtmlLayerSummary occupied, risk, unknown;
+  HtmlLayerSummary occupied, risk, unknown, blocked;
   std::size_t paths = 0;  ///< paths drawn at the stage shown first
 };
 

@@ -64,7 +64,7 @@
   const threeD = data.three_d;
   const res = data.resolution;
   const stages = data.stages;
-  const layerNames = ['occupied', 'risk', 'unknown'];
+  const layerNames = ['occupied', 'risk', 'unknown', 'blocked'];
   const diffs = {};
   for (const name of layerNames) diffs[name] = stages.map((s) => changes(s[name]));
   const changedCells = stages.map((s) => changes(s.changed));
@@ -247,7 +247,7 @@
     currentStage = k;
   }
   // The most blocks a layer has at any stage: the size of its instance buffer.
-  const capacity = { occupied: 1, risk: 1, unknown: 1 };
+  const capacity = { occupied: 1, risk: 1, unknown: 1, blocked: 1 };
   for (let s = 0; s < stages.length; ++s) {
     stateAt(s);
     for (const name of layerNames) capacity[name] = Math.max(capacity[name], state[name].size);
@@ -261,6 +261,7 @@
     occupied: new THREE.MeshLambertMaterial(),
     risk: new THREE.MeshBasicMaterial({ transparent: true, opacity: threeD ? 0.28 : 0.75, depthWrite: false }),
     unknown: new THREE.MeshLambertMaterial({ transparent: true, opacity: threeD ? 0.3 : 0.6, depthWrite: false }),
+    blocked: new THREE.MeshLambertMaterial({ transparent: true, opacity: threeD ? 0.35 : 0.85, depthWrite: false }),
     changed: new THREE.MeshLambertMaterial({ transparent: true, opacity: 0.85 }),
   };
   const meshes = {};
@@ -276,6 +277,7 @@
   scene.add(meshes.changed);
   meshes.risk.renderOrder = 2;
   meshes.unknown.renderOrder = 1;
+  meshes.blocked.renderOrder = 3;
 
   const matrix = new THREE.Matrix4();
   // Fills `mesh` with boxes: for each, its cell-unit minimum corner, size and colour.
@@ -292,12 +294,16 @@
     occupied: $('dsp-toggle-occupied'),
     risk: $('dsp-toggle-risk'),
     unknown: $('dsp-toggle-unknown'),
+    blocked: $('dsp-toggle-blocked'),
     changed: $('dsp-toggle-changed'),
     paths: $('dsp-toggle-paths'),
   };
   controls.risk.checked = !threeD && data.params.risk;
   controls.risk.disabled = !data.params.risk;
   controls.unknown.checked = !threeD;
+  // The robot radius's blocked zone: on by default on 2D maps (in 3D its shell hides the walls).
+  controls.blocked.checked = !threeD && data.params.blocked;
+  controls.blocked.disabled = !data.params.blocked;
   let clipZ = threeD ? sz : 1;  // cubes whose bottom is at or above clipZ are not drawn
 
   function fillLayer(name) {
@@ -310,7 +316,7 @@
     if (controls[name].checked) {
       // Risk and unknown cells are drawn smaller in 3D so that the occupied cubes stay visible,
       // and as flat tiles on a 2D map.
-      const shrink = name === 'occupied' || !threeD ? 1 : name === 'risk' ? 0.6 : 0.8;
+      const shrink = name === 'occupied' || !threeD ? 1 : name === 'risk' ? 0.6 : name === 'blocked' ? 0.9 : 0.8;
       for (const [index, value] of state[name]) {
         const i = index % nx;
         const j = Math.floor(index / nx) % ny;
@@ -319,12 +325,15 @@
         if (z0 >= clipZ) continue;
         const ex = Math.min(b, sx - i * b);
         const ey = Math.min(b, sy - j * b);
-        const ez = threeD ? Math.min(b, sz - z0) : name === 'occupied' ? 1 : name === 'risk' ? 0.12 : 0.06;
+        const flat = { occupied: 1, risk: 0.12, blocked: 0.09, unknown: 0.06 };
+        const ez = threeD ? Math.min(b, sz - z0) : flat[name];
         let c;
         if (name === 'occupied') {
           c = threeD ? heightRgb((z0 + ez / 2 - heights.lo) / (heights.hi - heights.lo)) : C.occupied_2d;
         } else if (name === 'risk') {
           c = riskRgb(value / 255);
+        } else if (name === 'blocked') {
+          c = C.blocked;
         } else {
           c = C.unknown;
         }
@@ -516,6 +525,7 @@
   const layerNotes = $('dsp-layer-notes');
   for (const name of layerNames) {
     if (name === 'risk' && !data.params.risk) continue;
+    if (name === 'blocked' && !data.params.blocked) continue;
     layerNotes.appendChild(el('div', '', `${name}: ${data.layers[name].note}`));
   }
   if (stages.some((s) => s.changed.total > s.changed.n)) {
@@ -538,6 +548,10 @@
       const cu = data.params.unknown_cost;
       legendRow(legend, ramp([C.risk_low, C.risk_mid, C.risk_high]), 'risk cost C_r of free cells',
                 `0 to ${cu / 2} (C_u / 2); r = ${data.params.risk_radius}, ${data.params.risk_formula}`);
+    }
+    if (data.params.blocked) {
+      legendRow(legend, swatch(C.blocked, 0.85), 'blocked by the robot radius',
+                `cells within ${data.params.robot_radius_m} m of an occupied cell`);
     }
     legendRow(legend, swatch(C.unknown, 0.6), threeD ? 'unknown next to free space' : 'unknown');
     if (stages.length > 1) {
@@ -579,6 +593,7 @@
     body.dataset.dspVoxels = String(meshes.occupied.count);
     body.dataset.dspRisk = String(meshes.risk.count);
     body.dataset.dspUnknown = String(meshes.unknown.count);
+    body.dataset.dspBlocked = String(meshes.blocked.count);
     body.dataset.dspChanged = String(meshes.changed.count);
     body.dataset.dspPaths = String(pathsDrawn);
     body.dataset.dspStage = String(currentStage);
@@ -609,7 +624,7 @@
     }
     requestRender();
   }
-  const everything = ['occupied', 'risk', 'unknown', 'changed', 'paths'];
+  const everything = ['occupied', 'risk', 'unknown', 'blocked', 'changed', 'paths'];
 
   function setStage(k) {
     stateAt(k);
@@ -645,7 +660,7 @@
     clip.addEventListener('input', () => {
       clipZ = Number(clip.value);
       showClip();
-      refresh(['occupied', 'risk', 'unknown', 'changed']);
+      refresh(['occupied', 'risk', 'unknown', 'blocked', 'changed']);
     });
   } else {
     $('dsp-clip-row').style.display = 'none';
