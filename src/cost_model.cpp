@@ -197,32 +197,53 @@ void blocked_flags(const OccupancyGrid& grid, const Clearance& c, const CellBox&
 
 namespace {
 
-/// Calls f(c) for every cell c that the robot's radius blocks and that is not occupied, slab by
-/// slab along z (3D) or y (2D), about 2^20 cells each, so that the scratch stays small.
+/// Calls f(c) for every cell c that the robot's radius blocks and that is not occupied, at least
+/// once (cells near two runs may come twice). Work follows the grid's blocks: only the runs
+/// along x of storage blocks that hold an occupied cell are computed, each grown by the reach.
 template <class F>
 void for_each_clearance_cell(const OccupancyGrid& grid, const detail::Clearance& c, F&& f) {
   const GridGeometry& geo = grid.geometry();
-  const std::int64_t plane =
-      geo.is_2d() ? geo.size_x : static_cast<std::int64_t>(geo.size_x) * geo.size_y;
-  const auto step = static_cast<std::int32_t>(std::max<std::int64_t>(1, (1 << 20) / plane));
+  const BlockArray<CellState>& cells = grid.blocks();
+  const std::int32_t wx = 1 << cells.bits_x(), wy = 1 << cells.bits_y(), wz = 1 << cells.bits_z();
+  const auto holds_occupied = [&](std::size_t b) {
+    if (cells.uniform(b))
+      return cells.block_data(b)[0] == CellState::occupied;
+    const CellState* d = cells.block_data(b);
+    return std::find(d, d + cells.block_cells(), CellState::occupied) != d + cells.block_cells();
+  };
   detail::BodyScratch scratch;
-  std::vector<CellState> row(static_cast<std::size_t>(geo.size_x));
-  const std::int32_t len = geo.is_2d() ? geo.size_y : geo.size_z;
-  for (std::int32_t lo = 0; lo < len; lo += step) {
-    const std::int32_t hi = std::min(len - 1, lo + step - 1);
-    const detail::CellBox box =
-        geo.is_2d() ? detail::CellBox{Cell{0, lo, 0}, Cell{geo.size_x - 1, hi, 0}}
-                    : detail::CellBox{Cell{0, 0, lo}, Cell{geo.size_x - 1, geo.size_y - 1, hi}};
-    detail::blocked_flags(grid, c, box, scratch);
-    const std::uint8_t* flag = scratch.flags.data();
-    for (std::int32_t z = box.lo.z; z <= box.hi.z; ++z) {
-      for (std::int32_t y = box.lo.y; y <= box.hi.y; ++y, flag += geo.size_x) {
-        if (std::find(flag, flag + geo.size_x, std::uint8_t{1}) == flag + geo.size_x)
+  std::vector<CellState> row;
+  for (std::int32_t kz = 0; kz < cells.blocks_z(); ++kz) {
+    for (std::int32_t ky = 0; ky < cells.blocks_y(); ++ky) {
+      for (std::int32_t kx = 0; kx < cells.blocks_x();) {
+        if (!holds_occupied(cells.block_index(kx, ky, kz))) {
+          ++kx;
           continue;
-        grid.read_row(0, y, z, geo.size_x, row.data());
-        for (std::int32_t x = 0; x < geo.size_x; ++x) {
-          if (flag[x] != 0 && row[static_cast<std::size_t>(x)] != CellState::occupied)
-            f(Cell{x, y, z});
+        }
+        std::int32_t end = kx + 1;
+        while (end < cells.blocks_x() && holds_occupied(cells.block_index(end, ky, kz)))
+          ++end;
+        const std::int32_t rz = geo.is_2d() ? 0 : c.reach;
+        const detail::CellBox box = detail::grow_and_clip(
+            detail::CellBox{
+                Cell{kx * wx - c.reach, ky * wy - c.reach, kz * wz - rz},
+                Cell{end * wx - 1 + c.reach, (ky + 1) * wy - 1 + c.reach, (kz + 1) * wz - 1 + rz}},
+            0, geo);
+        kx = end;
+        detail::blocked_flags(grid, c, box, scratch);
+        const std::int32_t n = box.hi.x - box.lo.x + 1;
+        row.resize(static_cast<std::size_t>(n));
+        const std::uint8_t* flag = scratch.flags.data();
+        for (std::int32_t z = box.lo.z; z <= box.hi.z; ++z) {
+          for (std::int32_t y = box.lo.y; y <= box.hi.y; ++y, flag += n) {
+            if (std::find(flag, flag + n, std::uint8_t{1}) == flag + n)
+              continue;
+            grid.read_row(box.lo.x, y, z, n, row.data());
+            for (std::int32_t x = 0; x < n; ++x) {
+              if (flag[x] != 0 && row[static_cast<std::size_t>(x)] != CellState::occupied)
+                f(Cell{box.lo.x + x, y, z});
+            }
+          }
         }
       }
     }
@@ -241,12 +262,16 @@ OccupancyGrid blocked_grid(const OccupancyGrid& grid, double robot_radius_m) {
 }
 
 std::size_t count_clearance_cells(const OccupancyGrid& grid, double robot_radius_m) {
+  return clearance_zone(grid, robot_radius_m).count(CellState::occupied);
+}
+
+OccupancyGrid clearance_zone(const OccupancyGrid& grid, double robot_radius_m) {
+  OccupancyGrid zone(grid.geometry(), CellState::free);
   const detail::Clearance c = detail::clearance_of(robot_radius_m, grid.geometry());
   if (c.d2 == 0 || grid.size() == 0)
-    return 0;
-  std::size_t n = 0;
-  for_each_clearance_cell(grid, c, [&](const Cell&) { ++n; });
-  return n;
+    return zone;
+  for_each_clearance_cell(grid, c, [&](const Cell& v) { zone.set(v, CellState::occupied); });
+  return zone;
 }
 
 double obstacle_distance_m(const OccupancyGrid& grid, const Cell& c, double within_m) {

@@ -67,11 +67,14 @@ struct CostParams {
 
 /// The grid the cost model plans on for a robot of radius robot_radius_m: `grid` with every cell
 /// blocked by the robot's body (see robot_radius_d2) set occupied. `grid` itself when the radius
-/// is below one cell. O(cells), whatever the radius.
+/// is below one cell. Work follows the grid's blocks that hold an occupied cell (each grown by the
+/// radius), whatever the radius.
 [[nodiscard]] OccupancyGrid blocked_grid(const OccupancyGrid& grid, double robot_radius_m);
 
-/// The cells that the robot's radius blocks and that are not occupied (the blocked zone):
-/// blocked_grid(grid, robot_radius_m).count(occupied) - grid.count(occupied), without the copy.
+/// The blocked zone alone: a grid of the same geometry, free but for the cells that the robot's
+/// radius blocks and that are not occupied, which are occupied (all free below one cell).
+[[nodiscard]] OccupancyGrid clearance_zone(const OccupancyGrid& grid, double robot_radius_m);
+/// The cells of the blocked zone: clearance_zone(grid, robot_radius_m).count(occupied).
 [[nodiscard]] std::size_t count_clearance_cells(const OccupancyGrid& grid, double robot_radius_m);
 
 /// The distance in metres from the centre of cell c to the nearest centre of an occupied cell
