@@ -19,8 +19,9 @@ option(DSP_BUILD_ROS "Build the ROS 1 node of ros/ (its catkin packages when ROS
   ${DSP_IS_TOP_LEVEL})
 
 # The storage blocks' sides (include/dsp/block_array.hpp): 8^3 cells in 3D, 16^2 in 2D. Other
-# values build the same planner with other blocks, for measuring the choice (BENCHMARKS.md,
-# "Block size"); every target that includes dsp's headers gets the same values (PUBLIC below).
+# values build the same planner with other blocks, for measuring the choice
+# (docs/design/block-storage.md, "Block size"); every target that includes dsp's headers gets the
+# same values (PUBLIC below).
 set(DSP_BLOCK_BITS_3D 3 CACHE STRING "log2 of a 3D storage block's side, 1 to 5 (3: 8^3 cells)")
 set(DSP_BLOCK_BITS_2D 4 CACHE STRING "log2 of a 2D storage block's side, 1 to 7 (4: 16^2 cells)")
 

@@ -13,7 +13,8 @@
 // around it (a drift 26 cells across covers 4 or 5 blocks a side), and large so that the table
 // stays small (4 bytes per 512 cells, 59 MB for the 7.5 G cells of a 0.1 m mine) and most of a
 // search's reads of a vertex's 3 x 3 x 3 neighbourhood fall in one block. 2D maps use 16 x 16 for
-// the same reasons. BENCHMARKS.md ("Block size") measures the choice against 4^3 and 16^3.
+// the same reasons. docs/design/block-storage.md ("Block size") measures the choice against 4^3
+// and 16^3.
 //
 // Slots are never freed while the array lives: a block that becomes uniform again keeps its own
 // slot until the array is rebuilt (reset, assign).
@@ -27,8 +28,9 @@
 #include <vector>
 
 // The block sides, as powers of two: 8 x 8 x 8 in 3D, 16 x 16 in 2D. Configurable at build time
-// (CMake DSP_BLOCK_BITS_3D / DSP_BLOCK_BITS_2D, for measuring other sizes: BENCHMARKS.md,
-// "Block size"); everything that depends on the block shape reads these.
+// (CMake DSP_BLOCK_BITS_3D / DSP_BLOCK_BITS_2D, for measuring other sizes:
+// docs/design/block-storage.md, "Block size"); everything that depends on the block shape reads
+// these.
 #ifndef DSP_BLOCK_BITS_3D
 #define DSP_BLOCK_BITS_3D 3
 #endif
