@@ -83,9 +83,9 @@ Json encode_changes(const std::vector<BlockChange>& changes) {
   std::string val;
   idx.reserve(changes.size() * 2);
   val.reserve(changes.size());
-  std::uint32_t previous = 0;
+  std::uint64_t previous = 0;
   for (const auto& [index, value] : changes) {
-    std::uint32_t delta = index - previous;
+    std::uint64_t delta = index - previous;
     previous = index;
     while (delta >= 0x80) {
       idx += static_cast<char>((delta & 0x7f) | 0x80);
@@ -250,9 +250,9 @@ std::string check_inputs(const GridGeometry& g, const std::vector<HtmlStage>& st
 /// above `cap`.
 Json changed_cells(const GridGeometry& g, const std::vector<CellUpdate>& changes, std::size_t cap,
                    std::size_t& total) {
-  std::map<std::uint32_t, CellState> last;
+  std::map<std::uint64_t, CellState> last;
   for (const CellUpdate& u : changes)
-    last[static_cast<std::uint32_t>(g.index(u.cell))] = u.state;
+    last[static_cast<std::uint64_t>(g.index(u.cell))] = u.state;
   total = last.size();
   const std::size_t step = cap == 0 ? total + 1 : (total + cap - 1) / std::max<std::size_t>(cap, 1);
   std::vector<BlockChange> kept;
@@ -308,50 +308,50 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
   std::string page;
   try {
     // The map of stage 0, and of the last stage: each layer's block size fits both under its
-    // cap, so it stays the same across the stages.
-    OccupancyGrid work = map;
-    for (const CellUpdate& u : stages.front().changes)
-      work.set(u.cell, u.state);
+    // cap, so it stays the same across the stages. The map itself when there is one stage
+    // without changes: no copy of a grid that may be the planner's whole map.
+    std::optional<OccupancyGrid> work_copy;
+    if (stages.size() > 1 || !stages.front().changes.empty()) {
+      work_copy = map;
+      for (const CellUpdate& u : stages.front().changes)
+        work_copy->set(u.cell, u.state);
+    }
+    const OccupancyGrid& first_map = work_copy ? *work_copy : map;
     std::optional<OccupancyGrid> last;
     if (stages.size() > 1) {
-      last = work;
+      last = first_map;
       for (std::size_t k = 1; k < stages.size(); ++k) {
         for (const CellUpdate& u : stages[k].changes)
           last->set(u.cell, u.state);
       }
     }
-    std::vector<std::int32_t> d2_first, d2_last;
-    if (risk_on) {
-      d2_first = obstacle_distance_sq(work, o.params.risk_radius_cells);
-      if (last)
-        d2_last = obstacle_distance_sq(*last, o.params.risk_radius_cells);
-    }
-    const std::int32_t longest = std::max({g.size_x, g.size_y, g.size_z});
     std::vector<BlockLayer> layers;
     std::vector<std::size_t> full_counts;
-    for (const LayerKind kind : kLayers) {
-      const std::size_t cap = cap_of(kind, o);
-      for (std::int32_t b = 1;; b *= 2) {
-        BlockLayer first(kind, g, b, o.params);
-        if (kind != LayerKind::risk || risk_on)
-          first.compute(work, &d2_first);
-        std::size_t most = first.count();
-        if (last && (kind != LayerKind::risk || risk_on)) {
-          BlockLayer at_end(kind, g, b, o.params);
-          at_end.compute(*last, &d2_last);
-          most = std::max(most, at_end.count());
-        }
-        if (b == 1)
-          full_counts.push_back(first.count());
-        if (most <= cap || b >= longest) {
-          layers.push_back(std::move(first));
-          break;
+    {
+      detail::LayerPyramid first_pyramid(first_map, o.params, risk_on);
+      std::optional<detail::LayerPyramid> last_pyramid;
+      if (last)
+        last_pyramid.emplace(*last, o.params, risk_on);
+      const std::int32_t longest = std::max({g.size_x, g.size_y, g.size_z});
+      for (const LayerKind kind : kLayers) {
+        const std::size_t cap = cap_of(kind, o);
+        for (int level = 0;; ++level) {
+          const bool drawn = kind != LayerKind::risk || risk_on;
+          const std::size_t count = drawn ? detail::drawn_count(kind, first_pyramid, level) : 0;
+          std::size_t most = count;
+          if (last_pyramid && drawn)
+            most = std::max(most, detail::drawn_count(kind, *last_pyramid, level));
+          if (level == 0)
+            full_counts.push_back(count);
+          if (most <= cap || (std::int32_t{1} << level) >= longest) {
+            layers.emplace_back(kind, first_pyramid, level, o.params);
+            break;
+          }
         }
       }
     }
-    d2_first = {};
-    d2_last = {};
     last.reset();
+    OccupancyGrid* work = work_copy ? &*work_copy : nullptr;
 
     // Stage 0: every drawn block; then each stage's changes.
     Json stage_list = Json::array();
@@ -367,12 +367,12 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
           changes[l] = layers[l].entries();
       } else {
         for (const CellUpdate& u : stages[k].changes)
-          work.set(u.cell, u.state);
+          work->set(u.cell, u.state);
         Cell lo, hi;
         if (bounds(stages[k].changes, lo, hi)) {
           for (std::size_t l = 0; l < layers.size(); ++l) {
             if (kLayers[l] != LayerKind::risk || risk_on)
-              layers[l].update(work, lo, hi, &changes[l]);
+              layers[l].update(*work, lo, hi, &changes[l]);
           }
         }
       }

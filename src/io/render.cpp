@@ -143,15 +143,48 @@ std::vector<Rgb> column_colours_3d(const OccupancyGrid& grid) {
       static_cast<std::size_t>(g.size_x) * static_cast<std::size_t>(g.size_y);
   std::vector<std::int32_t> top(columns, -1);
   std::vector<std::uint8_t> has_free(columns, 0);
-  // One pass in linear order (z outermost): a later occupied voxel of a column is higher.
-  const std::vector<CellState> cells = grid.dense();
-  for (std::size_t i = 0; i < grid.size(); ++i) {
-    const std::size_t column = i % columns;
-    const CellState s = cells[i];
-    if (s == CellState::occupied)
-      top[column] = static_cast<std::int32_t>(i / columns);
-    else if (s == CellState::free)
-      has_free[column] = 1;
+  // Block by block, as the grid is stored: a uniform block marks its columns at once (unknown
+  // rock marks nothing), the others are read cell by cell.
+  const BlockArray<CellState>& cells = grid.blocks();
+  const std::int32_t wx = 1 << cells.bits_x(), wy = 1 << cells.bits_y(), wz = 1 << cells.bits_z();
+  for (std::int32_t kz = 0; kz < cells.blocks_z(); ++kz) {
+    const std::int32_t z0 = kz * wz, z1 = std::min(g.size_z, z0 + wz);
+    for (std::int32_t ky = 0; ky < cells.blocks_y(); ++ky) {
+      const std::int32_t y0 = ky * wy, y1 = std::min(g.size_y, y0 + wy);
+      for (std::int32_t kx = 0; kx < cells.blocks_x(); ++kx) {
+        const std::int32_t x0 = kx * wx, x1 = std::min(g.size_x, x0 + wx);
+        const std::size_t b = cells.block_index(kx, ky, kz);
+        const CellState* data = cells.block_data(b);
+        const auto column = [&](std::int32_t x, std::int32_t y) {
+          return static_cast<std::size_t>(x) +
+                 static_cast<std::size_t>(g.size_x) * static_cast<std::size_t>(y);
+        };
+        if (cells.uniform(b)) {
+          if (data[0] == CellState::unknown)
+            continue;
+          for (std::int32_t y = y0; y < y1; ++y) {
+            for (std::int32_t x = x0; x < x1; ++x) {
+              if (data[0] == CellState::occupied)
+                top[column(x, y)] = std::max(top[column(x, y)], z1 - 1);
+              else
+                has_free[column(x, y)] = 1;
+            }
+          }
+          continue;
+        }
+        for (std::int32_t z = z0; z < z1; ++z) {
+          for (std::int32_t y = y0; y < y1; ++y) {
+            for (std::int32_t x = x0; x < x1; ++x) {
+              const CellState s = data[cells.offset_of(x, y, z)];
+              if (s == CellState::occupied)
+                top[column(x, y)] = std::max(top[column(x, y)], z);
+              else if (s == CellState::free)
+                has_free[column(x, y)] = 1;
+            }
+          }
+        }
+      }
+    }
   }
   std::vector<Rgb> colours(columns);
   const double z_span = g.size_z > 1 ? static_cast<double>(g.size_z - 1) : 1.0;

@@ -119,7 +119,9 @@ struct HtmlSummary {
 /// "path: ..." message when the grid has no cells, a path point or a changed cell lies outside the
 /// grid, a path's points_at_stage does not have one entry per stage, draw_risk is set with
 /// invalid params, memory runs out, or the file cannot be written (a partly written file is
-/// removed). Needs about 6 bytes per map cell while it works.
+/// removed). Work and memory follow the grid's blocks (dsp/block_array.hpp) as the planner's do:
+/// a uniform block of the grid (unknown rock, open free space) costs a few table entries, not a
+/// pass over its cells, so a page of a mostly unmapped box costs what its mapped part does.
 [[nodiscard]] Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map,
                                              const std::vector<HtmlStage>& stages,
                                              const std::vector<HtmlPath>& paths,

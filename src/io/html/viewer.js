@@ -37,7 +37,7 @@
   // Sorted indices written as LEB128 varints of their differences, and one byte per index.
   function changes(c) {
     const raw = bytes(c.idx);
-    const idx = new Uint32Array(c.n);
+    const idx = new Float64Array(c.n);  // exact to 2^53: a block index may pass 2^32
     let p = 0;
     let previous = 0;
     for (let k = 0; k < c.n; ++k) {
