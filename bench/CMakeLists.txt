@@ -98,6 +98,17 @@ if(DSP_BUILD_TESTS AND TARGET dsp)
               --gen $<TARGET_FILE:dsp_mine_gen> --cache ${CMAKE_CURRENT_BINARY_DIR}/mines-quick)
     set_tests_properties(MineBench.Quick PROPERTIES LABELS "integration" TIMEOUT 300)
   endif()
+  # The page of the 0.4 m mine in headless chromium (tests/browser/mine_test.mjs): merged under
+  # the caps, and the path inside the drifts visible through their walls.
+  get_property(_dsp_browser_on GLOBAL PROPERTY DSP_BROWSER_TESTS_ON)
+  if(_dsp_browser_on)
+    add_test(NAME browser.mine
+      COMMAND ${DSP_NODEJS} --test --test-concurrency=1 ${PROJECT_SOURCE_DIR}/tests/browser/mine_test.mjs
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tests/browser)
+    set_tests_properties(browser.mine PROPERTIES LABELS "integration;browser" TIMEOUT 1200
+      RUN_SERIAL TRUE
+      ENVIRONMENT "DSP_BINARY=$<TARGET_FILE:dsp>;DSP_MINE_GEN=$<TARGET_FILE:dsp_mine_gen>;DSP_CHROMIUM=${DSP_CHROMIUM};DSP_SCREENSHOT_DIR=${PROJECT_BINARY_DIR}/browser-screenshots")
+  endif()
 endif()
 
 # A changed map message to a new path on the mine (issue 19's target: 1% of the mapped blocks

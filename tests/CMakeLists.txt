@@ -187,5 +187,7 @@ if(DSP_BUILD_APP AND NOT DSP_BROWSER_TESTS STREQUAL "OFF")
         ${CMAKE_CURRENT_SOURCE_DIR}/browser/node_modules/three/build/three.min.js)
     set_tests_properties(browser.three_is_the_pinned_npm_file PROPERTIES LABELS "unit;browser")
     message(STATUS "Browser tests: tests/browser in ${DSP_CHROMIUM} (label browser)")
+    # bench/ registers the mine's page (tests/browser/mine_test.mjs), which needs dsp_mine_gen.
+    set_property(GLOBAL PROPERTY DSP_BROWSER_TESTS_ON TRUE)
   endif()
 endif()

@@ -294,6 +294,7 @@
     unknown: $('dsp-toggle-unknown'),
     changed: $('dsp-toggle-changed'),
     paths: $('dsp-toggle-paths'),
+    xray: $('dsp-toggle-xray'),
   };
   controls.risk.checked = !threeD && data.params.risk;
   controls.risk.disabled = !data.params.risk;
@@ -406,7 +407,7 @@
     return p.kind !== 'plan' || p.status === '' || p.status === 'ok';
   }
 
-  function addTube(p, n, r, material) {
+  function addTube(p, n, r, material, order) {
     const segments = new THREE.InstancedMesh(tube, material, Math.max(1, n - 1));
     const joints = new THREE.InstancedMesh(ball, material, Math.max(1, n));
     const q = new THREE.Quaternion();
@@ -433,6 +434,7 @@
     joints.count = n;
     for (const m of [segments, joints]) {
       m.frustumCulled = false;
+      m.renderOrder = order;
       pathGroup.add(m);
     }
   }
@@ -448,28 +450,39 @@
     for (const p of paths) {
       if (!shownAtStage(p)) continue;
       const n = pointsShown(p);
-      const material = new THREE.MeshLambertMaterial({ color: setColour(rgb(p.colour)).clone() });
-      const line = drawsLine(p) && n >= 2;
-      if (line) {
-        const r = p.kind === 'smoothed' ? radius : p.kind === 'track' ? radius * 0.8 : radius * 0.55;
-        addTube(p, n, r, material);
-        ++pathsDrawn;
+      const colour = setColour(rgb(p.colour)).clone();
+      // Two passes: the path lit and hidden where walls stand in front of it, then (unless
+      // switched off) the same shapes flat and translucent, drawn last and over everything, so
+      // that a path inside a tunnel still shows through the tunnel's walls.
+      const passes = [{ material: new THREE.MeshLambertMaterial({ color: colour }), order: 0 }];
+      if (controls.xray.checked) {
+        passes.push({
+          material: new THREE.MeshBasicMaterial({ color: colour, transparent: true, opacity: 0.6,
+                                                  depthTest: false, depthWrite: false }),
+          order: 10,
+        });
       }
-      if (p.kind === 'plan' && n >= 1) {
-        // Start: a sphere; goal: a cube (as the PNG's disc and square).
-        const start = new THREE.Mesh(ball, material);
-        start.scale.setScalar(radius * 2.4);
-        start.position.copy(pointAt(p.xyz, 0));
-        pathGroup.add(start);
-        const goal = new THREE.Mesh(cube, material);
-        goal.scale.setScalar(radius * 4.2);
-        goal.position.copy(pointAt(p.xyz, n - 1));
-        pathGroup.add(goal);
-      } else if (p.kind === 'track' && n >= 1) {
-        const robot = new THREE.Mesh(ball, material);
-        robot.scale.setScalar(radius * 2.6);
-        robot.position.copy(pointAt(p.xyz, n - 1));
-        pathGroup.add(robot);
+      const line = drawsLine(p) && n >= 2;
+      if (line) ++pathsDrawn;
+      for (const { material, order } of passes) {
+        if (line) {
+          const r = p.kind === 'smoothed' ? radius : p.kind === 'track' ? radius * 0.8 : radius * 0.55;
+          addTube(p, n, r, material, order);
+        }
+        const marker = (geometry, scale, at) => {
+          const m = new THREE.Mesh(geometry, material);
+          m.scale.setScalar(scale);
+          m.position.copy(pointAt(p.xyz, at));
+          m.renderOrder = order;
+          pathGroup.add(m);
+        };
+        if (p.kind === 'plan' && n >= 1) {
+          // Start: a sphere; goal: a cube (as the PNG's disc and square).
+          marker(ball, radius * 2.4, 0);
+          marker(cube, radius * 4.2, n - 1);
+        } else if (p.kind === 'track' && n >= 1) {
+          marker(ball, radius * 2.6, n - 1);
+        }
       }
     }
   }
@@ -604,7 +617,7 @@
   function refresh(layers) {
     for (const name of layers) {
       if (name === 'changed') fillChanged();
-      else if (name === 'paths') fillPaths();
+      else if (name === 'paths' || name === 'xray') fillPaths();
       else fillLayer(name);
     }
     requestRender();
