@@ -190,4 +190,6 @@ if(DSP_BUILD_APP AND NOT DSP_BROWSER_TESTS STREQUAL "OFF")
     # bench/ registers the mine's page (tests/browser/mine_test.mjs), which needs dsp_mine_gen.
     set_property(GLOBAL PROPERTY DSP_BROWSER_TESTS_ON TRUE)
   endif()
+elseif(DSP_BUILD_APP)
+  message(STATUS "Browser tests skipped: DSP_BROWSER_TESTS is OFF")
 endif()
