@@ -22,20 +22,26 @@ declare -A why=(
   [ros]='ROS 1 not found|ros/ \(dsp_node\) not built'
   [browser]='Browser tests skipped'
 )
+# The reason the configure step gave, or nothing (never an error: set -e and pipefail).
+reason_for() {
+  [ -n "$1" ] || return 0
+  { grep -E -- "$1" "$configure_log" || true; } | head -n 1 | sed 's/^-- //'
+}
+count_of() {
+  { ctest --test-dir build -N "$@" || true; } | sed -n 's/^Total Tests: //p'
+}
 skipped=()
 for label in unit property integration slow stress python ros browser; do
-  n="$(ctest --test-dir build -N -L "^${label}\$" | sed -n 's/^Total Tests: //p')"
+  n="$(count_of -L "^${label}\$")"
   if [ "${n:-0}" -eq 0 ]; then
-    reason=''
-    [ -n "${why[$label]}" ] && reason="$(grep -E -- "${why[$label]}" "$configure_log" | head -1 |
-                                         sed 's/^-- //')"
+    reason="$(reason_for "${why[$label]}")"
     skipped+=("$label: ${reason:-no tests were configured}")
   fi
 done
-if ! ctest --test-dir build -N | grep -q 'browser.mine' && [ "$(ctest --test-dir build -N -L '^browser$' |
-    sed -n 's/^Total Tests: //p')" -gt 0 ]; then
-  skipped+=("browser (the mine's page, browser.mine): $(grep -E 'Google Benchmark not found' \
-    "$configure_log" | head -1 | sed 's/^-- //')")
+# The mine's page is registered by bench/ (it needs dsp_mine_gen): a browser label without it.
+if [ "$(count_of -L '^browser$')" -gt 0 ] && [ "$(count_of -R '^browser\.mine$')" -eq 0 ]; then
+  reason="$(reason_for 'Google Benchmark not found')"
+  skipped+=("browser (the mine's page, browser.mine): ${reason:-bench/ is not built}")
 fi
 echo
 if [ ${#skipped[@]} -eq 0 ]; then
