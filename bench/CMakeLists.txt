@@ -35,7 +35,7 @@ target_link_libraries(dsp_octomap_read PRIVATE dsp::core dsp::io dsp_octomap_ora
 target_compile_definitions(dsp_octomap_read PRIVATE DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 target_compile_options(dsp_octomap_read PRIVATE ${DSP_WARNINGS})
 
-# The smoother (issue 12) over the shipped maps' scenarios: cost violations, length gain,
+# The smoother over the shipped maps' scenarios: cost violations, length gain,
 # waypoints, time against the plan, Theta* as the any-angle yardstick. `--quick` is CI's smoke.
 add_executable(dsp_smooth_bench smooth_bench.cpp)
 target_link_libraries(dsp_smooth_bench PRIVATE dsp::core dsp::io)
@@ -46,7 +46,7 @@ if(DSP_BUILD_TESTS)
   set_tests_properties(SmoothBench.Quick PROPERTIES LABELS "integration")
 endif()
 
-# The ROS node's map-to-path latency against the released node's rebuild (issue 14; ROS-free:
+# The ROS node's map-to-path latency against the released node's rebuild (ROS-free:
 # the node's logic, dsp_node_logic).
 if(TARGET dsp_node_logic)
   add_executable(dsp_ros_node_bench ros_node_bench.cpp)
@@ -57,7 +57,7 @@ if(TARGET dsp_node_logic)
     DSP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
   target_compile_options(dsp_ros_node_bench PRIVATE ${DSP_WARNINGS})
 
-  # The node's logic on a growing mine stream at 1 Hz (issue 19's target: follows every message,
+  # The node's logic on a growing mine stream at 1 Hz (the target: follows every message,
   # memory within 20% of `dsp plan` on the same map). liboctomap (through the oracle target)
   # writes the messages in a forked child, untimed.
   add_executable(dsp_ros_stream_bench ros_stream_bench.cpp)
@@ -66,7 +66,7 @@ if(TARGET dsp_node_logic)
   target_compile_options(dsp_ros_stream_bench PRIVATE ${DSP_WARNINGS})
 endif()
 
-# First plans timed query by query against the textbook A* on every shipped real map (issue 18):
+# First plans timed query by query against the textbook A* on every shipped real map:
 # per-map quantiles of dsp's time and of the per-query ratio dsp / A*, the worst queries, the
 # repro's fixed queries. Public API only. `dsp_latency --quick` is CI's smoke run.
 add_executable(dsp_latency latency_bench.cpp)
@@ -79,7 +79,7 @@ if(DSP_BUILD_TESTS)
   set_tests_properties(Latency.Quick PROPERTIES LABELS "integration")
 endif()
 
-# The synthetic mine of issue 19 (mine-scale maps): an OctoMap .bt written with liboctomap (linked
+# The synthetic mine (mine-scale maps): an OctoMap .bt written with liboctomap (linked
 # here directly, as dsp_octomap_oracle does; bench and tests only), its queries and updates.
 # scripts/mine_bench.py runs it and dsp on the mine at 0.4, 0.2 and 0.1 m (BENCHMARKS.md).
 add_executable(dsp_mine_gen mine_gen.cpp)
@@ -111,7 +111,7 @@ if(DSP_BUILD_TESTS AND TARGET dsp)
   endif()
 endif()
 
-# A changed map message to a new path on the mine (issue 19's target: 1% of the mapped blocks
+# A changed map message to a new path on the mine (the target: 1% of the mapped blocks
 # changed, <= 1/20 of read + build + fresh plan): the fresh pipeline on M' against decode +
 # update_map + replan on a planner that planned on M, interleaved, costs checked equal. liboctomap
 # (linked directly, as dsp_mine_gen does) writes M' in a forked child, untimed.
@@ -126,7 +126,7 @@ add_executable(dsp_grow_bench grow_bench.cpp)
 target_link_libraries(dsp_grow_bench PRIVATE dsp::core dsp::io)
 target_compile_options(dsp_grow_bench PRIVATE ${DSP_WARNINGS})
 
-# dsp's block storage against OpenVDB's trees on the same maps (issue 19, "Why this storage"):
+# dsp's block storage against OpenVDB's trees on the same maps (docs/design/block-storage.md):
 # build time, memory and the search's 3 x 3 x 3 reads. Only where OpenVDB is installed (Debian's
 # libopenvdb-dev); CI has none. Found by hand: Debian's FindOpenVDB.cmake requires Boost
 # iostreams' CMake files, which libopenvdb-dev does not pull in, and fails the configure without.

@@ -1,4 +1,4 @@
-// Unbounded maps (issue 19, item 3): what growing a map into unknown space costs after a plan.
+// Unbounded maps: what growing a map into unknown space costs after a plan.
 // In one process: read the map, set_map, plan the query, then for each point of --points
 // Planner::grow_to_include(point) (timed), the planner's memory, and a replan from the same start
 // to the same goal (timed). With --check 1 (the default) a fresh planner on the grown grid plans

@@ -1,4 +1,4 @@
-// dsp_latency: first plans timed query by query against a textbook A* (issue 18).
+// dsp_latency: first plans timed query by query against a textbook A*.
 //
 //   dsp_latency [--pairs N] [--seed S] [--only TEXT] [--quick] [--json FILE]
 //               [--max-query-seconds S] [--runs R] [--repeat-below S] [--check-optimum K]
@@ -139,7 +139,7 @@ struct Record {
                1e-9 * std::max(std::abs(dsp_cost), std::abs(astar_cost));
   }
   [[nodiscard]] double ratio() const { return dsp_s / std::max(astar_s, 1e-9); }
-  /// Slower than the target of issue 18: dsp > A* + 1 ms (an interrupted query always is).
+  /// Slower than the target: dsp > A* + 1 ms (an interrupted query always is).
   [[nodiscard]] bool slow() const { return interrupted() || dsp_s > astar_s + 1e-3; }
 };
 
@@ -435,7 +435,7 @@ nlohmann::ordered_json record_json(const Record& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"dsp_latency: first plans timed query by query against a textbook A* (issue 18)"};
+  CLI::App app{"dsp_latency: first plans timed query by query against a textbook A*"};
   std::size_t pairs = 50, optimum_every = 10;
   std::uint64_t seed = 1;
   std::string only, json_path, data = DSP_TEST_DATA_DIR;
@@ -553,7 +553,7 @@ int main(int argc, char** argv) {
     any_fixed = any_fixed || !run.fixed.empty();
   if (any_fixed) {
     std::printf(
-        "\nFixed queries (the repro of issue 18, /work/shared/repro/plan-tail):\n\n"
+        "\nFixed queries (two queries that once flooded, /work/shared/repro/plan-tail):\n\n"
         "| map | start -> goal | dsp ms | dsp expansions | A\\* ms | A\\* expansions | dsp/A\\* | "
         "cost |\n|---|---|---|---|---|---|---|---|\n");
     for (const MapRun& run : runs)

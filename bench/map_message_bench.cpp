@@ -1,4 +1,4 @@
-// A changed map message to a new path (issue 19's target: on the 0.2 m mine, with 1% of the
+// A changed map message to a new path (the target: on the 0.2 m mine, with 1% of the
 // mapped blocks changed, <= 1/20 of read + build + fresh plan). In one process, interleaved:
 //  A. the fresh pipeline on the changed map M': read_map(M'.bt), Planner::set_map,
 //     plan(start, goal);

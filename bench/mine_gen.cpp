@@ -1,11 +1,11 @@
 // dsp_mine_gen: a synthetic mine written as an OctoMap `.bt` file, with queries and map updates
-// for it: the measuring instrument of issue 19 (mine-scale maps; scripts/mine_bench.py runs it).
+// for it: the measuring instrument of mine-scale maps (scripts/mine_bench.py runs it).
 //
 //   dsp_mine_gen --resolution 0.2 --out build/mines/mine_0.2
 //   -> mine_0.2.bt, .queries (`dsp plan --queries`), .robot.queries (the first query alone),
 //      .updates (`dsp plan --updates`), .json (parameters, counts, queries in cells and metres)
 //
-// The mine, with the defaults of the issue: a 500 m x 500 m x 30 m box; two levels (floors at 2
+// The mine, with its defaults: a 500 m x 500 m x 30 m box; two levels (floors at 2
 // and 16 m) of 4 m x 4 m drifts, each level a random spanning tree plus a few loops over a
 // jittered grid of junctions 110 m apart (the same junctions on both levels); shafts between the
 // levels at a few junctions (the first one up to the surface, each with a sump below the lower

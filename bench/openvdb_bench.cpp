@@ -1,5 +1,6 @@
 // dsp's block storage (include/dsp/block_array.hpp) against OpenVDB's trees on the same maps
-// (issue 19: "choose the grid storage by measurement"). In one process, per OctoMap `.bt`:
+// (the grid storage chosen by measurement: docs/design/block-storage.md). In one process, per
+// OctoMap `.bt`:
 //
 //  - occupancy: dsp's grid (read_octomap) and OpenVDB trees of uint8 states (background
 //    unknown), both built from the same list of octree leaves (liboctomap's, collected untimed):

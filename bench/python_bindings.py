@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The two targets of the Python bindings (issue 13), measured against the C++ program.
+"""The two targets of the Python bindings, measured against the C++ program.
 
 overhead: every K-th query of the 512x512 Moving AI scenario files (maze512-1-0,
   random512-10-0), r = 2, in file order on one planner, as `dsp plan --scen --output json` runs

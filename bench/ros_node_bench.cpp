@@ -1,4 +1,4 @@
-// The ROS node's map-to-path latency (issue 14's target): an OctoMap message with a few changed
+// The ROS node's map-to-path latency (its target): an OctoMap message with a few changed
 // voxels arrives; how long until the new path? Ours: the node's logic (decode the message body,
 // Replanner::on_map = Planner::update_map, replan). The released node's approach: decode, build a
 // new planner (set_map: graph and risk layer) and search from scratch. Same messages, same

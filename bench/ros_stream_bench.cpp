@@ -1,4 +1,4 @@
-// The ROS node on a growing mine stream at 1 Hz (issue 19's target: "follows every message; node
+// The ROS node on a growing mine stream at 1 Hz (the target: "follows every message; node
 // memory within 20% of `dsp plan` on the same map"). ROS-free: the node's logic (dsp_node_logic),
 // as bench/ros_node_bench.cpp uses it.
 //

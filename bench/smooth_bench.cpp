@@ -1,4 +1,4 @@
-// dsp_smooth_bench: the smoother (issue 12) over the shipped maps' scenarios. For every query:
+// dsp_smooth_bench: the smoother over the shipped maps' scenarios. For every query:
 // plan (a fresh search), then smooth the path three ways (greedy shortcuts only, the refined
 // polyline, the curve) and measure cost violations (smoothed cost above the plan's), length
 // gain, waypoints against grid cells, and smoothing time against the plan's own time. On the 2D

@@ -15,7 +15,7 @@
 // restart; the incremental expansions are compared with the fresh search's. The textbook A*
 // (bench/textbook_astar.hpp) also plans the replan's query on the changed map (planner.grid():
 // its cost layer is built outside the timing, search() is timed) and must find the same cost;
-// its time and the fresh search's give issue 18's target for replans, no replan slower than
+// its time and the fresh search's give the target for replans, no replan slower than
 // min(fresh dsp, fresh A*) + 1 ms, which is reported (count, medians, the worst five) but not
 // enforced (no timing asserts). Unless --astar-every-replan, the A* runs only on the replans
 // whose verdict it decides: slower than 1 ms (at most 1 ms meets the target whatever the A*
@@ -202,7 +202,7 @@ struct Tally {
   std::vector<double> expansion_ratio;
   std::vector<double> time_ratio;
   std::uint64_t incremental_expansions = 0, fresh_expansions = 0;
-  /// Issue 18: times of the replan, the fresh dsp search and the fresh textbook A* (seconds), and
+  /// Times of the replan, the fresh dsp search and the fresh textbook A* (seconds), and
   /// the replans slower than min(fresh dsp, fresh A*) + 1 ms.
   std::vector<double> replan_s, fresh_s, astar_s;
   std::uint64_t slower_than_best = 0;
@@ -473,7 +473,7 @@ void run_episode(const World& w, const dsp::OccupancyGrid& world_grid, bool asta
     fresh_planner.set_start(start);
     const dsp::PlanResult fresh = fresh_planner.plan();
     // The textbook A* on the same changed map and query (its cost layer, O(map), is untimed),
-    // where it decides issue 18's target (see the header).
+    // where it decides the target for replans (see the header).
     const double inc_s = inc.stats.elapsed_s, fresh_s = fresh.stats.elapsed_s;
     const bool run_astar = astar_every_replan || (inc_s > 1e-3 && inc_s <= fresh_s + 1e-3) ||
                            (inc_s > fresh_s + 1e-3 && campaign.enters_worst(inc_s - fresh_s));
@@ -642,7 +642,7 @@ nlohmann::ordered_json slow_json(const SlowReplan& s) {
   return j;
 }
 
-/// One row of the issue-18 table.
+/// One row of the table of replans against the better fresh search.
 void print_best_row(const std::string& world, const char* place, const Tally& t) {
   char astar_ms[32];
   std::snprintf(astar_ms, sizeof astar_ms, "%.3f", 1e3 * quantile(t.astar_s, 0.5));
@@ -821,10 +821,10 @@ int main(int argc, char** argv) {
   for (const Failure& f : campaign.above_fresh_examples)
     print_failure("above fresh", f, quick);
 
-  // Issue 18: replans against the better of a fresh dsp search and a fresh textbook A*.
+  // Replans against the better of a fresh dsp search and a fresh textbook A*.
   std::printf(
       "\nReplans against the better of a fresh dsp search and a fresh textbook A\\* on the "
-      "changed map (issue 18's target: no replan slower than min(fresh dsp, fresh A\\*) + 1 "
+      "changed map (the target: no replan slower than min(fresh dsp, fresh A\\*) + 1 "
       "ms). The A\\* runs only where it decides the verdict, on replans slower than 1 ms and at "
       "most the fresh dsp search + 1 ms, and on those entering the five worst so far (A\\* runs; "
       "every replan with --astar-every-replan); its median is over those runs.\n\n"

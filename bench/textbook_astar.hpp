@@ -7,7 +7,7 @@
 // reset, not the whole grid: a textbook A* pays per query for what it visits, and a std::fill of
 // g and closed over every cell (33 M cells on freiburg1_360.bt, about 300 MB) at each search()
 // charged it an O(map) cost that dwarfed short queries and made the yardstick unfair to it in
-// query-by-query timings (dsp_latency, issue 18). The search itself is unchanged.
+// query-by-query timings (dsp_latency). The search itself is unchanged.
 #pragma once
 
 #include <cmath>

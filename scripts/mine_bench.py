@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Mine-scale maps (issue 19): `dsp info` and `dsp plan` on a synthetic mine at several resolutions.
+"""Mine-scale maps: `dsp info` and `dsp plan` on a synthetic mine at several resolutions.
 
 Generates the mine of bench/mine_gen.cpp (dsp_mine_gen: 500 m x 500 m x 30 m, two levels of 4 m
 drifts, shafts, unseen wall patches, a frontier) as OctoMap .bt files at 0.4, 0.2 and 0.1 m,

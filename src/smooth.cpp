@@ -1,4 +1,4 @@
-// Path smoothing (issue 12): an exact supercover walk with the line integral of C(v), greedy
+// Path smoothing: an exact supercover walk with the line integral of C(v), greedy
 // farthest-visible shortcuts, vertex sliding, and a checked centripetal Catmull-Rom curve.
 #include "dsp/smooth.hpp"
 

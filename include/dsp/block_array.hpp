@@ -1,5 +1,5 @@
 // A box of values held in fixed-size blocks, allocated only where the values are not uniform:
-// the storage of the occupancy grid and of the planner's cost layer (issue 19).
+// the storage of the occupancy grid and of the planner's cost layer.
 //
 // The box is cut into blocks of 8 x 8 x 8 cells (3D) or 16 x 16 cells (2D, a box one cell high),
 // aligned with the box's corner. A table holds one 32-bit slot number per block; a slot is a

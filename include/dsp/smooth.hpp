@@ -1,5 +1,5 @@
 // Path smoothing with a guarantee: any-angle shortcuts and a checked curve that never touch an
-// obstacle and never cost more than the grid path they replace (issue 12).
+// obstacle and never cost more than the grid path they replace.
 //
 // Frames: a smoothed path's vertices are given in continuous cell units (cell (x, y, z) spans
 // [x, x+1) x [y, y+1) x [z, z+1), so a cell centre is x + 0.5; a 2D grid has z = 0.5 throughout)

@@ -1,4 +1,4 @@
-// The smoother's hand-made cases (issue 12): corners between occupied cells, risk bands and
+// The smoother's hand-made cases: corners between occupied cells, risk bands and
 // unknown holes that the grid path went around, straight corridors, the curve's local
 // fallback, and every kind of bad input. Paths are checked with the independent supercover and
 // line integral of property/smooth_oracle.hpp.

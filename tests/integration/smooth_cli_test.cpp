@@ -1,5 +1,5 @@
 // `dsp plan --smooth`, `dsp render` of smoothed paths and `dsp simulate --smooth`, end to end on
-// the shipped maps (issue 12): the JSON "smoothed" object, its world/cell frames, the text
+// the shipped maps: the JSON "smoothed" object, its world/cell frames, the text
 // summary, the pictures and the flags' errors.
 #include <gtest/gtest.h>
 

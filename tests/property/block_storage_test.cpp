@@ -1,4 +1,4 @@
-// Property test: the cost layer's block storage (issue 19), through the public API only. Large,
+// Property test: the cost layer's block storage, through the public API only. Large,
 // mostly unknown maps (several blocks a side, sizes that are not multiples of the block's) with
 // sparse clusters of known cells, some touching the grid's faces and corners, under risk radii
 // that reach zero, one, two and three blocks away: every cell's Planner::cell_cost must be

@@ -1,4 +1,4 @@
-// Property test: maps whose padded box holds more than 2^32 cells (issue 19: a vertex is a 64-bit
+// Property test: maps whose padded box holds more than 2^32 cells (a vertex is a 64-bit
 // index). A small walled-in region of random free and occupied cells sits in the far corner of a
 // huge box of unknown space, where its vertices are above 2^32; the same region alone is a small
 // map. Being walled in, it has the same costs and the same shortest paths in both: every cell's

@@ -1,5 +1,5 @@
 // An independent supercover and line integral for the smoother's tests, written from the
-// definitions in issue 12 (not from src/smooth.cpp's walk):
+// definitions of the smoother's contract (not from src/smooth.cpp's walk):
 //  - supercover: every cell whose closed box the segment meets: a slab test of each candidate
 //    cell's closed box in exact rational arithmetic;
 //  - line integral: the segment cut at every plane it crosses (all breakpoints sorted exactly);

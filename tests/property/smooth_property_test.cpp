@@ -1,4 +1,4 @@
-// Property tests of the smoother (issue 12) on random 2D and 3D maps with unknown cells and
+// Property tests of the smoother on random 2D and 3D maps with unknown cells and
 // several cost parameters, against the independent supercover and line integral of
 // smooth_oracle.hpp and the brute-force cost model of oracle.hpp:
 //  - no segment's supercover holds an occupied cell or leaves the grid;

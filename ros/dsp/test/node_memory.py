@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Peak memory of dsp_node on an OctoMap against `dsp plan` on the same map (issue 14's memory
+"""Peak memory of dsp_node on an OctoMap against `dsp plan` on the same map (the node's memory
 target: within 20%). Run by hand, against a master of its own:
 
   ros/dsp/test/run_with_master.sh build/ros/devel /usr/bin/python3 ros/dsp/test/node_memory.py \
