@@ -420,18 +420,52 @@ Result<std::size_t> write_ply(const std::string& path, const OccupancyGrid& grid
 
     constexpr std::size_t kChunk = std::size_t{1} << 20;
     const double z_span = g.size_z > 1 ? static_cast<double>(g.size_z - 1) : 1.0;
-    const std::vector<CellState> cells = grid.dense();
-    for (std::size_t i = 0; i < grid.size() && ok; ++i) {
-      const CellState s = cells[i];
-      if (s == CellState::free || (s == CellState::unknown && !options.include_unknown))
-        continue;
-      const Cell c = g.cell(i);
-      const Rgb colour = s == CellState::occupied
-                             ? height_colour(g.size_z > 1 ? static_cast<double>(c.z) / z_span : 0.0)
-                             : kUnknownRgb;
-      append_vertex(buf, g.to_world(c), colour);
-      if (buf.size() >= kChunk)
-        flush();
+    // In linear order (z, then y, then x), as the grid is indexed, but read by blocks: a
+    // uniform block that writes no point (free, or unknown without include_unknown) is skipped
+    // a row segment at a time, and a row of blocks with nothing to write is skipped whole.
+    const BlockArray<CellState>& cells = grid.blocks();
+    const auto writes_nothing = [&](std::size_t b) {
+      if (!cells.uniform(b))
+        return false;
+      const CellState s = cells.block_data(b)[0];
+      return s == CellState::free || (s == CellState::unknown && !options.include_unknown);
+    };
+    const std::int32_t wx = 1 << cells.bits_x(), wy = 1 << cells.bits_y(), wz = 1 << cells.bits_z();
+    std::vector<std::uint8_t> row_has(static_cast<std::size_t>(cells.blocks_y()));
+    for (std::int32_t kz = 0; kz < cells.blocks_z() && ok; ++kz) {
+      for (std::int32_t ky = 0; ky < cells.blocks_y(); ++ky) {
+        std::uint8_t any = 0;
+        for (std::int32_t kx = 0; kx < cells.blocks_x() && any == 0; ++kx)
+          any = writes_nothing(cells.block_index(kx, ky, kz)) ? 0 : 1;
+        row_has[static_cast<std::size_t>(ky)] = any;
+      }
+      for (std::int32_t z = kz * wz; z < std::min(g.size_z, (kz + 1) * wz) && ok; ++z) {
+        for (std::int32_t ky = 0; ky < cells.blocks_y(); ++ky) {
+          if (row_has[static_cast<std::size_t>(ky)] == 0)
+            continue;
+          for (std::int32_t y = ky * wy; y < std::min(g.size_y, (ky + 1) * wy); ++y) {
+            for (std::int32_t kx = 0; kx < cells.blocks_x(); ++kx) {
+              const std::size_t b = cells.block_index(kx, ky, kz);
+              if (writes_nothing(b))
+                continue;
+              const CellState* data = cells.block_data(b);
+              for (std::int32_t x = kx * wx; x < std::min(g.size_x, (kx + 1) * wx); ++x) {
+                const CellState s = data[cells.offset_of(x, y, z)];
+                if (s == CellState::free || (s == CellState::unknown && !options.include_unknown))
+                  continue;
+                const Cell c{x, y, z};
+                const Rgb colour =
+                    s == CellState::occupied
+                        ? height_colour(g.size_z > 1 ? static_cast<double>(c.z) / z_span : 0.0)
+                        : kUnknownRgb;
+                append_vertex(buf, g.to_world(c), colour);
+                if (buf.size() >= kChunk)
+                  flush();
+              }
+            }
+          }
+        }
+      }
     }
     for (const RenderPath& p : paths) {
       for (const Cell& c : p.cells) {
