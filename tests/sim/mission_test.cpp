@@ -428,8 +428,9 @@ TEST(Mission, TheRobotRadiusCountsBodyContactsAsCollisions) {
   EXPECT_GT(r.min_clearance, 2.0);
   // The bumper marked only truth-occupied cells.
   for (std::size_t i = 0; i < truth.size(); ++i) {
-    if (r.final_map[i] == CellState::occupied)
+    if (r.final_map[i] == CellState::occupied) {
       EXPECT_EQ(truth[i], CellState::occupied);
+    }
   }
   EXPECT_EQ(r.replans, static_cast<std::size_t>(r.steps + r.collisions));
   // Without a radius the same robot touches the wall's end at a distance of one cell.

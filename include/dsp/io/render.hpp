@@ -18,8 +18,8 @@
 //    colour scaled by kUnknownShade (so plain unknown is kUnknownRgb and unknown with risk is a
 //    darkened risk colour): unknown stays distinguishable from free.
 //  - with a robot radius (params.robot_radius_m, dsp::blocked_grid), the cells it blocks that are
-//    not occupied (the blocked zone) are kBlockedRgb (violet; unknown ones shaded likewise), and
-//    the risk is measured from the blocked cells, as the planner measures it.
+//    not occupied (the blocked zone) are kBlockedRgb (steel blue; unknown ones shaded likewise),
+//    and the risk is measured from the blocked cells, as the planner measures it.
 // 3D grids: a top-down projection along -z. Each (x, y) column is coloured
 //  - by its highest occupied voxel z, on the ramp kHeightLowRgb (dark brown, z = 0) ->
 //    kHeightHighRgb (light sand, z = size_z - 1), linearly in z / (size_z - 1);
@@ -52,7 +52,7 @@ namespace dsp::io {
 inline constexpr Rgb kFreeRgb{255, 255, 255};
 inline constexpr Rgb kUnknownRgb{160, 160, 160};
 inline constexpr Rgb kOccupiedRgb{0, 0, 0};
-inline constexpr Rgb kBlockedRgb{150, 110, 220};
+inline constexpr Rgb kBlockedRgb{135, 165, 210};
 inline constexpr Rgb kRiskLowRgb{255, 244, 180};
 inline constexpr Rgb kRiskMidRgb{255, 150, 30};
 inline constexpr Rgb kRiskHighRgb{210, 0, 0};
