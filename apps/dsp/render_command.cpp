@@ -133,6 +133,7 @@ int run_render(const RenderCliOptions& o) {
   const std::optional<SmoothOptions> smoothing = smooth_options(o.smooth, o.smooth_spacing_m);
 
   OccupancyGrid map = load_map(o.map, o.memory);
+  check_robot_radius(params, map.geometry(), o.map);
   const GridGeometry geo = map.geometry();
   const bool three_d = !geo.is_2d();
 

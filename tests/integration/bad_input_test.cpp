@@ -165,6 +165,14 @@ TEST(BadInput, CommandLineValues) {
       {"B22", p + ok + " --max-memory -3", "--max-memory"},
       {"B22", p + ok + " --max-memory nan", "--max-memory"},
       {"B22", p + ok + " --no-such-flag", "no-such-flag"},
+      {"B31", p + ok + " --robot-radius -0.5", "--robot-radius: expected a finite number"},
+      {"B31", p + ok + " --robot-radius nan", "--robot-radius: expected a finite number"},
+      {"B31", p + ok + " --robot-radius inf", "--robot-radius"},
+      {"B31", p + ok + " --robot-radius 65", "65 m is more than 64 cells"},
+      {"B31", "info --map " + kArena + " --robot-radius -1", "--robot-radius"},
+      {"B31", "render --map " + kArena + " --out /dev/null --robot-radius 100", "--robot-radius"},
+      {"B31", "simulate --truth " + kTunnel + " --start 10,4 --goal 50,4 --robot-radius 100",
+       "--robot-radius"},
   };
   for (const Row& row : rows)
     expect_bad_argument(row);

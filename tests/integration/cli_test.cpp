@@ -43,6 +43,38 @@ TEST(Cli, SingleQueryJson) {
   EXPECT_GT(j.at("expansions").get<int>(), 0);
 }
 
+TEST(Cli, RobotRadiusPlansInfoAndTheClearanceStatus) {
+  const std::string geb = kData + "/octomap/geb079.bt";  // 0.08 m cells
+  // A start 0.16 m from a wall: its own status, the distance in the text, exit status 0.
+  const Output near =
+      run("plan --map " + geb + " --start 355,34,11 --goal 60,100,8 --robot-radius 0.16");
+  ASSERT_EQ(near.exit_code, 0) << near.err;
+  EXPECT_NE(near.out.find("start_in_clearance (the start (355,34,11) lies 0.16 m from the nearest "
+                          "obstacle, within the robot radius 0.16 m)"),
+            std::string::npos)
+      << near.out;
+  const Output json = run("plan --map " + geb +
+                          " --start 355,34,11 --goal 60,100,8 --robot-radius 0.16 --output json");
+  ASSERT_EQ(json.exit_code, 0) << json.err;
+  EXPECT_EQ(nlohmann::json::parse(json.out_lines().at(0)).at("status"), "start_in_clearance");
+  // The same query with a radius below one cell plans as without one.
+  const Output point =
+      run("plan --map " + geb + " --start 355,34,11 --goal 60,100,8 --output json");
+  const Output tiny = run("plan --map " + geb +
+                          " --start 355,34,11 --goal 60,100,8 --robot-radius 0.07 --output json");
+  ASSERT_EQ(point.exit_code, 0);
+  const nlohmann::json a = nlohmann::json::parse(point.out_lines().at(0));
+  const nlohmann::json b = nlohmann::json::parse(tiny.out_lines().at(0));
+  EXPECT_EQ(a.at("status"), "ok");
+  EXPECT_EQ(a.at("cost"), b.at("cost"));
+  EXPECT_EQ(a.at("cells"), b.at("cells"));
+  // dsp info counts the blocked zone.
+  const Output info = run("info --map " + geb + " --robot-radius 0.16");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("robot radius 0.16 m (2 cells): "), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find(" cells blocked besides the occupied ones"), std::string::npos);
+}
+
 TEST(Cli, ScenarioBatchMatchesPublishedOptimaInInputOrder) {
   const std::string map = kData + "/movingai/2d/arena.map";
   const Output r = run("plan --map " + map + " --scen " + map +
