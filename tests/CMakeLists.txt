@@ -140,7 +140,7 @@ endif()
 # dsp_node against a real ROS master on loopback (ros/dsp/test): each class starts its own
 # master and node. Needs ROS 1 (cmake/dsp_ros.cmake) and the dsp program (the oracle's plans).
 if(DSP_ROS_FOUND AND DSP_BUILD_APP)
-  foreach(_case Messages Grid2D Launch2D Odom2D Octomap3D)
+  foreach(_case Messages Grid2D Launch2D Radius2D Odom2D Octomap3D)
     add_test(NAME ros_node.${_case}
       COMMAND ${PROJECT_SOURCE_DIR}/ros/dsp/test/run_with_master.sh ${DSP_ROS_BINARY_DIR}/devel
         /usr/bin/python3 ${PROJECT_SOURCE_DIR}/ros/dsp/test/node_test.py -v ${_case})

@@ -146,10 +146,10 @@ class Grid:
         return total
 
 
-def cli_plan(map_path, start, goal, updates=None):
+def cli_plan(map_path, start, goal, updates=None, extra=()):
     """The dsp command line's plan (a fresh planner): the JSON of the last stage."""
     cmd = [CLI, "plan", "--map", map_path, "--start", ",".join(map(str, start)),
-           "--goal", ",".join(map(str, goal)), "--output", "json"]
+           "--goal", ",".join(map(str, goal)), "--output", "json"] + list(extra)
     if updates:
         cmd += ["--updates", updates, "--from-scratch"]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True, timeout=120).stdout
@@ -391,6 +391,61 @@ class Launch2D(Grid2D):
     type="dsp_node", the released parameter names)."""
     params = {"map_topic": "/map", "update_rate": "0.5"}
     launch = "dsp_2d.launch"
+
+
+class Radius2D(Base):
+    """robot_radius: the node plans for a robot of that radius (the CLI's --robot-radius), and a
+    start within it of an obstacle gets its own status and no path."""
+    params = {"use_3d": "false", "map_topic": "/map", "update_rate": "0.5", "robot_radius": "0.15"}
+    yaml = os.path.join(DATA, "rosmap", "depot.yaml")
+
+    def test_the_radius_reaches_the_planner_and_a_start_too_close_is_reported(self):
+        grid = Grid(self.yaml)
+        map_pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=True)
+        self.wait_connected(map_pub)
+        map_pub.publish(grid.message(1))
+        start, goal = (20, 20), (580, 280)
+        self.wait_connected(self.goal_pub)
+        self.wait_connected(self.start_pub)
+        self.start_pub.publish(grid.centre(start))
+        self.goal_pub.publish(grid.centre(goal))
+        first = self.paths.wait(lambda m: len(m.poses) > 0)
+        self.assertIsNotNone(first, "no path on dsp/path")
+        oracle = cli_plan(self.yaml, start, goal, extra=["--robot-radius", "0.15"])
+        self.assertEqual(oracle["status"], "ok")
+        # Its cost is the CLI's on the same map (the service plans on the node's planner), and
+        # no cell of it lies within 0.15 m (3 cells) of an obstacle.
+        res = self.path_cost(grid.centre(start), grid.centre(goal))
+        self.assertAlmostEqual(res.cost, oracle["cost"], delta=1e-6 * oracle["cost"])
+        for c in path_cells(grid, first):
+            for dy in range(-3, 4):
+                for dx in range(-3, 4):
+                    if dx * dx + dy * dy <= 9:
+                        self.assertNotEqual(grid.at((c[0] + dx, c[1] + dy)), 100, c)
+        # A free cell two cells (0.1 m) from an obstacle: within the radius.
+        near = None
+        for y in range(2, grid.height - 2):
+            for x in range(2, grid.width - 2):
+                if grid.at((x, y)) == 0 and grid.at((x + 2, y)) == 100 and all(
+                        grid.at((x + dx, y + dy)) != 100
+                        for dx in (-1, 0, 1) for dy in (-1, 0, 1)):
+                    near = (x, y)
+                    break
+            if near:
+                break
+        self.assertIsNotNone(near)
+        n_paths = self.paths.count()
+        self.start_pub.publish(grid.centre(near))
+        said = self.status.wait(lambda m: "start_in_clearance" in m.data)
+        self.assertIsNotNone(said, "no start_in_clearance on dsp/status")
+        self.assertIn("0.1 m from the nearest obstacle", said.data)
+        # (dsp/status lines are also logged, at info level.)
+        # The path is withdrawn: an empty path after the one planned before.
+        deadline = time.time() + WAIT_S
+        while time.time() < deadline and self.paths.count() <= n_paths:
+            time.sleep(0.05)
+        self.assertGreater(self.paths.count(), n_paths, "the old path was not withdrawn")
+        self.assertEqual(len(self.paths.messages[-1].poses), 0)
 
 
 class Odom2D(Base):
