@@ -118,10 +118,10 @@ class Planner {
   Planner& operator=(const Planner&);
 
   /// Installs a map. Returns invalid_parameters (and keeps the previous map) when
-  /// params.validate(grid.geometry()) fails (the robot radius is checked in cells of the grid), the grid geometry is invalid or a cell holds a value that is not a
-  /// CellState. Clears start and goal. Returns
-  /// out_of_memory when the planner's arrays cannot be allocated (about memory_estimate() bytes);
-  /// the planner then holds no map.
+  /// params.validate(grid.geometry()) fails (the robot radius is checked in cells of the grid),
+  /// the grid geometry is invalid or a cell holds a value that is not a CellState. Clears start
+  /// and goal. Returns out_of_memory when the planner's arrays cannot be allocated (about
+  /// memory_estimate() bytes); the planner then holds no map.
   Status set_map(OccupancyGrid grid, const CostParams& params = {});
 
   /// The part of set_map()'s memory that a grid's geometry alone decides: the tables of the
