@@ -1,5 +1,5 @@
 // dsp_mine_gen: a synthetic mine written as an OctoMap `.bt` file, with queries and map updates
-// for it: the measuring instrument of issue 19 (mine-scale maps; scripts/mine_bench.py runs it).
+// for it: the measuring instrument of mine-scale maps (scripts/mine_bench.py runs it).
 //
 //   dsp_mine_gen --resolution 0.2 --out build/mines/mine_0.2
 //   -> mine_0.2.bt, .queries (`dsp plan --queries`), .robot.queries (the first query alone),
@@ -7,9 +7,9 @@
 //
 //   dsp_mine_gen --layout irregular --resolution 0.2 --out build/mines/irregular_0.2
 //
-// Two layouts (bench/mine_layout.hpp): `lattice` (the default; issue 19's mine: two levels of
+// Two layouts (bench/mine_layout.hpp): `lattice` (the default: two levels of
 // straight drifts over a jittered grid of junctions, shafts; bench/mine_layout_lattice.cpp) and
-// `irregular` (issue 28's: three levels of winding drifts off a spiral decline, ramps, branches,
+// `irregular` (three levels of winding drifts off a spiral decline, ramps, branches,
 // cross-cuts, dead ends, plugs of unknown cells across drifts on the routes;
 // bench/mine_layout_irregular.cpp). Both have unseen patches of wall (holes of unknown cells in
 // the shell) and a frontier: past x = frontier_x_m the lowest level is not mapped, its drifts end
@@ -463,7 +463,7 @@ int main(int argc, char** argv) {
   app.add_option("--frontier-goal", p.frontier_goal_m,
                  "the goal in unknown: this far past the frontier along a drift, metres (10)");
   app.add_option("--layout", p.layout,
-                 "lattice (issue 19's grid of straight drifts) or irregular (winding drifts on "
+                 "lattice (a grid of straight drifts) or irregular (winding drifts on "
                  "three levels off a spiral decline; bench/mine_layout_irregular.cpp)")
       ->check(CLI::IsMember({"lattice", "irregular"}));
   // The irregular layout's own knobs (its defaults differ: --levels 2,12,22, --shafts 1).

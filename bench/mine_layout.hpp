@@ -3,10 +3,10 @@
 // robot's drift, the queries in metres), and the two layouts that produce it:
 //
 //   lattice    (mine_layout_lattice.cpp): two levels of straight drifts over a jittered grid of
-//              junctions, shafts between them; the mine of issue 19.
+//              junctions, shafts between them.
 //   irregular  (mine_layout_irregular.cpp): three levels of winding drifts off a spiral decline,
 //              ramps between the levels, branches, cross-cuts, dead ends, plugs of unknown cells
-//              across drifts on the routes; issue 28's.
+//              across drifts on the routes.
 //
 // Everything here is in metres, independent of the resolution (but for the few offsets of one cell
 // that keep a patch on the wall), so that a mine at 0.4 m and the same mine at 0.1 m differ only in

@@ -1,4 +1,4 @@
-// The irregular layout of dsp_mine_gen (bench/mine_layout.hpp): issue 28's mine, where no
+// The irregular layout of dsp_mine_gen (bench/mine_layout.hpp): a mine where no
 // straight line to the goal follows a tunnel.
 //
 // With the defaults: a 500 m x 500 m x 30 m box; three levels (floors at 2, 12 and 22 m) of

@@ -1,4 +1,4 @@
-// The lattice layout of dsp_mine_gen (bench/mine_layout.hpp): the mine of issue 19.
+// The lattice layout of dsp_mine_gen (bench/mine_layout.hpp).
 //
 // With the defaults: a 500 m x 500 m x 30 m box; two levels (floors at 2 and 16 m) of 4 m x 4 m
 // drifts, each level a random spanning tree plus a few loops over a jittered grid of junctions

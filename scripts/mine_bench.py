@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Mine-scale maps (issues 19, 28): `dsp info`, `dsp plan` on synthetic mines, 0.4 to 0.1 m.
+"""Mine-scale maps: `dsp info`, `dsp plan` on synthetic mines, 0.4 to 0.1 m.
 
 Generates the mines of bench/mine_gen.cpp (dsp_mine_gen) as OctoMap .bt files at 0.4, 0.2 and
 0.1 m, cached under build/mines/ (made again when the generator is newer or its arguments

@@ -20,6 +20,7 @@ set(DSP_TEST_LIBS dsp::core)
 dsp_add_test(dsp_core_tests "unit"
   core/geometry_test.cpp
   core/cost_model_test.cpp
+  core/robot_radius_test.cpp
   core/planner_test.cpp
   core/cost_layer_test.cpp
   core/heuristic_test.cpp
@@ -140,7 +141,7 @@ endif()
 # dsp_node against a real ROS master on loopback (ros/dsp/test): each class starts its own
 # master and node. Needs ROS 1 (cmake/dsp_ros.cmake) and the dsp program (the oracle's plans).
 if(DSP_ROS_FOUND AND DSP_BUILD_APP)
-  foreach(_case Messages Grid2D Launch2D Odom2D Octomap3D)
+  foreach(_case Messages Grid2D Launch2D Radius2D Odom2D Octomap3D)
     add_test(NAME ros_node.${_case}
       COMMAND ${PROJECT_SOURCE_DIR}/ros/dsp/test/run_with_master.sh ${DSP_ROS_BINARY_DIR}/devel
         /usr/bin/python3 ${PROJECT_SOURCE_DIR}/ros/dsp/test/node_test.py -v ${_case})
@@ -188,5 +189,9 @@ if(DSP_BUILD_APP AND NOT DSP_BROWSER_TESTS STREQUAL "OFF")
         ${CMAKE_CURRENT_SOURCE_DIR}/browser/node_modules/three/build/three.min.js)
     set_tests_properties(browser.three_is_the_pinned_npm_file PROPERTIES LABELS "unit;browser")
     message(STATUS "Browser tests: tests/browser in ${DSP_CHROMIUM} (label browser)")
+    # bench/ registers the mine's page (tests/browser/mine_test.mjs), which needs dsp_mine_gen.
+    set_property(GLOBAL PROPERTY DSP_BROWSER_TESTS_ON TRUE)
   endif()
+elseif(DSP_BUILD_APP)
+  message(STATUS "Browser tests skipped: DSP_BROWSER_TESTS is OFF")
 endif()

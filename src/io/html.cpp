@@ -31,19 +31,78 @@ using detail::BlockChange;
 using detail::BlockLayer;
 using detail::LayerKind;
 
-constexpr std::array<LayerKind, 3> kLayers = {LayerKind::occupied, LayerKind::risk,
-                                              LayerKind::unknown};
+/// The page's layers: a BlockLayer rule over one of a stage's grids. The robot radius's blocked
+/// zone is the occupied rule over the grid of the zone's cells (clearance_zone), and the risk
+/// layer reads the map with the zone occupied (blocked_grid), which is the map itself without a
+/// radius.
+enum class Source { map, body, zone };
+struct PageLayer {
+  const char* name;
+  LayerKind kind;
+  Source source;
+};
+constexpr std::array<PageLayer, 4> kPageLayers = {{{"occupied", LayerKind::occupied, Source::map},
+                                                   {"risk", LayerKind::risk, Source::body},
+                                                   {"unknown", LayerKind::unknown, Source::map},
+                                                   {"blocked", LayerKind::occupied, Source::zone}}};
 
-const char* layer_name(LayerKind k) {
-  switch (k) {
-    case LayerKind::occupied:
-      return "occupied";
-    case LayerKind::risk:
-      return "risk";
-    case LayerKind::unknown:
-      return "unknown";
+/// A stage's map with the robot radius's blocked zone occupied (`body`) and the zone alone.
+struct Clearance {
+  OccupancyGrid body, zone;
+};
+
+/// The blocked zone's reach in cells along an axis (floor(sqrt(robot_radius_d2))).
+std::int32_t clearance_reach(const CostParams& p, const GridGeometry& g) {
+  const std::int32_t d2 = robot_radius_d2(p.robot_radius_m, g);
+  std::int32_t r = 0;
+  while ((r + 1) * (r + 1) <= d2)
+    ++r;
+  return r;
+}
+
+Clearance clearance_of(const OccupancyGrid& m, double radius_m) {
+  return Clearance{blocked_grid(m, radius_m), clearance_zone(m, radius_m)};
+}
+
+/// `c` brought up to date with `m` after changes in the box [lo, hi): the cells within the reach
+/// of it, from a crop of m reaching twice as far (a cell's zone depends on the cells within the
+/// reach of it). Work in proportion to the box.
+void refresh_clearance(const OccupancyGrid& m, const CostParams& p, std::int32_t reach,
+                       const Cell& lo, const Cell& hi, Clearance& c) {
+  const GridGeometry& g = m.geometry();
+  const std::int32_t rz = g.is_2d() ? 0 : reach;
+  const auto grown = [&](std::int32_t by, std::int32_t bz, Cell& a, Cell& b) {
+    a = Cell{std::max(0, lo.x - by), std::max(0, lo.y - by), std::max(0, lo.z - bz)};
+    b = Cell{std::min(g.size_x, hi.x + by), std::min(g.size_y, hi.y + by),
+             std::min(g.size_z, hi.z + bz)};
+  };
+  Cell ilo, ihi, olo, ohi;
+  grown(reach, rz, ilo, ihi);
+  grown(2 * reach, 2 * rz, olo, ohi);
+  GridGeometry cg = g;
+  cg.size_x = ohi.x - olo.x;
+  cg.size_y = ohi.y - olo.y;
+  cg.size_z = ohi.z - olo.z;
+  OccupancyGrid crop(cg, CellState::free);
+  std::vector<CellState> row(static_cast<std::size_t>(cg.size_x));
+  for (std::int32_t z = olo.z; z < ohi.z; ++z) {
+    for (std::int32_t y = olo.y; y < ohi.y; ++y) {
+      m.read_row(olo.x, y, z, cg.size_x, row.data());
+      for (std::int32_t x = 0; x < cg.size_x; ++x)
+        crop.set(Cell{x, y - olo.y, z - olo.z}, row[static_cast<std::size_t>(x)]);
+    }
   }
-  return "?";
+  const OccupancyGrid zone = clearance_zone(crop, p.robot_radius_m);
+  for (std::int32_t z = ilo.z; z < ihi.z; ++z) {
+    for (std::int32_t y = ilo.y; y < ihi.y; ++y) {
+      for (std::int32_t x = ilo.x; x < ihi.x; ++x) {
+        const Cell cell{x, y, z};
+        const bool in_zone = zone.at(Cell{x - olo.x, y - olo.y, z - olo.z}) == CellState::occupied;
+        c.zone.set(cell, in_zone ? CellState::occupied : CellState::free);
+        c.body.set(cell, in_zone ? CellState::occupied : m.at(cell));
+      }
+    }
+  }
 }
 
 std::string base64(const std::string& bytes) {
@@ -83,9 +142,9 @@ Json encode_changes(const std::vector<BlockChange>& changes) {
   std::string val;
   idx.reserve(changes.size() * 2);
   val.reserve(changes.size());
-  std::uint32_t previous = 0;
+  std::uint64_t previous = 0;
   for (const auto& [index, value] : changes) {
-    std::uint32_t delta = index - previous;
+    std::uint64_t delta = index - previous;
     previous = index;
     while (delta >= 0x80) {
       idx += static_cast<char>((delta & 0x7f) | 0x80);
@@ -176,8 +235,10 @@ bool bounds(const std::vector<CellUpdate>& changes, Cell& lo, Cell& hi) {
   return true;
 }
 
-std::size_t cap_of(LayerKind k, const HtmlOptions& o) {
-  switch (k) {
+std::size_t cap_of(const PageLayer& l, const HtmlOptions& o) {
+  if (l.source == Source::zone)
+    return o.max_blocked_cubes;
+  switch (l.kind) {
     case LayerKind::occupied:
       return o.max_occupied_cubes;
     case LayerKind::risk:
@@ -189,10 +250,10 @@ std::size_t cap_of(LayerKind k, const HtmlOptions& o) {
 }
 
 /// What a layer's line in the page says about the cells it stands for.
-std::string layer_note(LayerKind k, bool three_d, std::size_t full, const BlockLayer& layer,
+std::string layer_note(const PageLayer& l, bool three_d, std::size_t full, const BlockLayer& layer,
                        std::size_t cap) {
   std::string what;
-  switch (k) {
+  switch (l.kind) {
     case LayerKind::occupied:
       what = three_d ? "occupied cells on the surface (a face not against another occupied cell)"
                      : "occupied cells";
@@ -203,6 +264,10 @@ std::string layer_note(LayerKind k, bool three_d, std::size_t full, const BlockL
     case LayerKind::unknown:
       what = three_d ? "unknown cells next to free space" : "unknown cells";
       break;
+  }
+  if (l.source == Source::zone) {
+    what = three_d ? "cells blocked by the robot radius on the zone's surface"
+                   : "cells blocked by the robot radius (not occupied)";
   }
   std::string s = with_commas(full) + " " + what;
   if (layer.block() > 1) {
@@ -250,9 +315,9 @@ std::string check_inputs(const GridGeometry& g, const std::vector<HtmlStage>& st
 /// above `cap`.
 Json changed_cells(const GridGeometry& g, const std::vector<CellUpdate>& changes, std::size_t cap,
                    std::size_t& total) {
-  std::map<std::uint32_t, CellState> last;
+  std::map<std::uint64_t, CellState> last;
   for (const CellUpdate& u : changes)
-    last[static_cast<std::uint32_t>(g.index(u.cell))] = u.state;
+    last[static_cast<std::uint64_t>(g.index(u.cell))] = u.state;
   total = last.size();
   const std::size_t step = cap == 0 ? total + 1 : (total + cap - 1) / std::max<std::size_t>(cap, 1);
   std::vector<BlockChange> kept;
@@ -289,6 +354,8 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
   if (map.size() == 0 || !g.valid())
     return R::failure(detail::file_error(path, "the grid has no cells"));
   const bool risk_on = o.draw_risk && o.params.risk_radius_cells > 0;
+  // The robot radius's blocked zone: a layer of its own, and the risk measured from it.
+  const bool blocked_on = robot_radius_d2(o.params.robot_radius_m, map.geometry()) > 0;
   if (o.draw_risk && o.params.validate() != Status::ok)
     return R::failure(detail::file_error(path, "invalid cost parameters for the risk layer"));
   std::vector<HtmlStage> default_stage;
@@ -308,76 +375,126 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
   std::string page;
   try {
     // The map of stage 0, and of the last stage: each layer's block size fits both under its
-    // cap, so it stays the same across the stages.
-    OccupancyGrid work = map;
-    for (const CellUpdate& u : stages.front().changes)
-      work.set(u.cell, u.state);
+    // cap, so it stays the same across the stages. The map itself when there is one stage
+    // without changes: no copy of a grid that may be the planner's whole map.
+    std::optional<OccupancyGrid> work_copy;
+    if (stages.size() > 1 || !stages.front().changes.empty()) {
+      work_copy = map;
+      for (const CellUpdate& u : stages.front().changes)
+        work_copy->set(u.cell, u.state);
+    }
+    const OccupancyGrid& first_map = work_copy ? *work_copy : map;
     std::optional<OccupancyGrid> last;
     if (stages.size() > 1) {
-      last = work;
+      last = first_map;
       for (std::size_t k = 1; k < stages.size(); ++k) {
         for (const CellUpdate& u : stages[k].changes)
           last->set(u.cell, u.state);
       }
     }
-    std::vector<std::int32_t> d2_first, d2_last;
-    if (risk_on) {
-      d2_first = obstacle_distance_sq(work, o.params.risk_radius_cells);
+    // With a robot radius, the body and the zone of the first and the last stage's maps.
+    std::optional<Clearance> clear_first, clear_last;
+    if (blocked_on) {
+      clear_first = clearance_of(first_map, o.params.robot_radius_m);
       if (last)
-        d2_last = obstacle_distance_sq(*last, o.params.risk_radius_cells);
+        clear_last = clearance_of(*last, o.params.robot_radius_m);
     }
-    const std::int32_t longest = std::max({g.size_x, g.size_y, g.size_z});
+    // Without a radius the blocked layer stays empty: a layer over one free cell (its dims are
+    // never read, as it draws nothing), so that it costs nothing on a large map.
+    GridGeometry one_cell = g;
+    one_cell.size_x = one_cell.size_y = one_cell.size_z = 1;
+    const OccupancyGrid no_zone(one_cell, CellState::free);
+    const auto grid_of = [&](Source src, const OccupancyGrid& m,
+                             const std::optional<Clearance>& c) -> const OccupancyGrid& {
+      if (src == Source::zone)
+        return c ? c->zone : no_zone;
+      if (c && src == Source::body)
+        return c->body;
+      return m;
+    };
+    const auto layer_on = [&](const PageLayer& l) {
+      return l.source == Source::zone ? blocked_on : l.kind != LayerKind::risk || risk_on;
+    };
     std::vector<BlockLayer> layers;
     std::vector<std::size_t> full_counts;
-    for (const LayerKind kind : kLayers) {
-      const std::size_t cap = cap_of(kind, o);
-      for (std::int32_t b = 1;; b *= 2) {
-        BlockLayer first(kind, g, b, o.params);
-        if (kind != LayerKind::risk || risk_on)
-          first.compute(work, &d2_first);
-        std::size_t most = first.count();
-        if (last && (kind != LayerKind::risk || risk_on)) {
-          BlockLayer at_end(kind, g, b, o.params);
-          at_end.compute(*last, &d2_last);
-          most = std::max(most, at_end.count());
+    {
+      // A pyramid per source grid (the body's with risk, the others' without).
+      std::array<std::optional<detail::LayerPyramid>, 3> first_pyramids, last_pyramids;
+      const auto pyramid = [&](Source src, bool at_last) -> detail::LayerPyramid& {
+        auto& slot = (at_last ? last_pyramids : first_pyramids)[static_cast<std::size_t>(src)];
+        if (!slot) {
+          const OccupancyGrid& m =
+              at_last ? grid_of(src, *last, clear_last) : grid_of(src, first_map, clear_first);
+          const bool with_risk = risk_on && (src == Source::body || !blocked_on);
+          slot.emplace(m, o.params, with_risk);
         }
-        if (b == 1)
-          full_counts.push_back(first.count());
-        if (most <= cap || b >= longest) {
-          layers.push_back(std::move(first));
-          break;
+        return *slot;
+      };
+      const std::int32_t longest = std::max({g.size_x, g.size_y, g.size_z});
+      for (const PageLayer& pl : kPageLayers) {
+        // Without a radius the body is the map: the risk layer reads the map's pyramid.
+        const Source src = !blocked_on && pl.source == Source::body ? Source::map : pl.source;
+        const std::size_t cap = cap_of(pl, o);
+        for (int level = 0;; ++level) {
+          const bool drawn = layer_on(pl);
+          const std::size_t count =
+              drawn ? detail::drawn_count(pl.kind, pyramid(src, false), level) : 0;
+          std::size_t most = count;
+          if (last && drawn)
+            most = std::max(most, detail::drawn_count(pl.kind, pyramid(src, true), level));
+          if (level == 0)
+            full_counts.push_back(count);
+          if (most <= cap || (std::int32_t{1} << level) >= longest || !drawn) {
+            layers.emplace_back(pl.kind, pyramid(src, false), level, o.params);
+            break;
+          }
         }
       }
     }
-    d2_first = {};
-    d2_last = {};
     last.reset();
+    clear_last.reset();
+    OccupancyGrid* work = work_copy ? &*work_copy : nullptr;
+    const std::int32_t reach = blocked_on ? clearance_reach(o.params, g) : 0;
 
     // Stage 0: every drawn block; then each stage's changes.
     Json stage_list = Json::array();
-    std::array<std::size_t, 3> counts{};
+    std::array<std::size_t, kPageLayers.size()> counts{};
     for (std::size_t k = 0; k < stages.size(); ++k) {
       Json s;
       s["label"] = stages[k].label;
       std::size_t total = 0;
       s["changed"] = changed_cells(g, stages[k].changes, o.max_changed_cells, total);
-      std::array<std::vector<BlockChange>, 3> changes;
+      std::array<std::vector<BlockChange>, kPageLayers.size()> changes;
       if (k == 0) {
         for (std::size_t l = 0; l < layers.size(); ++l)
           changes[l] = layers[l].entries();
       } else {
         for (const CellUpdate& u : stages[k].changes)
-          work.set(u.cell, u.state);
+          work->set(u.cell, u.state);
         Cell lo, hi;
         if (bounds(stages[k].changes, lo, hi)) {
+          // Around a changed cell the blocked zone changes as far as the radius reaches.
+          Cell glo = lo, ghi = hi;
+          if (blocked_on) {
+            refresh_clearance(*work, o.params, reach, lo, hi, *clear_first);
+            const std::int32_t rz = g.is_2d() ? 0 : reach;
+            glo =
+                Cell{std::max(0, lo.x - reach), std::max(0, lo.y - reach), std::max(0, lo.z - rz)};
+            ghi = Cell{std::min(g.size_x, hi.x + reach), std::min(g.size_y, hi.y + reach),
+                       std::min(g.size_z, hi.z + rz)};
+          }
           for (std::size_t l = 0; l < layers.size(); ++l) {
-            if (kLayers[l] != LayerKind::risk || risk_on)
-              layers[l].update(work, lo, hi, &changes[l]);
+            const PageLayer& pl = kPageLayers[l];
+            if (!layer_on(pl))
+              continue;
+            const bool grown = pl.source != Source::map;
+            layers[l].update(grid_of(pl.source, *work, clear_first), grown ? glo : lo,
+                             grown ? ghi : hi, &changes[l]);
           }
         }
       }
       for (std::size_t l = 0; l < layers.size(); ++l)
-        s[layer_name(kLayers[l])] = encode_changes(changes[l]);
+        s[kPageLayers[l].name] = encode_changes(changes[l]);
       if (static_cast<std::int32_t>(k) == shown) {
         for (std::size_t l = 0; l < layers.size(); ++l)
           counts[l] = layers[l].count();
@@ -388,15 +505,17 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
     Json layer_info = Json::object();
     for (std::size_t l = 0; l < layers.size(); ++l) {
       const BlockLayer& layer = layers[l];
-      layer_info[layer_name(kLayers[l])] = {
+      layer_info[kPageLayers[l].name] = {
           {"block", layer.block()},
           {"dims", {layer.nx(), layer.ny(), layer.nz()}},
-          {"note", layer_note(kLayers[l], three_d, full_counts[l], layer, cap_of(kLayers[l], o))},
+          {"note",
+           layer_note(kPageLayers[l], three_d, full_counts[l], layer, cap_of(kPageLayers[l], o))},
       };
     }
     summary.occupied = {layers[0].block(), counts[0]};
     summary.risk = {layers[1].block(), counts[1]};
     summary.unknown = {layers[2].block(), counts[2]};
+    summary.blocked = {layers[3].block(), counts[3]};
 
     Json path_list = Json::array();
     for (const HtmlPath& p : paths) {
@@ -446,7 +565,9 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
           {"unknown_cost", cp.unknown_cost},
           {"risk_radius", cp.risk_radius_cells},
           {"risk_formula", std::string(to_string(cp.risk_formula))},
-          {"risk", risk_on}}},
+          {"risk", risk_on},
+          {"robot_radius_m", cp.robot_radius_m},
+          {"blocked", blocked_on}}},
         {"colours",
          {{"height_low", hex(kHeightLowRgb)},
           {"height_high", hex(kHeightHighRgb)},
@@ -455,6 +576,7 @@ Result<HtmlSummary> write_html(const std::string& path, const OccupancyGrid& map
           {"risk_mid", hex(kRiskMidRgb)},
           {"risk_high", hex(kRiskHighRgb)},
           {"unknown", hex(kUnknownRgb)},
+          {"blocked", hex(kBlockedRgb)},
           {"changed", {hex(Rgb{30, 200, 90}), hex(Rgb{150, 110, 220}), hex(Rgb{230, 30, 30})}}}},
         {"layers", layer_info},
         {"stages", stage_list},

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <new>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -126,11 +127,20 @@ void draw_line(RgbImage& img, std::int32_t x0, std::int32_t y0, std::int32_t x1,
 /// The colour of each (x, y) column, index x + size_x * y, before scaling.
 std::vector<Rgb> cell_colours_2d(const OccupancyGrid& grid, const RenderOptions& o) {
   std::vector<Rgb> colours(grid.size());
+  // With a robot radius: the grid with its blocked zone occupied, which the risk is measured from.
+  std::optional<OccupancyGrid> body;
+  if (robot_radius_d2(o.params.robot_radius_m, grid.geometry()) > 0)
+    body = blocked_grid(grid, o.params.robot_radius_m);
   std::vector<std::int32_t> d2;
   if (o.draw_risk)
-    d2 = obstacle_distance_sq(grid, o.params.risk_radius_cells);
+    d2 = obstacle_distance_sq(body ? *body : grid, o.params.risk_radius_cells);
   const std::vector<CellState> cells = grid.dense();
+  const std::vector<CellState> blocked = body ? body->dense() : std::vector<CellState>{};
   for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (body && cells[i] != CellState::occupied && blocked[i] == CellState::occupied) {
+      colours[i] = cells[i] == CellState::unknown ? shade(kBlockedRgb, kUnknownShade) : kBlockedRgb;
+      continue;
+    }
     const double risk = o.draw_risk ? risk_cost(d2[i], o.params) : 0.0;
     colours[i] = cell_colour(cells[i], risk, o.params);
   }
@@ -143,15 +153,48 @@ std::vector<Rgb> column_colours_3d(const OccupancyGrid& grid) {
       static_cast<std::size_t>(g.size_x) * static_cast<std::size_t>(g.size_y);
   std::vector<std::int32_t> top(columns, -1);
   std::vector<std::uint8_t> has_free(columns, 0);
-  // One pass in linear order (z outermost): a later occupied voxel of a column is higher.
-  const std::vector<CellState> cells = grid.dense();
-  for (std::size_t i = 0; i < grid.size(); ++i) {
-    const std::size_t column = i % columns;
-    const CellState s = cells[i];
-    if (s == CellState::occupied)
-      top[column] = static_cast<std::int32_t>(i / columns);
-    else if (s == CellState::free)
-      has_free[column] = 1;
+  // Block by block, as the grid is stored: a uniform block marks its columns at once (unknown
+  // rock marks nothing), the others are read cell by cell.
+  const BlockArray<CellState>& cells = grid.blocks();
+  const std::int32_t wx = 1 << cells.bits_x(), wy = 1 << cells.bits_y(), wz = 1 << cells.bits_z();
+  for (std::int32_t kz = 0; kz < cells.blocks_z(); ++kz) {
+    const std::int32_t z0 = kz * wz, z1 = std::min(g.size_z, z0 + wz);
+    for (std::int32_t ky = 0; ky < cells.blocks_y(); ++ky) {
+      const std::int32_t y0 = ky * wy, y1 = std::min(g.size_y, y0 + wy);
+      for (std::int32_t kx = 0; kx < cells.blocks_x(); ++kx) {
+        const std::int32_t x0 = kx * wx, x1 = std::min(g.size_x, x0 + wx);
+        const std::size_t b = cells.block_index(kx, ky, kz);
+        const CellState* data = cells.block_data(b);
+        const auto column = [&](std::int32_t x, std::int32_t y) {
+          return static_cast<std::size_t>(x) +
+                 static_cast<std::size_t>(g.size_x) * static_cast<std::size_t>(y);
+        };
+        if (cells.uniform(b)) {
+          if (data[0] == CellState::unknown)
+            continue;
+          for (std::int32_t y = y0; y < y1; ++y) {
+            for (std::int32_t x = x0; x < x1; ++x) {
+              if (data[0] == CellState::occupied)
+                top[column(x, y)] = std::max(top[column(x, y)], z1 - 1);
+              else
+                has_free[column(x, y)] = 1;
+            }
+          }
+          continue;
+        }
+        for (std::int32_t z = z0; z < z1; ++z) {
+          for (std::int32_t y = y0; y < y1; ++y) {
+            for (std::int32_t x = x0; x < x1; ++x) {
+              const CellState s = data[cells.offset_of(x, y, z)];
+              if (s == CellState::occupied)
+                top[column(x, y)] = std::max(top[column(x, y)], z);
+              else if (s == CellState::free)
+                has_free[column(x, y)] = 1;
+            }
+          }
+        }
+      }
+    }
   }
   std::vector<Rgb> colours(columns);
   const double z_span = g.size_z > 1 ? static_cast<double>(g.size_z - 1) : 1.0;
@@ -387,18 +430,52 @@ Result<std::size_t> write_ply(const std::string& path, const OccupancyGrid& grid
 
     constexpr std::size_t kChunk = std::size_t{1} << 20;
     const double z_span = g.size_z > 1 ? static_cast<double>(g.size_z - 1) : 1.0;
-    const std::vector<CellState> cells = grid.dense();
-    for (std::size_t i = 0; i < grid.size() && ok; ++i) {
-      const CellState s = cells[i];
-      if (s == CellState::free || (s == CellState::unknown && !options.include_unknown))
-        continue;
-      const Cell c = g.cell(i);
-      const Rgb colour = s == CellState::occupied
-                             ? height_colour(g.size_z > 1 ? static_cast<double>(c.z) / z_span : 0.0)
-                             : kUnknownRgb;
-      append_vertex(buf, g.to_world(c), colour);
-      if (buf.size() >= kChunk)
-        flush();
+    // In linear order (z, then y, then x), as the grid is indexed, but read by blocks: a
+    // uniform block that writes no point (free, or unknown without include_unknown) is skipped
+    // a row segment at a time, and a row of blocks with nothing to write is skipped whole.
+    const BlockArray<CellState>& cells = grid.blocks();
+    const auto writes_nothing = [&](std::size_t b) {
+      if (!cells.uniform(b))
+        return false;
+      const CellState s = cells.block_data(b)[0];
+      return s == CellState::free || (s == CellState::unknown && !options.include_unknown);
+    };
+    const std::int32_t wx = 1 << cells.bits_x(), wy = 1 << cells.bits_y(), wz = 1 << cells.bits_z();
+    std::vector<std::uint8_t> row_has(static_cast<std::size_t>(cells.blocks_y()));
+    for (std::int32_t kz = 0; kz < cells.blocks_z() && ok; ++kz) {
+      for (std::int32_t ky = 0; ky < cells.blocks_y(); ++ky) {
+        std::uint8_t any = 0;
+        for (std::int32_t kx = 0; kx < cells.blocks_x() && any == 0; ++kx)
+          any = writes_nothing(cells.block_index(kx, ky, kz)) ? 0 : 1;
+        row_has[static_cast<std::size_t>(ky)] = any;
+      }
+      for (std::int32_t z = kz * wz; z < std::min(g.size_z, (kz + 1) * wz) && ok; ++z) {
+        for (std::int32_t ky = 0; ky < cells.blocks_y(); ++ky) {
+          if (row_has[static_cast<std::size_t>(ky)] == 0)
+            continue;
+          for (std::int32_t y = ky * wy; y < std::min(g.size_y, (ky + 1) * wy); ++y) {
+            for (std::int32_t kx = 0; kx < cells.blocks_x(); ++kx) {
+              const std::size_t b = cells.block_index(kx, ky, kz);
+              if (writes_nothing(b))
+                continue;
+              const CellState* data = cells.block_data(b);
+              for (std::int32_t x = kx * wx; x < std::min(g.size_x, (kx + 1) * wx); ++x) {
+                const CellState s = data[cells.offset_of(x, y, z)];
+                if (s == CellState::free || (s == CellState::unknown && !options.include_unknown))
+                  continue;
+                const Cell c{x, y, z};
+                const Rgb colour =
+                    s == CellState::occupied
+                        ? height_colour(g.size_z > 1 ? static_cast<double>(c.z) / z_span : 0.0)
+                        : kUnknownRgb;
+                append_vertex(buf, g.to_world(c), colour);
+                if (buf.size() >= kChunk)
+                  flush();
+              }
+            }
+          }
+        }
+      }
     }
     for (const RenderPath& p : paths) {
       for (const Cell& c : p.cells) {
