@@ -335,7 +335,8 @@ class PyPlanner {
 
  public:
   PyPlanner(const Grid& grid, double free_cost, double unknown_cost, std::int64_t risk_radius,
-            const std::string& risk_formula, bool crossing_bound, double robot_radius) {
+            const std::string& risk_formula, bool crossing_bound, double robot_radius,
+            bool region_bound) {
     CostParams params;
     params.robot_radius_m = robot_radius;
     params.free_cost = free_cost;
@@ -376,6 +377,7 @@ class PyPlanner {
     {
       py::gil_scoped_release release;
       planner_.set_crossing_bound(crossing_bound);
+      planner_.set_region_bound(region_bound);
       st = planner_.set_map(std::move(copy), params);
     }
     if (st == Status::out_of_memory) {
@@ -775,16 +777,20 @@ ValueError (TypeError for a value that is not a sequence or an array) with the C
 message; a failed allocation raises MemoryError. Expected outcomes are statuses of the Result.
 )doc")
       .def(
-          py::init<const Grid&, double, double, std::int64_t, const std::string&, bool, double>(),
+          py::init<const Grid&, double, double, std::int64_t, const std::string&, bool, double,
+                   bool>(),
           py::arg("grid"), py::arg("free_cost") = 1.0, py::arg("unknown_cost") = 10000.0,
           py::arg("risk_radius") = 2, py::arg("risk_formula") = "released",
           py::arg("crossing_bound") = false, py::arg("robot_radius") = 0.0,
+          py::arg("region_bound") = true,
           R"doc(Copies the grid (the planner's one copy: later changes of grid.states do not reach it) and
 builds the cost layer. ValueError when 0 < free_cost <= unknown_cost (finite) and
 0 <= risk_radius <= 64 do not hold, risk_formula is neither "released" nor "paper", or
 robot_radius (metres) is negative, not finite or more than 64 cells of the grid.
 crossing_bound: count the unknown cells a path must cross in the heuristic (for goals behind
 unknown space; see the README).
+region_bound: the heuristic's bound from the map's regions and the doors between them (default
+on; off: the octile bound alone, for comparison; costs are the same).
 )doc")
       .def(
           "plan", &PyPlanner::plan, py::arg("start") = py::none(), py::arg("goal") = py::none(),
