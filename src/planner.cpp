@@ -79,17 +79,19 @@ struct Planner::Impl {
   /// Points the searches at this planner's region graph (after a copy they point at the
   /// original's).
   void bind() {
-    for (detail::DStarLite* d : {&dstar, &spare, &forward})
+    // The backward searches only: a forward search's result becomes a forward bound (C* minus
+    // its heuristic), which must outlive changes of the region graph (costs that rise keep it).
+    for (detail::DStarLite* d : {&dstar, &spare})
       d->set_regions(options.use_region ? &region_graph : nullptr);
+    forward.set_regions(nullptr);
   }
 
   /// The costs changed: the region graph is made again when a search next wants it. A forward
   /// bound goes with the old graph: its values are C* minus the forward search's heuristic,
   /// which held the old region bound.
-    void rebuild_regions() {
+  void rebuild_regions(const std::vector<detail::Vertex>& changed) {
+    dstar.drop_bounds_for_change(layer, changed);
     region_graph.mark_stale();
-    dstar.drop_forward();
-    dstar.drop_region();
   }
 
   void build(OccupancyGrid new_grid, const CostParams& new_params) {
@@ -130,6 +132,9 @@ struct Planner::Impl {
     }
     if (!dstar.fresh() && start)
       dstar.sync_start(layer);  // k_m is brought up to date while the start's coordinates are valid
+    // The region bound goes now, by its largest value: its graph and its solution are in the
+    // current layout, which a relayout or a moved window changes.
+    dstar.drop_region();
     dstar.drop_crossing(layer);  // its vertex numbering and its cells change
     // The forward bound stays while the box keeps its layout (a window moving inside the box
     // keeps every cell's vertex) and no cost drops: costs that only rise keep it a consistent
@@ -267,8 +272,8 @@ struct Planner::Impl {
         dstar.note_weakened();
     }
     if (layer.take_lowered() || opened)
-      dstar.drop_forward();  // a cost dropped or cells opened: the bound may overestimate
-    rebuild_regions();
+      dstar.drop_forward();     // a cost dropped or cells opened: the bound may overestimate
+    region_graph.mark_stale();  // (the bound itself went at the start: the layout may move)
     // A new cell more than one cell away from the old map has only new neighbours, all with
     // g = rhs = infinity: it stays consistent, and repairing it would cost time in proportion
     // to the new area for nothing. Only the seam between old and new cells is repaired.
@@ -514,7 +519,7 @@ Status Planner::update_cells(std::span<const CellUpdate> updates) {
     if (s.layer.take_lowered())
       s.dstar.drop_forward();  // a cost dropped: the forward bound may overestimate
     if (!changed.empty())
-      s.rebuild_regions();
+      s.rebuild_regions(changed);
     s.dstar.repair(s.layer, changed, {});
   });
 }
@@ -700,6 +705,14 @@ PlanResult Planner::plan(const StopCondition& stop) {
     const bool goal_behind = behind(s.forward) && !behind(s.dstar) && !long_crossing;
     backward_share = goal_behind ? 1 : forward_weight;
     forward_share = goal_behind ? forward_weight : 1;
+    // A backward search with the region bound (the forward search has none: its result must
+    // outlive the bound's graph) takes equal turns: on the 0.2 m mines it alone expanded
+    // 0.5-1.8 M vertices where the forward search, given three times its share, won with
+    // 2.2-7.1 M in all (docs/design/search.md).
+    if (s.dstar.heuristic().region_bound().active()) {
+      backward_share = 1;
+      forward_share = 1;
+    }
   };
   // A first plan: the backward search, raced by the forward search after first_alone expansions.
   std::uint64_t forward_work = 0;  // the forward search's work in a first plan

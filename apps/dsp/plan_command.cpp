@@ -32,7 +32,7 @@ struct PlanOptions {
   std::string updates;
   bool from_scratch = false;
   bool crossing_bound = false;
-  bool no_region_bound = false;
+  bool region_bound = false;
   std::string smooth;  ///< "", "polyline" or "curve"
   double smooth_spacing_m = 0.0;
 };
@@ -214,7 +214,7 @@ int run_plan(const PlanOptions& o) {
 
   Planner planner;
   planner.set_crossing_bound(o.crossing_bound);
-  planner.set_region_bound(!o.no_region_bound);
+  planner.set_region_bound(o.region_bound);
   // --from-scratch keeps a copy of the map, and every incremental query but the last a planner
   // copy.
   const std::uint64_t map_bytes = map.memory_bytes();
@@ -329,7 +329,7 @@ int run_plan(const PlanOptions& o) {
         const auto t0 = std::chrono::steady_clock::now();
         planner = Planner{};
         planner.set_crossing_bound(o.crossing_bound);
-        planner.set_region_bound(!o.no_region_bound);
+        planner.set_region_bound(o.region_bound);
         if (planner.set_map(current, params) != Status::ok)
           throw UsageError{o.map + ": the planner refused the map"};
         update_s = seconds_since(t0);
@@ -407,10 +407,11 @@ Command add_plan_command(CLI::App& parent) {
                  "Count in the heuristic the unknown cells a path must cross (a breadth-first "
                  "search from the goal, a byte per cell): for goals behind unknown space, whose "
                  "searches otherwise expand every free cell on the goal's side");
-  plan->add_flag("--no-region-bound", o->no_region_bound,
-                 "Plan without the heuristic's region bound (the map's regions and the doors "
+  plan->add_flag("--region-bound", o->region_bound,
+                 "Raise the heuristic by the region bound (the map's regions and the doors "
                  "between them, which see walls, detours and the unknown cells a path must "
-                 "cross): the octile bound alone, for comparison; costs are the same");
+                 "cross): for mines, where it cuts first plans' expansions; its graph takes "
+                 "seconds to make on large maps, again after each change; costs are the same");
   plan->add_option("--smooth", o->smooth,
                    "Also smooth every path: polyline (any-angle shortcuts through the path's cell "
                    "centres) or curve (a centripetal Catmull-Rom spline through them); both never "

@@ -220,14 +220,15 @@ class Planner {
   void set_crossing_bound(bool on, std::uint64_t after_expansions = 4096);
   [[nodiscard]] bool crossing_bound() const;
 
-  /// Switches the heuristic's region bound on or off (default on; kept by set_map): a lower bound
+  /// Switches the heuristic's region bound on or off (default off; kept by set_map): a lower bound
   /// from the map's regions (lengths of tunnel, rooms, patches of unknown space) and the doors
   /// between them, which sees walls, detours and the unknown cells a path must cross, solved from
   /// the start by a Dijkstra over the doors once a search has expanded a few dozen vertices. Its
   /// graph is made when a search first needs it after the map changed (SearchStats says how
-  /// long that took). Costs stay optimal either way; off, searches use the octile bound alone
-  /// (with the start region), as the tests of flood behaviour need. Takes effect at the next
-  /// search from scratch.
+  /// long that took). Costs stay optimal either way. Off by default: on the 0.2 m mines it cuts
+  /// a first plan's expansions 1.3-5x, but on office-sized maps the graph (0.7 s on
+  /// freiburg1_360.bt) costs more than most plans it would speed up, and a map change makes it
+  /// anew (BENCHMARKS.md, docs/design/search.md). Takes effect at the next search from scratch.
   void set_region_bound(bool on);
   [[nodiscard]] bool region_bound() const;
 

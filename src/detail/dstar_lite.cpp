@@ -168,6 +168,28 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
   return RunEnd::finished;
 }
 
+void DStarLite::drop_bounds_for_change(const CostLayer& layer, const std::vector<Vertex>& changed) {
+  if (!fresh_ && h_.region_bound().active()) {
+    const double worst = h_.region_bound().max_value();
+    std::vector<Vertex> sorted = changed;
+    std::sort(sorted.begin(), sorted.end());
+    double drop = 0.0;
+    search_.for_each_queued([&](Vertex v) {
+      if (std::binary_search(sorted.begin(), sorted.end(), v)) {
+        drop = std::max(drop, worst);
+        return;
+      }
+      std::int32_t x, y, z;
+      layer.decode(v, x, y, z);
+      const double fwd = forward_.active() ? forward_.at(layer, v, x, y, z).h : 0.0;
+      const double old = std::max(h_.heuristic_at(layer, x, y, z), fwd);
+      drop = std::max(drop, old - std::max(h_.heuristic_at(layer, x, y, z, false), fwd));
+    });
+    km_ += drop;
+  }
+  (void)h_.drop_region();
+}
+
 std::vector<Vertex> DStarLite::affected_vertices(const CostLayer& layer,
                                                  const std::vector<Vertex>& changed,
                                                  const std::vector<Vertex>& seeds) {

@@ -38,7 +38,7 @@ struct SearchOptions {
   /// it the bound's own search would cost more than it can save.
   static constexpr std::uint64_t kCrossingTrigger = 4096;
   bool use_crossing = false;  // Planner::set_crossing_bound
-  bool use_region = true;     // Planner::set_region_bound
+    bool use_region = false;  // Planner::set_region_bound
   std::uint64_t crossing_trigger = kCrossingTrigger;
   std::size_t search_memory_limit = 0;  // for plan() only; 0: none
   RaceOptions race;                     // for plan() only
@@ -113,6 +113,15 @@ class DStarLite {
     if (!fresh_)
       km_ += drop;
   }
+  /// The costs changed (the vertices `changed`, already recomputed in `layer`) and the region
+  /// graph is about to go stale: the region bound goes, and k_m absorbs the largest drop of h
+  /// over the queued vertices only (the keys k_m must keep lower bounds; a key
+  /// computed later uses the new h). Near the start, where a finished search's queue lies, both
+  /// bounds are small, so the repair keeps most of its queue in order, where a drop by the
+  /// bounds' largest values would send all of it back through the queue. A queued vertex whose
+  /// cost changed may read the old graph wrongly (its class may have changed): it counts the
+  /// bounds' largest values. Call before RegionGraph::mark_stale.
+  void drop_bounds_for_change(const CostLayer& layer, const std::vector<Vertex>& changed);
   /// The region graph the heuristic uses (StartHeuristic::set_graph), for this search and its
   /// forward bound.
   void set_regions(RegionGraph* graph) {

@@ -98,7 +98,7 @@ class StartHeuristic {
   /// (C(start) - C_f)/2: every path leaves the start by a move costing
   /// |step| (C(start) + C(next)) / 2 >= |step| C_f + (C(start) - C_f) / 2.
   [[nodiscard]] double heuristic_at(const CostLayer& layer, std::int32_t x, std::int32_t y,
-                                    std::int32_t z) const {
+                                    std::int32_t z, bool with_region = true) const {
     const std::int32_t dx = x - start_px_, dy = y - start_py_, dz = z - start_pz_;
     if ((dx | dy | dz) == 0)
       return 0.0;
@@ -127,7 +127,7 @@ class StartHeuristic {
       if (psi > 0.0)
         h = std::max(h, straight + (params.unknown_cost - params.free_cost) * psi);
     }
-    if (graph_ != nullptr && region_.current(*graph_))
+    if (with_region && graph_ != nullptr && region_.current(*graph_))
       h = std::max(h, region_.at(layer, x, y, z, layer.code_at(x, y, z)));
     if (crossing_.active()) {
       // max(h, h_U): both are admissible and consistent, so their maximum is (crossing_bound.hpp).

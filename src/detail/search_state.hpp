@@ -263,6 +263,13 @@ class SearchState {
   /// values(top()), read from its queue entry.
   [[nodiscard]] Values top_values() const { return Values{items_.front().g, items_.front().rhs}; }
 
+  /// Calls f(v) for every queued vertex, in heap order.
+  template <class F>
+  void for_each_queued(F&& f) const {
+    for (const Item& e : items_)
+      f(e.vertex);
+  }
+
   /// Calls f(v) for every touched vertex (one with values or a queue entry), page by page.
   template <class F>
   void for_each_touched(F&& f) const {

@@ -226,6 +226,7 @@ TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
     // With the region bound, the goal behind the wall is proved unreachable from the regions'
     // doors alone: the search touches a few cells, not a half of the map.
     Planner bounded;
+    bounded.set_region_bound(true);
     ASSERT_EQ(bounded.set_map(grid, params), Status::ok);
     const std::size_t before = bounded.memory_bytes();
     const PlanResult r = bounded.plan(Cell{901, 901, 0}, Cell{20, 20, 0});

@@ -652,6 +652,7 @@ void run_flood_then_grow_case(const GridGeometry& wg, const CostParams& params, 
   w.hi = Cell{w.lo.x + size.x - 1, w.lo.y + size.y - 1, w.lo.z + size.z - 1};
   SCOPED_TRACE("seed " + std::to_string(seed) + " world " + describe(wg) + " " + describe(params));
   Planner planner;
+  planner.set_region_bound(seed % 2 == 0);  // the region bound in half of the cases
   RaceOptions backward_only;
   backward_only.forward_search = false;
   ASSERT_EQ(planner.set_race_options(backward_only), Status::ok);

@@ -92,6 +92,7 @@ void run_map_case(const MapCase& mc, int& failing_cases, bool eager = false,
   const std::vector<double> costs = brute_cell_costs(mc.grid, mc.params);
   const OccupancyGrid body = brute_blocked_grid(mc.grid, mc.params.robot_radius_m);
   Planner planner;
+  planner.set_region_bound(mc.seed % 2 == 0);  // the region bound in half of the cases
   ASSERT_EQ(planner.set_map(mc.grid, mc.params), Status::ok);
   if (eager) {
     ASSERT_EQ(planner.set_race_options(eager_race(rng)), Status::ok);
@@ -231,6 +232,7 @@ TEST(DijkstraOracle, WithoutRiskAndUnknownCellsTheCostIsTheLength) {
     const std::vector<double> costs = brute_cell_costs(grid, params);
     const Expectation e = expected_plan(grid, costs, *start, *goal);
     Planner planner;
+    planner.set_region_bound(seed % 2 == 0);  // the region bound in half of the cases
     ASSERT_EQ(planner.set_map(grid, params), Status::ok);
     const PlanResult r = planner.plan(*start, *goal);
     check_plan(r, grid, costs, *start, *goal, e);

@@ -202,6 +202,7 @@ void run_incremental_case(std::uint32_t seed, bool three_d, int steps, int& fail
   const bool had_failure = ::testing::Test::HasFailure();
 
   Planner planner;
+  planner.set_region_bound(seed % 2 == 0);  // the region bound in half of the cases
   ASSERT_EQ(planner.set_map(model, params), Status::ok);
   if (eager) {
     RaceOptions race;

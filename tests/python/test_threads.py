@@ -13,8 +13,8 @@ N = 1300
 
 def flood_planner() -> dsp.Planner:
     # A wall cuts the map in two: the planner's searches, from the goal and from the start, each
-    # expand the cells of their half before one of them says no_path (without the region bound,
-    # which proves it from the map's regions at once).
+    # expand the cells of their half before one of them says no_path (the region bound, off by
+    # default, would prove it from the map's regions at once).
     states = np.zeros((N, N), dtype=np.uint8)
     states[:, 2 * N // 3] = dsp.OCCUPIED
     return dsp.Planner(dsp.Grid(states), region_bound=False)

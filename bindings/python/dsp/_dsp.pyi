@@ -147,7 +147,7 @@ class Planner:
         risk_formula: Literal["released", "paper"] = "released",
         crossing_bound: bool = False,
         robot_radius: float = 0.0,
-        region_bound: bool = True,
+                region_bound: bool = False,
     ) -> None: ...
     def plan(
         self,

@@ -782,15 +782,15 @@ message; a failed allocation raises MemoryError. Expected outcomes are statuses 
           py::arg("grid"), py::arg("free_cost") = 1.0, py::arg("unknown_cost") = 10000.0,
           py::arg("risk_radius") = 2, py::arg("risk_formula") = "released",
           py::arg("crossing_bound") = false, py::arg("robot_radius") = 0.0,
-          py::arg("region_bound") = true,
+          py::arg("region_bound") = false,
           R"doc(Copies the grid (the planner's one copy: later changes of grid.states do not reach it) and
 builds the cost layer. ValueError when 0 < free_cost <= unknown_cost (finite) and
 0 <= risk_radius <= 64 do not hold, risk_formula is neither "released" nor "paper", or
 robot_radius (metres) is negative, not finite or more than 64 cells of the grid.
 crossing_bound: count the unknown cells a path must cross in the heuristic (for goals behind
 unknown space; see the README).
-region_bound: the heuristic's bound from the map's regions and the doors between them (default
-on; off: the octile bound alone, for comparison; costs are the same).
+region_bound: raise the heuristic by the bound from the map's regions and the doors between them
+(default off; for mines; costs are the same).
 )doc")
       .def(
           "plan", &PyPlanner::plan, py::arg("start") = py::none(), py::arg("goal") = py::none(),
