@@ -38,7 +38,7 @@ struct SearchOptions {
   /// it the bound's own search would cost more than it can save.
   static constexpr std::uint64_t kCrossingTrigger = 4096;
   bool use_crossing = false;  // Planner::set_crossing_bound
-    bool use_region = false;  // Planner::set_region_bound
+  bool use_region = false;    // Planner::set_region_bound
   std::uint64_t crossing_trigger = kCrossingTrigger;
   std::size_t search_memory_limit = 0;  // for plan() only; 0: none
   RaceOptions race;                     // for plan() only

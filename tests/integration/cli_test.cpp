@@ -311,11 +311,11 @@ TEST(Cli, MaxMemoryBoundsTheSearch) {
       "plan --map " + path + " --queries " + queries + " --risk-radius 0 --output json";
   // With the region bound the wall's two sides are regions with no door between them: the
   // first query is proved to have no path without a flood, within the bound.
-    const Output proved = run(args + " --max-memory 3 --region-bound");
+  const Output proved = run(args + " --max-memory 3 --region-bound");
   ASSERT_EQ(proved.exit_code, 0) << proved.err;
   EXPECT_EQ(nlohmann::json::parse(proved.out_lines().at(0)).at("status"), "no_path");
   // Without it the search floods its side of the wall, which the bound stops.
-    const Output bounded = run(args + " --max-memory 3");
+  const Output bounded = run(args + " --max-memory 3");
   ASSERT_EQ(bounded.exit_code, 0) << bounded.err;
   const auto lines = bounded.out_lines();
   ASSERT_EQ(lines.size(), 2u);
