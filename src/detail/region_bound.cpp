@@ -264,7 +264,7 @@ class RegionGraphBuilder {
             Piece q;
             q.box = cells;
             q.cmin = costs[d[0]];
-            add_piece(q, kx, ky, kz, cls, 1);
+            add_piece(q, kx, ky, kz, cls);
             return;
           }
           for (std::uint8_t cls = RegionGraph::kLight; cls <= RegionGraph::kHeavy; ++cls) {
@@ -291,7 +291,7 @@ class RegionGraphBuilder {
               }
               q.masks = static_cast<std::uint32_t>(masks_.size());
               masks_.push_back(comp);
-              add_piece(q, kx, ky, kz, cls, 0);
+              add_piece(q, kx, ky, kz, cls);
               ++count;
             }
             if (count > 1) {
@@ -302,8 +302,7 @@ class RegionGraphBuilder {
           }
         });
   }
-  void add_piece(Piece q, std::int32_t kx, std::int32_t ky, std::int32_t kz, std::uint8_t cls,
-                 int) {
+  void add_piece(Piece q, std::int32_t kx, std::int32_t ky, std::int32_t kz, std::uint8_t cls) {
     bool outside = false;
     q.kx = kx;
     q.ky = ky;

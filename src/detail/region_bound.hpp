@@ -131,16 +131,11 @@ class RegionGraph {
   void build(const CostLayer& layer);
   /// Whether the graph was built for the layer's current costs.
   [[nodiscard]] bool built() const { return built_; }
-  /// The layer's costs changed: the graph is made again when a search next wants it (ensure),
+  /// The layer's costs changed: the graph is made again when a search next wants it,
   /// so that map updates and plans that end early pay nothing for it.
   void mark_stale() {
     built_ = false;
     ++version_;
-  }
-  /// Builds the graph when it is stale.
-  void ensure(const CostLayer& layer) {
-    if (!built_)
-      build(layer);
   }
   /// Counts up with every build and change: a bound solved for an older version must be solved
   /// again.
