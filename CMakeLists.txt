@@ -55,6 +55,7 @@ add_library(dsp_core
   src/detail/cost_layer.cpp
   src/detail/dstar_lite.cpp
   src/detail/heuristic.cpp
+  src/detail/race.cpp
   src/detail/region_bound.cpp
   src/status.cpp
 )

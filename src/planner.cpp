@@ -1,13 +1,15 @@
 // The planner: D* Lite (Koenig & Likhachev 2002, the optimized version of Fig. 4) on the D*+
-// cost model, wired from three parts:
+// cost model, wired from four parts:
 //  - detail/cost_layer.hpp: C(v) as 16-bit codes in a padded box around the grid, the vertex
 //    indexing and the moves;
 //  - detail/heuristic.hpp: h (the start region and the crossing bound) and by how much it drops
 //    when the start moves or costs near it change;
 //  - detail/dstar_lite.hpp: the search itself (g, rhs, the queue, k_m), its repair after cost
-//    changes and the path walk.
+//    changes and the path walk;
+//  - detail/race.hpp: which searches answer a plan (the kept search's repair, a fresh backward
+//    search, a forward search) in what turns, the path check and its retries.
 // This file owns the grid, the start and goal, the orchestration of map updates and growth, and
-// plan() with its attempts and the safety-net restart.
+// plan()'s checks of its input and its memory bound.
 //
 // Layout: the grid is a window in a padded box (the capacity), with at least one cell of padding
 // on each side (x and y; z too in 3D), so that neighbours are found by adding a constant offset
@@ -41,13 +43,12 @@
 #include "detail/cost_layer.hpp"
 #include "detail/dstar_lite.hpp"
 #include "detail/obstacle_distance.hpp"
+#include "detail/race.hpp"
 #include "detail/region_bound.hpp"
 #include "detail/search_state.hpp"
 
 namespace dsp {
 namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// A CellState holds one of its three values (bindings or casts could store any byte).
 bool valid_state(CellState s) {
@@ -582,373 +583,6 @@ PlanResult Planner::plan(const StopCondition& stop) {
   if (s.layer.code(s.dstar.goal_v()) == 0)
     return finish(s.grid.at(*s.goal) == CellState::occupied ? Status::goal_occupied
                                                             : Status::goal_in_clearance);
-  using RunEnd = detail::DStarLite::RunEnd;
-  // Three searches can answer a plan (detail/forward_bound.hpp says why):
-  //  - the repair of the kept search (a replan), D* Lite from the goal;
-  //  - a fresh backward search from the goal (the first plan's own search, or the spare);
-  //  - a forward search from the start (D* Lite with start and goal swapped: an A* towards the
-  //    goal). It cannot answer alone, since later repairs need the backward search's state, but
-  //    when it finishes first its exact costs become the backward search's forward bound, with
-  //    which the backward search expands little more than the path.
-  // A first plan runs its backward search alone for first_alone expansions (most plans end
-  // there: the forward search would only double them), then the forward search joins. A repair
-  // runs alone until it has done alone_factor times the work W of the last fresh search of this
-  // planner (most repairs end there and pay nothing), then the fresh backward search and the
-  // forward search join. Racers take turns of `turn` expansions, the one that has done the
-  // least work so far (DStarLite::work(); the forward search's divided by forward_weight, or
-  // the backward searches' when the goal lies in unknown space: choose_shares) going next, so a
-  // plan costs at most its alone part plus a few times the work of the cheapest: when the
-  // favoured search wins, (1 + racers / weight) times its own work. The safety net (a repair
-  // past twice the vertex slots it holds, which D* Lite never needs) abandons the repair. The turn,
-  // the first plan's alone part and the repair's alone factor are RaceOptions (planner.hpp), their
-  // defaults measured (BENCHMARKS.md). The factor: 1x and 2x doubled the median replan near the
-  // robot on geb079 and Warframe Simple (repairs of about a fresh search's work that the race then
-  // doubled); 4x kept those medians.
-  const RaceOptions& race_options = s.options.race;
-  const std::uint64_t turn = race_options.turn_expansions;
-  const std::uint64_t first_alone = race_options.first_alone_expansions;
-  // A repair after a cost drop runs alone for at least this many expansions (see `race`): 65,536
-  // with the default first_alone_expansions, about 50 ms.
-  const std::uint64_t duo_alone_floor = 32 * first_alone;
-  const std::uint64_t alone_factor = race_options.repair_alone_factor;
-  const std::uint64_t forward_weight = race_options.forward_weight;
-  const auto as_status = [](RunEnd e) {
-    return e == RunEnd::finished ? Status::ok : Status::interrupted;
-  };
-  // The forward search has no crossing bound (that bound is the backward search's, for its goal).
-  detail::SearchOptions forward_options = s.options;
-  forward_options.use_crossing = false;
-  // Whoever loses is released; its counts join the winner's.
-  struct Release {
-    Impl& s;
-    ~Release() {
-      for (detail::DStarLite* d : {&s.spare, &s.forward}) {
-        SearchStats& w = s.dstar.stats();
-        const SearchStats& l = d->stats();
-        w.expansions += l.expansions;
-        w.queue_updates += l.queue_updates;
-        w.crossing_visits += l.crossing_visits;
-        w.bound_build_s += l.bound_build_s;
-        w.bound_settled += l.bound_settled;
-        w.safety_restarts += l.safety_restarts;
-        d->stats() = SearchStats{};
-        d->release();
-      }
-    }
-  };
-  // `d` made a fresh search from the planner's start (forward: from its goal) with memory `limit`.
-  const auto begin_fresh = [&](detail::DStarLite& d, bool forward, std::size_t limit) {
-    if (d.search().capacity() != s.dstar.search().capacity())
-      d.reset(s.layer.box_size());
-    d.stats() = SearchStats{};
-    d.search().set_memory_limit(limit);
-    const detail::Vertex from = forward ? s.dstar.goal_v() : s.dstar.start_v();
-    std::int32_t x, y, z;
-    s.layer.decode(from, x, y, z);
-    d.set_start(from, x, y, z);
-    d.set_goal(forward ? s.dstar.start_v() : s.dstar.goal_v());
-    d.set_lazy_escape(!forward);  // the bound needs the forward search's final h from the start
-    d.set_island(forward);        // a fresh search each plan, from the goal (heuristic.hpp)
-    d.initialise(s.layer);
-  };
-  // The forward search finished first: no path (it expanded everything the start reaches), or
-  // C* and the bound that `backward` gets and then finishes with.
-  const auto adopt_forward = [&](detail::DStarLite& backward) -> Status {
-    ++backward.stats().forward_wins;
-    if (s.forward.search().g(s.forward.start_v()) == kInf)
-      return Status::no_path;
-    backward.install_forward(std::move(s.forward));
-    return as_status(backward.compute_shortest_path(s.layer, s.options, stop));
-  };
-  // The memory bound shared between the kept search and `racers` others: each gets an equal part
-  // of what the kept search leaves (returned; the kept search's own bound is lowered to its use
-  // plus that part).
-  const auto extra_limit = [&](std::size_t racers) -> std::size_t {
-    if (s.options.search_memory_limit == 0)
-      return 0;
-    const std::size_t used = s.dstar.search().memory_bytes();
-    const std::size_t part =
-        used < s.options.search_memory_limit
-            ? std::max<std::size_t>(1, (s.options.search_memory_limit - used) / (racers + 1))
-            : 1;
-    s.dstar.search().set_memory_limit(used + part);
-    return part;
-  };
-  // The racers' shares once the forward search has begun: a backward search's work counts
-  // times `backward_share`, the forward search's times `forward_share`, and the one with the
-  // least goes next. Each search pays first the costs near its own root: the backward search
-  // those near the goal, the forward one those near the start (forward_bound.hpp). The forward
-  // search gets forward_weight times the work, unless the goal is behind unknown space and the
-  // start is not: the goal's cell costs at least C_u, or leaving the goal's start region does
-  // (the forward search's E, StartHeuristic::heuristic_at). There the forward search would
-  // first expand every known cell cheaper than the crossing while the backward search crosses
-  // first, so the backward searches get the larger share. Unless the crossing is long: with the
-  // island bound (heuristic.hpp) the forward search floods at most the light cells, the
-  // backward one the unknown cells around the goal up to the crossing's length. (Comparing the
-  // two regions' E for any cost moved as many shipped-map plans the wrong way as the right
-  // one; favouring the forward search whenever it has the island bound tripled plans to goals
-  // just past the frontier, and favouring the backward one sextupled the stream's replans to a
-  // goal 450 m into unknown space: BENCHMARKS.md.)
-  std::uint64_t backward_share = forward_weight, forward_share = 1;
-  const auto choose_shares = [&] {
-    const double unknown = s.layer.params().unknown_cost;
-    // Leaving the goal's region (the forward search's start region) costs at least an unknown
-    // cell more than a free path would, and leaving the start's does not.
-    const auto behind = [&](const detail::DStarLite& d) {
-      return s.layer.cost_at(d.start_v()) >= unknown || d.heuristic().escape().extra >= unknown;
-    };
-    // A long crossing (the island bound's ball around the goal, which the backward search
-    // floods, holds more cells than every light cell of the map, which the forward one floods
-    // at most) is the forward search's.
-    const detail::Island& island = s.forward.heuristic().island();
-    const bool long_crossing = island.active && island.ball > island.light;
-    const bool goal_behind = behind(s.forward) && !behind(s.dstar) && !long_crossing;
-    backward_share = goal_behind ? 1 : forward_weight;
-    forward_share = goal_behind ? forward_weight : 1;
-    // A backward search with the region bound (the forward search has none: its result must
-    // outlive the bound's graph) takes equal turns: on the 0.2 m mines it alone expanded
-    // 0.5-1.8 M vertices where the forward search, given three times its share, won with
-    // 2.2-7.1 M in all (docs/design/search.md).
-    if (s.dstar.heuristic().region_bound().active()) {
-      backward_share = 1;
-      forward_share = 1;
-    }
-  };
-  // A first plan: the backward search, raced by the forward search after first_alone expansions.
-  std::uint64_t forward_work = 0;  // the forward search's work in a first plan
-  const auto first_plan = [&]() -> Status {
-    if (!race_options.forward_search)
-      return as_status(s.dstar.compute_shortest_path(s.layer, s.options, stop));
-    RunEnd e = RunEnd::budget;
-    if (first_alone > 0) {
-      e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, false, first_alone);
-      if (e != RunEnd::budget)
-        return as_status(e);
-    }
-    Release release{s};
-    bool forward_alive = true;
-    try {
-      begin_fresh(s.forward, true, extra_limit(1));
-      choose_shares();
-    } catch (const std::bad_alloc&) {
-      forward_alive = false;
-    }
-    while (true) {
-      if (!forward_alive || s.dstar.work() * backward_share <= s.forward.work() * forward_share) {
-        e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, false,
-                                          forward_alive ? turn : 0);
-        if (e != RunEnd::budget)
-          return as_status(e);
-        continue;
-      }
-      try {
-        const RunEnd f =
-            s.forward.compute_shortest_path(s.layer, forward_options, stop, false, false, turn);
-        forward_work = s.forward.work();
-        if (f == RunEnd::stopped)
-          return Status::interrupted;
-        if (f == RunEnd::finished) {
-          const Status st = adopt_forward(s.dstar);
-          if (st == Status::no_path)
-            s.dstar.invalidate();  // its own search did not finish: the next plan starts afresh
-          return st;
-        }
-      } catch (const std::bad_alloc&) {
-        forward_alive = false;  // no room for it: the backward search goes on alone
-        s.forward.release();
-      }
-    }
-  };
-  // The repair to its end, with the safety net (no other search beside it).
-  const auto repair_alone = [&] {
-    return as_status(s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true));
-  };
-  // A replan: the repair, raced by a fresh backward search and the forward search.
-  const auto race = [&]() -> Status {
-    // A repair that lost its forward bound to this change searches with the octile heuristic
-    // alone, like the fresh search the bound had saved. After a cost drop (a hole in a wall,
-    // unknown cells seen free) it runs alone for a quarter of the last fresh search's work (at
-    // least duo_alone_floor expansions: most repairs end within that, and a race would only
-    // multiply them), then the forward search alone joins it (`duo`): the repair's state is
-    // mostly still right, and what it lacks is the heuristic, which the forward search's bound
-    // gives back. On the 0.2 m mine's map messages the repairs went from 2.92 M and 3.19 M
-    // expansions to 2.14 M and 1.74 M (BENCHMARKS.md); a fresh backward racer beside them only
-    // took turns from the forward search. After the box grew (its cells opened all along the
-    // seam) all three race from the first turn. Else the repair runs alone for alone_factor
-    // times the last fresh search's work.
-    using LostForward = detail::DStarLite::LostForward;
-    const LostForward lost = s.dstar.take_lost_forward();
-    const bool duo = lost == LostForward::cost_drop && race_options.forward_search;
-    const std::uint64_t alone =
-        lost == LostForward::relayout ? 0
-        : duo ? std::max<std::uint64_t>(duo_alone_floor, s.last_fresh_work / 4)
-              : alone_factor * s.last_fresh_work;
-    RunEnd e = RunEnd::budget;
-    do {
-      e = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, turn);
-    } while (e == RunEnd::budget && s.dstar.work() < alone);
-    if (e == RunEnd::finished || e == RunEnd::stopped)
-      return as_status(e);
-    bool repair_alive = e == RunEnd::budget;
-    if (!repair_alive)
-      ++s.dstar.stats().safety_restarts;
-    if (repair_alive && s.options.search_memory_limit != 0 &&
-        s.dstar.search().memory_bytes() + (std::size_t{1} << 20) > s.options.search_memory_limit)
-      return repair_alone();
-    Release release{s};
-    bool spare_alive = true, forward_alive = race_options.forward_search;
-    const std::size_t limit = extra_limit(forward_alive ? 2 : 1);
-    // The fresh backward search: at once, or in a duo only if the repair runs away.
-    const auto start_spare = [&] {
-      try {
-        begin_fresh(s.spare, false, limit);
-        spare_alive = true;
-      } catch (const std::bad_alloc&) {
-        spare_alive = false;
-      }
-    };
-    if (duo && repair_alive)
-      spare_alive = false;
-    else
-      start_spare();
-    try {
-      if (forward_alive) {
-        begin_fresh(s.forward, true, limit);
-        choose_shares();
-      }
-    } catch (const std::bad_alloc&) {
-      forward_alive = false;
-    }
-    // The fresh backward search won (possibly with the forward bound): it replaces the repair.
-    const auto fresh_won = [&] {
-      std::swap(s.dstar, s.spare);
-      s.last_fresh_work = s.dstar.work() + s.forward.work();
-      if (repair_alive)
-        ++s.dstar.stats().fresh_wins;
-      return Status::ok;
-    };
-    while (true) {
-      if (!spare_alive && !forward_alive) {
-        if (!repair_alive)
-          throw std::bad_alloc();  // the repair ran away and no fresh search found room
-        return repair_alone();
-      }
-      // The racer with the least work so far, counted with its share, goes next.
-      enum { kRepair, kSpare, kForward } next = kRepair;
-      std::uint64_t least = repair_alive ? s.dstar.work() * backward_share : ~std::uint64_t{0};
-      if (spare_alive && s.spare.work() * backward_share < least) {
-        next = kSpare;
-        least = s.spare.work() * backward_share;
-      }
-      if (forward_alive && s.forward.work() * forward_share < least)
-        next = kForward;
-      if (next == kRepair) {
-        const RunEnd r = s.dstar.compute_shortest_path(s.layer, s.options, stop, false, true, turn);
-        if (r == RunEnd::finished)
-          return Status::ok;
-        if (r == RunEnd::stopped)
-          return Status::interrupted;
-        if (r == RunEnd::safety_net) {
-          ++s.dstar.stats().safety_restarts;
-          repair_alive = false;
-          if (duo)
-            start_spare();
-        }
-        continue;
-      }
-      try {
-        if (next == kSpare) {
-          const RunEnd f =
-              s.spare.compute_shortest_path(s.layer, s.options, stop, false, false, turn);
-          if (f == RunEnd::finished)
-            return fresh_won();
-          if (f == RunEnd::stopped) {
-            if (!repair_alive)
-              s.dstar.invalidate();  // the repair ran away: start afresh next time
-            return Status::interrupted;
-          }
-          continue;
-        }
-        const RunEnd f =
-            s.forward.compute_shortest_path(s.layer, forward_options, stop, false, false, turn);
-        if (f == RunEnd::stopped) {
-          if (!repair_alive)
-            s.dstar.invalidate();
-          return Status::interrupted;
-        }
-        if (f == RunEnd::finished) {
-          if (s.forward.search().g(s.forward.start_v()) == kInf) {
-            ++s.dstar.stats().forward_wins;
-            s.dstar.invalidate();  // no path, proved by the forward search
-            return Status::no_path;
-          }
-          if (!spare_alive) {
-            // The bound goes to the repair (it holds for the current costs and start).
-            const Status st = adopt_forward(s.dstar);
-            if (st == Status::ok)
-              s.last_fresh_work = s.dstar.work();
-            return st;
-          }
-          const std::uint64_t racer_work = s.forward.work();
-          const Status st = adopt_forward(s.spare);
-          if (st != Status::ok)
-            return st;
-          std::swap(s.dstar, s.spare);
-          s.last_fresh_work = s.dstar.work() + racer_work;
-          if (repair_alive)
-            ++s.dstar.stats().fresh_wins;
-          return Status::ok;
-        }
-      } catch (const std::bad_alloc&) {
-        // No room for this fresh search: the others go on.
-        if (next == kSpare) {
-          spare_alive = false;
-          s.spare.release();
-        } else {
-          forward_alive = false;
-          s.forward.release();
-        }
-      }
-    }
-  };
-  // One pass normally. If the path check fails (rounding left a tie between the start's key and
-  // a stale vertex on the greedy walk), expand the ties; as a last resort search afresh (a fresh
-  // search has no stale values).
-  const auto search = [&]() -> Status {
-    if (!s.dstar.fresh())
-      s.dstar.sync_start(s.layer);  // may make it fresh (h dropped without bound)
-    const bool repairing = !s.dstar.fresh();
-    if (s.dstar.fresh())
-      s.dstar.initialise(s.layer);
-    else
-      s.dstar.begin_plan();
-    for (int attempt = 0; attempt < 3; ++attempt) {
-      if (attempt > 0)
-        ++s.dstar.stats().repairs;
-      if (attempt == 2)
-        s.dstar.initialise(s.layer);
-      Status st = Status::ok;
-      if (attempt == 0 && repairing) {
-        st = race();
-      } else if (attempt == 0) {
-        st = first_plan();
-        if (st == Status::ok || st == Status::no_path)
-          s.last_fresh_work = s.dstar.work() + forward_work;
-      } else {
-        st = as_status(
-            s.dstar.compute_shortest_path(s.layer, s.options, stop, /*expand_ties=*/attempt == 1));
-        if (attempt == 2)
-          s.last_fresh_work = s.dstar.work();
-      }
-      if (st != Status::ok)
-        return st;
-      if (s.dstar.search().g(s.dstar.start_v()) == kInf)
-        return Status::no_path;
-      if (s.dstar.extract_path(s.layer, s.grid.geometry(), out))
-        return Status::ok;
-    }
-    return Status::no_path;
-  };
   // The search memory bound holds within plan() only (see set_search_memory_limit).
   struct Bound {
     detail::SearchState& state;
@@ -956,7 +590,8 @@ PlanResult Planner::plan(const StopCondition& stop) {
   } bound{s.dstar.search()};
   s.dstar.search().set_memory_limit(s.options.search_memory_limit);
   try {
-    return finish(search());
+    return finish(detail::run_plan_search({s.dstar, s.spare, s.forward, s.last_fresh_work}, s.layer,
+                                          s.options, stop, s.grid.geometry(), out));
   } catch (const std::bad_alloc&) {
     // The queue or the path could not grow: the search state may be half updated, so the next
     // plan() starts afresh. The map is kept.
