@@ -74,7 +74,7 @@ struct PlanResult {
   [[nodiscard]] bool ok() const { return status == Status::ok; }
 };
 
-/// How plan() shares its work between its searches (src/planner.cpp says why): D* Lite's
+/// How plan() shares its work between its searches (src/detail/race.hpp says why): D* Lite's
 /// backward search from the goal, a forward search from the start whose exact costs, when it
 /// finishes first, become the backward search's heuristic, and for a replan the repair of the
 /// kept search against a fresh one. The defaults were measured (BENCHMARKS.md, "Latency against a

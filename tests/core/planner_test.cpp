@@ -255,7 +255,7 @@ TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
 
 // A goal in unknown space past the frontier: the forward search from the start would expand
 // every known cell cheaper than the crossing before it, while the backward search crosses first
-// and wins. So the race gives the backward search the larger share there (planner.cpp,
+// and wins. So the race gives the backward search the larger share there (detail/race.cpp,
 // choose_shares): the plan costs at most (1 + 1/forward_weight) times the backward search alone,
 // plus a turn. With the shares the other way round (the rule for goals in known space) the
 // forward search would take forward_weight times the backward search's work on this map, about

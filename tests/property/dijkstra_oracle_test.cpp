@@ -71,7 +71,7 @@ MapCase random_map_case(std::uint32_t seed, bool three_d) {
 }
 
 /// A race in which the forward search joins at once and turns are a few expansions long, so that
-/// on these small maps every part of plan()'s race (planner.cpp) is exercised: the forward search
+/// on these small maps every part of plan()'s race (detail/race.cpp) is exercised: the forward search
 /// winning, with its bound installed in the backward search, and proving that there is no path.
 RaceOptions eager_race(std::mt19937& rng) {
   RaceOptions race;
