@@ -151,7 +151,8 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
         // less than that without lowering s (see the overconsistent case).
         const double via_u = c + g_old;
         if (sx.rhs >= via_u && sx.rhs - via_u <= kLowerTolerance * sx.rhs) {
-          const double recomputed = min_successor(layer, s);
+          const double recomputed =
+              min_successor_at<D>(layer, s, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
           ++run_work_;
           if (recomputed != sx.rhs) {
             sx.rhs = recomputed;
@@ -161,7 +162,7 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
       }
       double rhs_u = ux.rhs;
       if (u != goal_v_ && rhs_u == g_old)
-        rhs_u = min_successor(layer, u);
+        rhs_u = min_successor_of(layer, u, h);
       update_vertex_at(layer, u, Values{kInf, rhs_u}, ux_, uy_, uz_);
     }
   }

@@ -262,6 +262,19 @@ class DStarLite {
   [[nodiscard]] double min_successor(const CostLayer& layer, Vertex u) const {
     Hood h;
     layer.gather(u, h);
+    return min_successor_of(layer, u, h);
+  }
+  /// min_successor() of the vertex u at padded coordinates (x, y, z) in a box of dimension D
+  /// (the raise's inner loop has them decoded: no division, no dispatch).
+  template <int D>
+  [[nodiscard]] double min_successor_at(const CostLayer& layer, Vertex u, std::int32_t x,
+                                        std::int32_t y, std::int32_t z) const {
+    Hood h;
+    layer.gather_at<D>(x, y, z, h);
+    return min_successor_of(layer, u, h);
+  }
+  /// The least c(u, s) + g(s) over u's successors s, with u's neighbourhood h gathered.
+  [[nodiscard]] double min_successor_of(const CostLayer& layer, Vertex u, const Hood& h) const {
     double best = kInf;
     for (const Move& m : layer.moves()) {
       const double c = layer.edge(h, m);
