@@ -152,7 +152,7 @@ DStarLite::RunEnd DStarLite::run(const CostLayer& layer, const SearchOptions& op
         const double via_u = c + g_old;
         if (sx.rhs >= via_u && sx.rhs - via_u <= kLowerTolerance * sx.rhs) {
           const double recomputed =
-              min_successor_at<D>(layer, s, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
+              raised_rhs_at<D>(layer, s, sx.rhs, ux_ + m.dx, uy_ + m.dy, uz_ + m.dz);
           ++run_work_;
           if (recomputed != sx.rhs) {
             sx.rhs = recomputed;

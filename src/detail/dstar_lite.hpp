@@ -264,14 +264,27 @@ class DStarLite {
     layer.gather(u, h);
     return min_successor_of(layer, u, h);
   }
-  /// min_successor() of the vertex u at padded coordinates (x, y, z) in a box of dimension D
-  /// (the raise's inner loop has them decoded: no division, no dispatch).
+  /// The raise's recomputation of rhs(u) = `rhs` after a successor's g rose: rhs itself if some
+  /// successor still gives at most rhs (no other successor's g fell without lowering rhs below
+  /// it by more than kLowerTolerance, so the new least value lies within that tolerance of rhs,
+  /// the slack a lowering leaves anyway), else the least c(u, s) + g(s). The scan stops at the
+  /// first such successor: on plateaus of equal-cost paths most raised neighbours have one.
   template <int D>
-  [[nodiscard]] double min_successor_at(const CostLayer& layer, Vertex u, std::int32_t x,
-                                        std::int32_t y, std::int32_t z) const {
+  [[nodiscard]] double raised_rhs_at(const CostLayer& layer, Vertex u, double rhs, std::int32_t x,
+                                     std::int32_t y, std::int32_t z) const {
     Hood h;
     layer.gather_at<D>(x, y, z, h);
-    return min_successor_of(layer, u, h);
+    double best = kInf;
+    for (const Move& m : layer.moves()) {
+      const double c = layer.edge(h, m);
+      if (c == kInf)
+        continue;
+      const double via = c + search_.g(CostLayer::neighbour(u, m));
+      if (via <= rhs)
+        return rhs;
+      best = std::min(best, via);
+    }
+    return best;
   }
   /// The least c(u, s) + g(s) over u's successors s, with u's neighbourhood h gathered.
   [[nodiscard]] double min_successor_of(const CostLayer& layer, Vertex u, const Hood& h) const {
