@@ -60,6 +60,9 @@ add_library(dsp_core
   src/status.cpp
 )
 add_library(dsp::core ALIAS dsp_core)
+# std::thread for RaceOptions::parallel.
+find_package(Threads REQUIRED)
+target_link_libraries(dsp_core PUBLIC Threads::Threads)
 target_compile_features(dsp_core PUBLIC cxx_std_20)
 target_include_directories(dsp_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>

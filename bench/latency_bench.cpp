@@ -469,6 +469,8 @@ int main(int argc, char** argv) {
                  "RaceOptions: the forward search's share of the work")
       ->capture_default_str();
   app.add_flag("--no-forward", no_forward, "RaceOptions: no forward search (the backward alone)");
+  app.add_flag("--parallel", g_race.parallel,
+               "RaceOptions: the racing searches on threads of their own");
   CLI11_PARSE(app, argc, argv);
   g_race.forward_search = !no_forward;
   if (quick && app.count("--pairs") == 0)

@@ -374,6 +374,17 @@ bool same_cost(double a, double b) {
   return a == b || std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));
 }
 
+/// --parallel: every planner (the replanning one and the fresh ones) races its searches on
+/// threads of their own (RaceOptions::parallel).
+bool g_parallel = false;
+
+/// Applies --parallel to `p`.
+void apply_race_options(dsp::Planner& p) {
+  dsp::RaceOptions r = p.race_options();
+  r.parallel = g_parallel;
+  (void)p.set_race_options(r);
+}
+
 /// Runs one episode on `world_grid`; adds its replans to `campaign`.
 void run_episode(const World& w, const dsp::OccupancyGrid& world_grid, bool astar_every_replan,
                  const std::vector<std::uint32_t>& free_cells, std::uint64_t round_seed,
@@ -381,6 +392,7 @@ void run_episode(const World& w, const dsp::OccupancyGrid& world_grid, bool asta
   Rng rng(round_seed * 1000003ull + static_cast<std::uint64_t>(episode) * 7919ull + 17ull);
   const dsp::CostParams params = episode_params(episode);
   dsp::Planner planner;
+  apply_race_options(planner);
   if (planner.set_map(world_grid, params) != dsp::Status::ok || free_cells.size() < 2)
     return;
   const dsp::GridGeometry& g0 = world_grid.geometry();
@@ -468,6 +480,7 @@ void run_episode(const World& w, const dsp::OccupancyGrid& world_grid, bool asta
     }
     const dsp::PlanResult inc = planner.plan();
     dsp::Planner fresh_planner;
+    apply_race_options(fresh_planner);
     fresh_planner.set_map(planner.grid(), planner.params());
     fresh_planner.set_goal(goal);
     fresh_planner.set_start(start);
@@ -676,6 +689,8 @@ int main(int argc, char** argv) {
   app.add_option("--data", data, "the test data directory");
   app.add_option("--only", only, "only the worlds whose name contains TEXT");
   app.add_option("--json", json_path, "also write the figures to FILE");
+  app.add_flag("--parallel", g_parallel,
+               "every planner races its searches on threads of their own (RaceOptions::parallel)");
   app.add_flag("--strict-expansions", strict_expansions,
                "fail on a replan with more expansions than the fresh search");
   app.add_flag("--astar-every-replan", astar_every_replan,

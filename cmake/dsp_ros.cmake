@@ -57,6 +57,7 @@ export(TARGETS dsp_core dsp_io NAMESPACE dsp:: FILE ${_dsp_ros_config_dir}/dspTa
 file(WRITE ${_dsp_ros_config_dir}/dspConfig.cmake
   "# The dsp library of the build tree ${PROJECT_BINARY_DIR} (generated, for ros/).\n"
   "include(CMakeFindDependencyMacro)\n"
+  "find_dependency(Threads)\n"
   "find_dependency(nlohmann_json 3)\nfind_dependency(PNG)\n"
   "include(\"\${CMAKE_CURRENT_LIST_DIR}/dspTargets.cmake\")\n")
 write_basic_package_version_file(${_dsp_ros_config_dir}/dspConfigVersion.cmake

@@ -22,6 +22,7 @@ dsp_add_test(dsp_core_tests "unit"
   core/cost_model_test.cpp
   core/robot_radius_test.cpp
   core/planner_test.cpp
+  core/race_test.cpp
   core/cost_layer_test.cpp
   core/heuristic_test.cpp
   core/dstar_lite_test.cpp

@@ -33,6 +33,7 @@ struct PlanOptions {
   bool from_scratch = false;
   bool crossing_bound = false;
   bool region_bound = false;
+  bool parallel = false;
   std::string smooth;  ///< "", "polyline" or "curve"
   double smooth_spacing_m = 0.0;
 };
@@ -212,9 +213,12 @@ int run_plan(const PlanOptions& o) {
     queries.push_back(q);
   }
 
+  RaceOptions race;
+  race.parallel = o.parallel;
   Planner planner;
   planner.set_crossing_bound(o.crossing_bound);
   planner.set_region_bound(o.region_bound);
+  (void)planner.set_race_options(race);
   // --from-scratch keeps a copy of the map, and every incremental query but the last a planner
   // copy.
   const std::uint64_t map_bytes = map.memory_bytes();
@@ -330,6 +334,7 @@ int run_plan(const PlanOptions& o) {
         planner = Planner{};
         planner.set_crossing_bound(o.crossing_bound);
         planner.set_region_bound(o.region_bound);
+        (void)planner.set_race_options(race);
         if (planner.set_map(current, params) != Status::ok)
           throw UsageError{o.map + ": the planner refused the map"};
         update_s = seconds_since(t0);
@@ -412,6 +417,11 @@ Command add_plan_command(CLI::App& parent) {
                  "between them, which see walls, detours and the unknown cells a path must "
                  "cross): for mines, where it cuts first plans' expansions; its graph takes "
                  "seconds to make on large maps, again after each change; costs are the same");
+  plan->add_flag("--parallel", o->parallel,
+                 "Race a plan's searches (the backward search, the forward search, a repair's "
+                 "fresh search) on threads of their own instead of in turns: a raced plan takes "
+                 "about the time of the first to finish, for up to three times its CPU time; "
+                 "not with --region-bound; costs are the same");
   plan->add_option("--smooth", o->smooth,
                    "Also smooth every path: polyline (any-angle shortcuts through the path's cell "
                    "centres) or curve (a centripetal Catmull-Rom spline through them); both never "

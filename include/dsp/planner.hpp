@@ -104,6 +104,13 @@ struct RaceOptions {
   /// times the forward search's work, since there the forward search would expand every known
   /// cell cheaper than the crossing first.
   std::uint64_t forward_weight = 3;
+  /// Run the racers of a plan at the same time, each on a thread of its own (the caller's and one
+  /// or two more), instead of taking turns on the caller's: a raced plan then takes about the
+  /// time of the racer that finishes first, for up to three times its CPU time. Off by default:
+  /// a plan then uses the caller's thread only, and its counts are repeatable. The stop
+  /// condition is called from the caller's thread only. Not with the region bound (its graph is
+  /// made by whichever backward search first wants it): the racers then take turns.
+  bool parallel = false;
 
   /// Status::ok, or Status::invalid_parameters when turn_expansions or forward_weight is 0.
   [[nodiscard]] Status validate() const {

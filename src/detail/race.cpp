@@ -1,9 +1,16 @@
 #include "detail/race.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <functional>
 #include <limits>
 #include <new>
+#include <system_error>
+#include <thread>
 #include <utility>
+#include <vector>
 
 namespace dsp::detail {
 namespace {
@@ -175,6 +182,85 @@ class Race {
     }
   }
 
+  // The parallel race (RaceOptions::parallel). Each racer runs to its end on a thread of its own,
+  // the first on the caller's, and all stop as soon as one finishes (each checks every 256
+  // iterations). The caller's thread alone calls the stop condition: while its racer runs, from
+  // its loop; after, while it waits. When the caller's racer ends without finishing (its safety
+  // net), `next` may give it another to run (the duo's fresh backward search). Returns the racer
+  // that finished first, or nullptr when none did (the stop condition held, or every racer ended
+  // otherwise: each Racer says how). An allocation failure ends only its own racer.
+  struct Racer {
+    DStarLite* search = nullptr;
+    const SearchOptions* options = nullptr;
+    bool safety_net = false;
+    RunEnd end = RunEnd::budget;
+    bool out_of_memory = false;
+  };
+  Racer* run_parallel(std::vector<Racer*> racers, const std::function<Racer*()>& next = {}) {
+    std::atomic<Racer*> winner{nullptr};
+    std::atomic<bool> halt{false};
+    interrupted_ = false;
+    std::atomic<int> running{static_cast<int>(racers.size()) - 1};
+    const auto over = [&] {
+      return winner.load(std::memory_order_relaxed) != nullptr ||
+             halt.load(std::memory_order_relaxed);
+    };
+    const auto body = [&](Racer* r, const StopCondition& stop) {
+      try {
+        r->end = r->search->compute_shortest_path(layer_, *r->options, stop, false, r->safety_net);
+        if (r->end == RunEnd::finished) {
+          Racer* none = nullptr;
+          winner.compare_exchange_strong(none, r);
+        }
+      } catch (const std::bad_alloc&) {
+        r->out_of_memory = true;
+      }
+    };
+    std::vector<std::thread> threads;
+    threads.reserve(racers.size());
+    try {
+      for (std::size_t i = 1; i < racers.size(); ++i) {
+        threads.emplace_back([&, r = racers[i]] {
+          body(r, over);
+          running.fetch_sub(1);
+        });
+      }
+    } catch (const std::system_error&) {
+      // No thread for the rest: they do not race (the others do).
+      running.store(static_cast<int>(threads.size()));
+    }
+    const StopCondition caller_stop = [&] {
+      if (over())
+        return true;
+      if (stop_ && stop_()) {
+        interrupted_ = true;
+        halt.store(true);
+        return true;
+      }
+      return false;
+    };
+    for (Racer* r = racers[0]; r != nullptr;) {
+      body(r, caller_stop);
+      r = (r->end == RunEnd::safety_net && !over() && next) ? next() : nullptr;
+    }
+    while (running.load() > 0 && !over()) {
+      if (stop_ && stop_()) {
+        interrupted_ = true;
+        halt.store(true);
+      } else {
+        std::this_thread::sleep_for(std::chrono::microseconds(100));
+      }
+    }
+    halt.store(true);  // the caller's racer ended: the others stop too, if none won
+    for (std::thread& th : threads)
+      th.join();
+    return winner.load();
+  }
+
+  // Whether the racers run at the same time (RaceOptions::parallel; not with the region bound,
+  // whose graph a backward search makes when it first wants it).
+  [[nodiscard]] bool parallel() const { return race_.parallel && !options_.use_region; }
+
   // A first plan: the backward search, raced by the forward search after first_alone
   // expansions.
   Status first_plan() {
@@ -195,6 +281,22 @@ class Race {
       choose_shares();
     } catch (const std::bad_alloc&) {
       forward_alive = false;
+    }
+    if (forward_alive && parallel()) {
+      Racer back{&dstar_, &options_}, fwd{&forward_, &forward_options_};
+      Racer* const w = run_parallel({&back, &fwd});
+      forward_work_ = forward_.work();
+      if (w == &back)
+        return Status::ok;
+      if (w == &fwd) {
+        const Status st = adopt_forward(dstar_);
+        if (st == Status::no_path)
+          dstar_.invalidate();
+        return st;
+      }
+      if (back.out_of_memory)
+        throw std::bad_alloc();
+      return Status::interrupted;  // the backward search ends only by finishing, a stop or memory
     }
     while (true) {
       if (!forward_alive || dstar_.work() * backward_share_ <= forward_.work() * forward_share_) {
@@ -296,6 +398,70 @@ class Race {
         ++dstar_.stats().fresh_wins;
       return Status::ok;
     };
+    // The forward search finished: the bound goes to the fresh backward search if it runs, else
+    // to the repair (it holds for the current costs and start).
+    const auto forward_won = [&]() -> Status {
+      if (forward_.search().g(forward_.start_v()) == kInf) {
+        ++dstar_.stats().forward_wins;
+        dstar_.invalidate();  // no path, proved by the forward search
+        return Status::no_path;
+      }
+      if (!spare_alive) {
+        const Status st = adopt_forward(dstar_);
+        if (st == Status::ok)
+          last_fresh_work_ = dstar_.work();
+        return st;
+      }
+      const std::uint64_t racer_work = forward_.work();
+      const Status st = adopt_forward(spare_);
+      if (st != Status::ok)
+        return st;
+      std::swap(dstar_, spare_);
+      last_fresh_work_ = dstar_.work() + racer_work;
+      if (repair_alive)
+        ++dstar_.stats().fresh_wins;
+      return Status::ok;
+    };
+    if (parallel() && (spare_alive || forward_alive)) {
+      Racer rep{&dstar_, &options_, true}, spr{&spare_, &options_},
+          fwd{&forward_, &forward_options_};
+      std::vector<Racer*> racers;
+      if (repair_alive)
+        racers.push_back(&rep);
+      if (spare_alive)
+        racers.push_back(&spr);
+      if (forward_alive)
+        racers.push_back(&fwd);
+      // In a duo the fresh backward search starts on the caller's thread if the repair runs away.
+      const std::function<Racer*()> next = [&]() -> Racer* {
+        if (spare_alive)
+          return nullptr;
+        start_spare();
+        return spare_alive ? &spr : nullptr;
+      };
+      Racer* const w = run_parallel(racers, next);
+      if (rep.out_of_memory)
+        throw std::bad_alloc();
+      if (rep.end == RunEnd::safety_net) {
+        ++dstar_.stats().safety_restarts;
+        repair_alive = false;
+      }
+      spare_alive = spare_alive && !spr.out_of_memory;
+      if (w == &rep)
+        return Status::ok;
+      if (w == &spr)
+        return fresh_won();
+      if (w == &fwd)
+        return forward_won();
+      if (interrupted_) {
+        if (!repair_alive)
+          dstar_.invalidate();  // the repair ran away: start afresh next time
+        return Status::interrupted;
+      }
+      if (!repair_alive)
+        throw std::bad_alloc();  // the repair ran away and no fresh search found room
+      return repair_alone();
+    }
     while (true) {
       if (!spare_alive && !forward_alive) {
         if (!repair_alive)
@@ -345,29 +511,8 @@ class Race {
             dstar_.invalidate();
           return Status::interrupted;
         }
-        if (f == RunEnd::finished) {
-          if (forward_.search().g(forward_.start_v()) == kInf) {
-            ++dstar_.stats().forward_wins;
-            dstar_.invalidate();  // no path, proved by the forward search
-            return Status::no_path;
-          }
-          if (!spare_alive) {
-            // The bound goes to the repair (it holds for the current costs and start).
-            const Status st = adopt_forward(dstar_);
-            if (st == Status::ok)
-              last_fresh_work_ = dstar_.work();
-            return st;
-          }
-          const std::uint64_t racer_work = forward_.work();
-          const Status st = adopt_forward(spare_);
-          if (st != Status::ok)
-            return st;
-          std::swap(dstar_, spare_);
-          last_fresh_work_ = dstar_.work() + racer_work;
-          if (repair_alive)
-            ++dstar_.stats().fresh_wins;
-          return Status::ok;
-        }
+        if (f == RunEnd::finished)
+          return forward_won();
       } catch (const std::bad_alloc&) {
         // No room for this fresh search: the others go on.
         if (next == kSpare) {
@@ -392,6 +537,7 @@ class Race {
   const RaceOptions& race_;
   std::uint64_t backward_share_, forward_share_ = 1;
   std::uint64_t forward_work_ = 0;  // the forward search's work in a first plan
+  bool interrupted_ = false;        // run_parallel: the stop condition held
 };
 
 }  // namespace

@@ -71,8 +71,9 @@ MapCase random_map_case(std::uint32_t seed, bool three_d) {
 }
 
 /// A race in which the forward search joins at once and turns are a few expansions long, so that
-/// on these small maps every part of plan()'s race (detail/race.cpp) is exercised: the forward search
-/// winning, with its bound installed in the backward search, and proving that there is no path.
+/// on these small maps every part of plan()'s race (detail/race.cpp) is exercised: the forward
+/// search winning, with its bound installed in the backward search, and proving that there is no
+/// path.
 RaceOptions eager_race(std::mt19937& rng) {
   RaceOptions race;
   race.first_alone_expansions = static_cast<std::uint64_t>(uniform_int(rng, 0, 3));
@@ -95,7 +96,10 @@ void run_map_case(const MapCase& mc, int& failing_cases, bool eager = false,
   planner.set_region_bound(mc.seed % 2 == 0);  // the region bound in half of the cases
   ASSERT_EQ(planner.set_map(mc.grid, mc.params), Status::ok);
   if (eager) {
-    ASSERT_EQ(planner.set_race_options(eager_race(rng)), Status::ok);
+    RaceOptions race = eager_race(rng);
+    // The racers on threads of their own in the other half (not with the region bound).
+    race.parallel = mc.seed % 2 == 1;
+    ASSERT_EQ(planner.set_race_options(race), Status::ok);
   }
 
   Cell goal = random_endpoint(rng, mc.grid);

@@ -209,6 +209,8 @@ void run_incremental_case(std::uint32_t seed, bool three_d, int steps, int& fail
     race.first_alone_expansions = static_cast<std::uint64_t>(uniform_int(rng, 0, 3));
     race.repair_alone_factor = static_cast<std::uint64_t>(uniform_int(rng, 0, 1));
     race.turn_expansions = static_cast<std::uint64_t>(uniform_int(rng, 1, 16));
+    // The racers on threads of their own in the other half (not with the region bound).
+    race.parallel = seed % 2 == 1;
     ASSERT_EQ(planner.set_race_options(race), Status::ok);
   }
   ASSERT_EQ(planner.set_goal(goal), Status::ok);
