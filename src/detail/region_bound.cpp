@@ -51,6 +51,15 @@ struct Masks {
   std::uint16_t row[64];
 };
 
+/// Reserves room for n elements in v, backed by huge pages where the system grants them: the
+/// builder's tables are tens of MB on a mine, made anew by every build, and touching them 4 KiB
+/// at a time (and copying them as they double) was a fifth of a build's time.
+template <class T>
+void reserve_huge(std::vector<T>& v, std::size_t n) {
+  v.reserve(n);
+  advise_huge_pages(v.data(), v.capacity() * sizeof(T));
+}
+
 /// Whether a's box comes within a cell of b's.
 bool near(const RegionGraph::Box& a, const RegionGraph::Box& b) {
   for (int k = 0; k < 3; ++k) {
@@ -123,7 +132,15 @@ class RegionGraphBuilder {
     g_.regions_.assign(1, rock);
     mark_light_tiles();
 
+    // Room for about two pieces a block of the light tiles, and for the adjacency lists.
+    const std::size_t light_blocks = g_.tiles_.size() * static_cast<std::size_t>(tile_blocks()) *
+                                     tile_blocks() * tile_blocks_z();
+    reserve_huge(pieces_, 2 * light_blocks + 64);
+    reserve_huge(masks_, 2 * light_blocks + 64);
     make_pieces();
+    reserve_huge(adj_, 16 * pieces_.size() + 64);
+    reserve_huge(adj_box_, 16 * pieces_.size() + 64);
+    reserve_huge(rock_, 8 * pieces_.size() + 64);
     adjacency();
     levels();
     regions();
@@ -154,9 +171,18 @@ class RegionGraphBuilder {
             light = g_.code_class_[blocks.block_data(b)[0]] == RegionGraph::kLight;
           } else {
             const std::uint16_t* d = blocks.block_data(b);
-            for_each_cell(cells, [&](std::int32_t x, std::int32_t y, std::int32_t z) {
-              light = light || g_.code_class_[d[blocks.offset_of(x, y, z)]] == RegionGraph::kLight;
-            });
+            const std::uint8_t* cls = g_.code_class_.data();
+            for (std::int32_t z = cells.lo[2]; z <= cells.hi[2] && !light; ++z) {
+              for (std::int32_t y = cells.lo[1]; y <= cells.hi[1] && !light; ++y) {
+                const std::uint16_t* row = d + blocks.offset_of(cells.lo[0], y, z);
+                for (std::int32_t i = 0; i <= cells.hi[0] - cells.lo[0]; ++i) {
+                  if (cls[row[i]] == RegionGraph::kLight) {
+                    light = true;
+                    break;
+                  }
+                }
+              }
+            }
           }
           if (!light)
             return;
@@ -230,8 +256,8 @@ class RegionGraphBuilder {
     const std::uint32_t t = g_.tile_[g_.tile_index(tx, ty, tz)];
     if (t == RegionGraph::kNone)
       return nullptr;
-    const std::int32_t n = tile_blocks(), nz = tile_blocks_z();
-    const std::int32_t lx = kx % n, ly = ky % n, lz = kz % nz;
+    const std::int32_t n = tile_blocks(), nz = tile_blocks_z();  // powers of two
+    const std::int32_t lx = kx & (n - 1), ly = ky & (n - 1), lz = kz & (nz - 1);
     const std::size_t bi = static_cast<std::size_t>(lx + n * (ly + n * lz));
     return &g_.block_region_[g_.tiles_[t].blocks + 2 * bi + (cls - 1)];
   }
@@ -242,7 +268,7 @@ class RegionGraphBuilder {
     const CodeBlocks& blocks = layer_.code_blocks();
     const std::vector<double>& costs = layer_.code_costs();
     const std::int32_t sx = 1 << blocks.bits_x(), sz = 1 << blocks.bits_z();
-    Masks cls_rows, left, comp;
+    Masks light_rows, heavy_rows, left, comp;
     for_each_window_block(
         [&](std::int32_t kx, std::int32_t ky, std::int32_t kz, const RegionGraph::Box& cells) {
           bool outside = false;
@@ -267,9 +293,9 @@ class RegionGraphBuilder {
             add_piece(q, kx, ky, kz, cls);
             return;
           }
+          class_masks(kx, ky, kz, light_rows, heavy_rows);
           for (std::uint8_t cls = RegionGraph::kLight; cls <= RegionGraph::kHeavy; ++cls) {
-            masks_of(kx, ky, kz, cls, cls_rows);
-            left = cls_rows;
+            left = cls == RegionGraph::kLight ? light_rows : heavy_rows;
             const auto first = static_cast<std::uint32_t>(pieces_.size());
             std::uint32_t count = 0;
             while (true) {
@@ -280,14 +306,19 @@ class RegionGraphBuilder {
                 break;
               flood(left, r0, comp);
               Piece q;
+              const int bits_x = blocks.bits_x();
               for (std::int32_t r = 0; r < sx * sz; ++r) {
-                left.row[r] = static_cast<std::uint16_t>(left.row[r] & ~comp.row[r]);
-                for (std::uint32_t bits = comp.row[r]; bits != 0; bits &= bits - 1) {
-                  const std::int32_t x = kx * sx + std::countr_zero(bits), y = ky * sx + r % sx,
-                                     z = kz * sz + r / sx;
-                  q.box.add(x, x, y, z);
-                  q.cmin = std::min(q.cmin, costs[d[blocks.offset_of(x, y, z)]]);
-                }
+                const std::uint32_t row = comp.row[r];
+                if (row == 0)
+                  continue;
+                left.row[r] = static_cast<std::uint16_t>(left.row[r] & ~row);
+                // Row r holds the cells (x, y, z) = (bit, r % sx, r / sx) of the block, at
+                // offsets r * sx + bit (offset_of).
+                q.box.add(kx * sx + std::countr_zero(row), kx * sx + 31 - std::countl_zero(row),
+                          ky * sx + (r & (sx - 1)), kz * sz + (r >> bits_x));
+                const std::uint16_t* codes = d + (static_cast<std::size_t>(r) << bits_x);
+                for (std::uint32_t bits = row; bits != 0; bits &= bits - 1)
+                  q.cmin = std::min(q.cmin, costs[codes[std::countr_zero(bits)]]);
               }
               q.masks = static_cast<std::uint32_t>(masks_.size());
               masks_.push_back(comp);
@@ -320,28 +351,90 @@ class RegionGraphBuilder {
     const std::int32_t rz = sz == 1 ? 0 : 1;
     std::fill(std::begin(comp.row), std::end(comp.row), std::uint16_t{0});
     comp.row[r0] = static_cast<std::uint16_t>(set.row[r0] & (~set.row[r0] + 1u));
-    for (bool changed = true; changed;) {
-      changed = false;
-      for (std::int32_t r = 0; r < sx * sz; ++r) {
-        if (set.row[r] == 0)
-          continue;
-        const std::int32_t ly = r % sx, lz = r / sx;
-        std::uint32_t grown = comp.row[r];
-        for (std::int32_t ez = -rz; ez <= rz; ++ez) {
-          for (std::int32_t ey = -1; ey <= 1; ++ey) {
-            const std::int32_t y = ly + ey, z = lz + ez;
-            if (y < 0 || y >= sx || z < 0 || z >= sz)
-              continue;
-            const std::uint32_t m = comp.row[y + sx * z];
-            grown |= m | (m << 1) | (m >> 1);
-          }
-        }
-        grown &= set.row[r];
-        if (grown != comp.row[r]) {
-          comp.row[r] = static_cast<std::uint16_t>(grown);
-          changed = true;
+    if (sx == 8 && sz == 8) {
+      flood_8(set, comp);
+      return;
+    }
+    const int bits_x = blocks.bits_x();
+    const std::int32_t rows = sx * sz;
+    // Grows row r from its neighbours' rows (and along itself); whether it changed.
+    const auto grow = [&](std::int32_t r) {
+      const std::uint32_t s = set.row[r];
+      if (s == 0)
+        return false;
+      const std::int32_t ly = r & (sx - 1), lz = r >> bits_x;
+      std::uint32_t grown = comp.row[r];
+      for (std::int32_t ez = -rz; ez <= rz; ++ez) {
+        for (std::int32_t ey = -1; ey <= 1; ++ey) {
+          const std::int32_t y = ly + ey, z = lz + ez;
+          if (y < 0 || y >= sx || z < 0 || z >= sz)
+            continue;
+          const std::uint32_t m = comp.row[y + sx * z];
+          grown |= m | (m << 1) | (m >> 1);
         }
       }
+      grown &= s;
+      for (std::uint32_t wider = (grown | (grown << 1) | (grown >> 1)) & s; wider != grown;
+           wider = (grown | (grown << 1) | (grown >> 1)) & s)
+        grown = wider;
+      if (grown == comp.row[r])
+        return false;
+      comp.row[r] = static_cast<std::uint16_t>(grown);
+      return true;
+    };
+    // Sweeps up and down the rows, each row grown from the rows grown before it in the sweep,
+    // until nothing changes: the fixpoint is the connected part of the seed whatever the order.
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::int32_t r = 0; r < rows; ++r)
+        changed = grow(r) || changed;
+      for (std::int32_t r = rows - 1; r >= 0; --r)
+        changed = grow(r) || changed;
+    }
+  }
+  /// flood() for blocks of 8^3 cells, from the seed in comp: each layer z of 8 rows as one 64-bit
+  /// word (bit x + 8 y), grown a cell in x and y by shifts and from the layers next to it.
+  static void flood_8(const Masks& set, Masks& comp) {
+    std::uint64_t s[8], c[8];
+    for (int z = 0; z < 8; ++z) {
+      s[z] = c[z] = 0;
+      for (int y = 0; y < 8; ++y) {
+        s[z] |= static_cast<std::uint64_t>(set.row[y + 8 * z]) << (8 * y);
+        c[z] |= static_cast<std::uint64_t>(comp.row[y + 8 * z]) << (8 * y);
+      }
+    }
+    constexpr std::uint64_t kCol0 = 0x0101010101010101ull, kCol7 = kCol0 << 7;
+    const auto spread = [](std::uint64_t w) {  // w and the cells next to it in its layer
+      w |= ((w << 1) & ~kCol0) | ((w >> 1) & ~kCol7);
+      return w | (w << 8) | (w >> 8);
+    };
+    // Layer z grown from its neighbours' and then along itself; whether it changed.
+    const auto grow = [&](int z) {
+      if (s[z] == 0)
+        return false;
+      std::uint64_t from = c[z];
+      if (z > 0)
+        from |= c[z - 1];
+      if (z < 7)
+        from |= c[z + 1];
+      std::uint64_t w = spread(from) & s[z];
+      for (std::uint64_t wider = spread(w) & s[z]; wider != w; wider = spread(w) & s[z])
+        w = wider;
+      if (w == c[z])
+        return false;
+      c[z] = w;
+      return true;
+    };
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (int z = 0; z < 8; ++z)
+        changed = grow(z) || changed;
+      for (int z = 7; z >= 0; --z)
+        changed = grow(z) || changed;
+    }
+    for (int z = 0; z < 8; ++z) {
+      for (int y = 0; y < 8; ++y)
+        comp.row[y + 8 * z] = static_cast<std::uint16_t>((c[z] >> (8 * y)) & 0xFFu);
     }
   }
   /// The cells of piece p, row by row.
@@ -362,13 +455,13 @@ class RegionGraphBuilder {
     const CodeBlocks& blocks = layer_.code_blocks();
     const std::int32_t bx = 1 << blocks.bits_x(), bz = 1 << blocks.bits_z();
     Masks own, other;
-    bool own_made = false;
+    const Masks* own_rows = p.masks != 0xFFFFFFFFu ? &masks_[p.masks] : nullptr;
     const auto own_masks = [&]() -> const Masks& {
-      if (!own_made) {
+      if (own_rows == nullptr) {
         piece_masks(p, own);
-        own_made = true;
+        own_rows = &own;
       }
-      return own;
+      return *own_rows;
     };
     for (std::int32_t dz = -rz; dz <= rz; ++dz) {
       for (std::int32_t dy = -1; dy <= 1; ++dy) {
@@ -409,8 +502,12 @@ class RegionGraphBuilder {
                 f(q, near_part(p.box, o.box));  // two whole blocks: they touch along the seam
                 continue;
               }
-              piece_masks(o, other);
-              const RegionGraph::Box t = touching(own_masks(), p, other, dx, dy, dz);
+              const Masks* rows = &other;
+              if (o.masks != 0xFFFFFFFFu)
+                rows = &masks_[o.masks];
+              else
+                piece_masks(o, other);
+              const RegionGraph::Box t = touching(own_masks(), p, *rows, dx, dy, dz);
               if (!t.empty())
                 f(q, t);
             }
@@ -420,14 +517,19 @@ class RegionGraphBuilder {
     }
   }
 
-  /// The pieces each piece touches (adj_, by adj_first_) and the boxes of its cells touching
-  /// rock (rock_), found once for the passes that follow.
+  /// The pieces each piece touches (adj_, by adj_first_) with the box of its cells touching
+  /// each (adj_box_), and the boxes of its cells touching rock (rock_), found once for the
+  /// passes that follow.
   void adjacency() {
     adj_first_.assign(pieces_.size() + 1, 0);
     for (std::uint32_t pi = 0; pi < pieces_.size(); ++pi) {
       adj_first_[pi] = static_cast<std::uint32_t>(adj_.size());
       for_each_adjacent(
-          pieces_[pi], [&](std::uint32_t q, const RegionGraph::Box&) { adj_.push_back(q); },
+          pieces_[pi],
+          [&](std::uint32_t q, const RegionGraph::Box& box) {
+            adj_.push_back(q);
+            adj_box_.push_back(box);
+          },
           [&](const RegionGraph::Box& box) { rock_.emplace_back(pi, box); });
     }
     adj_first_[pieces_.size()] = static_cast<std::uint32_t>(adj_.size());
@@ -507,54 +609,59 @@ class RegionGraphBuilder {
       RegionGraph::Box ba, bb;
       std::int32_t kx, ky, kz;  // a's piece's block
     };
-    std::vector<Contact> contacts;
-    Masks pm, qm;
-
+    // The contacts in the order the doors are made: by pair of regions (a < b, the rock last),
+    // each as a key naming where its boxes are (an entry of adj_, or of rock_ with kRockKey),
+    // sorted by std::sort as 68-byte contacts were (the same comparisons, so the same order of
+    // equal keys); each group's contacts are then made from their keys.
+    struct Key {
+      std::uint32_t a, b, src, piece;
+    };
+    constexpr std::uint32_t kRockKey = 0x80000000u;
+    std::vector<Key> keys;
+    std::size_t n_contacts = rock_.size();
+    for (std::uint32_t pi = 0; pi < pieces_.size(); ++pi) {
+      for (std::uint32_t k = adj_first_[pi]; k < adj_first_[pi + 1]; ++k)
+        n_contacts += adj_[k] > pi && pieces_[adj_[k]].parent != pieces_[pi].parent;
+    }
+    reserve_huge(keys, n_contacts);
     for (std::uint32_t pi = 0; pi < pieces_.size(); ++pi) {
       const Piece& p = pieces_[pi];
-      bool own = false;
       for (std::uint32_t k = adj_first_[pi]; k < adj_first_[pi + 1]; ++k) {
-        const std::uint32_t q = adj_[k];
-        const Piece& o = pieces_[q];
-        if (o.parent == p.parent || q < pi)
+        const Piece& o = pieces_[adj_[k]];
+        if (o.parent == p.parent || adj_[k] < pi)
           continue;  // one region, or the pair seen from o
-        RegionGraph::Box box, back;
-        if (p.masks == 0xFFFFFFFFu && o.masks == 0xFFFFFFFFu) {
-          box = near_part(p.box, o.box);
-          back = near_part(o.box, p.box);
-        } else {
-          if (!own) {
-            piece_masks(p, pm);
-            own = true;
-          }
-          piece_masks(o, qm);
-          box = touching(pm, p, qm, o.kx - p.kx, o.ky - p.ky, o.kz - p.kz);
-          back = touching(qm, o, pm, p.kx - o.kx, p.ky - o.ky, p.kz - o.kz);
-        }
-        contacts.push_back(Contact{p.parent, o.parent, box, back, p.kx, p.ky, p.kz});
+        keys.push_back(Key{std::min(p.parent, o.parent), std::max(p.parent, o.parent), k, pi});
       }
     }
-    for (const auto& [pi, box] : rock_) {
-      const Piece& p = pieces_[pi];
-      contacts.push_back(
-          Contact{p.parent, RegionGraph::kRock, box, RegionGraph::Box{}, p.kx, p.ky, p.kz});
+    for (std::uint32_t r = 0; r < rock_.size(); ++r) {
+      const std::uint32_t pi = rock_[r].first;
+      keys.push_back(Key{pieces_[pi].parent, RegionGraph::kRock, kRockKey | r, pi});
     }
-    adj_ = {};
-    adj_first_ = {};
-    rock_ = {};
+    std::sort(keys.begin(), keys.end(),
+              [](const Key& x, const Key& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    // A contact: the box of each one's cells that touch the other's (a's in ba; with the rock,
+    // bb is empty).
+    const auto contact_of = [&](const Key& key) {
+      const Piece& p = pieces_[key.piece];
+      if ((key.src & kRockKey) != 0)
+        return Contact{key.a, key.b, rock_[key.src & ~kRockKey].second, RegionGraph::Box{}, p.kx,
+                       p.ky,  p.kz};
+      // The boxes of p's cells touching o's (found by adjacency()) and of o's touching p's
+      // (o's entry for p: touching is symmetric, so it has one).
+      const std::uint32_t q = adj_[key.src];
+      std::uint32_t kb = adj_first_[q];
+      while (adj_[kb] != key.piece)
+        ++kb;
+      if (p.parent == key.a)
+        return Contact{key.a, key.b, adj_box_[key.src], adj_box_[kb], p.kx, p.ky, p.kz};
+      return Contact{key.a, key.b, adj_box_[kb], adj_box_[key.src], p.kx, p.ky, p.kz};
+    };
     // A door: the contacts of one pair of regions whose boxes come within a cell of each other
     // (transitively), so that a hole far from a plug is a door of its own and the box of one
-    // door does not reach from one to the other.
-    for (Contact& c : contacts) {
-      if (c.b != RegionGraph::kRock && c.b < c.a) {
-        std::swap(c.a, c.b);
-        std::swap(c.ba, c.bb);
-      }
-    }
-    std::sort(contacts.begin(), contacts.end(), [](const Contact& x, const Contact& y) {
-      return x.a != y.a ? x.a < y.a : x.b < y.b;
-    });
-    std::vector<std::uint32_t> parent(contacts.size());
+    // door does not reach from one to the other. Each group's contacts, parents and boxes are
+    // indexed from 0.
+    std::vector<Contact> contacts;
+    std::vector<std::uint32_t> parent;
     const auto find_c = [&](std::uint32_t i) {
       while (parent[i] != i) {
         parent[i] = parent[parent[i]];
@@ -569,7 +676,7 @@ class RegionGraphBuilder {
     // faces of a slanted plug of unknown cells, or of a band's cross-section, are then boxes
     // whose gaps see the plug's thickness and the tunnel's slant. (Between heavy regions, where
     // every cell costs C_u or more, doors stay whole.)
-    std::vector<RegionGraph::Box> root_a(contacts.size()), root_b(contacts.size());
+    std::vector<RegionGraph::Box> root_a, root_b;
     const auto fits = [](const RegionGraph::Box& x, const RegionGraph::Box& y) {
       for (int k = 0; k < 3; ++k) {
         if (std::max(x.hi[k], y.hi[k]) - std::min(x.lo[k], y.lo[k]) >= kPatch)
@@ -584,11 +691,20 @@ class RegionGraphBuilder {
       }
     };
     std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> bucket;
-    for (std::size_t g0 = 0; g0 < contacts.size();) {
-      std::size_t g1 = g0;
-      while (g1 < contacts.size() && contacts[g1].a == contacts[g0].a &&
-             contacts[g1].b == contacts[g0].b)
-        ++g1;
+    std::vector<std::uint32_t> start, fill, members;
+    std::vector<std::uint32_t> side_of_root;
+    for (std::size_t t0 = 0; t0 < keys.size();) {
+      std::size_t t1 = t0;
+      while (t1 < keys.size() && keys[t1].a == keys[t0].a && keys[t1].b == keys[t0].b)
+        ++t1;
+      contacts.clear();
+      for (std::size_t t = t0; t < t1; ++t)
+        contacts.push_back(contact_of(keys[t]));
+      const std::size_t g0 = 0, g1 = contacts.size();
+      parent.resize(g1);
+      root_a.resize(g1);
+      root_b.resize(g1);
+      side_of_root.assign(g1, RegionGraph::kNone);
       const bool light = g_.regions_[contacts[g0].a].cls == RegionGraph::kLight ||
                          (contacts[g0].b != RegionGraph::kRock &&
                           g_.regions_[contacts[g0].b].cls == RegionGraph::kLight);
@@ -626,22 +742,90 @@ class RegionGraphBuilder {
                  (static_cast<std::uint64_t>(static_cast<std::uint32_t>(y) & 0x1FFFFFu) << 21) |
                  (static_cast<std::uint64_t>(static_cast<std::uint32_t>(z) & 0x1FFFFFu));
         };
-        bucket.clear();
-        for (std::size_t i = g0; i < g1; ++i)
-          bucket[key(contacts[i].kx, contacts[i].ky, contacts[i].kz)].push_back(
-              static_cast<std::uint32_t>(i));
         const std::int32_t rz = g_.tile_bits_z_ == 0 ? 0 : 2;
+        // The blocks of the group's contacts, in a table over their bounding box (two blocks
+        // of margin) when it is not much larger than the group: each block's contacts in a
+        // list, in increasing order, as the hash table below holds them.
+        std::int32_t lo[3] = {contacts[g0].kx, contacts[g0].ky, contacts[g0].kz};
+        std::int32_t hi[3] = {lo[0], lo[1], lo[2]};
         for (std::size_t i = g0; i < g1; ++i) {
-          const Contact& c = contacts[i];
-          for (std::int32_t dz = -rz; dz <= rz; ++dz) {
-            for (std::int32_t dy = -2; dy <= 2; ++dy) {
-              for (std::int32_t dx = -2; dx <= 2; ++dx) {
-                const auto it = bucket.find(key(c.kx + dx, c.ky + dy, c.kz + dz));
-                if (it == bucket.end())
-                  continue;
-                for (const std::uint32_t j : it->second) {
-                  if (j > i && joined(c, contacts[j]))
-                    unite(i, j);
+          const std::int32_t k[3] = {contacts[i].kx, contacts[i].ky, contacts[i].kz};
+          for (int a = 0; a < 3; ++a) {
+            lo[a] = std::min(lo[a], k[a]);
+            hi[a] = std::max(hi[a], k[a]);
+          }
+        }
+        const std::int64_t nx = hi[0] - lo[0] + 5, ny = hi[1] - lo[1] + 5,
+                           nz = hi[2] - lo[2] + 1 + 2 * rz;
+        const std::int64_t volume = nx * ny * nz;
+        if (volume <= std::max<std::int64_t>(std::int64_t{1} << 16,
+                                             64 * static_cast<std::int64_t>(g1 - g0))) {
+          const auto cell = [&](std::int32_t x, std::int32_t y, std::int32_t z) {
+            return static_cast<std::size_t>((x - lo[0] + 2) +
+                                            nx * ((y - lo[1] + 2) + ny * (z - lo[2] + rz)));
+          };
+          // start[c], start[c + 1]: the contacts of cell c in `members`, in increasing order.
+          start.assign(static_cast<std::size_t>(volume) + 1, 0);
+          for (std::size_t i = g0; i < g1; ++i)
+            ++start[cell(contacts[i].kx, contacts[i].ky, contacts[i].kz) + 1];
+          for (std::size_t c = 1; c < start.size(); ++c)
+            start[c] += start[c - 1];
+          members.resize(g1 - g0);
+          fill.assign(start.begin(), start.end() - 1);
+          for (std::size_t i = g0; i < g1; ++i)
+            members[fill[cell(contacts[i].kx, contacts[i].ky, contacts[i].kz)]++] =
+                static_cast<std::uint32_t>(i);
+          // Towards the rock a contact's box ba lies in its piece's block (bb is empty, and no
+          // contact was swapped), so only the blocks next to it whose cells come within a cell
+          // of ba can hold a contact joined to it: the others are skipped, which leaves the
+          // order of the joined pairs (and so the patches) as it was.
+          const bool rock = contacts[g0].b == RegionGraph::kRock;
+          const CodeBlocks& blocks = layer_.code_blocks();
+          const std::int32_t bsx = 1 << blocks.bits_x(), bsz = 1 << blocks.bits_z();
+          for (std::size_t i = g0; i < g1; ++i) {
+            const Contact& c = contacts[i];
+            std::int32_t from[3] = {-2, -2, -rz}, to[3] = {2, 2, rz};
+            if (rock) {
+              const std::int32_t k[3] = {c.kx, c.ky, c.kz}, side[3] = {bsx, bsx, bsz};
+              for (int a = 0; a < (rz == 0 ? 2 : 3); ++a) {
+                const std::int32_t b0 = k[a] * side[a];
+                from[a] = c.ba.lo[a] - 1 < b0 ? -1 : 0;
+                to[a] = c.ba.hi[a] + 1 > b0 + side[a] - 1 ? 1 : 0;
+              }
+            }
+            for (std::int32_t dz = from[2]; dz <= to[2]; ++dz) {
+              for (std::int32_t dy = from[1]; dy <= to[1]; ++dy) {
+                const std::size_t row = cell(c.kx, c.ky + dy, c.kz + dz);
+                for (std::int32_t dx = from[0]; dx <= to[0]; ++dx) {
+                  const std::uint32_t* const m1 = members.data() + start[row + dx + 1];
+                  const std::uint32_t* m = std::upper_bound(
+                      static_cast<const std::uint32_t*>(members.data()) + start[row + dx], m1,
+                      static_cast<std::uint32_t>(i));
+                  for (; m != m1; ++m) {
+                    if (joined(c, contacts[*m]))
+                      unite(i, *m);
+                  }
+                }
+              }
+            }
+          }
+        } else {
+          bucket.clear();
+          for (std::size_t i = g0; i < g1; ++i)
+            bucket[key(contacts[i].kx, contacts[i].ky, contacts[i].kz)].push_back(
+                static_cast<std::uint32_t>(i));
+          for (std::size_t i = g0; i < g1; ++i) {
+            const Contact& c = contacts[i];
+            for (std::int32_t dz = -rz; dz <= rz; ++dz) {
+              for (std::int32_t dy = -2; dy <= 2; ++dy) {
+                for (std::int32_t dx = -2; dx <= 2; ++dx) {
+                  const auto it = bucket.find(key(c.kx + dx, c.ky + dy, c.kz + dz));
+                  if (it == bucket.end())
+                    continue;
+                  for (const std::uint32_t j : it->second) {
+                    if (j > i && joined(c, contacts[j]))
+                      unite(i, j);
+                  }
                 }
               }
             }
@@ -649,13 +833,12 @@ class RegionGraphBuilder {
         }
       }
       // One side pair per door.
-      std::unordered_map<std::uint32_t, std::uint32_t> side_of_root;
       for (std::size_t i = g0; i < g1; ++i) {
         const Contact& c = contacts[i];
         const std::uint32_t root = find_c(static_cast<std::uint32_t>(i));
-        auto [it, fresh] =
-            side_of_root.try_emplace(root, static_cast<std::uint32_t>(g_.sides_.size()));
-        if (fresh) {
+        std::uint32_t& side = side_of_root[root];
+        if (side == RegionGraph::kNone) {
+          side = static_cast<std::uint32_t>(g_.sides_.size());
           RegionGraph::Side sa;
           sa.region = c.a;
           sa.other = c.b;
@@ -667,12 +850,16 @@ class RegionGraphBuilder {
             g_.sides_.push_back(sb);
           }
         }
-        grow(g_.sides_[it->second].box, c.ba);
+        grow(g_.sides_[side].box, c.ba);
         if (c.b != RegionGraph::kRock)
-          grow(g_.sides_[it->second + 1].box, c.bb);
+          grow(g_.sides_[side + 1].box, c.bb);
       }
-      g0 = g1;
+      t0 = t1;
     }
+    adj_ = {};
+    adj_box_ = {};
+    adj_first_ = {};
+    rock_ = {};
     // The blocks' entries: from pieces to their regions; a block whose pieces of a class lie in
     // several regions gets a region per cell (labels_).
     for (const Piece& p : pieces_) {
@@ -754,11 +941,23 @@ class RegionGraphBuilder {
   /// The rows of block (kx, ky, kz) for class cls (cells outside the window are blocked).
   void masks_of(std::int32_t kx, std::int32_t ky, std::int32_t kz, std::uint8_t cls,
                 Masks& m) const {
+    Masks unused;
+    if (cls == RegionGraph::kLight)
+      class_masks(kx, ky, kz, m, unused);
+    else
+      class_masks(kx, ky, kz, unused, m);
+  }
+  /// The rows of block (kx, ky, kz) for its light and its heavy cells, in one pass over its
+  /// codes (cells outside the window are blocked).
+  void class_masks(std::int32_t kx, std::int32_t ky, std::int32_t kz, Masks& light,
+                   Masks& heavy) const {
     const CodeBlocks& blocks = layer_.code_blocks();
-    const std::int32_t sx = 1 << blocks.bits_x(), sz = 1 << blocks.bits_z();
-    std::fill(std::begin(m.row), std::end(m.row), std::uint16_t{0});
+    const int bits_x = blocks.bits_x();
+    const std::int32_t sx = 1 << bits_x, sz = 1 << blocks.bits_z();
+    const std::int32_t rows = sx * sz;
     const std::size_t b = blocks.block_index(kx, ky, kz);
     const std::uint16_t* d = blocks.block_data(b);
+    const std::uint8_t* cls = g_.code_class_.data();
     const std::int32_t x0 = kx * sx, y0 = ky * sx, z0 = kz * sz;
     const std::int32_t wx0 = layer_.ox(), wy0 = layer_.oy(), wz0 = layer_.oz();
     const std::int32_t wx1 = wx0 + layer_.size_x(), wy1 = wy0 + layer_.size_y(),
@@ -766,25 +965,30 @@ class RegionGraphBuilder {
     const bool inside =
         x0 >= wx0 && y0 >= wy0 && z0 >= wz0 && x0 + sx <= wx1 && y0 + sx <= wy1 && z0 + sz <= wz1;
     if (inside && blocks.uniform(b)) {
-      if (g_.code_class_[d[0]] == cls) {
-        const auto full = static_cast<std::uint16_t>((1u << sx) - 1u);
-        std::fill(m.row, m.row + sx * sz, full);
-      }
+      const std::uint8_t c = cls[d[0]];
+      const auto full = static_cast<std::uint16_t>((1u << sx) - 1u);
+      std::fill(light.row, light.row + rows, c == RegionGraph::kLight ? full : std::uint16_t{0});
+      std::fill(heavy.row, heavy.row + rows, c == RegionGraph::kHeavy ? full : std::uint16_t{0});
       return;
     }
-    for (std::int32_t lz = 0; lz < sz; ++lz) {
-      for (std::int32_t ly = 0; ly < sx; ++ly) {
-        std::uint32_t bits = 0;
-        for (std::int32_t lx = 0; lx < sx; ++lx) {
-          const std::int32_t x = x0 + lx, y = y0 + ly, z = z0 + lz;
-          if (x < wx0 || y < wy0 || z < wz0 || x >= wx1 || y >= wy1 || z >= wz1)
-            continue;
-          if (g_.code_class_[d[blocks.offset_of(x, y, z)]] == cls)
-            bits |= 1u << lx;
+    // Row r = ly + sx lz holds the cells at offsets r sx + lx (offset_of).
+    for (std::int32_t r = 0; r < rows; ++r) {
+      const std::int32_t y = y0 + (r & (sx - 1)), z = z0 + (r >> bits_x);
+      std::uint32_t lb = 0, hb = 0;
+      if (y >= wy0 && y < wy1 && z >= wz0 && z < wz1) {
+        const std::uint16_t* codes = d + (static_cast<std::size_t>(r) << bits_x);
+        const std::int32_t lx0 = std::max(0, wx0 - x0), lx1 = std::min(sx, wx1 - x0);
+        for (std::int32_t lx = lx0; lx < lx1; ++lx) {
+          const std::uint8_t c = cls[codes[lx]];
+          lb |= static_cast<std::uint32_t>(c == RegionGraph::kLight) << lx;
+          hb |= static_cast<std::uint32_t>(c == RegionGraph::kHeavy) << lx;
         }
-        m.row[ly + sx * lz] = static_cast<std::uint16_t>(bits);
       }
+      light.row[r] = static_cast<std::uint16_t>(lb);
+      heavy.row[r] = static_cast<std::uint16_t>(hb);
     }
+    std::fill(light.row + rows, std::end(light.row), std::uint16_t{0});
+    std::fill(heavy.row + rows, std::end(heavy.row), std::uint16_t{0});
   }
   /// The box of the cells of `a` (piece p's block) with a neighbour among the cells of `b`, the
   /// block at offset (dx, dy, dz) from it (26- or 8-adjacency).
@@ -796,6 +1000,32 @@ class RegionGraphBuilder {
     const std::int32_t x0 = p.kx * sx, y0 = p.ky * sx, z0 = p.kz * sz;
     const std::int32_t rz = sz == 1 ? 0 : 1;
     RegionGraph::Box out;
+    if (dx != 0 && dy == 0 && dz == 0) {
+      // Across a face along x only a's column facing b (x = sx - 1, or 0) and b's facing it
+      // count: as planes of one bit per row r = ly + sx lz, b's dilated by a row in y and z.
+      const std::int32_t rows = sx * sz;
+      const int xa = dx > 0 ? sx - 1 : 0, xb = dx > 0 ? 0 : sx - 1;
+      std::uint64_t pa = 0, pb = 0;
+      for (std::int32_t r = 0; r < rows; ++r) {
+        pa |= static_cast<std::uint64_t>((a.row[r] >> xa) & 1u) << r;
+        pb |= static_cast<std::uint64_t>((b.row[r] >> xb) & 1u) << r;
+      }
+      if (pa == 0 || pb == 0)
+        return out;
+      std::uint64_t first_y = 0;  // the rows with ly = 0
+      for (std::int32_t lz = 0; lz < sz; ++lz)
+        first_y |= std::uint64_t{1} << (sx * lz);
+      const std::uint64_t last_y = first_y << (sx - 1);
+      std::uint64_t near_b = pb | ((pb << 1) & ~first_y) | ((pb >> 1) & ~last_y);
+      if (rz != 0)
+        near_b |= (near_b << sx) | (near_b >> sx);
+      const int bits_x = blocks.bits_x();
+      for (std::uint64_t t = pa & near_b; t != 0; t &= t - 1) {
+        const int r = std::countr_zero(t);
+        out.add(x0 + xa, x0 + xa, y0 + (r & (sx - 1)), z0 + (r >> bits_x));
+      }
+      return out;
+    }
     // Only the rows on the side facing the other block can touch it.
     const std::int32_t y0r = dy > 0 ? sx - 1 : 0, y1r = dy < 0 ? 0 : sx - 1;
     const std::int32_t z0r = dz > 0 ? sz - 1 : 0, z1r = dz < 0 ? 0 : sz - 1;
@@ -831,6 +1061,7 @@ class RegionGraphBuilder {
   std::vector<Piece> pieces_;
   std::vector<Masks> masks_;  // the cells of the pieces of blocks that are not one piece
   std::vector<std::uint32_t> adj_, adj_first_;                    // see adjacency()
+  std::vector<RegionGraph::Box> adj_box_;                         // see adjacency()
   std::vector<std::pair<std::uint32_t, RegionGraph::Box>> rock_;  // see adjacency()
   struct Mixed {
     std::uint32_t first, count;  // the pieces of one class of one block
