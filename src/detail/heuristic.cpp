@@ -25,18 +25,38 @@ void StartHeuristic::restart(const CostLayer& layer) {
 
   region_.clear();
   region_pending_ = graph_ != nullptr;
-  if (!lazy_)
-    build_pending_region(layer);
+  region_wait_ = 0;
+  if (!lazy_) {
+    make_pending_region(layer);
+    return;
+  }
+  if (graph_ != nullptr)
+    region_wait_ =
+        region_wait(graph_->built() ? graph_->solve_work() : RegionGraph::build_work(layer));
 }
 
-void StartHeuristic::build_pending_region(const CostLayer& layer) {
-  region_pending_ = false;
-  if (graph_ == nullptr)
+std::uint64_t StartHeuristic::region_wait(std::uint64_t w) {
+  if (w <= kRegionAllowance)
+    return 0;
+  return static_cast<std::uint64_t>(kRegionFactor * static_cast<double>(w - kRegionAllowance));
+}
+
+void StartHeuristic::make_pending_region(const CostLayer& layer) {
+  region_wait_ = 0;
+  if (graph_ == nullptr) {
+    region_pending_ = false;
     return;
+  }
   if (!graph_->built()) {
     graph_->build(layer);
     build_s_ += graph_->build_seconds();
+    if (lazy_) {
+      region_wait_ = region_wait(graph_->solve_work());
+      if (region_wait_ > 0)
+        return;  // still pending: the Dijkstra waits for its own share of the search's work
+    }
   }
+  region_pending_ = false;
   region_.solve(*graph_, layer, start_px_, start_py_, start_pz_);
 }
 

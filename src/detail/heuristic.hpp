@@ -186,10 +186,10 @@ class StartHeuristic {
     region_.rebind(graph);
   }
   [[nodiscard]] const RegionBound& region_bound() const { return region_; }
-  /// Lazy like the start region (set_lazy_escape): restart() marks the bound pending and the
-  /// search solves it once it has expanded escape_trigger() vertices (raising h keeps every
-  /// queued key a lower bound, and h(start) = 0 stays), so that the plans that end within a few
-  /// dozen expansions do not pay for the region Dijkstra.
+  /// Lazy like the start region (set_lazy_escape): restart() marks the bound pending and a
+  /// fresh search calls build_pending_region() at every step once it has expanded
+  /// escape_trigger() vertices (raising h keeps every queued key a lower bound, and h(start) = 0
+  /// stays), so that the plans that end within a few dozen expansions do not pay for it.
   [[nodiscard]] bool region_pending() const { return region_pending_; }
   /// Whether the region bound proves that no path joins the start and vertex v.
   [[nodiscard]] bool goal_unreachable(const CostLayer& layer, Vertex v) const {
@@ -208,8 +208,30 @@ class StartHeuristic {
     return drop;
   }
 
-  /// Makes the region graph when stale and solves the bound.
-  void build_pending_region(const CostLayer& layer);
+  /// Makes the region graph when stale and solves the bound, once the search has done work in
+  /// proportion to theirs: each call is a step of this (backward) search, and the graph is made
+  /// after kRegionFactor times its estimated work (RegionGraph::build_work, in expansions) less
+  /// kRegionAllowance, the bound solved after as many steps again for its Dijkstra's
+  /// (solve_work); a graph already made waits for the Dijkstra's share alone. A quarter: once
+  /// the forward search races it (after RaceOptions::first_alone_expansions), the backward
+  /// search gets a quarter of a first plan's work, so the plan as a whole has done about the
+  /// work the graph will cost before it pays for it (the first plans on freiburg1_360.bt paid
+  /// 0.7 s of graph for 193 expansions, and every later plan there 50 ms of Dijkstra). A graph
+  /// or a Dijkstra estimated at most kRegionAllowance expansions (about a millisecond) is made at
+  /// once, as before. Raising h there keeps the invariant: only fresh searches call this.
+  void build_pending_region(const CostLayer& layer) {
+    if (region_wait_ > 0) {
+      --region_wait_;
+      return;
+    }
+    make_pending_region(layer);
+  }
+  /// See build_pending_region; the factor chosen with the 0.2 m mines and dsp_latency
+  /// (docs/design/search.md, "The region bound").
+  static constexpr double kRegionFactor = 0.25;
+  static constexpr std::uint64_t kRegionAllowance = 2048;
+  /// The steps build_pending_region waits for work `w` (an estimate, in expansions).
+  [[nodiscard]] static std::uint64_t region_wait(std::uint64_t w);
   /// Seconds spent making the region graph since the last call.
   [[nodiscard]] double take_build_seconds() { return std::exchange(build_s_, 0.0); }
 
@@ -316,10 +338,13 @@ class StartHeuristic {
   bool escape_pending_ = false;  // a region is wanted but not built yet
   bool island_enabled_ = false;  // see set_island
   Island island_;
-  RegionGraph* graph_ = nullptr;  // see set_graph (built lazily, by build_pending_region)
-  RegionBound region_;            // solved for the current start
-  bool region_pending_ = false;   // see region_pending
-  double build_s_ = 0.0;          // see take_build_seconds
+  RegionGraph* graph_ = nullptr;   // see set_graph (built lazily, by build_pending_region)
+  RegionBound region_;             // solved for the current start
+  bool region_pending_ = false;    // see region_pending
+  std::uint64_t region_wait_ = 0;  // steps build_pending_region still waits
+  /// build_pending_region's work: the graph (then waits for the solve's share), or the solve.
+  void make_pending_region(const CostLayer& layer);
+  double build_s_ = 0.0;  // see take_build_seconds
   /// Solves the region bound for the current start; returns by how much h can have dropped
   /// anywhere since the last solve (see region_bound.hpp).
   double solve_region(const CostLayer& layer);

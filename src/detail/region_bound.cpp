@@ -145,6 +145,10 @@ class RegionGraphBuilder {
     levels();
     regions();
     sides();
+    std::uint64_t edges = 0;
+    for (const RegionGraph::Region& r : g_.regions_)
+      edges += static_cast<std::uint64_t>(r.count) * r.count;
+    g_.solve_work_ = (edges + 64 * g_.sides_.size()) / 128;
     g_.built_ = true;
     ++g_.version_;
   }
@@ -1079,6 +1083,12 @@ void RegionGraph::build(const CostLayer& layer) {
   build_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+std::uint64_t RegionGraph::build_work(const CostLayer& layer) {
+  const CodeBlocks& blocks = layer.code_blocks();
+  const std::uint64_t per_block = layer.pad_z() == 0 ? 64 : 32;
+  return per_block * blocks.own_blocks() + blocks.block_count() / 64;
+}
+
 std::size_t RegionGraph::memory_bytes() const {
   return code_class_.capacity() + tile_.capacity() * sizeof(std::uint32_t) +
          tiles_.capacity() * sizeof(TileInfo) +
@@ -1095,6 +1105,7 @@ void RegionBound::solve(const RegionGraph& graph, const CostLayer& layer, std::i
   sx_ = x;
   sy_ = y;
   sz_ = z;
+  settled_ = 0;
   const std::uint16_t code = layer.code_at(x, y, z);
   source_region_ = graph.region_at(x, y, z, code);
   if (source_region_ == RegionGraph::kNone)

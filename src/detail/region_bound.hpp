@@ -144,6 +144,18 @@ class RegionGraph {
   [[nodiscard]] double build_seconds() const { return build_s_; }
   /// How many times the graph was built.
   [[nodiscard]] std::uint64_t builds() const { return builds_; }
+  /// What build(layer) would cost, in expansions of a search on the layer: a fixed price per
+  /// block of codes with storage of its own (the blocks of the tiles holding light cells are
+  /// nearly all such blocks) and per block of the box, from the builds of the 0.2 m mines,
+  /// freiburg1_360.bt, geb079.bt, Complex.3dmap and maze512-1-0.map against the expansions of
+  /// their searches (2026-12-22, on a loaded machine): 6-30 us a block in 3D, 2-20 us in 2D,
+  /// where an expansion takes about 0.5 and 0.15 us. An estimate (the trigger of the heuristic
+  /// that compares it with a search's work, heuristic.hpp), not a bound.
+  [[nodiscard]] static std::uint64_t build_work(const CostLayer& layer);
+  /// What RegionBound::solve costs on this graph, in expansions: a part per edge of its
+  /// Dijkstra (the arrive -> depart edges of a region of n sides are n^2) and per side (measured
+  /// as build_work: 2-5 ns an edge and about 0.2 us a side). Made by build().
+  [[nodiscard]] std::uint64_t solve_work() const { return solve_work_; }
 
   /// The region of the passable cell at padded coordinates (x, y, z) whose code is `code`
   /// (kNone for a blocked cell).
@@ -194,6 +206,7 @@ class RegionGraph {
   std::uint64_t version_ = 0;
   double build_s_ = 0.0;
   std::uint64_t builds_ = 0;
+  std::uint64_t solve_work_ = 0;
   int tile_bits_z_ = kTileBits;  // 0 in 2D (a tile is one cell high)
   int block_bits_ = 3, block_bits_z_ = 3;
   std::int32_t ntx_ = 0, nty_ = 0, ntz_ = 0;
@@ -232,6 +245,7 @@ class RegionBound {
   void clear() {
     active_ = false;
     graph_ = nullptr;
+    settled_ = 0;
   }
   /// h(v) at padded coordinates (x, y, z) for a cell of code `code`, capped at max_value():
   /// where the door graph reaches nothing the bound says "at least max_value()", not +infinity,

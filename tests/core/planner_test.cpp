@@ -224,15 +224,18 @@ TEST(Planner, SearchStateGrowsWithTheCellsASearchTouches) {
   ASSERT_EQ(planner.set_map(grid, params), Status::ok);
   {
     // With the region bound, the goal behind the wall is proved unreachable from the regions'
-    // doors alone: the search touches a few cells, not a half of the map.
+    // doors alone: once the graph is made (by the first plan, when it has done about as much
+    // work as the graph costs: detail/heuristic.hpp), a search touches a few cells, not a half
+    // of the map.
     Planner bounded;
     bounded.set_region_bound(true);
     ASSERT_EQ(bounded.set_map(grid, params), Status::ok);
+    EXPECT_EQ(bounded.plan(Cell{901, 901, 0}, Cell{20, 20, 0}).status, Status::no_path);
     const std::size_t before = bounded.memory_bytes();
-    const PlanResult r = bounded.plan(Cell{901, 901, 0}, Cell{20, 20, 0});
+    const PlanResult r = bounded.plan(Cell{901, 901, 0}, Cell{30, 30, 0});  // a fresh search
     EXPECT_EQ(r.status, Status::no_path);
     EXPECT_LT(r.stats.expansions, 1000u);
-    EXPECT_LT(bounded.memory_bytes() - before, std::size_t{1'000'000});
+    EXPECT_LT(bounded.memory_bytes(), before + std::size_t{1'000'000});
   }
   planner.set_region_bound(false);  // the floods below are the octile bound's
   const std::size_t empty = planner.memory_bytes();
