@@ -410,8 +410,9 @@ Command add_plan_command(CLI::App& parent) {
   plan->add_flag("--region-bound", o->region_bound,
                  "Raise the heuristic by the region bound (the map's regions and the doors "
                  "between them, which see walls, detours and the unknown cells a path must "
-                 "cross): for mines, where it cuts first plans' expansions; its graph takes "
-                 "seconds to make on large maps, again after each change; costs are the same");
+                 "cross): for mines, where it cuts plans' expansions; its graph (0.5-0.7 s on "
+                 "the 0.2 m mines) is made by a plan that has already done about as much work, "
+                 "again after each change; costs are the same");
   plan->add_option("--smooth", o->smooth,
                    "Also smooth every path: polyline (any-angle shortcuts through the path's cell "
                    "centres) or curve (a centripetal Catmull-Rom spline through them); both never "

@@ -223,12 +223,14 @@ class Planner {
   /// Switches the heuristic's region bound on or off (default off; kept by set_map): a lower bound
   /// from the map's regions (lengths of tunnel, rooms, patches of unknown space) and the doors
   /// between them, which sees walls, detours and the unknown cells a path must cross, solved from
-  /// the start by a Dijkstra over the doors once a search has expanded a few dozen vertices. Its
-  /// graph is made when a search first needs it after the map changed (SearchStats says how
-  /// long that took). Costs stay optimal either way. Off by default: on the 0.2 m mines it cuts
-  /// a first plan's expansions 1.3-5x, but on office-sized maps the graph (0.7 s on
-  /// freiburg1_360.bt) costs more than most plans it would speed up, and a map change makes it
-  /// anew (BENCHMARKS.md, docs/design/search.md). Takes effect at the next search from scratch.
+  /// the start by a Dijkstra over the doors. Its graph is made after the map changed by the
+  /// first search from scratch that has done about as much work as the graph is estimated to
+  /// cost (0.5-0.7 s on the 0.2 m mines; SearchStats says how long it took), and the Dijkstra
+  /// likewise in proportion to its cost. Costs stay optimal either way. Off by default: on the
+  /// 0.2 m mines it cuts plans' expansions up to 5x, but on the shipped maps it made 24 of 180
+  /// first plans slower than a textbook A* + 1 ms, most on 2D maps where the bound itself costs
+  /// more than it saves (BENCHMARKS.md, docs/design/search.md). Takes effect at the next search
+  /// from scratch.
   void set_region_bound(bool on);
   [[nodiscard]] bool region_bound() const;
 

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "dsp/planner.hpp"
+
 #include <random>
 #include <string>
 #include <vector>
@@ -247,6 +249,52 @@ TEST(RegionBound, CountsAPlugOfUnknownCellsAcrossATunnel) {
   EXPECT_LE(h, exact + slack(exact));
   EXPECT_GT(h, 1000.0);  // at least one unknown cell's cost: the plug is seen
   EXPECT_GT(h, 0.9 * exact);
+}
+
+// The graph is made by a plan in proportion to its work (detail/heuristic.hpp): a short plan on
+// a map whose graph is estimated dear does not make it; on a map whose graph is estimated below
+// the allowance a plan past the first 32 / 128 expansions makes it at once; costs are the same.
+TEST(RegionBound, AShortPlanDoesNotPayForADearGraph) {
+  // A free 400 x 400 square (625 blocks with storage of their own: a graph estimated at 40 k
+  // expansions) with a wall between start and goal: the plan goes around it, past the first 32
+  // expansions but far below the graph's estimate.
+  const std::int32_t n = 400;
+  OccupancyGrid grid(GridGeometry{n, n, 1, 1.0, Point{}}, CellState::free);
+  for (std::int32_t y = 150; y <= 250; ++y)
+    grid.set(Cell{35, y, 0}, CellState::occupied);
+  CostParams params;
+  params.risk_radius_cells = 0;
+  CostLayer layer;
+  layer.build(grid, params);
+  ASSERT_GT(RegionGraph::build_work(layer), 8 * 2048u);  // well past the allowance
+  Planner planner;
+  planner.set_region_bound(true);
+  ASSERT_EQ(planner.set_map(grid, params), Status::ok);
+  const PlanResult r = planner.plan(Cell{10, 200, 0}, Cell{60, 200, 0});
+  ASSERT_TRUE(r.ok());
+  EXPECT_GT(r.stats.expansions, 64u);
+  EXPECT_EQ(r.stats.bound_build_s, 0.0);  // the graph was not made
+}
+
+TEST(RegionBound, APlanMakesACheapGraphAtOnce) {
+  // A tunnel of free cells through occupied rock: a few blocks, far below the allowance, and a
+  // plan of a few hundred expansions along it.
+  const std::int32_t n = 400;
+  OccupancyGrid grid(GridGeometry{n, 5, 5, 1.0, Point{}}, CellState::occupied);
+  for (std::int32_t x = 0; x < n; ++x)
+    grid.set(Cell{x, 2, 2}, CellState::free);
+  CostParams params;
+  params.risk_radius_cells = 0;
+  CostLayer layer;
+  layer.build(grid, params);
+  ASSERT_LT(RegionGraph::build_work(layer), 2048u);
+  Planner planner;
+  planner.set_region_bound(true);
+  ASSERT_EQ(planner.set_map(grid, params), Status::ok);
+  const PlanResult r = planner.plan(Cell{0, 2, 2}, Cell{n - 1, 2, 2});
+  ASSERT_TRUE(r.ok());
+  EXPECT_NEAR(r.cost, n - 1.0, 1e-9);
+  EXPECT_GT(r.stats.bound_build_s, 0.0);  // made during the plan
 }
 
 }  // namespace
