@@ -415,8 +415,9 @@ Command add_plan_command(CLI::App& parent) {
   plan->add_flag("--region-bound", o->region_bound,
                  "Raise the heuristic by the region bound (the map's regions and the doors "
                  "between them, which see walls, detours and the unknown cells a path must "
-                 "cross): for mines, where it cuts first plans' expansions; its graph takes "
-                 "seconds to make on large maps, again after each change; costs are the same");
+                 "cross): for mines, where it cuts plans' expansions; its graph (0.5-0.7 s on "
+                 "the 0.2 m mines) is made by a plan that has already done about as much work, "
+                 "again after each change; costs are the same");
   plan->add_flag("--parallel", o->parallel,
                  "Race a plan's searches (the backward search, the forward search, a repair's "
                  "fresh search) on threads of their own instead of in turns: a raced plan takes "
