@@ -274,26 +274,21 @@ class DStarLite {
                                      std::int32_t y, std::int32_t z) const {
     Hood h;
     layer.gather_at<D>(x, y, z, h);
+    return min_successor_of(layer, u, h, rhs);
+  }
+  /// The least c(u, s) + g(s) over u's successors s, with u's neighbourhood h gathered; or
+  /// `enough` as soon as a successor gives at most that.
+  [[nodiscard]] double min_successor_of(const CostLayer& layer, Vertex u, const Hood& h,
+                                        double enough = -kInf) const {
     double best = kInf;
     for (const Move& m : layer.moves()) {
       const double c = layer.edge(h, m);
       if (c == kInf)
         continue;
       const double via = c + search_.g(CostLayer::neighbour(u, m));
-      if (via <= rhs)
-        return rhs;
+      if (via <= enough)
+        return enough;
       best = std::min(best, via);
-    }
-    return best;
-  }
-  /// The least c(u, s) + g(s) over u's successors s, with u's neighbourhood h gathered.
-  [[nodiscard]] double min_successor_of(const CostLayer& layer, Vertex u, const Hood& h) const {
-    double best = kInf;
-    for (const Move& m : layer.moves()) {
-      const double c = layer.edge(h, m);
-      if (c == kInf)
-        continue;
-      best = std::min(best, c + search_.g(CostLayer::neighbour(u, m)));
     }
     return best;
   }

@@ -1,7 +1,7 @@
 // A map on which every search floods: a free square cut in two by a wall. A plan from one half
 // to the other has no path, and both of the planner's searches, the backward one from the goal
-// and the forward one from the start (detail/race.cpp), touch every cell of their half before either
-// can report no_path.
+// and the forward one from the start (detail/race.cpp), touch every cell of their half before
+// either can report no_path.
 #pragma once
 
 #include <cstdint>
